@@ -1,0 +1,241 @@
+//! The ambient-occlusion methods and their options, in the paper's terms.
+//!
+//! The estimators themselves live in [`crate::cpu`] (and, for the GPU, in `wgsl/`); this module
+//! holds what they share: the method names, the membership functions μ of Eq. 2 and the choices
+//! of the volumetric estimator, and [`AoParams`], the one description of samples and constants.
+
+use crate::samples::{ROTATION_COUNT, SampleSet, rotation_index, rotation_table};
+
+/// Which AO the renderer computes. Every method returns openness: 1 is fully unoccluded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum AoMethod {
+    /// Volumetric AO by pipes through the tangent sphere (Eqs. 7–8).
+    Volumetric,
+    /// The containment test (Eq. 5).
+    Containment,
+    /// Classical AO / obscurances by ray tracing (Eq. 2): the reference for `Containment`.
+    Raytraced,
+    /// The exact free fraction of the tangent sphere (Eq. 6): the reference for `Volumetric`.
+    Exact,
+    /// No occlusion: AO = 1.
+    None,
+}
+
+impl AoMethod {
+    pub const ALL: [AoMethod; 5] = [
+        AoMethod::Volumetric,
+        AoMethod::Containment,
+        AoMethod::Raytraced,
+        AoMethod::Exact,
+        AoMethod::None,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            AoMethod::Volumetric => "volumetric",
+            AoMethod::Containment => "containment",
+            AoMethod::Raytraced => "raytraced",
+            AoMethod::Exact => "exact",
+            AoMethod::None => "none",
+        }
+    }
+}
+
+/// The membership function μ(r) of Eq. 2: how much an occluder at distance r counts as open.
+/// μ(0) = 0 and μ(R) = 1, with μ = 1 beyond R (except the exponential, which has no cut-off).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Membership {
+    /// Classical AO: any hit within R occludes fully.
+    Step,
+    Linear,
+    Sqrt,
+    /// The membership volumetric AO implies.
+    Cubic,
+    /// Obscurances, `1 - exp(-τ r)`; not local.
+    Exponential {
+        tau: f64,
+    },
+}
+
+impl Membership {
+    pub const NAMES: [&'static str; 5] = ["step", "linear", "sqrt", "cubic", "exponential"];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Membership::Step => "step",
+            Membership::Linear => "linear",
+            Membership::Sqrt => "sqrt",
+            Membership::Cubic => "cubic",
+            Membership::Exponential { .. } => "exponential",
+        }
+    }
+
+    /// μ(r) for a first hit at distance `r` (`f64::INFINITY` when there is none).
+    pub fn mu(self, r: f64, radius: f64) -> f64 {
+        match self {
+            Membership::Exponential { tau } => 1.0 - (-tau * r).exp(),
+            _ if r >= radius => 1.0,
+            Membership::Step => 0.0,
+            Membership::Linear => r / radius,
+            Membership::Sqrt => (r / radius).sqrt(),
+            Membership::Cubic => (r / radius).powi(3),
+        }
+    }
+
+    /// r = μ⁻¹(ξ) for ξ in (0, 1): where the containment test places its i-th sample (Eq. 5).
+    pub fn inverse(self, xi: f64, radius: f64) -> f64 {
+        match self {
+            Membership::Step => radius,
+            Membership::Linear => radius * xi,
+            Membership::Sqrt => radius * xi * xi,
+            Membership::Cubic => radius * xi.cbrt(),
+            Membership::Exponential { tau } => -(1.0 - xi).ln() / tau,
+        }
+    }
+
+    /// The distance beyond which a ray may stop: R, or for the exponential the distance where
+    /// 1 - μ falls below 1e-6 (so an unoccluded point gives 1 within 1e-6).
+    pub fn max_distance(self, radius: f64) -> f64 {
+        match self {
+            Membership::Exponential { tau } => 1e6f64.ln() / tau,
+            _ => radius,
+        }
+    }
+}
+
+/// Normalisation of the pipe estimator's sum of free lengths.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Normalization {
+    /// Weighted importance sampling, `Σ Δz / Σ 2h` (the paper's F).
+    Wis,
+    /// Eq. 8, `3 / (2 R n) Σ Δz`: unbiased, noisier at small n.
+    Analytic,
+}
+
+impl Normalization {
+    pub const NAMES: [&'static str; 2] = ["wis", "analytic"];
+    pub fn name(self) -> &'static str {
+        match self {
+            Normalization::Wis => "wis",
+            Normalization::Analytic => "analytic",
+        }
+    }
+}
+
+/// The direction of the pipes (the paper's z axis).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Axis {
+    /// The pixel's view ray, the paper's choice (it matches the z-buffer variant).
+    View,
+    /// The surface normal.
+    Normal,
+}
+
+impl Axis {
+    pub const NAMES: [&'static str; 2] = ["view", "normal"];
+    pub fn name(self) -> &'static str {
+        match self {
+            Axis::View => "view",
+            Axis::Normal => "normal",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// μ(μ⁻¹(ξ)) = ξ for every membership that has an inverse on (0, 1).
+    #[test]
+    fn membership_inverse_round_trips() {
+        let all = [
+            Membership::Linear,
+            Membership::Sqrt,
+            Membership::Cubic,
+            Membership::Exponential { tau: 2.5 },
+        ];
+        for m in all {
+            for xi in [0.05, 0.3, 0.5, 0.77, 0.99] {
+                let r = m.inverse(xi, 2.0);
+                assert!((m.mu(r, 2.0) - xi).abs() < 1e-12, "{m:?} at {xi}");
+            }
+        }
+        assert_eq!(Membership::Step.mu(1.99, 2.0), 0.0);
+        assert_eq!(Membership::Step.mu(f64::INFINITY, 2.0), 1.0);
+        let e = Membership::Exponential { tau: 3.0 };
+        assert!(1.0 - e.mu(e.max_distance(1.0), 1.0) <= 1.0000001e-6);
+    }
+}
+
+/// Everything an AO estimator needs beyond the scene: the one description of samples and
+/// constants that the CPU mirror reads and the GPU renderer uploads.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AoParams {
+    pub method: AoMethod,
+    /// R.
+    pub radius: f32,
+    pub samples: SampleSet,
+    /// r_i = μ⁻¹(ξ_i) for the containment test, in scene units.
+    pub containment_radii: Vec<f32>,
+    pub rotations: [[f32; 2]; ROTATION_COUNT],
+    pub membership: Membership,
+    pub normalization: Normalization,
+    pub axis: Axis,
+    pub interleave: bool,
+    pub rays: u32,
+    pub chords: u32,
+    /// Step of the central difference for ∂f/∂z along a pipe.
+    pub derivative_step: f32,
+    /// Below this |∂f/∂z| a pipe counts as parallel to the surface (no division).
+    pub parallel_eps: f32,
+    /// The interleaving filter skips neighbours whose view depth differs by more than this.
+    pub filter_depth_limit: f32,
+}
+
+/// ∂f/∂z is taken by central differences with a step of this fraction of R: small against the
+/// tangent sphere, large against f32 rounding of f (relative 6e-8 of the distance to the origin).
+pub const DERIVATIVE_STEP_PER_RADIUS: f64 = 1e-3;
+/// |∂f/∂z| below which a pipe is treated as parallel. The central difference's rounding noise
+/// in f32 is about 1e-4 for a scene a few units from the origin; a real slope this small moves
+/// z* only where |f| < h |g|, a volume fraction below 1e-3.
+pub const PARALLEL_EPS: f32 = 1e-3;
+/// The depth-aware filter's limit, as a fraction of R: neighbours farther apart in depth than
+/// the tangent sphere's radius see a different neighbourhood.
+pub const FILTER_DEPTH_LIMIT_PER_RADIUS: f64 = 0.5;
+
+impl AoParams {
+    pub fn new(s: &crate::scene::AoSettings) -> Self {
+        let samples = SampleSet::new(s.samples as usize, s.seed);
+        let containment_radii = samples
+            .radius_xi
+            .iter()
+            .map(|&xi| s.membership.inverse(xi as f64, s.radius) as f32)
+            .collect();
+        Self {
+            method: s.method,
+            radius: s.radius as f32,
+            samples,
+            containment_radii,
+            rotations: rotation_table(),
+            membership: s.membership,
+            normalization: s.normalization,
+            axis: s.axis,
+            interleave: s.interleave,
+            rays: s.rays,
+            chords: s.chords,
+            derivative_step: (s.radius * DERIVATIVE_STEP_PER_RADIUS) as f32,
+            parallel_eps: PARALLEL_EPS,
+            filter_depth_limit: (s.radius * FILTER_DEPTH_LIMIT_PER_RADIUS) as f32,
+        }
+    }
+
+    /// The rotation `(cos α, sin α)` of the sample set at pixel (x, y): the tile's entry when
+    /// interleaving, else the identity.
+    pub fn rotation_at(&self, x: u32, y: u32) -> [f32; 2] {
+        if self.interleave {
+            self.rotations[rotation_index(x, y)]
+        } else {
+            [1.0, 0.0]
+        }
+    }
+}

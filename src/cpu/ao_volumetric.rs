@@ -1,0 +1,98 @@
+//! Volumetric AO by pipes through the tangent sphere (Eqs. 7–8), in f32: the CPU twin of
+//! `wgsl/ao_volumetric.wgsl`.
+
+use glam::Vec3;
+
+use crate::ao::Normalization;
+use crate::cpu::tangent_frame;
+
+/// The free length Δz of one pipe's chord `z ∈ [-h, h]` under the linear model
+/// `f(q + z a) ≈ f + z g` of Eq. 7, with `g = ∂f/∂z` at the pipe's centre.
+///
+/// - `g < 0`: free for `z ≤ z*`, Δz = clamp(z*, -h, h) + h (the paper's cases A, B, C);
+/// - `g > 0`: free for `z ≥ z*`, Δz = h - clamp(z*, -h, h);
+/// - `|g| < parallel_eps`: the pipe runs along the surface; it is free (2h) or solid (0) by the
+///   sign of f, and nothing is divided.
+pub fn pipe_free_length(f: f32, g: f32, h: f32, parallel_eps: f32) -> f32 {
+    if g.abs() < parallel_eps {
+        return if f >= 0.0 { 2.0 * h } else { 0.0 };
+    }
+    // The Taylor estimate of the crossing, z* = -f / (∂f/∂z).
+    let z_star = (-f / g).clamp(-h, h);
+    if g < 0.0 { z_star + h } else { h - z_star }
+}
+
+/// Inputs of the pipe estimator at one shaded point.
+#[derive(Clone, Copy, Debug)]
+pub struct Pipes<'a> {
+    /// Points (x_i, y_i) in the unit disk.
+    pub disk: &'a [[f32; 2]],
+    /// `(cos α, sin α)` rotating the disk about the axis (interleaved sampling).
+    pub rotation: [f32; 2],
+    pub normalization: Normalization,
+    pub derivative_step: f32,
+    pub parallel_eps: f32,
+}
+
+/// Volumetric AO V(x) ≈ free fraction of the tangent sphere S, centre `x + N R/2`, radius
+/// `R/2` (Eq. 6), estimated with n pipes parallel to `axis` (Eqs. 7–8). Each pipe's crossing
+/// is the Taylor step z* = -f/(∂f/∂z), with ∂f/∂z by a central difference along the axis.
+/// The result is normalised by [`Normalization`] and clamped to [0, 1].
+pub fn ao_volumetric(
+    f: &impl Fn(Vec3) -> f32,
+    x: Vec3,
+    normal: Vec3,
+    axis: Vec3,
+    radius: f32,
+    pipes: &Pipes,
+) -> f32 {
+    let r = 0.5 * radius;
+    let tangent_sphere_centre = x + normal * r;
+    let (u, v) = tangent_frame(axis);
+    let [c, s] = pipes.rotation;
+    let delta = pipes.derivative_step;
+    let mut free = 0.0f32;
+    let mut chords = 0.0f32;
+    for &[dx, dy] in pipes.disk {
+        let px = c * dx - s * dy;
+        let py = s * dx + c * dy;
+        let h = r * (1.0 - px * px - py * py).max(0.0).sqrt();
+        let q = tangent_sphere_centre + (u * px + v * py) * r;
+        let fq = f(q);
+        let g = (f(q + axis * delta) - f(q - axis * delta)) / (2.0 * delta);
+        free += pipe_free_length(fq, g, h, pipes.parallel_eps);
+        chords += 2.0 * h;
+    }
+    let v = match pipes.normalization {
+        Normalization::Wis => {
+            if chords > 0.0 {
+                free / chords
+            } else {
+                1.0
+            }
+        }
+        Normalization::Analytic => 3.0 * free / (2.0 * radius * pipes.disk.len() as f32),
+    };
+    v.clamp(0.0, 1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The three cases of the paper for g < 0 and their mirror for g > 0, on a chord of h = 1.
+    #[test]
+    fn free_length_cases() {
+        // Surface beyond the chord's far end: all free (case A).
+        assert_eq!(pipe_free_length(5.0, -1.0, 1.0, 1e-3), 2.0);
+        // Crossing inside the chord at z* = 0.5 (case B).
+        assert_eq!(pipe_free_length(0.5, -1.0, 1.0, 1e-3), 1.5);
+        // Crossing before the chord starts: all solid (case C).
+        assert_eq!(pipe_free_length(-3.0, -1.0, 1.0, 1e-3), 0.0);
+        // g > 0: free above z* = -0.5.
+        assert_eq!(pipe_free_length(0.5, 1.0, 1.0, 1e-3), 1.5);
+        // Parallel: decided by the sign of f, 0/0 included.
+        assert_eq!(pipe_free_length(0.0, 0.0, 1.0, 1e-3), 2.0);
+        assert_eq!(pipe_free_length(-1e-9, 1e-9, 1.0, 1e-3), 0.0);
+    }
+}

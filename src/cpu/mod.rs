@@ -1,0 +1,202 @@
+//! The CPU renderer: sphere tracing, every AO estimator and shading, parallel over tiles.
+//!
+//! The f32 stages (`raymarch`, `ao_volumetric`, `ao_containment`, `interleave`, `shade`) mirror
+//! the GPU shaders of the same names in `wgsl/`; `ao_raytraced` and `ao_exact` are f64 ground
+//! truths. Passes: raymarch + AO into a G-buffer → optional interleaving filter → shading.
+
+pub mod ao_containment;
+pub mod ao_exact;
+pub mod ao_raytraced;
+pub mod ao_volumetric;
+pub mod interleave;
+pub mod raymarch;
+pub mod shade;
+
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+use crate::ao::{AoMethod, AoParams, Axis};
+use crate::frame::Frame;
+use crate::scene::Scene;
+use crate::sdf::{Real, Vector, scene_distance, scene_material};
+
+pub use ao_containment::ao_containment;
+pub use ao_exact::ao_exact;
+pub use ao_raytraced::ao_raytraced;
+pub use ao_volumetric::{Pipes, ao_volumetric, pipe_free_length};
+pub use raymarch::StepPolicy;
+
+/// Side of the square tiles that rayon renders in parallel.
+const TILE_SIDE: u32 = 16;
+
+/// A right-handed orthonormal frame `(t, b)` completing the unit vector `n`, without branches
+/// on near-zero components (Duff et al. 2017, "Building an Orthonormal Basis, Revisited").
+pub fn tangent_frame<V: Vector>(n: V) -> (V, V) {
+    let one = V::S::lit(1.0);
+    let sign = if n.z() >= V::S::lit(0.0) { one } else { -one };
+    let a = -one / (sign + n.z());
+    let b = n.x() * n.y() * a;
+    (
+        V::new(one + sign * n.x() * n.x() * a, sign * b, -sign * n.x()),
+        V::new(b, sign + n.y() * n.y() * a, -n.y()),
+    )
+}
+
+/// The AO of one method at surface point `x` with unit normal `normal`, seen along `view`.
+/// `rotation` turns the sample set (interleaving); the references ignore it.
+pub fn ao_at(
+    scene: &Scene,
+    params: &AoParams,
+    x: Vec3,
+    normal: Vec3,
+    view: Vec3,
+    rotation: [f32; 2],
+) -> f32 {
+    let f32_field = |p: Vec3| scene_distance(&scene.objects, p);
+    let f64_field = |p: DVec3| scene_distance(&scene.objects, p);
+    match params.method {
+        AoMethod::Volumetric => {
+            let axis = match params.axis {
+                Axis::Normal => normal,
+                Axis::View => view,
+            };
+            let pipes = Pipes {
+                disk: &params.samples.disk,
+                rotation,
+                normalization: params.normalization,
+                derivative_step: params.derivative_step,
+                parallel_eps: params.parallel_eps,
+            };
+            ao_volumetric(&f32_field, x, normal, axis, params.radius, &pipes)
+        }
+        AoMethod::Containment => ao_containment(
+            &f32_field,
+            x,
+            normal,
+            &params.samples.disk,
+            &params.containment_radii,
+            rotation,
+        ),
+        AoMethod::Raytraced => ao_raytraced(
+            &f64_field,
+            x.to_dvec3(),
+            normal.to_dvec3().normalize(),
+            params.radius as f64,
+            params.membership,
+            params.rays,
+        ) as f32,
+        AoMethod::Exact => ao_exact(
+            &f64_field,
+            x.to_dvec3(),
+            normal.to_dvec3().normalize(),
+            params.radius as f64,
+            params.chords,
+        ) as f32,
+        AoMethod::None => 1.0,
+    }
+}
+
+/// One pixel of the G-buffer.
+#[derive(Clone, Copy, Debug)]
+struct Sample {
+    depth: f32,
+    position: Vec3,
+    normal: Vec3,
+    albedo: [f32; 3],
+    ao: f32,
+}
+
+const MISS: Sample = Sample {
+    depth: f32::INFINITY,
+    position: Vec3::ZERO,
+    normal: Vec3::ZERO,
+    albedo: [0.0; 3],
+    ao: 1.0,
+};
+
+/// Renders `scene` on the CPU. `progress` is called with the number of pixels finished by each
+/// tile, from rayon's threads. Deterministic: the same scene gives the same bytes.
+pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
+    let (w, h) = (scene.image.width, scene.image.height);
+    let params = AoParams::new(&scene.ao);
+    let policy = StepPolicy::new(&scene.camera, h);
+    let forward = scene.camera.frame().2.as_vec3();
+    let field = |p: Vec3| scene_distance(&scene.objects, p);
+
+    let tiles_x = w.div_ceil(TILE_SIDE);
+    let tiles: Vec<(u32, u32)> = (0..tiles_x * h.div_ceil(TILE_SIDE))
+        .map(|i| ((i % tiles_x) * TILE_SIDE, (i / tiles_x) * TILE_SIDE))
+        .collect();
+    let rendered: Vec<Vec<(usize, Sample)>> = tiles
+        .par_iter()
+        .map(|&(x0, y0)| {
+            let mut out = Vec::with_capacity((TILE_SIDE * TILE_SIDE) as usize);
+            for y in y0..(y0 + TILE_SIDE).min(h) {
+                for x in x0..(x0 + TILE_SIDE).min(w) {
+                    let (o, dir) = raymarch::camera_ray(&scene.camera, w, h, x, y);
+                    let s = match raymarch::raymarch(&field, o, dir, &policy) {
+                        None => MISS,
+                        Some(t) => {
+                            let (position, normal) =
+                                raymarch::surface_point(&field, o + dir * t, &policy);
+                            let albedo = scene_material(&scene.objects, position).1;
+                            let rotation = params.rotation_at(x, y);
+                            Sample {
+                                depth: (position - o).dot(forward),
+                                position,
+                                normal,
+                                albedo,
+                                ao: ao_at(scene, &params, position, normal, dir, rotation),
+                            }
+                        }
+                    };
+                    out.push(((y * w + x) as usize, s));
+                }
+            }
+            progress(out.len() as u64);
+            out
+        })
+        .collect();
+    let mut gbuffer = vec![MISS; (w * h) as usize];
+    for (i, s) in rendered.into_iter().flatten() {
+        gbuffer[i] = s;
+    }
+
+    let raw_ao: Vec<f32> = gbuffer.iter().map(|s| s.ao).collect();
+    let depth: Vec<f32> = gbuffer.iter().map(|s| s.depth).collect();
+    let filtered =
+        params.interleave && matches!(params.method, AoMethod::Volumetric | AoMethod::Containment);
+    let ao = if filtered {
+        interleave::interleave_filter(&raw_ao, &depth, w, h, params.filter_depth_limit)
+    } else {
+        raw_ao
+    };
+
+    let color: Vec<[f32; 3]> = gbuffer
+        .par_iter()
+        .zip(ao.par_iter())
+        .map(|(s, &ao)| {
+            if !s.depth.is_finite() {
+                return scene.lighting.sky;
+            }
+            let visibility = match &scene.lighting.sun {
+                Some(sun) => raymarch::sun_visibility(
+                    &field,
+                    s.position,
+                    s.normal,
+                    sun.direction.as_vec3(),
+                    &policy,
+                ),
+                None => 1.0,
+            };
+            shade::shade(s.albedo, s.normal, ao, &scene.lighting, visibility)
+        })
+        .collect();
+    Frame {
+        width: w,
+        height: h,
+        color,
+        ao,
+        depth,
+    }
+}

@@ -1,0 +1,111 @@
+//! Sphere tracing of primary and shadow rays, in f32: the CPU twin of `wgsl/raymarch.wgsl`.
+//!
+//! Step and epsilon policy (documented in `docs/scene-format.md`): the scene's length scale is
+//! the camera's framing distance L = |look_at - position|. A ray stops as a hit when
+//! f < max(1e-5 L, t · pixel_cone / 2), i.e. when the surface is closer than half a pixel's
+//! footprint; it is a miss past t_max = 100 L or after 256 steps with f still above 10 ε.
+//! The hit is then projected onto the surface along the normal (x ← x - f(x) N), so that AO
+//! is evaluated at the surface and not half a pixel above it.
+
+use glam::Vec3;
+
+use crate::scene::Camera;
+
+/// The step and epsilon policy of one render, derived from the camera and image height.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepPolicy {
+    pub max_steps: u32,
+    pub t_max: f32,
+    /// The smallest hit epsilon, 1e-5 L.
+    pub min_eps: f32,
+    /// Footprint of one pixel per unit of distance: 2 tan(fov_y / 2) / height.
+    pub pixel_cone: f32,
+    /// Step of the central differences for the normal, 1e-4 L.
+    pub normal_step: f32,
+}
+
+impl StepPolicy {
+    pub fn new(camera: &Camera, height: u32) -> Self {
+        let scale = camera.scale() as f32;
+        Self {
+            max_steps: 256,
+            t_max: 100.0 * scale,
+            min_eps: 1e-5 * scale,
+            pixel_cone: (2.0 * (0.5 * camera.fov_y).to_radians().tan() / height as f64) as f32,
+            normal_step: 1e-4 * scale,
+        }
+    }
+
+    /// The hit epsilon at distance t.
+    pub fn eps(&self, t: f32) -> f32 {
+        self.min_eps.max(0.5 * self.pixel_cone * t)
+    }
+}
+
+/// Distance along the ray to the first surface, or `None` for a miss.
+pub fn raymarch(
+    f: &impl Fn(Vec3) -> f32,
+    origin: Vec3,
+    dir: Vec3,
+    policy: &StepPolicy,
+) -> Option<f32> {
+    let mut t = 0.0f32;
+    let mut d = f32::INFINITY;
+    for _ in 0..policy.max_steps {
+        d = f(origin + dir * t);
+        if d < policy.eps(t) {
+            return Some(t);
+        }
+        t += d;
+        if t > policy.t_max {
+            return None;
+        }
+    }
+    (d < 10.0 * policy.eps(t)).then_some(t)
+}
+
+/// The unit normal ∇f/|∇f| at `p` by central differences, and `p` projected onto the surface.
+pub fn surface_point(f: &impl Fn(Vec3) -> f32, p: Vec3, policy: &StepPolicy) -> (Vec3, Vec3) {
+    let g = crate::sdf::gradient(f, p, policy.normal_step);
+    let len = g.length();
+    let normal = if len > 0.0 && len.is_finite() {
+        g / len
+    } else {
+        Vec3::Y
+    };
+    (p - normal * f(p), normal)
+}
+
+/// 1 if the sun is visible from surface point `x` (normal `n`) along `to_sun`, else 0.
+pub fn sun_visibility(
+    f: &impl Fn(Vec3) -> f32,
+    x: Vec3,
+    n: Vec3,
+    to_sun: Vec3,
+    policy: &StepPolicy,
+) -> f32 {
+    let origin = x + n * (4.0 * policy.min_eps);
+    let mut t = 0.0f32;
+    for _ in 0..policy.max_steps {
+        let d = f(origin + to_sun * t);
+        if d < policy.min_eps {
+            return 0.0;
+        }
+        t += d;
+        if t > policy.t_max {
+            break;
+        }
+    }
+    1.0
+}
+
+/// The primary ray through the centre of pixel (x, y), in f32 from the f64 camera.
+pub fn camera_ray(camera: &Camera, width: u32, height: u32, x: u32, y: u32) -> (Vec3, Vec3) {
+    let (right, up, forward) = camera.frame();
+    let tan = (0.5 * camera.fov_y).to_radians().tan() as f32;
+    let aspect = width as f32 / height as f32;
+    let sx = (2.0 * (x as f32 + 0.5) / width as f32 - 1.0) * aspect * tan;
+    let sy = (1.0 - 2.0 * (y as f32 + 0.5) / height as f32) * tan;
+    let dir = (forward.as_vec3() + right.as_vec3() * sx + up.as_vec3() * sy).normalize();
+    (camera.position.as_vec3(), dir)
+}

@@ -1,0 +1,365 @@
+//! The `sdf-vao` command line: render, check and probe scene files.
+//!
+//! Exit codes: 0 success; 1 a failure while rendering or writing; 2 bad input (a scene file,
+//! a flag, a path that cannot be read).
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+use clap::{Parser, Subcommand, ValueEnum};
+use glam::DVec3;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use sdf_vao::ao::AoMethod;
+use sdf_vao::output::{self, BitDepth, Channel, FileFormat};
+use sdf_vao::scene::{ImageSize, MAX_SAMPLES, Scene};
+
+#[derive(Parser)]
+#[command(
+    name = "sdf-vao",
+    version,
+    about = "Raymarch SDF scenes and shade them with volumetric ambient occlusion"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene file to PNG (8 or 16 bit) or EXR.
+    Render(RenderArgs),
+    /// Validate scene files; print every error and exit 2 if any file is invalid.
+    Check {
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+    },
+    /// Print f, ∇f and the AO of every method at one surface point.
+    Probe(ProbeArgs),
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    scene: PathBuf,
+    /// Output file (.png or .exr); default: the scene's name with .png, here.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// AO method, overriding the scene's [ao] method.
+    #[arg(long, value_enum)]
+    method: Option<Method>,
+    /// Sample count n, overriding the scene.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SAMPLES as i64))]
+    samples: Option<u32>,
+    /// AO radius R in scene units, overriding the scene.
+    #[arg(long, value_parser = parse_radius)]
+    radius: Option<f64>,
+    /// Image size WxH, overriding the scene, e.g. 800x600.
+    #[arg(long, value_parser = parse_size)]
+    size: Option<ImageSize>,
+    /// Write the AO term as grey instead of the shaded image.
+    #[arg(long)]
+    ao_only: bool,
+    /// Bits per PNG channel.
+    #[arg(long, default_value_t = 8, value_parser = parse_bit_depth)]
+    bit_depth: u8,
+    /// No progress bar or notices.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(clap::Args)]
+struct ProbeArgs {
+    scene: PathBuf,
+    /// The surface point, X,Y,Z.
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    point: DVec3,
+    /// The outward normal there, NX,NY,NZ (normalised here).
+    #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
+    normal: DVec3,
+    #[arg(long, value_parser = parse_radius)]
+    radius: Option<f64>,
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SAMPLES as i64))]
+    samples: Option<u32>,
+    /// One JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Backend {
+    Cpu,
+    Gpu,
+    /// The GPU when an adapter exists, else the CPU.
+    Auto,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Method {
+    Volumetric,
+    Containment,
+    Raytraced,
+    Exact,
+    None,
+}
+
+impl From<Method> for AoMethod {
+    fn from(m: Method) -> Self {
+        match m {
+            Method::Volumetric => AoMethod::Volumetric,
+            Method::Containment => AoMethod::Containment,
+            Method::Raytraced => AoMethod::Raytraced,
+            Method::Exact => AoMethod::Exact,
+            Method::None => AoMethod::None,
+        }
+    }
+}
+
+fn parse_radius(s: &str) -> Result<f64, String> {
+    let r: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if !r.is_finite() || r <= 0.0 {
+        return Err(format!(
+            "the radius must be finite and greater than 0, found {s}"
+        ));
+    }
+    Ok(r)
+}
+
+fn parse_size(s: &str) -> Result<ImageSize, String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}` is not a size: write WxH, e.g. 800x600"))?;
+    let side = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{v}` in `{s}` is not a whole number of pixels"))
+    };
+    ImageSize::new(side(w)?, side(h)?)
+}
+
+fn parse_bit_depth(s: &str) -> Result<u8, String> {
+    match s {
+        "8" => Ok(8),
+        "16" => Ok(16),
+        _ => Err(format!("bit depth must be 8 or 16, found {s}")),
+    }
+}
+
+fn parse_vec3(s: &str) -> Result<DVec3, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "`{s}` is not X,Y,Z: give three comma-separated numbers"
+        ));
+    }
+    let mut v = [0.0; 3];
+    for (slot, p) in v.iter_mut().zip(&parts) {
+        let x: f64 = p
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{p}` is not a number"))?;
+        if !x.is_finite() {
+            return Err(format!("`{p}` is not finite"));
+        }
+        *slot = x;
+    }
+    Ok(DVec3::from_array(v))
+}
+
+/// A failure with its exit code.
+struct Failure {
+    code: u8,
+    message: String,
+}
+
+impl Failure {
+    fn input(message: impl Into<String>) -> Self {
+        Self {
+            code: 2,
+            message: message.into(),
+        }
+    }
+    fn runtime(message: impl Into<String>) -> Self {
+        Self {
+            code: 1,
+            message: message.into(),
+        }
+    }
+}
+
+fn load(path: &Path) -> Result<Scene, Failure> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| Failure::input(format!("cannot read scene `{}`: {e}", path.display())))?;
+    sdf_vao::parse(&path.display().to_string(), &text).map_err(|e| Failure::input(e.to_string()))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(args) => render(args),
+        Command::Check { scenes } => check(&scenes),
+        Command::Probe(args) => probe(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            if !f.message.is_empty() {
+                eprintln!("{}", f.message);
+            }
+            ExitCode::from(f.code)
+        }
+    }
+}
+
+fn check(paths: &[PathBuf]) -> Result<(), Failure> {
+    let mut bad = 0;
+    for p in paths {
+        match load(p) {
+            Ok(_) => println!("{}: ok", p.display()),
+            Err(f) => {
+                eprintln!("{}", f.message);
+                bad += 1;
+            }
+        }
+    }
+    if bad > 0 {
+        return Err(Failure::input(""));
+    }
+    Ok(())
+}
+
+fn render(args: RenderArgs) -> Result<(), Failure> {
+    let mut scene = load(&args.scene)?;
+    if let Some(m) = args.method {
+        scene.ao.method = m.into();
+    }
+    if let Some(n) = args.samples {
+        scene.ao.samples = n;
+    }
+    if let Some(r) = args.radius {
+        scene.ao.radius = r;
+    }
+    if let Some(size) = args.size {
+        scene.image = size;
+    }
+    let out = match args.output {
+        Some(p) => p,
+        None => PathBuf::from(format!(
+            "{}.png",
+            args.scene
+                .file_stem()
+                .map_or("render".into(), |s| s.to_string_lossy())
+        )),
+    };
+    let format = FileFormat::from_path(&out).map_err(Failure::input)?;
+    match args.backend {
+        Backend::Gpu => {
+            return Err(Failure::runtime(
+                "the GPU backend is not available in this build; use --backend cpu",
+            ));
+        }
+        Backend::Auto | Backend::Cpu => {}
+    }
+
+    let total = scene.image.width as u64 * scene.image.height as u64;
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} rendering [{bar:40}] {percent}% ({eta} left)")
+            .map_err(|e| Failure::runtime(e.to_string()))?
+            .progress_chars("=> "),
+    );
+    let show = !args.quiet && std::io::stderr().is_terminal();
+    let start = Instant::now();
+    let shown = std::sync::atomic::AtomicBool::new(false);
+    let progress = |n: u64| {
+        bar.inc(n);
+        // Only renders longer than about a second get a bar.
+        if show
+            && start.elapsed() > Duration::from_secs(1)
+            && !shown.swap(true, std::sync::atomic::Ordering::Relaxed)
+        {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+    };
+    let frame = sdf_vao::cpu::render(&scene, &progress);
+    bar.finish_and_clear();
+
+    let channel = if args.ao_only {
+        Channel::AoOnly
+    } else {
+        Channel::Color
+    };
+    let depth = if args.bit_depth == 16 {
+        BitDepth::Sixteen
+    } else {
+        BitDepth::Eight
+    };
+    let bytes = output::encode(&frame, channel, format, depth).map_err(Failure::runtime)?;
+    output::write_atomic(&out, &bytes)
+        .map_err(|e| Failure::runtime(format!("cannot write `{}`: {e}", out.display())))?;
+    if !args.quiet {
+        eprintln!(
+            "wrote {} ({}x{}, {}, {:.2} s)",
+            out.display(),
+            frame.width,
+            frame.height,
+            scene.ao.method.name(),
+            start.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+fn probe(args: ProbeArgs) -> Result<(), Failure> {
+    let mut scene = load(&args.scene)?;
+    if let Some(r) = args.radius {
+        scene.ao.radius = r;
+    }
+    if let Some(n) = args.samples {
+        scene.ao.samples = n;
+    }
+    let normal = args
+        .normal
+        .try_normalize()
+        .ok_or_else(|| Failure::input("--normal must be a non-zero vector"))?;
+    let report = sdf_vao::probe::probe(&scene, args.point, normal);
+    if args.json {
+        println!("{}", report.to_json());
+    } else {
+        let g = report.gradient;
+        println!("f = {:.6}", report.f);
+        println!(
+            "gradient = [{:.6}, {:.6}, {:.6}] (|∇f| = {:.6})",
+            g.x,
+            g.y,
+            g.z,
+            g.length()
+        );
+        println!(
+            "R = {}, n = {}, membership = {}",
+            scene.ao.radius,
+            scene.ao.samples,
+            scene.ao.membership.name()
+        );
+        for (name, v) in [
+            ("volumetric (wis, normal axis)", report.volumetric),
+            (
+                "volumetric (analytic, normal axis)",
+                report.volumetric_analytic,
+            ),
+            ("volumetric (wis, view axis)", report.volumetric_view),
+            ("containment", report.containment),
+            ("raytraced", report.raytraced),
+            ("exact", report.exact),
+        ] {
+            println!("{name:<36} {v:.4}");
+        }
+    }
+    Ok(())
+}

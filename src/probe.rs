@@ -1,0 +1,73 @@
+//! `probe`: the field and every AO method at one surface point, for checking numbers by hand.
+
+use glam::DVec3;
+
+use crate::ao::{AoMethod, AoParams, Axis, Normalization};
+use crate::cpu::ao_at;
+use crate::scene::Scene;
+use crate::sdf::{gradient, scene_distance};
+
+/// What `sdf-vao probe` prints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProbeReport {
+    pub f: f64,
+    pub gradient: DVec3,
+    /// Volumetric AO, WIS, normal axis.
+    pub volumetric: f64,
+    /// Volumetric AO, analytic normalisation (Eq. 8), normal axis.
+    pub volumetric_analytic: f64,
+    /// Volumetric AO, WIS, pipes along the ray from the scene's camera.
+    pub volumetric_view: f64,
+    pub containment: f64,
+    pub raytraced: f64,
+    pub exact: f64,
+}
+
+/// Evaluates every method at `point` with unit `normal`, using the scene's `[ao]` settings
+/// (radius, samples, membership, rays, chords). No interleaving rotation is applied.
+pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
+    let f = |p: DVec3| scene_distance(&scene.objects, p);
+    let h = 1e-6 * (1.0 + point.length()).max(scene.camera.scale());
+    let x = point.as_vec3();
+    let n = normal.as_vec3();
+    let view = (point - scene.camera.position)
+        .normalize_or(-normal)
+        .as_vec3();
+    let run = |method: AoMethod, normalization: Normalization, axis: Axis| {
+        let mut settings = scene.ao.clone();
+        settings.method = method;
+        settings.normalization = normalization;
+        settings.axis = axis;
+        let params = AoParams::new(&settings);
+        ao_at(scene, &params, x, n, view, [1.0, 0.0]) as f64
+    };
+    use AoMethod::*;
+    ProbeReport {
+        f: f(point),
+        gradient: gradient(f, point, h),
+        volumetric: run(Volumetric, Normalization::Wis, Axis::Normal),
+        volumetric_analytic: run(Volumetric, Normalization::Analytic, Axis::Normal),
+        volumetric_view: run(Volumetric, Normalization::Wis, Axis::View),
+        containment: run(Containment, Normalization::Wis, Axis::Normal),
+        raytraced: run(Raytraced, Normalization::Wis, Axis::Normal),
+        exact: run(Exact, Normalization::Wis, Axis::Normal),
+    }
+}
+
+impl ProbeReport {
+    /// The JSON object of `probe --json`.
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({
+            "f": self.f,
+            "gradient": [self.gradient.x, self.gradient.y, self.gradient.z],
+            "ao": {
+                "volumetric": self.volumetric,
+                "volumetric_analytic": self.volumetric_analytic,
+                "volumetric_view": self.volumetric_view,
+                "containment": self.containment,
+                "raytraced": self.raytraced,
+                "exact": self.exact,
+            }
+        })
+    }
+}

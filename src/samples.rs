@@ -1,0 +1,161 @@
+//! The sample sets every backend uses: one source of truth, generated once in Rust.
+//!
+//! The GPU renderer uploads exactly these numbers; the CPU mirror reads them from the same
+//! [`SampleSet`]. Generation is deterministic (seeded), so two renders are identical.
+
+use std::f64::consts::PI;
+
+/// Number of interleaved rotations: one per pixel of a repeating 4×4 tile (Section 3.3).
+pub const ROTATION_COUNT: usize = 16;
+/// Side of the interleaving tile and of the box filter.
+pub const TILE: usize = 4;
+
+/// Points and radii for the volumetric and containment estimators.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampleSet {
+    /// Poisson-disk points in the unit disk, uniform by area (`(x_i, y_i)` of Eqs. 7–8).
+    pub disk: Vec<[f32; 2]>,
+    /// Stratified ξ_i in (0, 1), shuffled, for the containment test's radii r_i = μ⁻¹(ξ_i).
+    pub radius_xi: Vec<f32>,
+}
+
+impl SampleSet {
+    /// `n` samples from `seed`. Poisson-disk by Mitchell's best-candidate algorithm.
+    pub fn new(n: usize, seed: u64) -> Self {
+        let mut rng = SplitMix64(seed ^ 0x5dee_ce66_d1ce_5eed);
+        let mut points: Vec<[f64; 2]> = Vec::with_capacity(n);
+        const CANDIDATES: usize = 32;
+        for _ in 0..n {
+            let mut best = [0.0; 2];
+            let mut best_d2 = -1.0;
+            for _ in 0..CANDIDATES {
+                let c = uniform_disk(rng.next_f64(), rng.next_f64());
+                let d2 = points
+                    .iter()
+                    .map(|p| (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2))
+                    .fold(f64::INFINITY, f64::min);
+                if d2 > best_d2 {
+                    best_d2 = d2;
+                    best = c;
+                }
+            }
+            points.push(best);
+        }
+        let mut radius_xi: Vec<f32> = (0..n)
+            .map(|i| ((i as f64 + 0.5) / n as f64) as f32)
+            .collect();
+        for i in (1..n).rev() {
+            let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+            radius_xi.swap(i, j);
+        }
+        Self {
+            disk: points.iter().map(|p| [p[0] as f32, p[1] as f32]).collect(),
+            radius_xi,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.disk.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.disk.is_empty()
+    }
+}
+
+/// The 16 `(cos α, sin α)` rotations of the interleaving tile, indexed by `x % 4 + 4 (y % 4)`.
+/// Angles are spread so that neighbours in the tile differ by large angles.
+pub fn rotation_table() -> [[f32; 2]; ROTATION_COUNT] {
+    // A 4×4 Bayer matrix orders the 16 equally spaced angles over the tile.
+    const BAYER: [usize; ROTATION_COUNT] = [0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5];
+    let mut table = [[0.0; 2]; ROTATION_COUNT];
+    for (slot, &k) in table.iter_mut().zip(BAYER.iter()) {
+        let a = 2.0 * PI * k as f64 / ROTATION_COUNT as f64;
+        *slot = [a.cos() as f32, a.sin() as f32];
+    }
+    table
+}
+
+/// The rotation index of pixel (x, y).
+pub fn rotation_index(x: u32, y: u32) -> usize {
+    (x as usize % TILE) + TILE * (y as usize % TILE)
+}
+
+/// Area-uniform point in the unit disk from two uniforms.
+pub fn uniform_disk(u1: f64, u2: f64) -> [f64; 2] {
+    let r = u1.sqrt();
+    let a = 2.0 * PI * u2;
+    [r * a.cos(), r * a.sin()]
+}
+
+/// The `i`-th of `n` points of a Fibonacci spiral in the unit disk: area-stratified (one point
+/// per equal-area ring), deterministic. Lifted to the hemisphere it gives cosine-distributed
+/// directions (Malley's method).
+pub fn fibonacci_disk(i: usize, n: usize) -> [f64; 2] {
+    let golden = PI * (3.0 - 5f64.sqrt());
+    let r = ((i as f64 + 0.5) / n as f64).sqrt();
+    let a = golden * i as f64;
+    [r * a.cos(), r * a.sin()]
+}
+
+/// A small, fast, seedable generator (Steele et al.'s SplitMix64).
+#[derive(Clone, Debug)]
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sample_set_is_deterministic_and_inside_the_disk() {
+        let a = SampleSet::new(64, 7);
+        assert_eq!(a, SampleSet::new(64, 7));
+        assert_ne!(a, SampleSet::new(64, 8));
+        assert!(a.disk.iter().all(|p| p[0] * p[0] + p[1] * p[1] < 1.0));
+        assert!(a.radius_xi.iter().all(|&x| x > 0.0 && x < 1.0));
+    }
+
+    /// Best-candidate points keep a minimum spacing well above that of random points: for n
+    /// points in a unit disk, a Poisson-disk set reaches ~0.7–0.8 of the hexagonal packing
+    /// distance sqrt(2π / (√3 n)); independent random points get far below half of it.
+    #[test]
+    fn poisson_disk_points_are_spread() {
+        let n = 64;
+        let s = SampleSet::new(n, 1);
+        let mut min_d = f64::INFINITY;
+        for (i, p) in s.disk.iter().enumerate() {
+            for q in &s.disk[i + 1..] {
+                let d = (((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)) as f64).sqrt();
+                min_d = min_d.min(d);
+            }
+        }
+        let hex = (2.0 * PI / (3f64.sqrt() * n as f64)).sqrt();
+        assert!(min_d > 0.5 * hex, "min spacing {min_d} vs hexagonal {hex}");
+    }
+
+    #[test]
+    fn rotations_cover_sixteen_distinct_angles() {
+        let t = rotation_table();
+        for (i, a) in t.iter().enumerate() {
+            assert!((a[0] * a[0] + a[1] * a[1] - 1.0).abs() < 1e-6);
+            for b in &t[i + 1..] {
+                assert!((a[0] - b[0]).abs() + (a[1] - b[1]).abs() > 1e-3);
+            }
+        }
+    }
+}

@@ -1,0 +1,263 @@
+//! The scene model: what a parsed and validated scene file describes.
+//!
+//! Every value here has been checked by [`parse`]: lengths are positive and finite, normals are
+//! unit vectors, counts are within their limits. Code downstream (the CPU evaluator, codegen)
+//! can rely on that and never re-validates.
+
+mod error;
+mod parse;
+
+use glam::{DMat3, DVec3};
+
+pub use error::SceneError;
+pub use parse::{MAX_IMAGE_SIDE, MAX_NESTING, MAX_SAMPLES, parse};
+
+use crate::ao::{AoMethod, Axis, Membership, Normalization};
+
+/// Albedo of objects that set none.
+pub const DEFAULT_ALBEDO: [f32; 3] = [0.8, 0.8, 0.8];
+
+/// A validated scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    pub camera: Camera,
+    pub image: ImageSize,
+    pub ao: AoSettings,
+    pub lighting: Lighting,
+    /// Top-level objects, unioned.
+    pub objects: Vec<Object>,
+}
+
+/// A pinhole camera. `position != look_at`, and `up` is not parallel to the view direction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Camera {
+    pub position: DVec3,
+    pub look_at: DVec3,
+    pub up: DVec3,
+    /// Vertical field of view in degrees, in (0, 180).
+    pub fov_y: f64,
+}
+
+impl Camera {
+    /// Orthonormal camera frame: (right, up, forward).
+    pub fn frame(&self) -> (DVec3, DVec3, DVec3) {
+        let forward = (self.look_at - self.position).normalize();
+        let right = forward.cross(self.up).normalize();
+        let up = right.cross(forward);
+        (right, up, forward)
+    }
+
+    /// The scene's length scale for step and epsilon policies: the framing distance.
+    pub fn scale(&self) -> f64 {
+        (self.look_at - self.position).length()
+    }
+}
+
+/// Output image size, each side in `1..=MAX_IMAGE_SIDE`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ImageSize {
+    pub width: u32,
+    pub height: u32,
+}
+
+impl ImageSize {
+    /// A size from user input (a CLI flag), with the same limits as the scene file.
+    pub fn new(width: u32, height: u32) -> Result<Self, String> {
+        for (name, v) in [("width", width), ("height", height)] {
+            if v == 0 || v > MAX_IMAGE_SIDE {
+                return Err(format!(
+                    "image {name} {v} is out of range: it must be in 1..={MAX_IMAGE_SIDE}"
+                ));
+            }
+        }
+        Ok(Self { width, height })
+    }
+}
+
+/// The `[ao]` table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AoSettings {
+    pub method: AoMethod,
+    /// The neighbourhood radius R, in scene units; positive and finite.
+    pub radius: f64,
+    /// n, the sample count of the volumetric and containment estimators, in `1..=MAX_SAMPLES`.
+    pub samples: u32,
+    /// μ for the containment test and the ray-traced reference.
+    pub membership: Membership,
+    pub normalization: Normalization,
+    pub axis: Axis,
+    /// 4×4 interleaved rotations of the sample set plus the depth-aware box filter.
+    pub interleave: bool,
+    /// Rays per point of the ray-traced reference.
+    pub rays: u32,
+    /// Chords per side of the exact reference's polar grid (chords² chords in all).
+    pub chords: u32,
+    /// Seed of the Poisson-disk sample set.
+    pub seed: u64,
+}
+
+impl Default for AoSettings {
+    fn default() -> Self {
+        Self {
+            method: AoMethod::Volumetric,
+            radius: 1.0,
+            samples: 8,
+            membership: Membership::Cubic,
+            normalization: Normalization::Wis,
+            axis: Axis::Normal,
+            interleave: true,
+            rays: 256,
+            chords: 64,
+            seed: 1,
+        }
+    }
+}
+
+/// Sky radiance and an optional sun.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lighting {
+    pub sky: [f32; 3],
+    pub sun: Option<Sun>,
+}
+
+impl Default for Lighting {
+    fn default() -> Self {
+        Self {
+            sky: [1.0, 1.0, 1.0],
+            sun: None,
+        }
+    }
+}
+
+/// A directional light with hard shadows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sun {
+    /// Unit vector towards the sun.
+    pub direction: DVec3,
+    pub color: [f32; 3],
+}
+
+/// One node of the scene tree: a shape, where it is, and what modifies its distance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Object {
+    pub shape: Shape,
+    pub transform: Transform,
+    pub repeat: Option<Repeat>,
+    /// Subtracted from the local distance: inflates and rounds the shape.
+    pub round: Option<f64>,
+    /// Makes a shell of this thickness around the surface: `|d| - t`.
+    pub shell: Option<f64>,
+    pub albedo: Option<[f32; 3]>,
+}
+
+/// Rigid transform plus uniform scale; the point moves by the inverse.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Transform {
+    pub translate: DVec3,
+    /// Rows of the inverse (transposed) rotation matrix.
+    pub inverse_rotation_rows: [DVec3; 3],
+    pub scale: f64,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self {
+            translate: DVec3::ZERO,
+            inverse_rotation_rows: [DVec3::X, DVec3::Y, DVec3::Z],
+            scale: 1.0,
+        }
+    }
+}
+
+impl Transform {
+    /// From a translation, Euler angles in degrees (applied about x, then y, then z) and a scale.
+    pub fn new(translate: DVec3, rotate_degrees: DVec3, scale: f64) -> Self {
+        let r = DMat3::from_rotation_z(rotate_degrees.z.to_radians())
+            * DMat3::from_rotation_y(rotate_degrees.y.to_radians())
+            * DMat3::from_rotation_x(rotate_degrees.x.to_radians());
+        // The inverse of a rotation is its transpose: its rows are the columns of `r`.
+        Self {
+            translate,
+            inverse_rotation_rows: [r.x_axis, r.y_axis, r.z_axis],
+            scale,
+        }
+    }
+}
+
+/// Finite repetition: `count[i]` instances along axis i, `period[i]` apart, centred.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Repeat {
+    pub period: DVec3,
+    pub count: [u32; 3],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CsgOp {
+    Union,
+    Intersection,
+    /// The first child minus all the others.
+    Difference,
+}
+
+/// Primitives and combinations. All lengths positive and finite.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    Plane {
+        normal: DVec3,
+        offset: f64,
+    },
+    Sphere {
+        center: DVec3,
+        radius: f64,
+    },
+    Box {
+        center: DVec3,
+        half_extents: DVec3,
+    },
+    RoundBox {
+        center: DVec3,
+        half_extents: DVec3,
+        radius: f64,
+    },
+    Torus {
+        center: DVec3,
+        major_radius: f64,
+        minor_radius: f64,
+    },
+    Capsule {
+        a: DVec3,
+        b: DVec3,
+        radius: f64,
+    },
+    Cylinder {
+        center: DVec3,
+        radius: f64,
+        height: f64,
+    },
+    Cone {
+        center: DVec3,
+        height: f64,
+        radius_bottom: f64,
+        radius_top: f64,
+    },
+    Csg {
+        op: CsgOp,
+        children: Vec<Object>,
+        /// Smoothing width; `None` for the sharp operation.
+        k: Option<f64>,
+    },
+}
+
+impl Object {
+    /// An object with no transform or modifier.
+    pub fn plain(shape: Shape) -> Self {
+        Self {
+            shape,
+            transform: Transform::default(),
+            repeat: None,
+            round: None,
+            shell: None,
+            albedo: None,
+        }
+    }
+}

@@ -1,0 +1,810 @@
+//! TOML text → validated [`Scene`]. Every rejection carries the location of the offending key
+//! or value (pbrt-style: unknown keys are errors, never silently ignored).
+
+use std::ops::Range;
+
+use glam::DVec3;
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+use super::{
+    AoSettings, Camera, CsgOp, ImageSize, Lighting, Object, Repeat, Scene, SceneError, Shape, Sun,
+    Transform,
+};
+use crate::ao::{AoMethod, Axis, Membership, Normalization};
+
+/// Largest accepted image side, in pixels.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+/// Largest accepted sample count n.
+pub const MAX_SAMPLES: u32 = 1024;
+/// Deepest accepted nesting of `children`.
+pub const MAX_NESTING: usize = 16;
+const MAX_RAYS: u32 = 65536;
+const MAX_CHORDS: u32 = 1024;
+const MAX_REPEAT: u32 = 1024;
+
+type Span = Range<usize>;
+type Result<T> = std::result::Result<T, SceneError>;
+
+/// Parses and validates a scene. `file` names the source in error messages; nothing is read
+/// from the file system.
+pub fn parse(file: &str, text: &str) -> Result<Scene> {
+    let ctx = Ctx { file, text };
+    let root = DeTable::parse(text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        let message = e.message().trim().replace('\n', "; ");
+        ctx.err(span, format!("TOML syntax error: {message}"))
+    })?;
+    let root = Table {
+        ctx: &ctx,
+        map: root.get_ref(),
+        span: 0..0,
+        what: "the scene file".into(),
+    };
+    root.check_keys(&["camera", "image", "ao", "lighting", "object"])?;
+
+    let camera = match root.table("camera")? {
+        Some(t) => camera(&t)?,
+        None => return Err(ctx.err(0..0, "missing table [camera]")),
+    };
+    let image = match root.table("image")? {
+        Some(t) => image(&t)?,
+        None => ImageSize {
+            width: 320,
+            height: 240,
+        },
+    };
+    let ao = match root.table("ao")? {
+        Some(t) => ao(&t)?,
+        None => AoSettings::default(),
+    };
+    let lighting = match root.table("lighting")? {
+        Some(t) => lighting(&t)?,
+        None => Lighting::default(),
+    };
+    let objects = match root.tables("object")? {
+        Some((list, _)) if !list.is_empty() => list
+            .iter()
+            .map(|t| object(t, 1))
+            .collect::<Result<Vec<_>>>()?,
+        Some((_, span)) => {
+            return Err(ctx.err(
+                span,
+                "`object` is empty: a scene needs at least one [[object]]",
+            ));
+        }
+        None => return Err(ctx.err(0..0, "the scene has no [[object]]")),
+    };
+    Ok(Scene {
+        camera,
+        image,
+        ao,
+        lighting,
+        objects,
+    })
+}
+
+struct Ctx<'s> {
+    file: &'s str,
+    text: &'s str,
+}
+
+impl Ctx<'_> {
+    fn err(&self, span: Span, message: impl Into<String>) -> SceneError {
+        SceneError::at(self.file, self.text, span, message)
+    }
+}
+
+/// A TOML table being read, with what it is called in messages.
+struct Table<'a, 'i> {
+    ctx: &'a Ctx<'a>,
+    map: &'a DeTable<'i>,
+    /// Where a "missing key" error points: the table's header or inline braces.
+    span: Span,
+    what: String,
+}
+
+impl<'a, 'i> Table<'a, 'i> {
+    fn err(&self, span: Span, message: impl Into<String>) -> SceneError {
+        self.ctx.err(span, message)
+    }
+
+    /// Rejects keys outside `allowed`, suggesting the nearest allowed one.
+    fn check_keys(&self, allowed: &[&str]) -> Result<()> {
+        for (key, _) in self.map.iter() {
+            let name: &str = key.get_ref();
+            if !allowed.contains(&name) {
+                let mut msg = format!("unknown key `{name}` in {}", self.what);
+                if let Some(best) = did_you_mean(name, allowed) {
+                    msg.push_str(&format!("; did you mean `{best}`?"));
+                } else {
+                    msg.push_str(&format!("; expected one of: {}", allowed.join(", ")));
+                }
+                return Err(self.err(key.span(), msg));
+            }
+        }
+        Ok(())
+    }
+
+    fn get(&self, key: &str) -> Option<&'a Spanned<DeValue<'i>>> {
+        self.map.get(key)
+    }
+
+    fn missing(&self, key: &str) -> SceneError {
+        self.err(
+            self.span.clone(),
+            format!("missing key `{key}` in {}", self.what),
+        )
+    }
+
+    fn wrong_type(&self, key: &str, v: &Spanned<DeValue<'_>>, expected: &str) -> SceneError {
+        self.err(
+            v.span(),
+            format!(
+                "`{key}` must be {expected}, found {}",
+                v.get_ref().type_str()
+            ),
+        )
+    }
+
+    fn number(&self, key: &str) -> Result<Option<(f64, Span)>> {
+        let Some(v) = self.get(key) else {
+            return Ok(None);
+        };
+        let x = number_of(v.get_ref()).ok_or_else(|| self.wrong_type(key, v, "a number"))?;
+        if !x.is_finite() {
+            return Err(self.err(v.span(), format!("`{key}` must be finite, found {x}")));
+        }
+        Ok(Some((x, v.span())))
+    }
+
+    fn finite(&self, key: &str) -> Result<Option<f64>> {
+        Ok(self.number(key)?.map(|(x, _)| x))
+    }
+
+    fn positive(&self, key: &str) -> Result<Option<f64>> {
+        match self.number(key)? {
+            Some((x, span)) if x <= 0.0 => {
+                Err(self.err(span, format!("`{key}` must be greater than 0, found {x}")))
+            }
+            other => Ok(other.map(|(x, _)| x)),
+        }
+    }
+
+    fn req<T>(&self, key: &str, v: Option<T>) -> Result<T> {
+        v.ok_or_else(|| self.missing(key))
+    }
+
+    fn integer(&self, key: &str, lo: u64, hi: u64) -> Result<Option<(u64, Span)>> {
+        let Some(v) = self.get(key) else {
+            return Ok(None);
+        };
+        let DeValue::Integer(i) = v.get_ref() else {
+            return Err(self.wrong_type(key, v, "an integer"));
+        };
+        let n = parse_integer(&i.to_string());
+        match n {
+            Some(n) if n >= lo as i128 && n <= hi as i128 => Ok(Some((n as u64, v.span()))),
+            _ => Err(self.err(
+                v.span(),
+                format!("`{key}` = {i} is out of range: it must be in {lo}..={hi}"),
+            )),
+        }
+    }
+
+    fn u32_in(&self, key: &str, lo: u32, hi: u32) -> Result<Option<u32>> {
+        Ok(self
+            .integer(key, lo as u64, hi as u64)?
+            .map(|(n, _)| n as u32))
+    }
+
+    fn bool(&self, key: &str) -> Result<Option<bool>> {
+        match self.get(key) {
+            None => Ok(None),
+            Some(v) => match v.get_ref() {
+                DeValue::Boolean(b) => Ok(Some(*b)),
+                _ => Err(self.wrong_type(key, v, "true or false")),
+            },
+        }
+    }
+
+    fn array_of_numbers(&self, key: &str, len: usize) -> Result<Option<(Vec<f64>, Span)>> {
+        let Some(v) = self.get(key) else {
+            return Ok(None);
+        };
+        let expected = format!("an array of {len} numbers");
+        let DeValue::Array(items) = v.get_ref() else {
+            return Err(self.wrong_type(key, v, &expected));
+        };
+        if items.len() != len {
+            return Err(self.err(
+                v.span(),
+                format!("`{key}` must be {expected}, found {} elements", items.len()),
+            ));
+        }
+        let mut out = Vec::with_capacity(len);
+        for item in items {
+            let x = number_of(item.get_ref()).ok_or_else(|| {
+                self.err(
+                    item.span(),
+                    format!(
+                        "`{key}` must be {expected}, found an element of type {}",
+                        item.get_ref().type_str()
+                    ),
+                )
+            })?;
+            if !x.is_finite() {
+                return Err(self.err(item.span(), format!("`{key}` must be finite, found {x}")));
+            }
+            out.push(x);
+        }
+        Ok(Some((out, v.span())))
+    }
+
+    fn vec3(&self, key: &str) -> Result<Option<(DVec3, Span)>> {
+        Ok(self
+            .array_of_numbers(key, 3)?
+            .map(|(v, span)| (DVec3::new(v[0], v[1], v[2]), span)))
+    }
+
+    fn point(&self, key: &str) -> Result<Option<DVec3>> {
+        Ok(self.vec3(key)?.map(|(v, _)| v))
+    }
+
+    /// A non-zero vector, normalised.
+    fn direction(&self, key: &str) -> Result<Option<DVec3>> {
+        match self.vec3(key)? {
+            None => Ok(None),
+            Some((v, span)) => {
+                let len = v.length();
+                if len < 1e-12 || !len.is_finite() {
+                    Err(self.err(span, format!("`{key}` must be a non-zero vector")))
+                } else {
+                    Ok(Some(v / len))
+                }
+            }
+        }
+    }
+
+    fn positive_vec3(&self, key: &str) -> Result<Option<DVec3>> {
+        match self.vec3(key)? {
+            Some((v, span)) if v.min_element() <= 0.0 => Err(self.err(
+                span,
+                format!("every component of `{key}` must be greater than 0, found {v}"),
+            )),
+            other => Ok(other.map(|(v, _)| v)),
+        }
+    }
+
+    /// A colour with components in `[0, max]`.
+    fn color(&self, key: &str, max: f64) -> Result<Option<[f32; 3]>> {
+        match self.vec3(key)? {
+            None => Ok(None),
+            Some((v, span)) => {
+                if v.min_element() < 0.0 || v.max_element() > max {
+                    return Err(self.err(
+                        span,
+                        format!("every component of `{key}` must be in [0, {max}], found {v}"),
+                    ));
+                }
+                Ok(Some([v.x as f32, v.y as f32, v.z as f32]))
+            }
+        }
+    }
+
+    fn string(&self, key: &str) -> Result<Option<(&'a str, Span)>> {
+        match self.get(key) {
+            None => Ok(None),
+            Some(v) => match v.get_ref() {
+                DeValue::String(s) => Ok(Some((s.as_ref(), v.span()))),
+                _ => Err(self.wrong_type(key, v, "a string")),
+            },
+        }
+    }
+
+    /// One of `names`, by index.
+    fn choice(&self, key: &str, names: &[&str]) -> Result<Option<usize>> {
+        let Some((s, span)) = self.string(key)? else {
+            return Ok(None);
+        };
+        if let Some(i) = names.iter().position(|n| *n == s) {
+            return Ok(Some(i));
+        }
+        let mut msg = format!("unknown {key} \"{s}\"");
+        match did_you_mean(s, names) {
+            Some(best) => msg.push_str(&format!("; did you mean \"{best}\"?")),
+            None => msg.push_str(&format!("; expected one of: {}", names.join(", "))),
+        }
+        Err(self.err(span, msg))
+    }
+
+    fn table(&self, key: &str) -> Result<Option<Table<'a, 'i>>> {
+        let Some(v) = self.get(key) else {
+            return Ok(None);
+        };
+        let DeValue::Table(map) = v.get_ref() else {
+            return Err(self.wrong_type(key, v, "a table"));
+        };
+        Ok(Some(Table {
+            ctx: self.ctx,
+            map,
+            span: self.key_span(key).unwrap_or_else(|| v.span()),
+            what: format!("[{key}]"),
+        }))
+    }
+
+    /// An array of tables (`[[key]]` or `key = [{...}, ...]`), and the array's span.
+    fn tables(&self, key: &str) -> Result<Option<(Vec<Table<'a, 'i>>, Span)>> {
+        let Some(v) = self.get(key) else {
+            return Ok(None);
+        };
+        let DeValue::Array(items) = v.get_ref() else {
+            return Err(self.wrong_type(key, v, "an array of tables"));
+        };
+        let mut out = Vec::with_capacity(items.len());
+        for (i, item) in items.iter().enumerate() {
+            let DeValue::Table(map) = item.get_ref() else {
+                return Err(self.err(
+                    item.span(),
+                    format!(
+                        "every element of `{key}` must be a table, found {}",
+                        item.get_ref().type_str()
+                    ),
+                ));
+            };
+            out.push(Table {
+                ctx: self.ctx,
+                map,
+                span: item.span(),
+                what: format!("{key} #{}", i + 1),
+            });
+        }
+        Ok(Some((out, self.key_span(key).unwrap_or_else(|| v.span()))))
+    }
+
+    fn key_span(&self, key: &str) -> Option<Span> {
+        self.map
+            .iter()
+            .find(|(k, _)| k.get_ref().as_ref() == key)
+            .map(|(k, _)| k.span())
+    }
+}
+
+fn number_of(v: &DeValue<'_>) -> Option<f64> {
+    match v {
+        DeValue::Float(f) => Some(f.to_string().replace('_', "").parse().unwrap_or(f64::NAN)),
+        DeValue::Integer(i) => parse_integer(&i.to_string()).map(|n| n as f64),
+        _ => None,
+    }
+}
+
+fn parse_integer(s: &str) -> Option<i128> {
+    let s = s.replace('_', "");
+    let (neg, digits) = match s.strip_prefix('-') {
+        Some(rest) => (true, rest),
+        None => (false, s.strip_prefix('+').unwrap_or(&s)),
+    };
+    let (radix, digits) = match digits.get(..2) {
+        Some("0x") => (16, &digits[2..]),
+        Some("0o") => (8, &digits[2..]),
+        Some("0b") => (2, &digits[2..]),
+        _ => (10, digits),
+    };
+    let n = i128::from_str_radix(digits, radix).ok()?;
+    Some(if neg { -n } else { n })
+}
+
+fn did_you_mean<'n>(word: &str, names: &[&'n str]) -> Option<&'n str> {
+    names
+        .iter()
+        .map(|n| (strsim::damerau_levenshtein(word, n), *n))
+        .filter(|(d, n)| *d <= 2.max(n.len() / 3))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, n)| n)
+}
+
+fn camera(t: &Table) -> Result<Camera> {
+    t.check_keys(&["position", "look_at", "up", "fov_y"])?;
+    let position = t.req("position", t.point("position")?)?;
+    let (look_at, look_span) = t.req("look_at", t.vec3("look_at")?)?;
+    let up = t.direction("up")?.unwrap_or(DVec3::Y);
+    let fov_y = match t.number("fov_y")? {
+        Some((f, span)) if f <= 0.0 || f >= 180.0 => {
+            return Err(t.err(
+                span,
+                format!("`fov_y` = {f} is out of range: it must be in (0, 180) degrees"),
+            ));
+        }
+        Some((f, _)) => f,
+        None => 45.0,
+    };
+    let view = look_at - position;
+    if view.length() < 1e-9 * (1.0 + position.length()) {
+        return Err(t.err(look_span, "`look_at` must differ from `position`"));
+    }
+    if view.normalize().cross(up).length() < 1e-6 {
+        return Err(t.err(
+            look_span,
+            "the view direction is parallel to `up`: set `up` to another direction",
+        ));
+    }
+    Ok(Camera {
+        position,
+        look_at,
+        up,
+        fov_y,
+    })
+}
+
+fn image(t: &Table) -> Result<ImageSize> {
+    t.check_keys(&["width", "height"])?;
+    let width = t.req("width", t.u32_in("width", 1, MAX_IMAGE_SIDE)?)?;
+    let height = t.req("height", t.u32_in("height", 1, MAX_IMAGE_SIDE)?)?;
+    Ok(ImageSize { width, height })
+}
+
+const METHODS: [&str; 5] = ["volumetric", "containment", "raytraced", "exact", "none"];
+
+fn ao(t: &Table) -> Result<AoSettings> {
+    t.check_keys(&[
+        "method",
+        "radius",
+        "samples",
+        "membership",
+        "tau",
+        "normalization",
+        "axis",
+        "interleave",
+        "rays",
+        "chords",
+        "seed",
+    ])?;
+    let d = AoSettings::default();
+    let method = t
+        .choice("method", &METHODS)?
+        .map_or(d.method, |i| AoMethod::ALL[i]);
+    let tau = t.positive("tau")?;
+    let membership = match t.choice("membership", &Membership::NAMES)? {
+        None => d.membership,
+        Some(0) => Membership::Step,
+        Some(1) => Membership::Linear,
+        Some(2) => Membership::Sqrt,
+        Some(3) => Membership::Cubic,
+        Some(_) => Membership::Exponential {
+            tau: tau.unwrap_or(1.0),
+        },
+    };
+    if tau.is_some() && !matches!(membership, Membership::Exponential { .. }) {
+        let span = t.key_span("tau").unwrap_or(0..0);
+        return Err(t.err(span, "`tau` is only used with membership = \"exponential\""));
+    }
+    Ok(AoSettings {
+        method,
+        radius: t.positive("radius")?.unwrap_or(d.radius),
+        samples: t.u32_in("samples", 1, MAX_SAMPLES)?.unwrap_or(d.samples),
+        membership,
+        normalization: match t.choice("normalization", &Normalization::NAMES)? {
+            None => d.normalization,
+            Some(0) => Normalization::Wis,
+            Some(_) => Normalization::Analytic,
+        },
+        axis: match t.choice("axis", &Axis::NAMES)? {
+            None => d.axis,
+            Some(0) => Axis::View,
+            Some(_) => Axis::Normal,
+        },
+        interleave: t.bool("interleave")?.unwrap_or(d.interleave),
+        rays: t.u32_in("rays", 1, MAX_RAYS)?.unwrap_or(d.rays),
+        chords: t.u32_in("chords", 8, MAX_CHORDS)?.unwrap_or(d.chords),
+        seed: t
+            .integer("seed", 0, u32::MAX as u64)?
+            .map_or(d.seed, |(s, _)| s),
+    })
+}
+
+fn lighting(t: &Table) -> Result<Lighting> {
+    t.check_keys(&["sky", "sun"])?;
+    let sun = match t.table("sun")? {
+        None => None,
+        Some(s) => {
+            s.check_keys(&["direction", "color"])?;
+            Some(Sun {
+                direction: s.req("direction", s.direction("direction")?)?,
+                color: s.color("color", 1e4)?.unwrap_or([1.0; 3]),
+            })
+        }
+    };
+    Ok(Lighting {
+        sky: t.color("sky", 1e4)?.unwrap_or([1.0; 3]),
+        sun,
+    })
+}
+
+const COMMON_KEYS: [&str; 8] = [
+    "type",
+    "albedo",
+    "translate",
+    "rotate",
+    "scale",
+    "round",
+    "shell",
+    "repeat",
+];
+
+const TYPES: [&str; 11] = [
+    "plane",
+    "sphere",
+    "box",
+    "round_box",
+    "torus",
+    "capsule",
+    "cylinder",
+    "cone",
+    "union",
+    "intersection",
+    "difference",
+];
+
+fn object(t: &Table, depth: usize) -> Result<Object> {
+    let Some((kind, kind_span)) = t.string("type")? else {
+        return Err(t.missing("type"));
+    };
+    let Some(kind_index) = TYPES.iter().position(|n| *n == kind) else {
+        let mut msg = format!("unknown object type \"{kind}\"");
+        match did_you_mean(kind, &TYPES) {
+            Some(best) => msg.push_str(&format!("; did you mean \"{best}\"?")),
+            None => msg.push_str(&format!("; expected one of: {}", TYPES.join(", "))),
+        }
+        return Err(t.err(kind_span, msg));
+    };
+    let kind = TYPES[kind_index];
+    let specific: &[&str] = match kind {
+        "plane" => &["normal", "offset"],
+        "sphere" => &["center", "radius"],
+        "box" => &["center", "half_extents"],
+        "round_box" => &["center", "half_extents", "radius"],
+        "torus" => &["center", "major_radius", "minor_radius"],
+        "capsule" => &["a", "b", "radius"],
+        "cylinder" => &["center", "radius", "height"],
+        "cone" => &["center", "height", "radius_bottom", "radius_top"],
+        _ => &["children", "k"],
+    };
+    let allowed: Vec<&str> = COMMON_KEYS.iter().chain(specific).copied().collect();
+    let t = Table {
+        ctx: t.ctx,
+        map: t.map,
+        span: t.span.clone(),
+        what: format!("{} ({kind})", t.what),
+    };
+    t.check_keys(&allowed)?;
+
+    let center = || -> Result<DVec3> { Ok(t.point("center")?.unwrap_or(DVec3::ZERO)) };
+    let shape = match kind {
+        "plane" => Shape::Plane {
+            normal: t.req("normal", t.direction("normal")?)?,
+            offset: t.finite("offset")?.unwrap_or(0.0),
+        },
+        "sphere" => Shape::Sphere {
+            center: center()?,
+            radius: t.req("radius", t.positive("radius")?)?,
+        },
+        "box" => Shape::Box {
+            center: center()?,
+            half_extents: t.req("half_extents", t.positive_vec3("half_extents")?)?,
+        },
+        "round_box" => {
+            let half_extents = t.req("half_extents", t.positive_vec3("half_extents")?)?;
+            let radius = t.req("radius", t.positive("radius")?)?;
+            if radius > half_extents.min_element() {
+                let span = t.key_span("radius").unwrap_or(t.span.clone());
+                return Err(t.err(
+                    span,
+                    format!(
+                        "`radius` = {radius} must not exceed the smallest half extent {}",
+                        half_extents.min_element()
+                    ),
+                ));
+            }
+            Shape::RoundBox {
+                center: center()?,
+                half_extents,
+                radius,
+            }
+        }
+        "torus" => {
+            let major = t.req("major_radius", t.positive("major_radius")?)?;
+            let minor = t.req("minor_radius", t.positive("minor_radius")?)?;
+            if minor > major {
+                let span = t.key_span("minor_radius").unwrap_or(t.span.clone());
+                return Err(t.err(
+                    span,
+                    format!("`minor_radius` = {minor} must not exceed `major_radius` = {major}"),
+                ));
+            }
+            Shape::Torus {
+                center: center()?,
+                major_radius: major,
+                minor_radius: minor,
+            }
+        }
+        "capsule" => {
+            let a = t.req("a", t.point("a")?)?;
+            let (b, b_span) = t.req("b", t.vec3("b")?)?;
+            if (a - b).length() < 1e-9 {
+                return Err(t.err(b_span, "capsule end `b` must differ from `a`"));
+            }
+            Shape::Capsule {
+                a,
+                b,
+                radius: t.req("radius", t.positive("radius")?)?,
+            }
+        }
+        "cylinder" => Shape::Cylinder {
+            center: center()?,
+            radius: t.req("radius", t.positive("radius")?)?,
+            height: t.req("height", t.positive("height")?)?,
+        },
+        "cone" => {
+            let height = t.req("height", t.positive("height")?)?;
+            let radius = |key: &str| -> Result<f64> {
+                match t.number(key)? {
+                    Some((r, span)) if r < 0.0 => {
+                        Err(t.err(span, format!("`{key}` must not be negative, found {r}")))
+                    }
+                    Some((r, _)) => Ok(r),
+                    None => Ok(0.0),
+                }
+            };
+            let radius_bottom = radius("radius_bottom")?;
+            let radius_top = radius("radius_top")?;
+            if radius_bottom == 0.0 && radius_top == 0.0 {
+                return Err(t.err(
+                    t.span.clone(),
+                    "a cone needs `radius_bottom` or `radius_top` greater than 0",
+                ));
+            }
+            Shape::Cone {
+                center: center()?,
+                height,
+                radius_bottom,
+                radius_top,
+            }
+        }
+        _ => {
+            let op = match kind {
+                "union" => CsgOp::Union,
+                "intersection" => CsgOp::Intersection,
+                _ => CsgOp::Difference,
+            };
+            let Some((children, children_span)) = t.tables("children")? else {
+                return Err(t.missing("children"));
+            };
+            if depth >= MAX_NESTING {
+                return Err(t.err(
+                    children_span,
+                    format!("objects are nested too deeply: at most {MAX_NESTING} levels"),
+                ));
+            }
+            let least = if op == CsgOp::Difference { 2 } else { 1 };
+            if children.len() < least {
+                return Err(t.err(
+                    children_span,
+                    format!(
+                        "{kind} needs at least {least} children, found {}",
+                        children.len()
+                    ),
+                ));
+            }
+            let children = children
+                .iter()
+                .map(|c| object(c, depth + 1))
+                .collect::<Result<Vec<_>>>()?;
+            Shape::Csg {
+                op,
+                children,
+                k: t.positive("k")?,
+            }
+        }
+    };
+
+    let repeat = match t.table("repeat")? {
+        None => None,
+        Some(r) => {
+            r.check_keys(&["period", "count"])?;
+            let (count, count_span) = r.req("count", r.array_of_numbers("count", 3)?)?;
+            let mut counts = [1u32; 3];
+            for (slot, c) in counts.iter_mut().zip(&count) {
+                if c.fract() != 0.0 || *c < 1.0 || *c > MAX_REPEAT as f64 {
+                    return Err(r.err(
+                        count_span,
+                        format!("every `count` must be a whole number in 1..={MAX_REPEAT}"),
+                    ));
+                }
+                *slot = *c as u32;
+            }
+            Some(Repeat {
+                period: r.req("period", r.positive_vec3("period")?)?,
+                count: counts,
+            })
+        }
+    };
+    let translate = t.point("translate")?.unwrap_or(DVec3::ZERO);
+    let rotate = t.point("rotate")?.unwrap_or(DVec3::ZERO);
+    let scale = t.positive("scale")?.unwrap_or(1.0);
+    Ok(Object {
+        shape,
+        transform: Transform::new(translate, rotate, scale),
+        repeat,
+        round: t.positive("round")?,
+        shell: t.positive("shell")?,
+        albedo: t.color("albedo", 1.0)?,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CORE: &str = r#"
+[camera]
+position = [0.0, 1.5, 4.0]
+look_at = [0.0, 0.5, 0.0]
+fov_y = 45.0
+
+[image]
+width = 320
+height = 240
+
+[ao]
+method = "volumetric"
+radius = 1.0
+samples = 8
+
+[[object]]
+type = "plane"
+normal = [0.0, 1.0, 0.0]
+offset = 0.0
+
+[[object]]
+type = "sphere"
+center = [0.0, 0.5, 0.0]
+radius = 0.5
+
+[[object]]
+type = "box"
+center = [1.5, 0.5, 0.0]
+half_extents = [0.5, 0.5, 0.5]
+"#;
+
+    #[test]
+    fn core_example_parses() {
+        let s = parse("core.toml", CORE).expect("valid");
+        assert_eq!(s.objects.len(), 3);
+        assert_eq!(
+            s.image,
+            ImageSize {
+                width: 320,
+                height: 240
+            }
+        );
+        assert_eq!(s.ao.samples, 8);
+        assert!(matches!(s.objects[1].shape, Shape::Sphere { radius, .. } if radius == 0.5));
+    }
+
+    #[test]
+    fn unknown_key_points_at_the_key() {
+        let text = CORE.replace("radius = 0.5", "radus = 0.5");
+        let e = parse("s.toml", &text).unwrap_err();
+        assert!(e.message.contains("did you mean `radius`"), "{e}");
+        assert_eq!(e.line_text, "radus = 0.5");
+        assert_eq!(e.column, 1);
+    }
+
+    #[test]
+    fn integers_in_every_radix_and_with_underscores() {
+        assert_eq!(parse_integer("1_024"), Some(1024));
+        assert_eq!(parse_integer("0x10"), Some(16));
+        assert_eq!(parse_integer("-0b11"), Some(-3));
+        assert_eq!(parse_integer("+7"), Some(7));
+    }
+}
