@@ -1,0 +1,302 @@
+//! Known-answer tests: the exact values of `../shared/notes/vao-math.md` ("Exact values for
+//! tests") against every estimator, and what the estimators should and should not get right.
+
+mod common;
+
+use common::*;
+use glam::{DVec3, Vec3};
+use sdf_vao::ao::{AoMethod, AoParams, Axis, Membership, Normalization};
+use sdf_vao::cpu::{Pipes, ao_volumetric};
+use sdf_vao::samples::rotation_table;
+use sdf_vao::sdf::scene_distance;
+
+/// `exact` against the closed forms: the notes checked those by Monte Carlo to ±0.002, and the
+/// 64×64 polar chord grid lands within 0.0007 of them on these cases (measured), so 0.002 is
+/// the notes' own accuracy.
+const EXACT_TOLERANCE: f64 = 0.002;
+
+#[test]
+fn exact_matches_the_ball_lens_volume() {
+    // (R, rho, s); the first is the notes' example, V = 0.4365.
+    let cases = [
+        (1.0, 0.5, 0.3),
+        (1.0, 1.0, 0.8),
+        (2.0, 0.5, 0.6),
+        (1.0, 0.25, 0.2),
+    ];
+    assert!(
+        (ball_exact(1.0, 0.5, 0.3) - 0.4365).abs() < 5e-5,
+        "closed form as in the notes"
+    );
+    for (radius, rho, s) in cases {
+        let scene = ball_on_floor(rho, radius);
+        let v = ao(
+            &scene,
+            AoMethod::Exact,
+            DVec3::new(s, 0.0, 0.0),
+            DVec3::Y,
+            8,
+        );
+        let want = ball_exact(radius, rho, s);
+        assert!(
+            (v - want).abs() <= EXACT_TOLERANCE,
+            "R={radius} rho={rho} s={s}: {v} vs {want}"
+        );
+    }
+}
+
+#[test]
+fn exact_matches_the_cavity() {
+    // (R, rho): r <= rho gives 1, beyond it (rho / r)^3.
+    for (radius, rho) in [(1.5, 1.0), (2.5, 1.0), (4.0, 1.0), (3.0, 0.5)] {
+        let scene = cavity(rho, radius);
+        let v = ao(
+            &scene,
+            AoMethod::Exact,
+            DVec3::new(0.0, -rho, 0.0),
+            DVec3::Y,
+            8,
+        );
+        let want = cavity_exact(radius, rho);
+        assert!(
+            (v - want).abs() <= EXACT_TOLERANCE,
+            "R={radius} rho={rho}: {v} vs {want}"
+        );
+    }
+}
+
+#[test]
+fn exact_matches_the_wedge() {
+    assert!(
+        (wedge_exact(1.0, 0.25) - 0.8438).abs() < 5e-5,
+        "closed form as in the notes"
+    );
+    for (radius, s) in [(1.0, 0.25), (1.0, 0.1), (1.0, 0.4), (2.0, 0.5)] {
+        let scene = wedge(radius);
+        let v = ao(
+            &scene,
+            AoMethod::Exact,
+            DVec3::new(s, 0.0, 0.0),
+            DVec3::Y,
+            8,
+        );
+        let want = wedge_exact(radius, s);
+        assert!(
+            (v - want).abs() <= EXACT_TOLERANCE,
+            "R={radius} s={s}: {v} vs {want}"
+        );
+    }
+}
+
+/// An open plane gives 1 for every method but the analytic normalisation, at several R and a
+/// tilted plane too. 1e-6 is the issue's bound; the methods compute sums of equal terms, so
+/// only rounding remains.
+#[test]
+fn plane_gives_one() {
+    let tilted = "[[object]]\ntype = \"plane\"\nnormal = [0.3, 1.0, -0.2]\noffset = 0.4\n";
+    for objects in [FLOOR, tilted] {
+        for radius in [0.05, 1.0, 7.0] {
+            let scene = scene(objects, radius);
+            let sdf_vao::scene::Shape::Plane { normal, offset } = scene.objects[0].shape else {
+                unreachable!("the scene is one plane")
+            };
+            let x = normal * offset + normal.any_orthonormal_vector() * 0.7;
+            for method in [
+                AoMethod::Volumetric,
+                AoMethod::Containment,
+                AoMethod::Raytraced,
+                AoMethod::Exact,
+            ] {
+                for axis in [Axis::Normal, Axis::View] {
+                    let v = ao_with(&scene, method, x, normal, 32, Normalization::Wis, axis);
+                    assert!(
+                        (v - 1.0).abs() <= 1e-6,
+                        "{method:?} {axis:?} R={radius}: {v}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Every membership of the containment test and the ray-traced reference gives 1 on a plane.
+#[test]
+fn plane_gives_one_for_every_membership() {
+    for membership in [
+        Membership::Step,
+        Membership::Linear,
+        Membership::Sqrt,
+        Membership::Cubic,
+        Membership::Exponential { tau: 3.0 },
+    ] {
+        let mut scene = scene(FLOOR, 1.0);
+        scene.ao.membership = membership;
+        for method in [AoMethod::Containment, AoMethod::Raytraced] {
+            let v = ao(&scene, method, DVec3::new(0.2, 0.0, -0.4), DVec3::Y, 16);
+            assert!((v - 1.0).abs() <= 1e-6, "{method:?} {membership:?}: {v}");
+        }
+    }
+}
+
+/// The analytic normalisation (Eq. 8) is 1 only in expectation: on a plane each pipe adds
+/// (3/2)√(1 - ρ²), of mean 1 and standard deviation σ = (3/2)·√(1/2 - 4/9) = 0.354. A sum of n
+/// such terms lies within 3σ/√n of 1 for any sample set that is no worse than random.
+#[test]
+fn plane_analytic_normalisation_within_sampling_error() {
+    let sigma = 1.5 * (0.5f64 - 4.0 / 9.0).sqrt();
+    let scene = scene(FLOOR, 1.0);
+    for n in [1, 4, 8, 32, 128, 1024] {
+        let v = ao_with(
+            &scene,
+            AoMethod::Volumetric,
+            DVec3::ZERO,
+            DVec3::Y,
+            n,
+            Normalization::Analytic,
+            Axis::Normal,
+        );
+        let bound = 3.0 * sigma / (n as f64).sqrt();
+        // V is clamped to [0, 1], so only a shortfall can show.
+        assert!(v <= 1.0 && 1.0 - v <= bound, "n={n}: {v} (bound {bound})");
+    }
+}
+
+/// Error of the pipe estimator on the wedge, averaged over the 16 interleaving rotations and 7
+/// distances from the wall.
+fn wedge_mean_error(n: u32) -> (f64, f64) {
+    let scene = wedge(1.0);
+    let f = |p: Vec3| scene_distance(&scene.objects, p);
+    let mut settings = scene.ao.clone();
+    settings.samples = n;
+    let params = AoParams::new(&settings);
+    let (mut sum, mut worst, mut count) = (0.0, 0.0f64, 0);
+    for s in [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4] {
+        for rotation in rotation_table() {
+            let pipes = Pipes {
+                disk: &params.samples.disk,
+                rotation,
+                normalization: Normalization::Wis,
+                derivative_step: params.derivative_step,
+                parallel_eps: params.parallel_eps,
+            };
+            let x = Vec3::new(s as f32, 0.0, 0.0);
+            let v = ao_volumetric(&f, x, Vec3::Y, Vec3::Y, 1.0, &pipes) as f64;
+            let e = (v - wedge_exact(1.0, s)).abs();
+            sum += e;
+            worst = worst.max(e);
+            count += 1;
+        }
+    }
+    (sum / count as f64, worst)
+}
+
+/// On the wedge the linear model is exact, so only disk sampling errs. At n = 32 with the
+/// probe's orientation (no rotation) the three distances are within 0.03 (the issue's bound;
+/// measured 0.002–0.006); averaged over every rotation and 7 distances the mean error is
+/// within 0.03 too (measured 0.019), and it falls as n grows (measured 0.048, 0.025, 0.019,
+/// 0.013, 0.010 for n = 8…128).
+#[test]
+fn volumetric_on_wedge_converges() {
+    let scene = wedge(1.0);
+    for s in [0.1, 0.25, 0.4] {
+        let v = ao(
+            &scene,
+            AoMethod::Volumetric,
+            DVec3::new(s, 0.0, 0.0),
+            DVec3::Y,
+            32,
+        );
+        assert!((v - wedge_exact(1.0, s)).abs() <= 0.03, "s={s}: {v}");
+    }
+    let errors: Vec<f64> = [8, 16, 32, 64, 128]
+        .iter()
+        .map(|&n| wedge_mean_error(n).0)
+        .collect();
+    assert!(errors[2] <= 0.03, "mean error at n=32: {errors:?}");
+    for pair in errors.windows(2) {
+        assert!(
+            pair[1] < pair[0],
+            "error must shrink as n grows: {errors:?}"
+        );
+    }
+}
+
+/// On a curved occluder the one-step Taylor crossing is biased, and more samples do not remove
+/// it (notes: "What the estimators should and should not get right"). With a dense 60×60 disk
+/// grid the notes measured 0.316 (exact 0.4365) and 0.487 (exact 0.512); we reproduce both to
+/// 0.002 (measured 0.3155 and 0.4873). The bias is held at its measured size, from below and
+/// above, so that a change to the estimator that moves it is seen.
+#[test]
+fn volumetric_bias_on_the_ball_is_the_methods_own() {
+    for (rho, s, dense_want, bias_lo, bias_hi) in [
+        // (rho, s, notes' dense value, bias bounds around the measured 0.121 and 0.025)
+        (0.5, 0.3, 0.316, 0.11, 0.13),
+        (1.0, 0.8, 0.487, 0.015, 0.035),
+    ] {
+        let scene = ball_on_floor(rho, 1.0);
+        let f = |p: Vec3| scene_distance(&scene.objects, p);
+        let disk = dense_disk(60);
+        let pipes = Pipes {
+            disk: &disk,
+            rotation: [1.0, 0.0],
+            normalization: Normalization::Wis,
+            derivative_step: 1e-3,
+            parallel_eps: sdf_vao::ao::PARALLEL_EPS,
+        };
+        let x = Vec3::new(s as f32, 0.0, 0.0);
+        let dense = ao_volumetric(&f, x, Vec3::Y, Vec3::Y, 1.0, &pipes) as f64;
+        assert!(
+            (dense - dense_want).abs() <= 0.002,
+            "rho={rho}: dense {dense}"
+        );
+        let bias = ball_exact(1.0, rho, s) - dense;
+        assert!(
+            (bias_lo..=bias_hi).contains(&bias),
+            "rho={rho}: bias {bias}"
+        );
+        // n = 32 Poisson-disk points stay near the dense value: within the spread the wedge
+        // test measured for sampling at n = 32 (worst 0.063 over rotations and distances).
+        let v32 = ao(
+            &scene,
+            AoMethod::Volumetric,
+            DVec3::new(s, 0.0, 0.0),
+            DVec3::Y,
+            32,
+        );
+        assert!(
+            (v32 - dense).abs() <= 0.063,
+            "rho={rho}: n=32 {v32} vs dense {dense}"
+        );
+    }
+}
+
+/// The containment test under the single-crossing assumption estimates the ray-traced
+/// obscurance with the same membership. On the wedge (planar, single crossing) the two agree
+/// to within the containment test's own standard deviation √(O(1-O)/n) ≤ 1/(2√n), times 3.
+#[test]
+fn containment_estimates_raytraced_on_the_wedge() {
+    for membership in [Membership::Step, Membership::Linear, Membership::Cubic] {
+        let mut scene = wedge(1.0);
+        scene.ao.membership = membership;
+        let x = DVec3::new(0.2, 0.0, 0.0);
+        let n = 256;
+        let c = ao(&scene, AoMethod::Containment, x, DVec3::Y, n);
+        let r = ao(&scene, AoMethod::Raytraced, x, DVec3::Y, n);
+        assert!(
+            (c - r).abs() <= 3.0 / (2.0 * (n as f64).sqrt()),
+            "{membership:?}: {c} vs {r}"
+        );
+    }
+}
+
+/// Every estimator stays in [0, 1] at points around a busy scene.
+#[test]
+fn ao_in_unit_interval() {
+    let scene = ball_on_floor(0.5, 1.5);
+    for method in AoMethod::ALL {
+        for s in [0.0, 0.05, 0.3, 1.0] {
+            let v = ao(&scene, method, DVec3::new(s, 0.0, 0.1), DVec3::Y, 8);
+            assert!((0.0..=1.0).contains(&v), "{method:?} at {s}: {v}");
+        }
+    }
+}

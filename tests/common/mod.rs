@@ -1,0 +1,137 @@
+//! Helpers shared by the integration tests: analytic scenes and their exact values
+//! (`../shared/notes/vao-math.md`, "Exact values for tests").
+#![allow(dead_code)]
+
+use std::f64::consts::PI;
+
+use glam::{DVec3, Vec3};
+use sdf_vao::Scene;
+use sdf_vao::ao::{AoMethod, AoParams, Axis, Normalization};
+use sdf_vao::cpu::ao_at;
+
+/// A scene with the given objects (TOML `[[object]]` tables) and `[ao]` radius.
+pub fn scene(objects: &str, radius: f64) -> Scene {
+    let text = format!(
+        "[camera]\nposition = [0.0, 1.6, 3.5]\nlook_at = [0.0, 0.0, 0.0]\n\n[ao]\nradius = {radius}\n\n{objects}"
+    );
+    sdf_vao::parse("test.toml", &text).expect("test scene is valid")
+}
+
+pub const FLOOR: &str = "[[object]]\ntype = \"plane\"\nnormal = [0.0, 1.0, 0.0]\n";
+
+/// A ball of radius `rho` resting on the floor y = 0.
+pub fn ball_on_floor(rho: f64, radius: f64) -> Scene {
+    scene(
+        &format!(
+            "{FLOOR}\n[[object]]\ntype = \"sphere\"\ncenter = [0.0, {rho}, 0.0]\nradius = {rho}\n"
+        ),
+        radius,
+    )
+}
+
+/// Floor y = 0 meeting a wall solid for x < 0.
+pub fn wedge(radius: f64) -> Scene {
+    scene(
+        &format!("{FLOOR}\n[[object]]\ntype = \"plane\"\nnormal = [1.0, 0.0, 0.0]\n"),
+        radius,
+    )
+}
+
+/// A spherical cavity of radius `rho` centred at the origin, in solid rock.
+pub fn cavity(rho: f64, radius: f64) -> Scene {
+    scene(
+        &format!(
+            "[[object]]\ntype = \"difference\"\nchildren = [\n  {{ type = \"box\", half_extents = [50.0, 50.0, 50.0] }},\n  {{ type = \"sphere\", radius = {rho} }},\n]\n"
+        ),
+        radius,
+    )
+}
+
+/// Volume of the lens where balls of radii `r` and `rho` with centres `d` apart overlap.
+pub fn lens_volume(r: f64, rho: f64, d: f64) -> f64 {
+    if d >= r + rho {
+        0.0
+    } else if d <= (r - rho).abs() {
+        4.0 / 3.0 * PI * r.min(rho).powi(3)
+    } else {
+        PI * (r + rho - d).powi(2)
+            * (d * d + 2.0 * d * rho - 3.0 * rho * rho + 2.0 * d * r + 6.0 * r * rho - 3.0 * r * r)
+            / (12.0 * d)
+    }
+}
+
+/// Exact V on the floor at distance `s` from the contact point of a ball of radius `rho`.
+pub fn ball_exact(radius: f64, rho: f64, s: f64) -> f64 {
+    let r = radius / 2.0;
+    let d = (s * s + (rho - r).powi(2)).sqrt();
+    1.0 - lens_volume(r, rho, d) / (4.0 / 3.0 * PI * r.powi(3))
+}
+
+/// Exact V on the floor at distance `s` from the wall.
+pub fn wedge_exact(radius: f64, s: f64) -> f64 {
+    let r = radius / 2.0;
+    let cap = if s < r {
+        PI * (r - s).powi(2) * (2.0 * r + s) / 3.0
+    } else {
+        0.0
+    };
+    1.0 - cap / (4.0 / 3.0 * PI * r.powi(3))
+}
+
+/// Exact V on the wall of a cavity of radius `rho`.
+pub fn cavity_exact(radius: f64, rho: f64) -> f64 {
+    let r = radius / 2.0;
+    if r <= rho { 1.0 } else { (rho / r).powi(3) }
+}
+
+/// The AO of `method` at `x` with normal `n`, with the scene's settings and `samples`.
+pub fn ao(scene: &Scene, method: AoMethod, x: DVec3, n: DVec3, samples: u32) -> f64 {
+    ao_with(
+        scene,
+        method,
+        x,
+        n,
+        samples,
+        Normalization::Wis,
+        Axis::Normal,
+    )
+}
+
+pub fn ao_with(
+    scene: &Scene,
+    method: AoMethod,
+    x: DVec3,
+    n: DVec3,
+    samples: u32,
+    normalization: Normalization,
+    axis: Axis,
+) -> f64 {
+    let mut settings = scene.ao.clone();
+    settings.method = method;
+    settings.samples = samples;
+    settings.normalization = normalization;
+    settings.axis = axis;
+    let params = AoParams::new(&settings);
+    let view = (x - scene.camera.position).normalize().as_vec3();
+    ao_at(scene, &params, x.as_vec3(), n.as_vec3(), view, [1.0, 0.0]) as f64
+}
+
+/// A dense regular grid of `side × side` cells over the unit disk, the cell centres inside it:
+/// the pipe estimator with it has negligible sampling error.
+pub fn dense_disk(side: usize) -> Vec<[f32; 2]> {
+    let mut out = Vec::new();
+    for j in 0..side {
+        for i in 0..side {
+            let x = -1.0 + (2.0 * i as f64 + 1.0) / side as f64;
+            let y = -1.0 + (2.0 * j as f64 + 1.0) / side as f64;
+            if x * x + y * y < 1.0 {
+                out.push([x as f32, y as f32]);
+            }
+        }
+    }
+    out
+}
+
+pub fn vec3(v: DVec3) -> Vec3 {
+    v.as_vec3()
+}
