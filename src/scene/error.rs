@@ -78,7 +78,7 @@ mod tests {
     #[test]
     fn location_is_line_and_character_column() {
         let text = "a = 1\nbé = 2\n";
-        let e = SceneError::at("s.toml", text, 9..10, "bad");
+        let e = SceneError::at("s.toml", text, 10..11, "bad");
         assert_eq!((e.line, e.column), (2, 4));
         assert_eq!(e.line_text, "bé = 2");
         assert_eq!(e.to_string(), "s.toml:2:4: bad\n  |\n2 | bé = 2\n  |    ^");
