@@ -228,9 +228,10 @@ pub fn op_difference<S: Real>(a: S, b: S) -> S {
     a.max(-b)
 }
 
-/// Polynomial smooth minimum (Quilez) with blend width `k > 0`. Its result is below `min(a, b)`
-/// inside the blend, so it stays a lower bound of the exact distance only approximately: hg_sdf
-/// warns that smoothing breaks the Lipschitz bound.
+/// Polynomial smooth minimum (Quilez) with blend width `k > 0`. Inside the blend its result is
+/// below `min(a, b)`, so it is no longer an exact distance. Its gradient is a convex combination
+/// of the inputs' gradients, so it keeps their Lipschitz bound; hg_sdf's warning about broken
+/// bounds applies to other smooth minima (the exponential and power ones).
 pub fn op_smooth_union<S: Real>(a: S, b: S, k: S) -> S {
     let zero = S::lit(0.0);
     let h = (k - (a - b).abs()).max(zero) / k;

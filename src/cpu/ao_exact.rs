@@ -56,7 +56,7 @@ pub fn chord_free_length(
             (true, true) => free += z1 - z,
             (false, false) => {}
             (open_before, _) => {
-                let root = bisect(&at, z, z1, open_before);
+                let root = bisect(&at, z, z1, open_before, 1e-3 * min_step);
                 free += if open_before { root - z } else { z1 - root };
             }
         }
@@ -66,13 +66,10 @@ pub fn chord_free_length(
     free
 }
 
-/// The sign change of `f` in `[lo, hi]`, where `f(lo) ≥ 0` is `open_at_lo`.
-fn bisect(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, open_at_lo: bool) -> f64 {
-    for _ in 0..60 {
+/// The sign change of `f` in `[lo, hi]`, where `f(lo) ≥ 0` is `open_at_lo`, to `tolerance`.
+fn bisect(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, open_at_lo: bool, tolerance: f64) -> f64 {
+    while hi - lo > tolerance {
         let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
         if (f(mid) >= 0.0) == open_at_lo {
             lo = mid;
         } else {

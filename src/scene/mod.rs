@@ -145,7 +145,7 @@ pub struct Object {
     pub repeat: Option<Repeat>,
     /// Subtracted from the local distance: inflates and rounds the shape.
     pub round: Option<f64>,
-    /// Makes a shell of this thickness around the surface: `|d| - t`.
+    /// Hollows the shape into a wall around its surface, `|d| - t`: the wall is 2t thick.
     pub shell: Option<f64>,
     pub albedo: Option<[f32; 3]>,
 }
