@@ -67,7 +67,13 @@ pub fn chord_free_length(
 }
 
 /// The sign change of `f` in `[lo, hi]`, where `f(lo) ≥ 0` is `open_at_lo`, to `tolerance`.
-fn bisect(f: &impl Fn(f64) -> f64, mut lo: f64, mut hi: f64, open_at_lo: bool, tolerance: f64) -> f64 {
+fn bisect(
+    f: &impl Fn(f64) -> f64,
+    mut lo: f64,
+    mut hi: f64,
+    open_at_lo: bool,
+    tolerance: f64,
+) -> f64 {
     while hi - lo > tolerance {
         let mid = 0.5 * (lo + hi);
         if (f(mid) >= 0.0) == open_at_lo {
