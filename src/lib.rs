@@ -16,8 +16,10 @@
 //! - [`frame`], [`output`]: rendered pixels and their encoding.
 
 pub mod ao;
+pub mod codegen;
 pub mod cpu;
 pub mod frame;
+pub mod gpu;
 pub mod output;
 pub mod probe;
 pub mod samples;

@@ -32,7 +32,7 @@ pub trait Real:
     fn abs(self) -> Self;
     fn max(self, other: Self) -> Self;
     fn min(self, other: Self) -> Self;
-    fn round(self) -> Self;
+    fn floor(self) -> Self;
     fn clamp(self, lo: Self, hi: Self) -> Self {
         self.max(lo).min(hi)
     }
@@ -107,8 +107,8 @@ macro_rules! impl_real_vector {
                 <$s>::min(self, o)
             }
             #[inline]
-            fn round(self) -> Self {
-                <$s>::round(self)
+            fn floor(self) -> Self {
+                <$s>::floor(self)
             }
         }
         impl Vector for $v {
@@ -259,7 +259,8 @@ pub fn op_repeat<V: Vector>(p: V, period: V, count: V) -> V {
             return p;
         }
         let shifted = p + s * (n - one) * half;
-        let id = (shifted / s).round().clamp(zero, n - one);
+        // floor(x + 1/2), not round(): WGSL rounds halves to even, Rust away from zero.
+        let id = (shifted / s + half).floor().clamp(zero, n - one);
         shifted - s * id
     };
     V::new(

@@ -141,12 +141,14 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
                                 raymarch::surface_point(&field, o + dir * t, &policy);
                             let albedo = scene_material(&scene.objects, position).1;
                             let rotation = params.rotation_at(x, y);
+                            // As the GPU's AO pass does: the view ray to the projected point.
+                            let view = (position - o).normalize();
                             Sample {
                                 depth: (position - o).dot(forward),
                                 position,
                                 normal,
                                 albedo,
-                                ao: ao_at(scene, &params, position, normal, dir, rotation),
+                                ao: ao_at(scene, &params, position, normal, view, rotation),
                             }
                         }
                     };

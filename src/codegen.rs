@@ -1,0 +1,511 @@
+//! WGSL for one scene: the small scene-specific part (`map`, `material`, `ao_estimate`)
+//! generated from the validated scene, and the assembly of each pass's shader from the
+//! hand-written files in `wgsl/`, in a fixed order and with only the library functions the
+//! scene uses. Every assembled shader is validated by naga before a device sees it.
+
+use std::fmt::Write as _;
+
+use crate::ao::AoMethod;
+use crate::scene::{CsgOp, DEFAULT_ALBEDO, Object, Scene, Shape};
+
+/// One library file: its name, its text, and the library files it calls.
+struct LibraryFile {
+    name: &'static str,
+    source: &'static str,
+    needs: &'static [&'static str],
+}
+
+/// The SDF library, in the order it is assembled.
+const LIBRARY: &[LibraryFile] = &[
+    LibraryFile {
+        name: "sdf_plane",
+        source: include_str!("../wgsl/sdf_plane.wgsl"),
+        needs: &[],
+    },
+    LibraryFile {
+        name: "sdf_sphere",
+        source: include_str!("../wgsl/sdf_sphere.wgsl"),
+        needs: &[],
+    },
+    LibraryFile {
+        name: "sdf_box",
+        source: include_str!("../wgsl/sdf_box.wgsl"),
+        needs: &[],
+    },
+    LibraryFile {
+        name: "sdf_round_box",
+        source: include_str!("../wgsl/sdf_round_box.wgsl"),
+        needs: &["sdf_box"],
+    },
+    LibraryFile {
+        name: "sdf_torus",
+        source: include_str!("../wgsl/sdf_torus.wgsl"),
+        needs: &[],
+    },
+    LibraryFile {
+        name: "sdf_capsule",
+        source: include_str!("../wgsl/sdf_capsule.wgsl"),
+        needs: &[],
+    },
+    LibraryFile {
+        name: "sdf_cylinder",
+        source: include_str!("../wgsl/sdf_cylinder.wgsl"),
+        needs: &[],
+    },
+    LibraryFile {
+        name: "sdf_capped_cone",
+        source: include_str!("../wgsl/sdf_capped_cone.wgsl"),
+        needs: &[],
+    },
+    LibraryFile {
+        name: "sdf_smooth",
+        source: include_str!("../wgsl/sdf_smooth.wgsl"),
+        needs: &[],
+    },
+    LibraryFile {
+        name: "sdf_repeat",
+        source: include_str!("../wgsl/sdf_repeat.wgsl"),
+        needs: &[],
+    },
+];
+
+const COMMON: &str = include_str!("../wgsl/common.wgsl");
+const RAYMARCH: &str = include_str!("../wgsl/raymarch.wgsl");
+const AO_PASS: &str = include_str!("../wgsl/ao_pass.wgsl");
+const AO_VOLUMETRIC: &str = include_str!("../wgsl/ao_volumetric.wgsl");
+const AO_CONTAINMENT: &str = include_str!("../wgsl/ao_containment.wgsl");
+const AO_RAYTRACED: &str = include_str!("../wgsl/ao_raytraced.wgsl");
+const INTERLEAVE: &str = include_str!("../wgsl/interleave.wgsl");
+const SHADE: &str = include_str!("../wgsl/shade.wgsl");
+
+/// The render passes, each one shader module.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Stage {
+    /// Raymarch into the G-buffer.
+    Raymarch,
+    /// The AO estimator.
+    Ao,
+    /// The interleaving filter.
+    Interleave,
+    /// Compose and shade.
+    Shade,
+}
+
+impl Stage {
+    pub const ALL: [Stage; 4] = [Stage::Raymarch, Stage::Ao, Stage::Interleave, Stage::Shade];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Raymarch => "raymarch",
+            Stage::Ao => "ao",
+            Stage::Interleave => "interleave",
+            Stage::Shade => "shade",
+        }
+    }
+
+    pub fn entry_point(self) -> &'static str {
+        match self {
+            Stage::Raymarch => "fs_raymarch",
+            Stage::Ao => "fs_ao",
+            Stage::Interleave => "fs_interleave",
+            Stage::Shade => "fs_shade",
+        }
+    }
+}
+
+/// The AO methods that have a GPU estimator. `exact` is the f64 ground truth and stays on the CPU.
+pub fn gpu_supports(method: AoMethod) -> bool {
+    method != AoMethod::Exact
+}
+
+/// The whole WGSL of one pass for `scene` with its `[ao]` method.
+pub fn assemble(scene: &Scene, stage: Stage) -> String {
+    let mut out = String::from(COMMON);
+    let needs_scene = stage != Stage::Interleave;
+    if needs_scene {
+        let used = library_used(&scene.objects);
+        for file in LIBRARY.iter().filter(|f| used.contains(&f.name)) {
+            out.push('\n');
+            out.push_str(file.source);
+        }
+        out.push('\n');
+        out.push_str(&scene_part(scene));
+    }
+    let stage_files: &[&str] = match stage {
+        Stage::Raymarch => &[RAYMARCH],
+        Stage::Ao => match scene.ao.method {
+            AoMethod::Volumetric => &[AO_VOLUMETRIC, AO_PASS],
+            AoMethod::Containment => &[AO_CONTAINMENT, AO_PASS],
+            AoMethod::Raytraced => &[AO_RAYTRACED, AO_PASS],
+            AoMethod::Exact | AoMethod::None => &[AO_PASS],
+        },
+        Stage::Interleave => &[INTERLEAVE],
+        Stage::Shade => &[RAYMARCH, SHADE],
+    };
+    for s in stage_files {
+        out.push('\n');
+        out.push_str(s);
+    }
+    if stage == Stage::Ao {
+        out.push('\n');
+        out.push_str(&ao_estimate(scene.ao.method));
+    }
+    out
+}
+
+/// A naga error in an assembled shader, with the scene, the stage and naga's located text.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ShaderError {
+    pub scene: String,
+    pub stage: &'static str,
+    pub message: String,
+}
+
+impl std::fmt::Display for ShaderError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the {} shader generated for {} is invalid (a bug in sdf-vao, please report it):\n{}",
+            self.stage, self.scene, self.message
+        )
+    }
+}
+
+impl std::error::Error for ShaderError {}
+
+/// Parses and validates `source` with naga, as every shader is before it reaches wgpu.
+pub fn validate(scene_name: &str, stage: Stage, source: &str) -> Result<naga::Module, ShaderError> {
+    let path = format!("{}.wgsl", stage.name());
+    let err = |message: String| ShaderError {
+        scene: scene_name.to_string(),
+        stage: stage.name(),
+        message,
+    };
+    let module = naga::front::wgsl::parse_str(source)
+        .map_err(|e| err(e.emit_to_string_with_path(source, &path)))?;
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(&module)
+    .map_err(|e| err(e.emit_to_string_with_path(source, &path)))?;
+    Ok(module)
+}
+
+/// Which library files the objects need, with their dependencies.
+fn library_used(objects: &[Object]) -> Vec<&'static str> {
+    fn visit(o: &Object, used: &mut Vec<&'static str>) {
+        let mut add = |name: &'static str| {
+            if !used.contains(&name) {
+                used.push(name);
+            }
+        };
+        if o.repeat.is_some() {
+            add("sdf_repeat");
+        }
+        match &o.shape {
+            Shape::Plane { .. } => add("sdf_plane"),
+            Shape::Sphere { .. } => add("sdf_sphere"),
+            Shape::Box { .. } => add("sdf_box"),
+            Shape::RoundBox { .. } => add("sdf_round_box"),
+            Shape::Torus { .. } => add("sdf_torus"),
+            Shape::Capsule { .. } => add("sdf_capsule"),
+            Shape::Cylinder { .. } => add("sdf_cylinder"),
+            Shape::Cone { .. } => add("sdf_capped_cone"),
+            Shape::Csg { children, k, .. } => {
+                if k.is_some() {
+                    add("sdf_smooth");
+                }
+                for c in children {
+                    visit(c, used);
+                }
+            }
+        }
+    }
+    let mut used = Vec::new();
+    for o in objects {
+        visit(o, &mut used);
+    }
+    let mut i = 0;
+    while i < used.len() {
+        if let Some(file) = LIBRARY.iter().find(|f| f.name == used[i]) {
+            for dep in file.needs {
+                if !used.contains(dep) {
+                    used.push(dep);
+                }
+            }
+        }
+        i += 1;
+    }
+    used
+}
+
+/// An f32 literal that naga parses back to the same f32 the CPU mirror uses.
+fn lit(x: f64) -> String {
+    let v = x as f32;
+    let s = format!("{v:?}");
+    if s.contains('.') || s.contains('e') {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+fn vec3(v: glam::DVec3) -> String {
+    format!("vec3<f32>({}, {}, {})", lit(v.x), lit(v.y), lit(v.z))
+}
+
+/// `map`, `material` and one function per object, in the order of the CPU evaluator.
+fn scene_part(scene: &Scene) -> String {
+    let mut generator = Generator {
+        out: String::new(),
+        next: 0,
+    };
+    let mut top = Vec::new();
+    for o in &scene.objects {
+        top.push(generator.object(o, DEFAULT_ALBEDO));
+    }
+    let mut out = String::from("// Generated from the scene by src/codegen.rs.\n\n");
+    out.push_str(&generator.out);
+    out.push_str("fn map(p: vec3<f32>) -> f32 {\n");
+    let _ = writeln!(out, "    var d = obj_{}(p);", top[0]);
+    for id in &top[1..] {
+        let _ = writeln!(out, "    d = min(d, obj_{id}(p));");
+    }
+    out.push_str("    return d;\n}\n\n");
+    out.push_str("fn material(p: vec3<f32>) -> vec3<f32> {\n");
+    let _ = writeln!(out, "    var best = mat_{}(p);", top[0]);
+    for id in &top[1..] {
+        let _ = writeln!(
+            out,
+            "    let m_{id} = mat_{id}(p);\n    if m_{id}.w < best.w {{\n        best = m_{id};\n    }}"
+        );
+    }
+    out.push_str("    return best.xyz;\n}\n");
+    out
+}
+
+fn ao_estimate(method: AoMethod) -> String {
+    let call = match method {
+        AoMethod::Volumetric => {
+            "let axis = select(view, normal, params.modes.y == 1u);\n    return ao_volumetric(x, normal, axis, rotation);"
+        }
+        AoMethod::Containment => "return ao_containment(x, normal, rotation);",
+        AoMethod::Raytraced => "return ao_raytraced(x, normal);",
+        AoMethod::Exact | AoMethod::None => "return 1.0;",
+    };
+    format!(
+        "// Generated by src/codegen.rs: the scene's AO method.\nfn ao_estimate(x: vec3<f32>, normal: vec3<f32>, view: vec3<f32>, rotation: vec2<f32>) -> f32 {{\n    {call}\n}}\n"
+    )
+}
+
+struct Generator {
+    out: String,
+    next: usize,
+}
+
+impl Generator {
+    /// Emits `obj_N` (distance) and `mat_N` (albedo, distance) for `o` and its children, and
+    /// returns N. `inherited` is the albedo of the enclosing object.
+    fn object(&mut self, o: &Object, inherited: [f32; 3]) -> usize {
+        let id = self.next;
+        self.next += 1;
+        let albedo = o.albedo.unwrap_or(inherited);
+        let children: Vec<usize> = match &o.shape {
+            Shape::Csg { children, .. } => {
+                children.iter().map(|c| self.object(c, albedo)).collect()
+            }
+            _ => Vec::new(),
+        };
+        let t = &o.transform;
+        let mut local = String::from("    var q = p;\n");
+        if t.translate != glam::DVec3::ZERO {
+            let _ = writeln!(local, "    q = q - {};", vec3(t.translate));
+        }
+        let [r0, r1, r2] = t.inverse_rotation_rows;
+        if [r0, r1, r2] != [glam::DVec3::X, glam::DVec3::Y, glam::DVec3::Z] {
+            let _ = writeln!(
+                local,
+                "    q = vec3<f32>(dot({}, q), dot({}, q), dot({}, q));",
+                vec3(r0),
+                vec3(r1),
+                vec3(r2)
+            );
+        }
+        if t.scale != 1.0 {
+            let _ = writeln!(local, "    q = q * {};", lit(1.0 / t.scale));
+        }
+        if let Some(r) = &o.repeat {
+            let count = glam::DVec3::new(r.count[0] as f64, r.count[1] as f64, r.count[2] as f64);
+            let _ = writeln!(
+                local,
+                "    q = op_repeat(q, {}, {});",
+                vec3(r.period),
+                vec3(count)
+            );
+        }
+        let shape = match &o.shape {
+            Shape::Plane { normal, offset } => {
+                format!("sd_plane(q, {}, {})", vec3(*normal), lit(*offset))
+            }
+            Shape::Sphere { center, radius } => {
+                format!("sd_sphere(q - {}, {})", vec3(*center), lit(*radius))
+            }
+            Shape::Box {
+                center,
+                half_extents,
+            } => {
+                format!("sd_box(q - {}, {})", vec3(*center), vec3(*half_extents))
+            }
+            Shape::RoundBox {
+                center,
+                half_extents,
+                radius,
+            } => format!(
+                "sd_round_box(q - {}, {}, {})",
+                vec3(*center),
+                vec3(*half_extents),
+                lit(*radius)
+            ),
+            Shape::Torus {
+                center,
+                major_radius,
+                minor_radius,
+            } => format!(
+                "sd_torus(q - {}, {}, {})",
+                vec3(*center),
+                lit(*major_radius),
+                lit(*minor_radius)
+            ),
+            Shape::Capsule { a, b, radius } => {
+                format!(
+                    "sd_capsule(q, {}, {}, {})",
+                    vec3(*a),
+                    vec3(*b),
+                    lit(*radius)
+                )
+            }
+            Shape::Cylinder {
+                center,
+                radius,
+                height,
+            } => format!(
+                "sd_cylinder(q - {}, {}, {})",
+                vec3(*center),
+                lit(*radius),
+                lit(0.5 * height)
+            ),
+            Shape::Cone {
+                center,
+                height,
+                radius_bottom,
+                radius_top,
+            } => format!(
+                "sd_capped_cone(q - {}, {}, {}, {})",
+                vec3(*center),
+                lit(0.5 * height),
+                lit(*radius_bottom),
+                lit(*radius_top)
+            ),
+            Shape::Csg { op, k, .. } => {
+                let mut expr = format!("obj_{}(q)", children[0]);
+                for c in &children[1..] {
+                    let f = match (op, k) {
+                        (CsgOp::Union, None) => "min".to_string(),
+                        (CsgOp::Intersection, None) => "max".to_string(),
+                        (CsgOp::Difference, None) => {
+                            expr = format!("max({expr}, -obj_{c}(q))");
+                            continue;
+                        }
+                        (CsgOp::Union, Some(_)) => "op_smooth_union".to_string(),
+                        (CsgOp::Intersection, Some(_)) => "op_smooth_intersection".to_string(),
+                        (CsgOp::Difference, Some(_)) => "op_smooth_difference".to_string(),
+                    };
+                    expr = match k {
+                        Some(k) => format!("{f}({expr}, obj_{c}(q), {})", lit(*k)),
+                        None => format!("{f}({expr}, obj_{c}(q))"),
+                    };
+                }
+                expr
+            }
+        };
+        let mut finish = String::new();
+        if let Some(r) = o.round {
+            let _ = writeln!(finish, "    d = d - {};", lit(r));
+        }
+        if let Some(s) = o.shell {
+            let _ = writeln!(finish, "    d = abs(d) - {};", lit(s));
+        }
+        let scale = if t.scale != 1.0 {
+            format!(" * {}", lit(t.scale))
+        } else {
+            String::new()
+        };
+        let _ = write!(
+            self.out,
+            "fn obj_{id}(p: vec3<f32>) -> f32 {{\n{local}    var d = {shape};\n{finish}    return d{scale};\n}}\n\n"
+        );
+        // The surface of a union belongs to its nearest child; of an intersection or a
+        // difference, to its first child (as `sdf::scene_material`).
+        let rgb = |a: [f32; 3]| {
+            format!(
+                "vec3<f32>({}, {}, {})",
+                lit(a[0] as f64),
+                lit(a[1] as f64),
+                lit(a[2] as f64)
+            )
+        };
+        let body = match &o.shape {
+            Shape::Csg {
+                op: CsgOp::Union, ..
+            } => {
+                let mut s = format!("{local}    var best = mat_{}(q);\n", children[0]);
+                for c in &children[1..] {
+                    let _ = writeln!(
+                        s,
+                        "    let m_{c} = mat_{c}(q);\n    if m_{c}.w < best.w {{\n        best = m_{c};\n    }}"
+                    );
+                }
+                let _ = writeln!(s, "    return vec4<f32>(best.xyz, obj_{id}(p));");
+                s
+            }
+            Shape::Csg { children: kids, .. } => {
+                let first = kids.first().and_then(|c| c.albedo).unwrap_or(albedo);
+                format!("    return vec4<f32>({}, obj_{id}(p));\n", rgb(first))
+            }
+            _ => format!("    return vec4<f32>({}, obj_{id}(p));\n", rgb(albedo)),
+        };
+        let _ = write!(
+            self.out,
+            "fn mat_{id}(p: vec3<f32>) -> vec4<f32> {{\n{body}}}\n\n"
+        );
+        id
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn literals_round_trip_through_f32() {
+        for x in [1.0, 0.1, -2.5, 1e-7, 123456.789, 3.0] {
+            let s = lit(x);
+            assert!(s.contains('.') || s.contains('e'), "{s}");
+            assert_eq!(s.parse::<f32>().unwrap(), x as f32);
+        }
+    }
+
+    #[test]
+    fn only_used_library_functions_are_included() {
+        let scene = crate::parse(
+            "t.toml",
+            "[camera]\nposition = [0.0, 1.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n[[object]]\ntype = \"round_box\"\nhalf_extents = [1.0, 1.0, 1.0]\nradius = 0.1\n",
+        )
+        .unwrap();
+        let wgsl = assemble(&scene, Stage::Raymarch);
+        assert!(wgsl.contains("fn sd_round_box") && wgsl.contains("fn sd_box"));
+        assert!(!wgsl.contains("fn sd_sphere") && !wgsl.contains("fn op_smooth_union"));
+        validate("t.toml", Stage::Raymarch, &wgsl).expect("valid");
+    }
+}

@@ -1,0 +1,737 @@
+//! The GPU renderer: headless wgpu, one fragment pass per stage (raymarch → G-buffer, AO,
+//! optional interleaving filter, shade), every shader validated by naga first.
+//!
+//! Nothing here touches the file system or blocks on its own: `render` is async, and the
+//! only wait is wgpu's own `Device::poll`, which is a no-op on the web.
+
+mod params;
+
+use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use crate::ao::{AoMethod, AoParams};
+use crate::codegen::{self, ShaderError, Stage};
+use crate::cpu::StepPolicy;
+use crate::frame::Frame;
+use crate::scene::Scene;
+
+pub use params::{GpuParams, ray_buffer, sample_buffer};
+
+/// Why the GPU path could not render.
+#[derive(Debug)]
+pub enum GpuError {
+    /// No adapter for the requested backends.
+    NoAdapter(String),
+    Device(String),
+    Shader(ShaderError),
+    /// A wgpu validation or out-of-memory error, caught by an error scope.
+    Wgpu(String),
+    DeviceLost(String),
+    /// The scene asks for something this backend does not do.
+    Unsupported(String),
+}
+
+impl std::fmt::Display for GpuError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GpuError::NoAdapter(m) => write!(f, "no GPU adapter: {m}"),
+            GpuError::Device(m) => write!(f, "cannot open the GPU device: {m}"),
+            GpuError::Shader(e) => write!(f, "{e}"),
+            GpuError::Wgpu(m) => write!(f, "GPU error: {m}"),
+            GpuError::DeviceLost(m) => write!(f, "the GPU device was lost: {m}"),
+            GpuError::Unsupported(m) => write!(f, "{m}"),
+        }
+    }
+}
+
+impl std::error::Error for GpuError {}
+
+/// The backends to use: those `WGPU_BACKEND` names, else every one wgpu has.
+pub fn backends_from_env() -> wgpu::Backends {
+    wgpu::Backends::all().with_env()
+}
+
+/// Every adapter wgpu finds on `backends`.
+pub async fn list_adapters(backends: wgpu::Backends) -> Vec<wgpu::AdapterInfo> {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = backends;
+    let instance = wgpu::Instance::new(desc);
+    instance
+        .enumerate_adapters(backends)
+        .await
+        .into_iter()
+        .map(|a| a.get_info())
+        .collect()
+}
+
+/// An open device, with what the renderer needs to know about it.
+pub struct GpuContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub info: wgpu::AdapterInfo,
+    /// Whether passes can be timed with timestamp queries.
+    pub timestamps: bool,
+    pub max_texture_side: u32,
+    lost: Arc<Mutex<Option<String>>>,
+}
+
+impl GpuContext {
+    /// Opens the first adapter on `backends`.
+    pub async fn new(backends: wgpu::Backends) -> Result<Self, GpuError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = backends;
+        let instance = wgpu::Instance::new(desc);
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions::default())
+            .await
+            .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let limits = adapter.limits();
+        let features = if timestamps {
+            wgpu::Features::TIMESTAMP_QUERY
+        } else {
+            wgpu::Features::empty()
+        };
+        for format in [GBUFFER_FORMAT, AO_FORMAT] {
+            let usages = adapter.get_texture_format_features(format).allowed_usages;
+            if !usages.contains(wgpu::TextureUsages::RENDER_ATTACHMENT) {
+                return Err(GpuError::Unsupported(format!(
+                    "the adapter {} cannot render to {format:?}, which the G-buffer needs",
+                    adapter.get_info().name
+                )));
+            }
+        }
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("sdf-vao"),
+                required_features: features,
+                required_limits: limits.clone(),
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError::Device(e.to_string()))?;
+        let lost = Arc::new(Mutex::new(None));
+        let lost_writer = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut slot) = lost_writer.lock() {
+                *slot = Some(format!("{reason:?}: {message}"));
+            }
+        });
+        Ok(Self {
+            device,
+            queue,
+            info: adapter.get_info(),
+            timestamps,
+            max_texture_side: limits.max_texture_dimension_2d,
+            lost,
+        })
+    }
+
+    fn check_lost(&self) -> Result<(), GpuError> {
+        match self.lost.lock().ok().and_then(|s| s.clone()) {
+            Some(m) => Err(GpuError::DeviceLost(m)),
+            None => Ok(()),
+        }
+    }
+
+    fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::DeviceLost(e.to_string()))?;
+        self.check_lost()
+    }
+}
+
+/// Milliseconds per pass of one frame; `interleave` is 0 when the pass did not run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PassTimes {
+    pub raymarch: f64,
+    pub ao: f64,
+    pub interleave: f64,
+    pub shade: f64,
+}
+
+impl PassTimes {
+    pub fn total(&self) -> f64 {
+        self.raymarch + self.ao + self.interleave + self.shade
+    }
+}
+
+/// How the passes were timed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TimingSource {
+    /// GPU timestamp queries.
+    Timestamps,
+    /// Wall time from submit to completion of each pass, submitted one by one.
+    WallClock,
+}
+
+/// f32 values travel as their bits in uint targets: exact, and renderable on GL and WebGPU,
+/// which cannot render to float32 formats.
+const GBUFFER_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
+const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+
+/// Bindings of each stage, as declared in its WGSL file.
+fn stage_bindings(stage: Stage) -> &'static [(u32, Binding)] {
+    use Binding::*;
+    match stage {
+        Stage::Raymarch => &[(0, Uniform)],
+        Stage::Ao => &[
+            (0, Uniform),
+            (1, Storage),
+            (2, Texture),
+            (3, Texture),
+            (4, Storage),
+        ],
+        Stage::Interleave => &[(0, Uniform), (2, Texture), (5, Texture)],
+        Stage::Shade => &[
+            (0, Uniform),
+            (2, Texture),
+            (3, Texture),
+            (6, Texture),
+            (7, Texture),
+        ],
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Binding {
+    Uniform,
+    Storage,
+    Texture,
+}
+
+fn stage_targets(stage: Stage) -> &'static [wgpu::TextureFormat] {
+    match stage {
+        Stage::Raymarch => &[GBUFFER_FORMAT, GBUFFER_FORMAT, GBUFFER_FORMAT],
+        Stage::Ao | Stage::Interleave => &[AO_FORMAT],
+        Stage::Shade => &[GBUFFER_FORMAT],
+    }
+}
+
+/// The renderer: a device and the pipelines it has built, cached by the hash of their WGSL.
+pub struct GpuRenderer {
+    pub context: GpuContext,
+    layouts: HashMap<Stage, wgpu::BindGroupLayout>,
+    pipelines: HashMap<u64, wgpu::RenderPipeline>,
+}
+
+struct Targets {
+    position: wgpu::Texture,
+    normal: wgpu::Texture,
+    albedo: wgpu::Texture,
+    ao_raw: wgpu::Texture,
+    ao_final: wgpu::Texture,
+    color: wgpu::Texture,
+}
+
+impl GpuRenderer {
+    pub fn new(context: GpuContext) -> Self {
+        let mut layouts = HashMap::new();
+        for stage in Stage::ALL {
+            let entries: Vec<wgpu::BindGroupLayoutEntry> = stage_bindings(stage)
+                .iter()
+                .map(|&(binding, kind)| wgpu::BindGroupLayoutEntry {
+                    binding,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: match kind {
+                        Binding::Uniform => wgpu::BindingType::Buffer {
+                            ty: wgpu::BufferBindingType::Uniform,
+                            has_dynamic_offset: false,
+                            min_binding_size: None,
+                        },
+                        Binding::Storage => wgpu::BindingType::Buffer {
+                            ty: wgpu::BufferBindingType::Storage { read_only: true },
+                            has_dynamic_offset: false,
+                            min_binding_size: None,
+                        },
+                        Binding::Texture => wgpu::BindingType::Texture {
+                            sample_type: wgpu::TextureSampleType::Uint,
+                            view_dimension: wgpu::TextureViewDimension::D2,
+                            multisampled: false,
+                        },
+                    },
+                    count: None,
+                })
+                .collect();
+            let layout =
+                context
+                    .device
+                    .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                        label: Some(stage.name()),
+                        entries: &entries,
+                    });
+            layouts.insert(stage, layout);
+        }
+        Self {
+            context,
+            layouts,
+            pipelines: HashMap::new(),
+        }
+    }
+
+    /// Number of distinct pipelines built so far.
+    pub fn cached_pipelines(&self) -> usize {
+        self.pipelines.len()
+    }
+
+    fn pipeline(&mut self, scene_name: &str, scene: &Scene, stage: Stage) -> Result<u64, GpuError> {
+        let source = codegen::assemble(scene, stage);
+        let mut hasher = std::collections::hash_map::DefaultHasher::new();
+        source.hash(&mut hasher);
+        stage.hash(&mut hasher);
+        let key = hasher.finish();
+        if self.pipelines.contains_key(&key) {
+            return Ok(key);
+        }
+        // naga has the last word before the device: its errors are located and name the scene.
+        codegen::validate(scene_name, stage, &source).map_err(GpuError::Shader)?;
+        let device = &self.context.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(stage.name()),
+            source: wgpu::ShaderSource::Wgsl(std::borrow::Cow::Borrowed(&source)),
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(stage.name()),
+            bind_group_layouts: &[Some(&self.layouts[&stage])],
+            immediate_size: 0,
+        });
+        let targets: Vec<Option<wgpu::ColorTargetState>> = stage_targets(stage)
+            .iter()
+            .map(|&format| Some(format.into()))
+            .collect();
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(stage.name()),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_fullscreen"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some(stage.entry_point()),
+                compilation_options: Default::default(),
+                targets: &targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Wgpu(format!(
+                "building the {} pipeline: {}",
+                stage.name(),
+                e.to_string()
+            )));
+        }
+        self.pipelines.insert(key, pipeline);
+        Ok(key)
+    }
+
+    /// Renders `scene` and reads the frame back. `scene_name` labels shader errors.
+    pub async fn render(&mut self, scene_name: &str, scene: &Scene) -> Result<Frame, GpuError> {
+        let (frame, _) = self.run(scene_name, scene, true, false).await?;
+        frame.ok_or_else(|| GpuError::Wgpu("no frame was read back".into()))
+    }
+
+    /// Renders `frames` frames and returns the median time of each pass.
+    pub async fn time_passes(
+        &mut self,
+        scene_name: &str,
+        scene: &Scene,
+        frames: usize,
+    ) -> Result<(PassTimes, TimingSource), GpuError> {
+        // The first frame compiles the driver's shaders; it is not timed.
+        self.run(scene_name, scene, false, true).await?;
+        let mut all = Vec::with_capacity(frames);
+        for _ in 0..frames.max(1) {
+            all.push(self.run(scene_name, scene, false, true).await?.1);
+        }
+        let median = |f: fn(&PassTimes) -> f64| {
+            let mut v: Vec<f64> = all.iter().map(f).collect();
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        let times = PassTimes {
+            raymarch: median(|t| t.raymarch),
+            ao: median(|t| t.ao),
+            interleave: median(|t| t.interleave),
+            shade: median(|t| t.shade),
+        };
+        let source = if self.context.timestamps {
+            TimingSource::Timestamps
+        } else {
+            TimingSource::WallClock
+        };
+        Ok((times, source))
+    }
+
+    async fn run(
+        &mut self,
+        scene_name: &str,
+        scene: &Scene,
+        read_back: bool,
+        timed: bool,
+    ) -> Result<(Option<Frame>, PassTimes), GpuError> {
+        if !codegen::gpu_supports(scene.ao.method) {
+            return Err(GpuError::Unsupported(format!(
+                "the {} method is a CPU-only f64 reference; use --backend cpu",
+                scene.ao.method.name()
+            )));
+        }
+        let (w, h) = (scene.image.width, scene.image.height);
+        let max = self.context.max_texture_side;
+        if w > max || h > max {
+            return Err(GpuError::Unsupported(format!(
+                "{w}x{h} exceeds this adapter's largest texture side, {max}"
+            )));
+        }
+        self.context.check_lost()?;
+        let ao = AoParams::new(&scene.ao);
+        let policy = StepPolicy::new(&scene.camera, h);
+        let filtered =
+            ao.interleave && matches!(ao.method, AoMethod::Volumetric | AoMethod::Containment);
+        let stages: Vec<Stage> = Stage::ALL
+            .into_iter()
+            .filter(|&s| s != Stage::Interleave || filtered)
+            .collect();
+        let mut keys = HashMap::new();
+        for &stage in &stages {
+            keys.insert(stage, self.pipeline(scene_name, scene, stage)?);
+        }
+
+        let device = &self.context.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let oom_scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let uniform = buffer_init(
+            device,
+            "params",
+            bytemuck::bytes_of(&GpuParams::new(scene, &ao, &policy)),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let samples = buffer_init(
+            device,
+            "samples",
+            bytemuck::cast_slice(&sample_buffer(&ao)),
+            wgpu::BufferUsages::STORAGE,
+        );
+        let rays = buffer_init(
+            device,
+            "ray_dirs",
+            bytemuck::cast_slice(&ray_buffer(&ao)),
+            wgpu::BufferUsages::STORAGE,
+        );
+        let texture = |label: &str, format| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            })
+        };
+        let t = Targets {
+            position: texture("gbuffer position", GBUFFER_FORMAT),
+            normal: texture("gbuffer normal", GBUFFER_FORMAT),
+            albedo: texture("gbuffer albedo", GBUFFER_FORMAT),
+            ao_raw: texture("ao raw", AO_FORMAT),
+            ao_final: texture("ao filtered", AO_FORMAT),
+            color: texture("color", GBUFFER_FORMAT),
+        };
+        let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+        let ao_for_shade = if filtered { &t.ao_final } else { &t.ao_raw };
+        let resources = |binding: u32| -> wgpu::BindingResource {
+            match binding {
+                0 => uniform.as_entire_binding(),
+                1 => samples.as_entire_binding(),
+                4 => rays.as_entire_binding(),
+                _ => unreachable!("textures are bound through views"),
+            }
+        };
+        let views: HashMap<u32, wgpu::TextureView> = [
+            (2, view(&t.position)),
+            (3, view(&t.normal)),
+            (5, view(&t.ao_raw)),
+            (6, view(&t.albedo)),
+            (7, view(ao_for_shade)),
+        ]
+        .into_iter()
+        .collect();
+
+        let query_set = (timed && self.context.timestamps).then(|| {
+            device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("pass timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 8,
+            })
+        });
+
+        let mut wall = Vec::new();
+        let mut encoder = device.create_command_encoder(&Default::default());
+        for (i, &stage) in stages.iter().enumerate() {
+            let entries: Vec<wgpu::BindGroupEntry> = stage_bindings(stage)
+                .iter()
+                .map(|&(binding, kind)| wgpu::BindGroupEntry {
+                    binding,
+                    resource: match kind {
+                        Binding::Texture => wgpu::BindingResource::TextureView(&views[&binding]),
+                        _ => resources(binding),
+                    },
+                })
+                .collect();
+            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some(stage.name()),
+                layout: &self.layouts[&stage],
+                entries: &entries,
+            });
+            let outputs: Vec<wgpu::TextureView> = match stage {
+                Stage::Raymarch => vec![view(&t.position), view(&t.normal), view(&t.albedo)],
+                Stage::Ao => vec![view(&t.ao_raw)],
+                Stage::Interleave => vec![view(&t.ao_final)],
+                Stage::Shade => vec![view(&t.color)],
+            };
+            let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = outputs
+                .iter()
+                .map(|v| {
+                    Some(wgpu::RenderPassColorAttachment {
+                        view: v,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })
+                })
+                .collect();
+            let timestamp_writes = query_set.as_ref().map(|q| wgpu::RenderPassTimestampWrites {
+                query_set: q,
+                beginning_of_pass_write_index: Some(2 * i as u32),
+                end_of_pass_write_index: Some(2 * i as u32 + 1),
+            });
+            {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some(stage.name()),
+                    color_attachments: &attachments,
+                    depth_stencil_attachment: None,
+                    timestamp_writes,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_pipeline(&self.pipelines[&keys[&stage]]);
+                pass.set_bind_group(0, &bind_group, &[]);
+                pass.draw(0..3, 0..1);
+            }
+            if timed && query_set.is_none() {
+                let start = Instant::now();
+                let done = std::mem::replace(
+                    &mut encoder,
+                    device.create_command_encoder(&Default::default()),
+                );
+                self.context.queue.submit([done.finish()]);
+                self.context.wait()?;
+                wall.push((stage, start.elapsed().as_secs_f64() * 1e3));
+            }
+        }
+
+        let timestamp_readback = query_set.as_ref().map(|q| {
+            let resolve = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamps"),
+                size: 64,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let readback = readback_buffer(device, 64);
+            encoder.resolve_query_set(q, 0..2 * stages.len() as u32, &resolve, 0);
+            encoder.copy_buffer_to_buffer(&resolve, 0, &readback, 0, 64);
+            readback
+        });
+        let readbacks = read_back.then(|| {
+            [
+                (&t.color, 16u32),
+                (&t.ao_final, 4),
+                (&t.ao_raw, 4),
+                (&t.position, 16),
+            ]
+            .map(|(tex, bpp)| copy_texture(device, &mut encoder, tex, w, h, bpp))
+        });
+        self.context.queue.submit([encoder.finish()]);
+        if let Some(e) = oom_scope.pop().await {
+            return Err(GpuError::Wgpu(e.to_string()));
+        }
+        if let Some(e) = scope.pop().await {
+            return Err(GpuError::Wgpu(e.to_string()));
+        }
+
+        let mut times = PassTimes::default();
+        if let Some(buf) = timestamp_readback {
+            let ticks: Vec<u64> =
+                bytemuck::cast_slice(&map_read(&self.context, &buf).await?).to_vec();
+            let period = self.context.queue.get_timestamp_period() as f64 * 1e-6;
+            for (i, &stage) in stages.iter().enumerate() {
+                let ms = ticks[2 * i + 1].saturating_sub(ticks[2 * i]) as f64 * period;
+                set_time(&mut times, stage, ms);
+            }
+        } else {
+            for (stage, ms) in wall {
+                set_time(&mut times, stage, ms);
+            }
+        }
+        let frame = match readbacks {
+            None => None,
+            Some([color, ao_final, ao_raw, position]) => {
+                let color = unpad(&map_read(&self.context, &color.0).await?, w, h, 16, color.1);
+                let ao_buf = if filtered { ao_final } else { ao_raw };
+                let ao_bytes = unpad(
+                    &map_read(&self.context, &ao_buf.0).await?,
+                    w,
+                    h,
+                    4,
+                    ao_buf.1,
+                );
+                let pos = unpad(
+                    &map_read(&self.context, &position.0).await?,
+                    w,
+                    h,
+                    16,
+                    position.1,
+                );
+                let color: &[[f32; 4]] = bytemuck::cast_slice(&color);
+                let ao_values: &[f32] = bytemuck::cast_slice(&ao_bytes);
+                let pos: &[[f32; 4]] = bytemuck::cast_slice(&pos);
+                Some(Frame {
+                    width: w,
+                    height: h,
+                    color: color.iter().map(|c| [c[0], c[1], c[2]]).collect(),
+                    ao: ao_values.to_vec(),
+                    depth: pos
+                        .iter()
+                        .map(|p| if p[3] < 0.0 { f32::INFINITY } else { p[3] })
+                        .collect(),
+                })
+            }
+        };
+        Ok((frame, times))
+    }
+}
+
+fn set_time(times: &mut PassTimes, stage: Stage, ms: f64) {
+    match stage {
+        Stage::Raymarch => times.raymarch = ms,
+        Stage::Ao => times.ao = ms,
+        Stage::Interleave => times.interleave = ms,
+        Stage::Shade => times.shade = ms,
+    }
+}
+
+fn buffer_init(
+    device: &wgpu::Device,
+    label: &str,
+    bytes: &[u8],
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    use wgpu::util::DeviceExt;
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytes,
+        usage,
+    })
+}
+
+fn readback_buffer(device: &wgpu::Device, size: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+/// Copies a texture into a buffer with rows padded to wgpu's alignment; returns the buffer and
+/// its padded row length.
+fn copy_texture(
+    device: &wgpu::Device,
+    encoder: &mut wgpu::CommandEncoder,
+    texture: &wgpu::Texture,
+    w: u32,
+    h: u32,
+    bytes_per_pixel: u32,
+) -> (wgpu::Buffer, u32) {
+    let row = (w * bytes_per_pixel).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+        * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let buffer = readback_buffer(device, row as u64 * h as u64);
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(row),
+                rows_per_image: Some(h),
+            },
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+    );
+    (buffer, row)
+}
+
+fn unpad(bytes: &[u8], w: u32, h: u32, bytes_per_pixel: u32, row: u32) -> Vec<u8> {
+    let mut out = Vec::with_capacity((w * h * bytes_per_pixel) as usize);
+    for y in 0..h as usize {
+        let start = y * row as usize;
+        out.extend_from_slice(&bytes[start..start + (w * bytes_per_pixel) as usize]);
+    }
+    out
+}
+
+async fn map_read(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
+    let result: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>> = Arc::new(Mutex::new(None));
+    let slot = result.clone();
+    buffer.map_async(wgpu::MapMode::Read, .., move |r| {
+        if let Ok(mut s) = slot.lock() {
+            *s = Some(r);
+        }
+    });
+    ctx.wait()?;
+    let status = result.lock().ok().and_then(|mut s| s.take());
+    match status {
+        Some(Ok(())) => {}
+        Some(Err(e)) => return Err(GpuError::Wgpu(format!("reading back: {e}"))),
+        None => {
+            return Err(GpuError::Wgpu(
+                "reading back: the buffer was never mapped".into(),
+            ));
+        }
+    }
+    let bytes = buffer
+        .get_mapped_range(..)
+        .map_err(|e| GpuError::Wgpu(format!("reading back: {e}")))?
+        .to_vec();
+    buffer.unmap();
+    Ok(bytes)
+}

@@ -1,0 +1,133 @@
+//! The uniform block of `wgsl/common.wgsl`, filled from the same `AoParams` and `StepPolicy`
+//! that the CPU mirror reads, and the sample buffers.
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::ao::{AoParams, Axis, Membership, Normalization};
+use crate::cpu::StepPolicy;
+use crate::samples::fibonacci_disk;
+use crate::scene::Scene;
+
+/// `struct Params` of `wgsl/common.wgsl`, field for field.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuParams {
+    pub camera_position: [f32; 4],
+    pub camera_right: [f32; 4],
+    pub camera_up: [f32; 4],
+    pub camera_forward: [f32; 4],
+    pub size: [f32; 4],
+    pub march: [f32; 4],
+    pub ao: [f32; 4],
+    pub counts: [u32; 4],
+    pub modes: [u32; 4],
+    pub membership: [f32; 4],
+    pub sky: [f32; 4],
+    pub sun_direction: [f32; 4],
+    pub sun_color: [f32; 4],
+    pub rotations: [[f32; 4]; 16],
+}
+
+fn v4(v: glam::DVec3, w: f32) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, w]
+}
+
+impl GpuParams {
+    pub fn new(scene: &Scene, ao: &AoParams, policy: &StepPolicy) -> Self {
+        let cam = &scene.camera;
+        let (right, up, forward) = cam.frame();
+        let (w, h) = (scene.image.width, scene.image.height);
+        let tan_half = (0.5 * cam.fov_y).to_radians().tan() as f32;
+        let membership_id = match ao.membership {
+            Membership::Step => 0,
+            Membership::Linear => 1,
+            Membership::Sqrt => 2,
+            Membership::Cubic => 3,
+            Membership::Exponential { .. } => 4,
+        };
+        let tau = match ao.membership {
+            Membership::Exponential { tau } => tau as f32,
+            _ => 0.0,
+        };
+        let mut rotations = [[0.0; 4]; 16];
+        for (slot, r) in rotations.iter_mut().zip(ao.rotations.iter()) {
+            *slot = [r[0], r[1], 0.0, 0.0];
+        }
+        let (sun_direction, sun_color) = match &scene.lighting.sun {
+            Some(sun) => (
+                v4(sun.direction, 1.0),
+                [sun.color[0], sun.color[1], sun.color[2], 0.0],
+            ),
+            None => ([0.0; 4], [0.0; 4]),
+        };
+        let sky = scene.lighting.sky;
+        Self {
+            camera_position: v4(cam.position, tan_half),
+            camera_right: v4(right, w as f32 / h as f32),
+            camera_up: v4(up, 0.0),
+            camera_forward: v4(forward, 0.0),
+            size: [w as f32, h as f32, 0.0, 0.0],
+            march: [
+                policy.t_max,
+                policy.min_eps,
+                policy.pixel_cone,
+                policy.normal_step,
+            ],
+            ao: [
+                ao.radius,
+                ao.derivative_step,
+                ao.parallel_eps,
+                ao.filter_depth_limit,
+            ],
+            counts: [
+                policy.max_steps,
+                ao.samples.len() as u32,
+                ao.rays,
+                ao.interleave as u32,
+            ],
+            modes: [
+                match ao.normalization {
+                    Normalization::Wis => 0,
+                    Normalization::Analytic => 1,
+                },
+                match ao.axis {
+                    Axis::View => 0,
+                    Axis::Normal => 1,
+                },
+                membership_id,
+                0,
+            ],
+            membership: [
+                tau,
+                ao.membership.max_distance(ao.radius as f64) as f32,
+                0.0,
+                0.0,
+            ],
+            sky: [sky[0], sky[1], sky[2], 0.0],
+            sun_direction,
+            sun_color,
+            rotations,
+        }
+    }
+}
+
+/// The `samples` buffer: (x_i, y_i, r_i, 0) per sample.
+pub fn sample_buffer(ao: &AoParams) -> Vec<[f32; 4]> {
+    ao.samples
+        .disk
+        .iter()
+        .zip(&ao.containment_radii)
+        .map(|(d, &r)| [d[0], d[1], r, 0.0])
+        .collect()
+}
+
+/// The `ray_dirs` buffer of the ray-traced estimator: the same Fibonacci disk points as
+/// `cpu::ao_raytraced`, computed in f64 here rather than in f32 on the GPU.
+pub fn ray_buffer(ao: &AoParams) -> Vec<[f32; 4]> {
+    (0..ao.rays as usize)
+        .map(|i| {
+            let [x, y] = fibonacci_disk(i, ao.rays as usize);
+            [x as f32, y as f32, 0.0, 0.0]
+        })
+        .collect()
+}

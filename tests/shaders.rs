@@ -1,0 +1,67 @@
+//! Every shader the renderer can generate is valid WGSL, checked by naga on the CPU: every
+//! scene in `scenes/`, every GPU method and every option, every pass.
+
+use sdf_vao::ao::{AoMethod, Axis, Membership, Normalization};
+use sdf_vao::codegen::{Stage, assemble, gpu_supports, validate};
+
+fn shipped_scenes() -> Vec<(String, sdf_vao::Scene)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).expect("scenes/") {
+        let p = e.expect("entry").path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let text = std::fs::read_to_string(&p).expect("readable");
+            let name = p.display().to_string();
+            let scene = sdf_vao::parse(&name, &text).expect("shipped scenes are valid");
+            out.push((name, scene));
+        }
+    }
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out
+}
+
+#[test]
+fn every_generated_shader_validates() {
+    let mut checked = 0;
+    for (name, scene) in shipped_scenes() {
+        for method in AoMethod::ALL.into_iter().filter(|&m| gpu_supports(m)) {
+            for (normalization, axis, membership, interleave) in [
+                (Normalization::Wis, Axis::Normal, Membership::Cubic, true),
+                (
+                    Normalization::Analytic,
+                    Axis::View,
+                    Membership::Exponential { tau: 2.0 },
+                    false,
+                ),
+                (Normalization::Wis, Axis::View, Membership::Step, true),
+            ] {
+                let mut s = scene.clone();
+                s.ao.method = method;
+                s.ao.normalization = normalization;
+                s.ao.axis = axis;
+                s.ao.membership = membership;
+                s.ao.interleave = interleave;
+                for stage in Stage::ALL {
+                    let wgsl = assemble(&s, stage);
+                    if let Err(e) = validate(&name, stage, &wgsl) {
+                        panic!("{e}\n--- shader ---\n{wgsl}");
+                    }
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked >= 8 * 4 * 3 * 4);
+}
+
+/// A naga error names the scene and the stage and carries naga's located message.
+#[test]
+fn naga_errors_are_located() {
+    let err = validate("broken.toml", Stage::Shade, "fn f() -> f32 { return 1u; }").unwrap_err();
+    let text = err.to_string();
+    assert!(
+        text.contains("broken.toml") && text.contains("shade"),
+        "{text}"
+    );
+    assert!(text.contains("shade.wgsl:1:"), "naga's location: {text}");
+}

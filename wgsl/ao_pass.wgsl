@@ -1,0 +1,26 @@
+// The AO pass: reads the G-buffer and writes the raw AO term (f32 bits, see raymarch.wgsl). The scene's generated code
+// supplies ao_estimate(x, normal, view, rotation), which calls the chosen estimator.
+
+@group(0) @binding(1) var<storage, read> samples: array<vec4<f32>>;
+@group(0) @binding(2) var gbuf_position: texture_2d<u32>;
+@group(0) @binding(3) var gbuf_normal: texture_2d<u32>;
+@group(0) @binding(4) var<storage, read> ray_dirs: array<vec4<f32>>;
+
+fn rotation_at(pixel: vec2<u32>) -> vec2<f32> {
+    if params.counts.w == 0u {
+        return vec2<f32>(1.0, 0.0);
+    }
+    return params.rotations[(pixel.x % 4u) + 4u * (pixel.y % 4u)].xy;
+}
+
+@fragment
+fn fs_ao(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
+    let pixel = vec2<u32>(frag.xy);
+    let pd = gbuffer_load(gbuf_position, pixel);
+    if pd.w < 0.0 {
+        return vec4<u32>(bitcast<u32>(1.0));
+    }
+    let n = gbuffer_load(gbuf_normal, pixel).xyz;
+    let view = normalize(pd.xyz - params.camera_position.xyz);
+    return vec4<u32>(bitcast<u32>(ao_estimate(pd.xyz, n, view, rotation_at(pixel))));
+}

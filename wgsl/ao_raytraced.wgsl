@@ -1,0 +1,60 @@
+// Classical AO and obscurances by ray tracing (Eq. 2), in f32. CPU twin (f64):
+// `src/cpu/ao_raytraced.rs`. Needs: map(p), the `ray_dirs` buffer (xy: Fibonacci disk point).
+
+const RAY_MAX_STEPS: u32 = 512u;
+
+fn membership_mu(r: f32) -> f32 {
+    let radius = params.ao.x;
+    let kind = params.modes.z;
+    if kind == 4u {
+        return 1.0 - exp(-params.membership.x * r);
+    }
+    if r >= radius {
+        return 1.0;
+    }
+    switch kind {
+        case 0u: { return 0.0; }
+        case 1u: { return r / radius; }
+        case 2u: { return sqrt(r / radius); }
+        default: { let c = r / radius; return c * c * c; }
+    }
+}
+
+// Distance to the first hit, or -1 when there is none before max_t.
+fn first_hit(o: vec3<f32>, dir: vec3<f32>, max_t: f32, eps: f32) -> f32 {
+    var t = 0.0;
+    for (var i = 0u; i < RAY_MAX_STEPS; i++) {
+        let d = map(o + dir * t);
+        if d < eps {
+            return t;
+        }
+        t += d;
+        if t >= max_t {
+            return -1.0;
+        }
+    }
+    return t;
+}
+
+fn ao_raytraced(x: vec3<f32>, normal: vec3<f32>) -> f32 {
+    let radius = params.ao.x;
+    let frame = tangent_frame(normal);
+    let max_t = params.membership.y;
+    let offset = 1e-4 * radius;
+    let origin = x + normal * offset;
+    let eps = 0.5 * offset;
+    let rays = params.counts.z;
+    var sum = 0.0;
+    for (var i = 0u; i < rays; i++) {
+        let d = ray_dirs[i].xy;
+        let dz = sqrt(max(1.0 - d.x * d.x - d.y * d.y, 0.0));
+        let dir = frame[0] * d.x + frame[1] * d.y + normal * dz;
+        let t = first_hit(origin, dir, max_t, eps);
+        if t < 0.0 {
+            sum += 1.0;
+        } else {
+            sum += membership_mu(t);
+        }
+    }
+    return sum / f32(rays);
+}

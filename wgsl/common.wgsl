@@ -1,0 +1,63 @@
+// Shared by every pass: the uniform block, the fullscreen triangle and the tangent frame.
+// The uniform block is filled by `src/gpu/params.rs` from the same `AoParams` and `StepPolicy`
+// the CPU mirror reads.
+
+struct Params {
+    // xyz: camera position; w: tan(fov_y / 2).
+    camera_position: vec4<f32>,
+    // xyz: camera right; w: width / height.
+    camera_right: vec4<f32>,
+    camera_up: vec4<f32>,
+    camera_forward: vec4<f32>,
+    // x: width, y: height (pixels).
+    size: vec4<f32>,
+    // x: t_max, y: min_eps, z: pixel_cone, w: normal_step (see raymarch.wgsl).
+    march: vec4<f32>,
+    // x: R, y: derivative step, z: parallel eps, w: filter depth limit.
+    ao: vec4<f32>,
+    // x: max raymarch steps, y: n samples, z: rays, w: interleave (0 or 1).
+    counts: vec4<u32>,
+    // x: normalization (0 wis, 1 analytic), y: axis (0 view, 1 normal),
+    // z: membership (0 step, 1 linear, 2 sqrt, 3 cubic, 4 exponential).
+    modes: vec4<u32>,
+    // x: tau, y: the membership's cut-off distance.
+    membership: vec4<f32>,
+    sky: vec4<f32>,
+    // xyz: unit vector towards the sun; w: 1 if there is a sun.
+    sun_direction: vec4<f32>,
+    sun_color: vec4<f32>,
+    // xy: (cos, sin) of the 16 interleaving rotations.
+    rotations: array<vec4<f32>, 16>,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+
+struct FullscreenOut {
+    @builtin(position) position: vec4<f32>,
+}
+
+// One triangle covering the viewport; fragments then read their pixel from `position`.
+@vertex
+fn vs_fullscreen(@builtin(vertex_index) index: u32) -> FullscreenOut {
+    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
+    var out: FullscreenOut;
+    out.position = vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+    return out;
+}
+
+// A right-handed orthonormal frame completing the unit vector n, without branches on
+// near-zero components (Duff et al. 2017). CPU twin: `cpu::tangent_frame`.
+fn tangent_frame(n: vec3<f32>) -> array<vec3<f32>, 2> {
+    let s = select(-1.0, 1.0, n.z >= 0.0);
+    let a = -1.0 / (s + n.z);
+    let b = n.x * n.y * a;
+    return array<vec3<f32>, 2>(
+        vec3<f32>(1.0 + s * n.x * n.x * a, s * b, -s * n.x),
+        vec3<f32>(b, s + n.y * n.y * a, -n.y),
+    );
+}
+
+// The G-buffer and AO targets hold f32 values as their bits in uint textures (raymarch.wgsl).
+fn gbuffer_load(t: texture_2d<u32>, pixel: vec2<u32>) -> vec4<f32> {
+    return bitcast<vec4<f32>>(textureLoad(t, pixel, 0));
+}

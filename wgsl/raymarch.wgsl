@@ -1,0 +1,110 @@
+// Sphere tracing of primary and shadow rays, and the G-buffer pass.
+// CPU twin: `src/cpu/raymarch.rs` (the step and epsilon policy is documented there).
+// Needs: map(p) and material(p) from the scene's generated code.
+
+fn hit_eps(t: f32) -> f32 {
+    return max(params.march.y, 0.5 * params.march.z * t);
+}
+
+// Distance along the ray to the first surface, or -1 for a miss.
+fn raymarch(origin: vec3<f32>, dir: vec3<f32>) -> f32 {
+    var t = 0.0;
+    var d = 1e30;
+    for (var i = 0u; i < params.counts.x; i++) {
+        d = map(origin + dir * t);
+        if d < hit_eps(t) {
+            return t;
+        }
+        t += d;
+        if t > params.march.x {
+            return -1.0;
+        }
+    }
+    return select(-1.0, t, d < 10.0 * hit_eps(t));
+}
+
+// Central-difference gradient with step h. CPU twin: `sdf::gradient`.
+fn gradient(p: vec3<f32>, h: f32) -> vec3<f32> {
+    let inv = 0.5 / h;
+    let dx = vec3<f32>(h, 0.0, 0.0);
+    let dy = vec3<f32>(0.0, h, 0.0);
+    let dz = vec3<f32>(0.0, 0.0, h);
+    return vec3<f32>(
+        (map(p + dx) - map(p - dx)) * inv,
+        (map(p + dy) - map(p - dy)) * inv,
+        (map(p + dz) - map(p - dz)) * inv,
+    );
+}
+
+struct SurfacePoint {
+    position: vec3<f32>,
+    normal: vec3<f32>,
+}
+
+// The unit normal at p and p projected onto the surface, x <- x - f(x) N.
+fn surface_point(p: vec3<f32>) -> SurfacePoint {
+    let g = gradient(p, params.march.w);
+    let len = length(g);
+    var n = vec3<f32>(0.0, 1.0, 0.0);
+    if len > 0.0 {
+        n = g / len;
+    }
+    return SurfacePoint(p - n * map(p), n);
+}
+
+// 1 if the sun is visible from x along to_sun, else 0.
+fn sun_visibility(x: vec3<f32>, n: vec3<f32>, to_sun: vec3<f32>) -> f32 {
+    let origin = x + n * (4.0 * params.march.y);
+    var t = 0.0;
+    for (var i = 0u; i < params.counts.x; i++) {
+        let d = map(origin + to_sun * t);
+        if d < params.march.y {
+            return 0.0;
+        }
+        t += d;
+        if t > params.march.x {
+            break;
+        }
+    }
+    return 1.0;
+}
+
+// The primary ray through the centre of pixel (x, y).
+fn camera_ray(pixel: vec2<u32>) -> vec3<f32> {
+    let tan_half = params.camera_position.w;
+    let aspect = params.camera_right.w;
+    let sx = (2.0 * (f32(pixel.x) + 0.5) / params.size.x - 1.0) * aspect * tan_half;
+    let sy = (1.0 - 2.0 * (f32(pixel.y) + 0.5) / params.size.y) * tan_half;
+    return normalize(params.camera_forward.xyz + params.camera_right.xyz * sx + params.camera_up.xyz * sy);
+}
+
+// The G-buffer holds f32 values as their bits in uint targets: exact, and renderable on every
+// backend (GL and WebGPU cannot render to rgba32float). Read with `gbuffer_load` (common.wgsl).
+struct GBuffer {
+    // xyz: surface point; w: view depth, or -1 for a miss.
+    @location(0) position_depth: vec4<u32>,
+    // xyz: unit normal; w: 1 for a hit.
+    @location(1) normal_hit: vec4<u32>,
+    @location(2) albedo: vec4<u32>,
+}
+
+@fragment
+fn fs_raymarch(@builtin(position) frag: vec4<f32>) -> GBuffer {
+    let pixel = vec2<u32>(frag.xy);
+    let origin = params.camera_position.xyz;
+    let dir = camera_ray(pixel);
+    var out: GBuffer;
+    let t = raymarch(origin, dir);
+    if t < 0.0 {
+        out.position_depth = bitcast<vec4<u32>>(vec4<f32>(0.0, 0.0, 0.0, -1.0));
+        out.normal_hit = vec4<u32>(0u);
+        out.albedo = vec4<u32>(0u);
+        return out;
+    }
+    let s = surface_point(origin + dir * t);
+    let depth = dot(s.position - origin, params.camera_forward.xyz);
+    out.position_depth = bitcast<vec4<u32>>(vec4<f32>(s.position, depth));
+    out.normal_hit = bitcast<vec4<u32>>(vec4<f32>(s.normal, 1.0));
+    out.albedo = bitcast<vec4<u32>>(vec4<f32>(material(s.position), 1.0));
+    return out;
+}
