@@ -38,6 +38,8 @@ enum Command {
     },
     /// Print f, ∇f and the AO of every method at one surface point.
     Probe(ProbeArgs),
+    /// List the GPU adapters wgpu finds (honours WGPU_BACKEND=vulkan|gl|...).
+    Info,
 }
 
 #[derive(clap::Args)]
@@ -69,6 +71,12 @@ struct RenderArgs {
     /// No progress bar or notices.
     #[arg(short, long)]
     quiet: bool,
+    /// Print milliseconds per pass, the median of --frames frames.
+    #[arg(long)]
+    timings: bool,
+    /// Frames to time with --timings.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    frames: u32,
 }
 
 #[derive(clap::Args)]
@@ -205,6 +213,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render(args),
         Command::Check { scenes } => check(&scenes),
         Command::Probe(args) => probe(args),
+        Command::Info => info(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -248,7 +257,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     if let Some(size) = args.size {
         scene.image = size;
     }
-    let out = match args.output {
+    let out = match args.output.clone() {
         Some(p) => p,
         None => PathBuf::from(format!(
             "{}.png",
@@ -258,23 +267,131 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         )),
     };
     let format = FileFormat::from_path(&out).map_err(Failure::input)?;
-    match args.backend {
-        Backend::Gpu => {
-            return Err(Failure::runtime(
-                "the GPU backend is not available in this build; use --backend cpu",
-            ));
+    let scene_name = args.scene.display().to_string();
+    let mut gpu = match args.backend {
+        Backend::Cpu => None,
+        Backend::Gpu => Some(open_gpu().map_err(|e| Failure::runtime(e.to_string()))?),
+        Backend::Auto if !sdf_vao::codegen::gpu_supports(scene.ao.method) => {
+            notice(
+                &args,
+                &format!(
+                    "{} runs on the CPU only (f64 reference)",
+                    scene.ao.method.name()
+                ),
+            );
+            None
         }
-        Backend::Auto | Backend::Cpu => {}
+        Backend::Auto => match open_gpu() {
+            Ok(r) => Some(r),
+            Err(e) => {
+                notice(&args, &format!("{e}; rendering on the CPU"));
+                None
+            }
+        },
+    };
+    let start = Instant::now();
+    let frame = match gpu.as_mut() {
+        Some(r) => pollster::block_on(r.render(&scene_name, &scene))
+            .map_err(|e| Failure::runtime(e.to_string()))?,
+        None => render_cpu(&scene, args.quiet),
+    };
+    let elapsed = start.elapsed();
+    write_frame(&frame, &args, format, &out)?;
+    if !args.quiet {
+        let backend = match &gpu {
+            Some(r) => format!(
+                "gpu: {} ({:?})",
+                r.context.info.name, r.context.info.backend
+            ),
+            None => "cpu".to_string(),
+        };
+        eprintln!(
+            "wrote {} ({}x{}, {}, {backend}, {:.2} s)",
+            out.display(),
+            frame.width,
+            frame.height,
+            scene.ao.method.name(),
+            elapsed.as_secs_f64()
+        );
     }
+    if args.timings {
+        print_timings(gpu.as_mut(), &scene_name, &scene, args.frames as usize)?;
+    }
+    Ok(())
+}
 
+fn notice(args: &RenderArgs, message: &str) {
+    if !args.quiet {
+        eprintln!("note: {message}");
+    }
+}
+
+fn open_gpu() -> Result<sdf_vao::gpu::GpuRenderer, sdf_vao::gpu::GpuError> {
+    let context = pollster::block_on(sdf_vao::gpu::GpuContext::new(
+        sdf_vao::gpu::backends_from_env(),
+    ))?;
+    Ok(sdf_vao::gpu::GpuRenderer::new(context))
+}
+
+fn print_timings(
+    gpu: Option<&mut sdf_vao::gpu::GpuRenderer>,
+    scene_name: &str,
+    scene: &Scene,
+    frames: usize,
+) -> Result<(), Failure> {
+    match gpu {
+        Some(r) => {
+            let (t, source) = pollster::block_on(r.time_passes(scene_name, scene, frames))
+                .map_err(|e| Failure::runtime(e.to_string()))?;
+            let how = match source {
+                sdf_vao::gpu::TimingSource::Timestamps => "GPU timestamp queries",
+                sdf_vao::gpu::TimingSource::WallClock => {
+                    "wall time from submit to completion, pass by pass"
+                }
+            };
+            println!(
+                "timings ({}x{}, median of {frames} frames, {how}):",
+                scene.image.width, scene.image.height
+            );
+            for (name, ms) in [
+                ("raymarch", t.raymarch),
+                ("ao", t.ao),
+                ("interleave", t.interleave),
+                ("shade", t.shade),
+            ] {
+                println!("  {name:<11} {ms:9.3} ms");
+            }
+            println!("  {:<11} {:9.3} ms", "total", t.total());
+        }
+        None => {
+            let mut all: Vec<f64> = (0..frames)
+                .map(|_| {
+                    let start = Instant::now();
+                    sdf_vao::cpu::render(scene, &|_| {});
+                    start.elapsed().as_secs_f64() * 1e3
+                })
+                .collect();
+            all.sort_by(f64::total_cmp);
+            println!(
+                "timings ({}x{}, median of {frames} frames, CPU wall time; the CPU fuses the passes):",
+                scene.image.width, scene.image.height
+            );
+            println!("  {:<11} {:9.3} ms", "total", all[all.len() / 2]);
+        }
+    }
+    Ok(())
+}
+
+fn render_cpu(scene: &Scene, quiet: bool) -> sdf_vao::Frame {
     let total = scene.image.width as u64 * scene.image.height as u64;
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
-    bar.set_style(
+    // The template is a constant, so it always parses; without it the bar keeps its default.
+    if let Ok(style) =
         ProgressStyle::with_template("{spinner} rendering [{bar:40}] {percent}% ({eta} left)")
-            .map_err(|e| Failure::runtime(e.to_string()))?
-            .progress_chars("=> "),
-    );
-    let show = !args.quiet && std::io::stderr().is_terminal();
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    let show = !quiet && std::io::stderr().is_terminal();
     let start = Instant::now();
     let shown = std::sync::atomic::AtomicBool::new(false);
     let progress = |n: u64| {
@@ -287,9 +404,17 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             bar.set_draw_target(ProgressDrawTarget::stderr());
         }
     };
-    let frame = sdf_vao::cpu::render(&scene, &progress);
+    let frame = sdf_vao::cpu::render(scene, &progress);
     bar.finish_and_clear();
+    frame
+}
 
+fn write_frame(
+    frame: &sdf_vao::Frame,
+    args: &RenderArgs,
+    format: FileFormat,
+    out: &Path,
+) -> Result<(), Failure> {
     let channel = if args.ao_only {
         Channel::AoOnly
     } else {
@@ -300,17 +425,23 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     } else {
         BitDepth::Eight
     };
-    let bytes = output::encode(&frame, channel, format, depth).map_err(Failure::runtime)?;
-    output::write_atomic(&out, &bytes)
-        .map_err(|e| Failure::runtime(format!("cannot write `{}`: {e}", out.display())))?;
-    if !args.quiet {
-        eprintln!(
-            "wrote {} ({}x{}, {}, {:.2} s)",
-            out.display(),
-            frame.width,
-            frame.height,
-            scene.ao.method.name(),
-            start.elapsed().as_secs_f64()
+    let bytes = output::encode(frame, channel, format, depth).map_err(Failure::runtime)?;
+    output::write_atomic(out, &bytes)
+        .map_err(|e| Failure::runtime(format!("cannot write `{}`: {e}", out.display())))
+}
+
+fn info() -> Result<(), Failure> {
+    let backends = sdf_vao::gpu::backends_from_env();
+    let adapters = pollster::block_on(sdf_vao::gpu::list_adapters(backends));
+    if adapters.is_empty() {
+        println!(
+            "no GPU adapters found (backends {backends:?}); --backend auto renders on the CPU"
+        );
+    }
+    for a in adapters {
+        println!(
+            "{:?}: {} ({:?}, driver {} {})",
+            a.backend, a.name, a.device_type, a.driver, a.driver_info
         );
     }
     Ok(())

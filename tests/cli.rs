@@ -150,22 +150,6 @@ fn bad_input_is_reported() {
     std::fs::remove_dir_all(dir).ok();
 }
 
-#[test]
-fn gpu_backend_says_it_is_unavailable() {
-    let o = sdf_vao(&[
-        "render",
-        "scenes/plane.toml",
-        "--backend",
-        "gpu",
-        "--size",
-        "8x8",
-        "-o",
-        "/dev/null.png",
-    ]);
-    assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("not available"));
-}
-
 /// `probe --json` has the keys the issue names, and the lens case of the notes.
 #[test]
 fn probe_json_on_the_lens_case() {

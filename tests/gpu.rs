@@ -2,6 +2,9 @@
 //! through Vulkan and Mesa's llvmpipe through GL in CI). With `SDF_VAO_REQUIRE_GPU=1` a missing
 //! adapter fails; otherwise the tests say what they skipped.
 
+use std::io::Write as _;
+use std::process::Command;
+
 use sdf_vao::Scene;
 use sdf_vao::ao::AoMethod;
 use sdf_vao::gpu::{GpuContext, GpuRenderer};
@@ -27,7 +30,10 @@ fn renderers() -> Vec<(&'static str, GpuRenderer)> {
             Err(e) if require => {
                 panic!("SDF_VAO_REQUIRE_GPU=1 but the {name} backend has no adapter: {e}")
             }
-            Err(e) => eprintln!("skipped the GPU tests on {name}: {e}"),
+            // Straight to stderr, past the test harness's capture, so a user sees it.
+            Err(e) => {
+                let _ = writeln!(std::io::stderr(), "skipped the GPU tests on {name}: {e}");
+            }
         }
     }
     out
@@ -128,4 +134,152 @@ fn gpu_matches_cpu_mirror_on_every_scene() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Rendering the same scene twice builds no new pipeline; another method builds only its AO
+/// pass.
+#[test]
+fn pipelines_are_cached_by_their_wgsl() {
+    let Some((_, mut r)) = renderers().into_iter().next() else {
+        return;
+    };
+    let (name, mut scene) = shipped_scenes()
+        .into_iter()
+        .find(|(n, _)| n == "sphere_on_plane.toml")
+        .unwrap();
+    scene.image = sdf_vao::scene::ImageSize::new(32, 24).unwrap();
+    pollster::block_on(r.render(&name, &scene)).unwrap();
+    let built = r.cached_pipelines();
+    assert_eq!(built, 4, "raymarch, ao, interleave, shade");
+    pollster::block_on(r.render(&name, &scene)).unwrap();
+    assert_eq!(r.cached_pipelines(), built);
+    scene.ao.method = AoMethod::Containment;
+    pollster::block_on(r.render(&name, &scene)).unwrap();
+    assert_eq!(r.cached_pipelines(), built + 1);
+}
+
+/// `exact` is the CPU's f64 reference: the GPU says so instead of rendering something else.
+#[test]
+fn exact_is_refused_with_a_reason() {
+    let Some((_, mut r)) = renderers().into_iter().next() else {
+        return;
+    };
+    let (name, mut scene) = shipped_scenes().into_iter().next().unwrap();
+    scene.ao.method = AoMethod::Exact;
+    let err = pollster::block_on(r.render(&name, &scene)).unwrap_err();
+    assert!(err.to_string().contains("CPU-only"), "{err}");
+}
+
+fn sdf_vao(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sdf-vao"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR")).args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("runs")
+}
+
+/// `render --backend gpu` writes every file kind the CPU backend writes, and the 8-bit images
+/// agree with the CPU's within 2/255 per channel (the AO tolerance above; shading is linear
+/// in AO and adds only the sun's term, computed from the same G-buffer).
+#[test]
+fn gpu_backend_writes_the_same_files() {
+    if renderers().is_empty() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("sdf-vao-gpu-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, extra) in [
+        ("c8.png", &[][..]),
+        ("c16.png", &["--bit-depth", "16"][..]),
+        ("ao.png", &["--ao-only"][..]),
+        ("c.exr", &[][..]),
+    ] {
+        let mut files = Vec::new();
+        for backend in ["cpu", "gpu"] {
+            let out = dir.join(format!("{backend}-{name}"));
+            let mut args = vec![
+                "render",
+                "scenes/csg.toml",
+                "--size",
+                "80x60",
+                "-q",
+                "--backend",
+                backend,
+                "-o",
+            ];
+            let out_str = out.to_str().unwrap().to_string();
+            args.push(&out_str);
+            args.extend_from_slice(extra);
+            let o = sdf_vao(&args, &[]);
+            assert!(
+                o.status.success(),
+                "{backend} {name}: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            files.push(image::open(&out).expect("decodes"));
+        }
+        assert_eq!(files[0].color(), files[1].color(), "{name}");
+        assert_eq!((files[1].width(), files[1].height()), (80, 60));
+        if name.ends_with(".png") && !name.contains("16") {
+            let (a, b) = (files[0].to_rgb8(), files[1].to_rgb8());
+            let worst = a
+                .pixels()
+                .zip(b.pixels())
+                .flat_map(|(p, q)| (0..3).map(move |i| p.0[i].abs_diff(q.0[i])))
+                .max()
+                .unwrap();
+            assert!(worst <= 2, "{name}: max channel difference {worst}");
+        }
+    }
+    std::fs::remove_dir_all(dir).ok();
+}
+
+/// With no adapter for the requested backend, `auto` renders on the CPU after one notice line,
+/// and `gpu` fails with a message.
+#[test]
+fn auto_falls_back_to_the_cpu() {
+    let dir = std::env::temp_dir().join(format!("sdf-vao-auto-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("a.png");
+    let out = out.to_str().unwrap();
+    // There is no Metal on Linux, so this asks wgpu for a backend with no adapter.
+    let env = [("WGPU_BACKEND", "metal")];
+    let o = sdf_vao(
+        &[
+            "render",
+            "scenes/plane.toml",
+            "--size",
+            "16x12",
+            "--backend",
+            "auto",
+            "-o",
+            out,
+        ],
+        &env,
+    );
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert_eq!(
+        stderr.lines().filter(|l| l.starts_with("note:")).count(),
+        1,
+        "{stderr}"
+    );
+    assert!(stderr.contains("rendering on the CPU"), "{stderr}");
+    let o = sdf_vao(
+        &[
+            "render",
+            "scenes/plane.toml",
+            "--size",
+            "16x12",
+            "--backend",
+            "gpu",
+            "-o",
+            out,
+        ],
+        &env,
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"));
+    std::fs::remove_dir_all(dir).ok();
 }

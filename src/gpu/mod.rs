@@ -277,7 +277,12 @@ impl GpuRenderer {
         self.pipelines.len()
     }
 
-    fn pipeline(&mut self, scene_name: &str, scene: &Scene, stage: Stage) -> Result<u64, GpuError> {
+    async fn pipeline(
+        &mut self,
+        scene_name: &str,
+        scene: &Scene,
+        stage: Stage,
+    ) -> Result<u64, GpuError> {
         let source = codegen::assemble(scene, stage);
         let mut hasher = std::collections::hash_map::DefaultHasher::new();
         source.hash(&mut hasher);
@@ -324,11 +329,10 @@ impl GpuRenderer {
             multiview_mask: None,
             cache: None,
         });
-        if let Some(e) = pollster::block_on(scope.pop()) {
+        if let Some(e) = scope.pop().await {
             return Err(GpuError::Wgpu(format!(
-                "building the {} pipeline: {}",
-                stage.name(),
-                e.to_string()
+                "building the {} pipeline: {e}",
+                stage.name()
             )));
         }
         self.pipelines.insert(key, pipeline);
@@ -404,7 +408,7 @@ impl GpuRenderer {
             .collect();
         let mut keys = HashMap::new();
         for &stage in &stages {
-            keys.insert(stage, self.pipeline(scene_name, scene, stage)?);
+            keys.insert(stage, self.pipeline(scene_name, scene, stage).await?);
         }
 
         let device = &self.context.device;
