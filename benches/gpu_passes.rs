@@ -1,0 +1,65 @@
+//! Per-pass GPU times of the showcase: AO none, volumetric and containment at n = 1…32.
+//! `cargo bench --bench gpu_passes` (800×600 by default; `SDF_VAO_BENCH_SIZE=1920x1080`,
+//! `SDF_VAO_BENCH_FRAMES=K`, `WGPU_BACKEND=vulkan|gl`). Prints a markdown table.
+
+use sdf_vao::ao::AoMethod;
+use sdf_vao::gpu::{GpuContext, GpuRenderer, backends_from_env};
+use sdf_vao::scene::ImageSize;
+
+fn main() {
+    let size = std::env::var("SDF_VAO_BENCH_SIZE").unwrap_or_else(|_| "800x600".into());
+    let (w, h) = size
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
+        .expect("SDF_VAO_BENCH_SIZE is WxH");
+    let frames: usize = std::env::var("SDF_VAO_BENCH_FRAMES").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
+    let text = include_str!("../scenes/showcase.toml");
+    let mut scene = sdf_vao::parse("showcase.toml", text).expect("valid");
+    scene.image = ImageSize::new(w, h).expect("size in range");
+    let context = match pollster::block_on(GpuContext::new(backends_from_env())) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("no GPU adapter, nothing to bench: {e}");
+            return;
+        }
+    };
+    println!(
+        "showcase {w}x{h}, {} ({:?}), median of {frames} frames, {}\n",
+        context.info.name,
+        context.info.backend,
+        if context.timestamps { "GPU timestamps" } else { "wall clock per pass" }
+    );
+    let mut renderer = GpuRenderer::new(context);
+    println!("| method | n | raymarch ms | ao ms | interleave ms | shade ms | total ms | ao / raymarch |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
+    let mut ao_ms = std::collections::HashMap::new();
+    let mut variants = vec![(AoMethod::None, 1)];
+    for method in [AoMethod::Volumetric, AoMethod::Containment] {
+        for n in [1, 4, 8, 16, 32] {
+            variants.push((method, n));
+        }
+    }
+    for (method, n) in variants {
+        scene.ao.method = method;
+        scene.ao.samples = n;
+        let (t, _) = pollster::block_on(renderer.time_passes("showcase.toml", &scene, frames)).expect("renders");
+        ao_ms.insert((method, n), t.ao);
+        println!(
+            "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            method.name(),
+            if method == AoMethod::None { "-".into() } else { n.to_string() },
+            t.raymarch,
+            t.ao,
+            t.interleave,
+            t.shade,
+            t.total(),
+            t.ao / t.raymarch
+        );
+    }
+    println!("\n| n | volumetric / containment (AO pass) |\n| --- | --- |");
+    for n in [1, 4, 8, 16, 32] {
+        let v = ao_ms[&(AoMethod::Volumetric, n)];
+        let c = ao_ms[&(AoMethod::Containment, n)];
+        println!("| {n} | {:.2} |", v / c);
+    }
+}
