@@ -12,7 +12,10 @@ fn main() {
         .split_once('x')
         .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
         .expect("SDF_VAO_BENCH_SIZE is WxH");
-    let frames: usize = std::env::var("SDF_VAO_BENCH_FRAMES").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
+    let frames: usize = std::env::var("SDF_VAO_BENCH_FRAMES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
     let text = include_str!("../scenes/showcase.toml");
     let mut scene = sdf_vao::parse("showcase.toml", text).expect("valid");
     scene.image = ImageSize::new(w, h).expect("size in range");
@@ -27,10 +30,16 @@ fn main() {
         "showcase {w}x{h}, {} ({:?}), median of {frames} frames, {}\n",
         context.info.name,
         context.info.backend,
-        if context.timestamps { "GPU timestamps" } else { "wall clock per pass" }
+        if context.timestamps {
+            "GPU timestamps"
+        } else {
+            "wall clock per pass"
+        }
     );
     let mut renderer = GpuRenderer::new(context);
-    println!("| method | n | raymarch ms | ao ms | interleave ms | shade ms | total ms | ao / raymarch |");
+    println!(
+        "| method | n | raymarch ms | ao ms | interleave ms | shade ms | total ms | ao / raymarch |"
+    );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
     let mut ao_ms = std::collections::HashMap::new();
     let mut variants = vec![(AoMethod::None, 1)];
@@ -42,12 +51,17 @@ fn main() {
     for (method, n) in variants {
         scene.ao.method = method;
         scene.ao.samples = n;
-        let (t, _) = pollster::block_on(renderer.time_passes("showcase.toml", &scene, frames)).expect("renders");
+        let (t, _) = pollster::block_on(renderer.time_passes("showcase.toml", &scene, frames))
+            .expect("renders");
         ao_ms.insert((method, n), t.ao);
         println!(
             "| {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
             method.name(),
-            if method == AoMethod::None { "-".into() } else { n.to_string() },
+            if method == AoMethod::None {
+                "-".into()
+            } else {
+                n.to_string()
+            },
             t.raymarch,
             t.ao,
             t.interleave,
