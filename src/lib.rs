@@ -22,6 +22,7 @@ pub mod frame;
 pub mod gpu;
 pub mod output;
 pub mod probe;
+pub mod regress;
 pub mod samples;
 pub mod scene;
 pub mod sdf;

@@ -112,6 +112,23 @@ pub fn encode(
     Ok(bytes.into_inner())
 }
 
+/// The 8-bit RGB pixels of `frame` exactly as an 8-bit PNG holds them (AO-only as grey).
+pub fn rgb8(frame: &Frame, channel: Channel) -> Vec<u8> {
+    match channel {
+        Channel::Color => frame
+            .color
+            .iter()
+            .flatten()
+            .map(|&v| quantize8(srgb_encode(v)))
+            .collect(),
+        Channel::AoOnly => frame
+            .ao
+            .iter()
+            .flat_map(|&a| [quantize8(a.clamp(0.0, 1.0)); 3])
+            .collect(),
+    }
+}
+
 fn quantize8(v: f32) -> u8 {
     (v * 255.0 + 0.5) as u8
 }

@@ -1,0 +1,217 @@
+//! `sdf-vao regress`: the project's suite on every backend, and the behaviour a user relies on
+//! (a changed golden fails with pictures, a missing golden fails unless blessed, exit codes).
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use sdf_vao::regress::{self, Backend, Options, Suite};
+
+fn project_suite() -> Suite {
+    Suite::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/regress"))
+        .expect("the suite loads")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sdf-vao-regress-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+fn options(backends: Vec<Backend>, out: &Path) -> Options {
+    Options {
+        backends,
+        bless: false,
+        out_dir: out.to_path_buf(),
+        jobs: 2,
+    }
+}
+
+#[test]
+fn project_suite_covers_every_scene_and_method() {
+    let suite = project_suite();
+    for e in std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let stem = p.file_stem().unwrap().to_string_lossy().to_string();
+            for method in sdf_vao::ao::AoMethod::ALL {
+                let name = format!("{stem}-{}", method.name());
+                assert!(suite.cases.iter().any(|c| c.name == name), "no case {name}");
+            }
+        }
+    }
+}
+
+#[test]
+fn project_suite_passes_on_the_cpu() {
+    let out = temp_dir("cpu");
+    let report = regress::run(&project_suite(), &options(vec![Backend::Cpu], &out)).unwrap();
+    assert!(report.passed(), "{}", regress::table(&report));
+}
+
+/// On lavapipe Vulkan and llvmpipe GL in CI; skipped with a notice where there is no adapter.
+#[test]
+fn project_suite_passes_on_the_gpu() {
+    let out = temp_dir("gpu");
+    let report = regress::run(
+        &project_suite(),
+        &options(vec![Backend::Vulkan, Backend::Gl], &out),
+    )
+    .unwrap();
+    let require = std::env::var("SDF_VAO_REQUIRE_GPU").is_ok_and(|v| v == "1");
+    for (backend, why) in &report.skipped {
+        assert!(
+            !require,
+            "SDF_VAO_REQUIRE_GPU=1 but {} has no adapter: {why}",
+            backend.name()
+        );
+        let _ = writeln!(
+            std::io::stderr(),
+            "skipped the regression suite on {}: {why}",
+            backend.name()
+        );
+    }
+    let _ = writeln!(std::io::stderr(), "{}", regress::table(&report));
+    assert!(report.passed(), "{}", regress::table(&report));
+}
+
+fn sdf_vao(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sdf-vao"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+/// A one-case suite in a temporary directory.
+fn tiny_suite(name: &str) -> PathBuf {
+    let dir = temp_dir(name);
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/sphere_on_plane.toml");
+    std::fs::write(
+        dir.join("regress.toml"),
+        format!(
+            "[[case]]\nname = \"ball\"\nscene = {:?}\nsize = [40, 30]\nbackends = [\"cpu\"]\n",
+            scene.display().to_string()
+        ),
+    )
+    .unwrap();
+    dir
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn missing_golden_fails_unless_blessed() {
+    let dir = tiny_suite("missing");
+    let out = dir.join("out");
+    let o = sdf_vao(&["regress", s(&dir), "--backend", "cpu", "--out", s(&out)]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("no golden"));
+    assert!(!dir.join("ball.png").exists());
+
+    let o = sdf_vao(&[
+        "regress",
+        s(&dir),
+        "--backend",
+        "cpu",
+        "--bless",
+        "--out",
+        s(&out),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}");
+    assert!(stdout.contains("blessed ball (new)"), "{stdout}");
+    assert!(dir.join("ball.png").exists());
+    // Blessing again rewrites nothing: the render has not changed.
+    let o = sdf_vao(&[
+        "regress",
+        s(&dir),
+        "--backend",
+        "cpu",
+        "--bless",
+        "--out",
+        s(&out),
+    ]);
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("blessed"));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+/// A golden with a changed pixel region fails, and leaves the four pictures and a JUnit file.
+#[test]
+fn changed_golden_fails_with_pictures() {
+    let dir = tiny_suite("broken");
+    let out = dir.join("out");
+    let o = sdf_vao(&[
+        "regress",
+        s(&dir),
+        "--backend",
+        "cpu",
+        "--bless",
+        "--out",
+        s(&out),
+    ]);
+    assert!(o.status.success());
+    let golden_path = dir.join("ball.png");
+    let mut golden = image::open(&golden_path).unwrap().to_rgb8();
+    for y in 10..16 {
+        for x in 12..20 {
+            golden.put_pixel(x, y, image::Rgb([255, 0, 255]));
+        }
+    }
+    golden.save(&golden_path).unwrap();
+    let junit = dir.join("report.xml");
+    let o = sdf_vao(&[
+        "regress",
+        s(&dir),
+        "--backend",
+        "cpu",
+        "--out",
+        s(&out),
+        "--junit",
+        s(&junit),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains("FAIL") && stdout.contains("0 passed, 1 failed"),
+        "{stdout}"
+    );
+    for kind in ["actual", "golden", "diff", "side"] {
+        let p = out.join(format!("ball-cpu-{kind}.png"));
+        let img = image::open(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        let width = if kind == "side" { 120 } else { 40 };
+        assert_eq!((img.width(), img.height()), (width, 30), "{kind}");
+    }
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(
+        xml.contains("<testcase classname=\"regress.cpu\" name=\"ball\"")
+            && xml.contains("<failure"),
+        "{xml}"
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn bad_suite_exits_with_2() {
+    let dir = tiny_suite("bad");
+    let text = std::fs::read_to_string(dir.join("regress.toml")).unwrap();
+    std::fs::write(dir.join("regress.toml"), text.replace("size =", "sise =")).unwrap();
+    let o = sdf_vao(&["regress", s(&dir), "--backend", "cpu"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("sise") && !stderr.contains("panicked"),
+        "{stderr}"
+    );
+    let o = sdf_vao(&["regress", "no/such/suite"]);
+    assert_eq!(o.status.code(), Some(2));
+    std::fs::remove_dir_all(dir).ok();
+}
