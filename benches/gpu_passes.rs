@@ -50,7 +50,7 @@ fn main() {
     }
     for (method, n) in variants {
         scene.ao.method = method;
-        scene.ao.samples = n;
+        scene.ao.samples = sdf_vao::scene::SampleCount::new(n).expect("n is in 1..=32");
         let (t, _) = pollster::block_on(renderer.time_passes("showcase.toml", &scene, frames))
             .expect("renders");
         ao_ms.insert((method, n), t.ao);

@@ -205,15 +205,15 @@ pub const FILTER_DEPTH_LIMIT_PER_RADIUS: f64 = 0.5;
 
 impl AoParams {
     pub fn new(s: &crate::scene::AoSettings) -> Self {
-        let samples = SampleSet::new(s.samples as usize, s.seed);
+        let samples = SampleSet::new(s.samples.get() as usize, s.seed);
         let containment_radii = samples
             .radius_xi
             .iter()
-            .map(|&xi| s.membership.inverse(xi as f64, s.radius) as f32)
+            .map(|&xi| s.membership.inverse(xi as f64, s.radius.get()) as f32)
             .collect();
         Self {
             method: s.method,
-            radius: s.radius as f32,
+            radius: s.radius.get() as f32,
             samples,
             containment_radii,
             rotations: rotation_table(),
@@ -223,9 +223,9 @@ impl AoParams {
             interleave: s.interleave,
             rays: s.rays,
             chords: s.chords,
-            derivative_step: (s.radius * DERIVATIVE_STEP_PER_RADIUS) as f32,
+            derivative_step: (s.radius.get() * DERIVATIVE_STEP_PER_RADIUS) as f32,
             parallel_eps: PARALLEL_EPS,
-            filter_depth_limit: (s.radius * FILTER_DEPTH_LIMIT_PER_RADIUS) as f32,
+            filter_depth_limit: (s.radius.get() * FILTER_DEPTH_LIMIT_PER_RADIUS) as f32,
         }
     }
 

@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 
 use crate::ao::AoMethod;
-use crate::scene::{CsgOp, DEFAULT_ALBEDO, Object, Scene, Shape};
+use crate::scene::{CsgOp, DEFAULT_ALBEDO, Length, Object, Scene, Shape};
 
 /// One library file: its name, its text, and the library files it calls.
 struct LibraryFile {
@@ -241,8 +241,8 @@ fn library_used(objects: &[Object]) -> Vec<&'static str> {
 }
 
 /// An f32 literal that naga parses back to the same f32 the CPU mirror uses.
-fn lit(x: f64) -> String {
-    let v = x as f32;
+fn lit(x: impl Into<f64>) -> String {
+    let v = x.into() as f32;
     let s = format!("{v:?}");
     if s.contains('.') || s.contains('e') {
         s
@@ -251,7 +251,8 @@ fn lit(x: f64) -> String {
     }
 }
 
-fn vec3(v: glam::DVec3) -> String {
+fn vec3(v: impl Into<glam::DVec3>) -> String {
+    let v: glam::DVec3 = v.into();
     format!("vec3<f32>({}, {}, {})", lit(v.x), lit(v.y), lit(v.z))
 }
 
@@ -332,8 +333,8 @@ impl Generator {
                 vec3(r2)
             );
         }
-        if t.scale != 1.0 {
-            let _ = writeln!(local, "    q = q * {};", lit(1.0 / t.scale));
+        if t.scale != Length::ONE {
+            let _ = writeln!(local, "    q = q * {};", lit(1.0 / t.scale.get()));
         }
         if let Some(r) = &o.repeat {
             let count = glam::DVec3::new(r.count[0] as f64, r.count[1] as f64, r.count[2] as f64);
@@ -393,7 +394,7 @@ impl Generator {
                 "sd_cylinder(q - {}, {}, {})",
                 vec3(*center),
                 lit(*radius),
-                lit(0.5 * height)
+                lit(0.5 * height.get())
             ),
             Shape::Cone {
                 center,
@@ -403,7 +404,7 @@ impl Generator {
             } => format!(
                 "sd_capped_cone(q - {}, {}, {}, {})",
                 vec3(*center),
-                lit(0.5 * height),
+                lit(0.5 * height.get()),
                 lit(*radius_bottom),
                 lit(*radius_top)
             ),
@@ -436,7 +437,7 @@ impl Generator {
         if let Some(s) = o.shell {
             let _ = writeln!(finish, "    d = abs(d) - {};", lit(s));
         }
-        let scale = if t.scale != 1.0 {
+        let scale = if t.scale != Length::ONE {
             format!(" * {}", lit(t.scale))
         } else {
             String::new()

@@ -14,7 +14,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use sdf_vao::ao::AoMethod;
 use sdf_vao::output::{self, BitDepth, Channel, FileFormat};
-use sdf_vao::scene::{ImageSize, MAX_SAMPLES, Scene};
+use sdf_vao::scene::{ImageSize, Length, SampleCount, Scene};
 
 #[derive(Parser)]
 #[command(
@@ -90,11 +90,11 @@ struct RenderArgs {
     #[arg(long, value_enum)]
     method: Option<Method>,
     /// Sample count n, overriding the scene.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SAMPLES as i64))]
-    samples: Option<u32>,
+    #[arg(long, value_parser = parse_samples)]
+    samples: Option<SampleCount>,
     /// AO radius R in scene units, overriding the scene.
     #[arg(long, value_parser = parse_radius)]
-    radius: Option<f64>,
+    radius: Option<Length>,
     /// Image size WxH, overriding the scene, e.g. 800x600.
     #[arg(long, value_parser = parse_size)]
     size: Option<ImageSize>,
@@ -125,9 +125,9 @@ struct ProbeArgs {
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     normal: DVec3,
     #[arg(long, value_parser = parse_radius)]
-    radius: Option<f64>,
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SAMPLES as i64))]
-    samples: Option<u32>,
+    radius: Option<Length>,
+    #[arg(long, value_parser = parse_samples)]
+    samples: Option<SampleCount>,
     /// One JSON object instead of text.
     #[arg(long)]
     json: bool,
@@ -162,17 +162,20 @@ impl From<Method> for AoMethod {
     }
 }
 
-fn parse_radius(s: &str) -> Result<f64, String> {
+fn parse_radius(s: &str) -> Result<Length, String> {
     let r: f64 = s
         .trim()
         .parse()
         .map_err(|_| format!("`{s}` is not a number"))?;
-    if !r.is_finite() || r <= 0.0 {
-        return Err(format!(
-            "the radius must be finite and greater than 0, found {s}"
-        ));
-    }
-    Ok(r)
+    Length::new(r).map_err(|m| format!("the radius {m}"))
+}
+
+fn parse_samples(s: &str) -> Result<SampleCount, String> {
+    let n: u32 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number"))?;
+    SampleCount::new(n).map_err(|m| format!("the sample count {m}"))
 }
 
 fn parse_size(s: &str) -> Result<ImageSize, String> {
@@ -388,7 +391,8 @@ fn print_timings(
             };
             println!(
                 "timings ({}x{}, median of {frames} frames, {how}):",
-                scene.image.width, scene.image.height
+                scene.image.width(),
+                scene.image.height()
             );
             for (name, ms) in [
                 ("raymarch", t.raymarch),
@@ -411,7 +415,8 @@ fn print_timings(
             all.sort_by(f64::total_cmp);
             println!(
                 "timings ({}x{}, median of {frames} frames, CPU wall time; the CPU fuses the passes):",
-                scene.image.width, scene.image.height
+                scene.image.width(),
+                scene.image.height()
             );
             println!("  {:<11} {:9.3} ms", "total", all[all.len() / 2]);
         }
@@ -420,7 +425,7 @@ fn print_timings(
 }
 
 fn render_cpu(scene: &Scene, quiet: bool) -> sdf_vao::Frame {
-    let total = scene.image.width as u64 * scene.image.height as u64;
+    let total = scene.image.width() as u64 * scene.image.height() as u64;
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
     // The template is a constant, so it always parses; without it the bar keeps its default.
     if let Ok(style) =

@@ -26,7 +26,7 @@ pub trait Real:
     + Neg<Output = Self>
     + 'static
 {
-    fn lit(x: f64) -> Self;
+    fn lit(x: impl Into<f64>) -> Self;
     fn to_f64(self) -> f64;
     fn sqrt(self) -> Self;
     fn abs(self) -> Self;
@@ -52,7 +52,7 @@ pub trait Vector:
 {
     type S: Real;
     fn new(x: Self::S, y: Self::S, z: Self::S) -> Self;
-    fn lit(v: DVec3) -> Self;
+    fn lit(v: impl Into<DVec3>) -> Self;
     fn to_dvec3(self) -> DVec3;
     fn x(self) -> Self::S;
     fn y(self) -> Self::S;
@@ -83,8 +83,8 @@ macro_rules! impl_real_vector {
     ($s:ty, $v:ty) => {
         impl Real for $s {
             #[inline]
-            fn lit(x: f64) -> Self {
-                x as $s
+            fn lit(x: impl Into<f64>) -> Self {
+                x.into() as $s
             }
             #[inline]
             fn to_f64(self) -> f64 {
@@ -118,7 +118,8 @@ macro_rules! impl_real_vector {
                 <$v>::new(x, y, z)
             }
             #[inline]
-            fn lit(v: DVec3) -> Self {
+            fn lit(v: impl Into<DVec3>) -> Self {
+                let v: DVec3 = v.into();
                 <$v>::new(v.x as $s, v.y as $s, v.z as $s)
             }
             #[inline]
@@ -296,7 +297,7 @@ fn to_local<V: Vector>(o: &Object, p: V) -> V {
     let q = p - V::lit(t.translate);
     let [r0, r1, r2] = t.inverse_rotation_rows;
     let q = V::new(q.dot(V::lit(r0)), q.dot(V::lit(r1)), q.dot(V::lit(r2)));
-    let q = q * V::S::lit(1.0 / t.scale);
+    let q = q * V::S::lit(1.0 / t.scale.get());
     match &o.repeat {
         Some(Repeat { period, count }) => op_repeat(
             q,
@@ -358,10 +359,9 @@ fn object_material<V: Vector>(o: &Object, p: V, inherited: [f32; 3]) -> (V::S, [
 }
 
 fn shape_distance<V: Vector>(shape: &Shape, p: V) -> V::S {
-    let l = V::S::lit;
     match shape {
-        Shape::Plane { normal, offset } => sd_plane(p, V::lit(*normal), l(*offset)),
-        Shape::Sphere { center, radius } => sd_sphere(p - V::lit(*center), l(*radius)),
+        Shape::Plane { normal, offset } => sd_plane(p, V::lit(*normal), V::S::lit(*offset)),
+        Shape::Sphere { center, radius } => sd_sphere(p - V::lit(*center), V::S::lit(*radius)),
         Shape::Box {
             center,
             half_extents,
@@ -370,18 +370,32 @@ fn shape_distance<V: Vector>(shape: &Shape, p: V) -> V::S {
             center,
             half_extents,
             radius,
-        } => sd_round_box(p - V::lit(*center), V::lit(*half_extents), l(*radius)),
+        } => sd_round_box(
+            p - V::lit(*center),
+            V::lit(*half_extents),
+            V::S::lit(*radius),
+        ),
         Shape::Torus {
             center,
             major_radius,
             minor_radius,
-        } => sd_torus(p - V::lit(*center), l(*major_radius), l(*minor_radius)),
-        Shape::Capsule { a, b, radius } => sd_capsule(p, V::lit(*a), V::lit(*b), l(*radius)),
+        } => sd_torus(
+            p - V::lit(*center),
+            V::S::lit(*major_radius),
+            V::S::lit(*minor_radius),
+        ),
+        Shape::Capsule { a, b, radius } => {
+            sd_capsule(p, V::lit(*a), V::lit(*b), V::S::lit(*radius))
+        }
         Shape::Cylinder {
             center,
             radius,
             height,
-        } => sd_cylinder(p - V::lit(*center), l(*radius), l(0.5 * height)),
+        } => sd_cylinder(
+            p - V::lit(*center),
+            V::S::lit(*radius),
+            V::S::lit(0.5 * height.get()),
+        ),
         Shape::Cone {
             center,
             height,
@@ -389,14 +403,14 @@ fn shape_distance<V: Vector>(shape: &Shape, p: V) -> V::S {
             radius_top,
         } => sd_capped_cone(
             p - V::lit(*center),
-            l(0.5 * height),
-            l(*radius_bottom),
-            l(*radius_top),
+            V::S::lit(0.5 * height.get()),
+            V::S::lit(*radius_bottom),
+            V::S::lit(*radius_top),
         ),
         Shape::Csg { op, children, k } => {
             let mut iter = children.iter();
             let Some(first) = iter.next() else {
-                return l(f64::INFINITY);
+                return V::S::lit(f64::INFINITY);
             };
             let mut d = object_distance(first, p);
             for c in iter {
@@ -405,9 +419,9 @@ fn shape_distance<V: Vector>(shape: &Shape, p: V) -> V::S {
                     (CsgOp::Union, None) => op_union(d, dc),
                     (CsgOp::Intersection, None) => op_intersection(d, dc),
                     (CsgOp::Difference, None) => op_difference(d, dc),
-                    (CsgOp::Union, Some(k)) => op_smooth_union(d, dc, l(*k)),
-                    (CsgOp::Intersection, Some(k)) => op_smooth_intersection(d, dc, l(*k)),
-                    (CsgOp::Difference, Some(k)) => op_smooth_difference(d, dc, l(*k)),
+                    (CsgOp::Union, Some(k)) => op_smooth_union(d, dc, V::S::lit(*k)),
+                    (CsgOp::Intersection, Some(k)) => op_smooth_intersection(d, dc, V::S::lit(*k)),
+                    (CsgOp::Difference, Some(k)) => op_smooth_difference(d, dc, V::S::lit(*k)),
                 };
             }
             d

@@ -100,6 +100,7 @@ fn plane_gives_one() {
             let sdf_vao::scene::Shape::Plane { normal, offset } = scene.objects[0].shape else {
                 unreachable!("the scene is one plane")
             };
+            let normal = normal.get();
             let x = normal * offset + normal.any_orthonormal_vector() * 0.7;
             for method in [
                 AoMethod::Volumetric,
@@ -167,7 +168,7 @@ fn wedge_mean_error(n: u32) -> (f64, f64) {
     let scene = wedge(1.0);
     let f = |p: Vec3| scene_distance(&scene.objects, p);
     let mut settings = scene.ao.clone();
-    settings.samples = n;
+    settings.samples = sdf_vao::scene::SampleCount::new(n).expect("test sample count in range");
     let params = AoParams::new(&settings);
     let (mut sum, mut worst, mut count) = (0.0, 0.0f64, 0);
     for s in [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4] {

@@ -117,7 +117,7 @@ const MISS: Sample = Sample {
 /// Renders `scene` on the CPU. `progress` is called with the number of pixels finished by each
 /// tile, from rayon's threads. Deterministic: the same scene gives the same bytes.
 pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
-    let (w, h) = (scene.image.width, scene.image.height);
+    let (w, h) = (scene.image.width(), scene.image.height());
     let params = AoParams::new(&scene.ao);
     let policy = StepPolicy::new(&scene.camera, h);
     let forward = scene.camera.frame().2.as_vec3();
@@ -186,7 +186,7 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
                     &field,
                     s.position,
                     s.normal,
-                    sun.direction.as_vec3(),
+                    sun.direction.get().as_vec3(),
                     &policy,
                 ),
                 None => 1.0,

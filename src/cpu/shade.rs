@@ -16,7 +16,7 @@ pub fn shade(
     let a = Vec3::from(albedo);
     let mut c = a * Vec3::from(lighting.sky) * ao;
     if let Some(sun) = &lighting.sun {
-        let cos = normal.dot(sun.direction.as_vec3()).max(0.0);
+        let cos = normal.dot(sun.direction.get().as_vec3()).max(0.0);
         c += a * Vec3::from(sun.color) * (cos * sun_visibility);
     }
     c.to_array()

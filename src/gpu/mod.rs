@@ -390,7 +390,7 @@ impl GpuRenderer {
                 scene.ao.method.name()
             )));
         }
-        let (w, h) = (scene.image.width, scene.image.height);
+        let (w, h) = (scene.image.width(), scene.image.height());
         let max = self.context.max_texture_side;
         if w > max || h > max {
             return Err(GpuError::Unsupported(format!(

@@ -36,7 +36,7 @@ impl GpuParams {
     pub fn new(scene: &Scene, ao: &AoParams, policy: &StepPolicy) -> Self {
         let cam = &scene.camera;
         let (right, up, forward) = cam.frame();
-        let (w, h) = (scene.image.width, scene.image.height);
+        let (w, h) = (scene.image.width(), scene.image.height());
         let tan_half = (0.5 * cam.fov_y).to_radians().tan() as f32;
         let membership_id = match ao.membership {
             Membership::Step => 0,
@@ -55,7 +55,7 @@ impl GpuParams {
         }
         let (sun_direction, sun_color) = match &scene.lighting.sun {
             Some(sun) => (
-                v4(sun.direction, 1.0),
+                v4(sun.direction.get(), 1.0),
                 [sun.color[0], sun.color[1], sun.color[2], 0.0],
             ),
             None => ([0.0; 4], [0.0; 4]),

@@ -16,7 +16,7 @@ use serde::Deserialize;
 
 use crate::ao::AoMethod;
 use crate::output::{self, Channel};
-use crate::scene::{ImageSize, MAX_SAMPLES, Scene};
+use crate::scene::{ImageSize, Length, SampleCount, Scene};
 use metrics::{Metrics, Rgb8};
 
 pub use report::{junit_xml, table};
@@ -224,18 +224,10 @@ impl Suite {
                     .ok_or_else(|| bad(format!("unknown method \"{m}\"")))?;
             }
             if let Some(n) = c.samples {
-                if n == 0 || n > MAX_SAMPLES {
-                    return Err(bad(format!(
-                        "samples {n} is out of range 1..={MAX_SAMPLES}"
-                    )));
-                }
-                scene.ao.samples = n;
+                scene.ao.samples = SampleCount::new(n).map_err(|m| bad(format!("samples {m}")))?;
             }
             if let Some(r) = c.radius {
-                if !(r.is_finite() && r > 0.0) {
-                    return Err(bad(format!("radius {r} must be finite and greater than 0")));
-                }
-                scene.ao.radius = r;
+                scene.ao.radius = Length::new(r).map_err(|m| bad(format!("radius {m}")))?;
             }
             if let Some([w, h]) = c.size {
                 scene.image = ImageSize::new(w, h).map_err(bad)?;

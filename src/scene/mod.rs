@@ -6,11 +6,13 @@
 
 mod error;
 mod parse;
+mod values;
 
 use glam::{DMat3, DVec3};
 
 pub use error::SceneError;
 pub use parse::{MAX_IMAGE_SIDE, MAX_NESTING, MAX_SAMPLES, parse};
+pub use values::{Direction, Extent3, Length, SampleCount};
 
 use crate::ao::{AoMethod, Axis, Membership, Normalization};
 
@@ -33,7 +35,7 @@ pub struct Scene {
 pub struct Camera {
     pub position: DVec3,
     pub look_at: DVec3,
-    pub up: DVec3,
+    pub up: Direction,
     /// Vertical field of view in degrees, in (0, 180).
     pub fov_y: f64,
 }
@@ -42,7 +44,7 @@ impl Camera {
     /// Orthonormal camera frame: (right, up, forward).
     pub fn frame(&self) -> (DVec3, DVec3, DVec3) {
         let forward = (self.look_at - self.position).normalize();
-        let right = forward.cross(self.up).normalize();
+        let right = forward.cross(self.up.get()).normalize();
         let up = right.cross(forward);
         (right, up, forward)
     }
@@ -56,8 +58,8 @@ impl Camera {
 /// Output image size, each side in `1..=MAX_IMAGE_SIDE`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ImageSize {
-    pub width: u32,
-    pub height: u32,
+    width: u32,
+    height: u32,
 }
 
 impl ImageSize {
@@ -72,16 +74,24 @@ impl ImageSize {
         }
         Ok(Self { width, height })
     }
+
+    pub fn width(self) -> u32 {
+        self.width
+    }
+
+    pub fn height(self) -> u32 {
+        self.height
+    }
 }
 
 /// The `[ao]` table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AoSettings {
     pub method: AoMethod,
-    /// The neighbourhood radius R, in scene units; positive and finite.
-    pub radius: f64,
-    /// n, the sample count of the volumetric and containment estimators, in `1..=MAX_SAMPLES`.
-    pub samples: u32,
+    /// The neighbourhood radius R, in scene units.
+    pub radius: Length,
+    /// n, the sample count of the volumetric and containment estimators.
+    pub samples: SampleCount,
     /// μ for the containment test and the ray-traced reference.
     pub membership: Membership,
     pub normalization: Normalization,
@@ -100,8 +110,8 @@ impl Default for AoSettings {
     fn default() -> Self {
         Self {
             method: AoMethod::Volumetric,
-            radius: 1.0,
-            samples: 8,
+            radius: Length::ONE,
+            samples: SampleCount::DEFAULT,
             membership: Membership::Cubic,
             normalization: Normalization::Wis,
             axis: Axis::Normal,
@@ -132,8 +142,8 @@ impl Default for Lighting {
 /// A directional light with hard shadows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sun {
-    /// Unit vector towards the sun.
-    pub direction: DVec3,
+    /// Towards the sun.
+    pub direction: Direction,
     pub color: [f32; 3],
 }
 
@@ -144,9 +154,9 @@ pub struct Object {
     pub transform: Transform,
     pub repeat: Option<Repeat>,
     /// Subtracted from the local distance: inflates and rounds the shape.
-    pub round: Option<f64>,
+    pub round: Option<Length>,
     /// Hollows the shape into a wall around its surface, `|d| - t`: the wall is 2t thick.
-    pub shell: Option<f64>,
+    pub shell: Option<Length>,
     pub albedo: Option<[f32; 3]>,
 }
 
@@ -156,7 +166,7 @@ pub struct Transform {
     pub translate: DVec3,
     /// Rows of the inverse (transposed) rotation matrix.
     pub inverse_rotation_rows: [DVec3; 3],
-    pub scale: f64,
+    pub scale: Length,
 }
 
 impl Default for Transform {
@@ -164,14 +174,14 @@ impl Default for Transform {
         Self {
             translate: DVec3::ZERO,
             inverse_rotation_rows: [DVec3::X, DVec3::Y, DVec3::Z],
-            scale: 1.0,
+            scale: Length::ONE,
         }
     }
 }
 
 impl Transform {
     /// From a translation, Euler angles in degrees (applied about x, then y, then z) and a scale.
-    pub fn new(translate: DVec3, rotate_degrees: DVec3, scale: f64) -> Self {
+    pub fn new(translate: DVec3, rotate_degrees: DVec3, scale: Length) -> Self {
         let r = DMat3::from_rotation_z(rotate_degrees.z.to_radians())
             * DMat3::from_rotation_y(rotate_degrees.y.to_radians())
             * DMat3::from_rotation_x(rotate_degrees.x.to_radians());
@@ -187,7 +197,7 @@ impl Transform {
 /// Finite repetition: `count[i]` instances along axis i, `period[i]` apart, centred.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Repeat {
-    pub period: DVec3,
+    pub period: Extent3,
     pub count: [u32; 3],
 }
 
@@ -203,40 +213,44 @@ pub enum CsgOp {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
     Plane {
-        normal: DVec3,
+        normal: Direction,
         offset: f64,
     },
     Sphere {
         center: DVec3,
-        radius: f64,
+        radius: Length,
     },
     Box {
         center: DVec3,
-        half_extents: DVec3,
+        half_extents: Extent3,
     },
+    /// `radius` does not exceed the smallest half extent.
     RoundBox {
         center: DVec3,
-        half_extents: DVec3,
-        radius: f64,
+        half_extents: Extent3,
+        radius: Length,
     },
+    /// `minor_radius <= major_radius`.
     Torus {
         center: DVec3,
-        major_radius: f64,
-        minor_radius: f64,
+        major_radius: Length,
+        minor_radius: Length,
     },
+    /// `a != b`.
     Capsule {
         a: DVec3,
         b: DVec3,
-        radius: f64,
+        radius: Length,
     },
     Cylinder {
         center: DVec3,
-        radius: f64,
-        height: f64,
+        radius: Length,
+        height: Length,
     },
+    /// The radii are finite, at least 0, and not both 0.
     Cone {
         center: DVec3,
-        height: f64,
+        height: Length,
         radius_bottom: f64,
         radius_top: f64,
     },
@@ -244,7 +258,7 @@ pub enum Shape {
         op: CsgOp,
         children: Vec<Object>,
         /// Smoothing width; `None` for the sharp operation.
-        k: Option<f64>,
+        k: Option<Length>,
     },
 }
 

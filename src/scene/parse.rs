@@ -8,8 +8,8 @@ use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
 use super::{
-    AoSettings, Camera, CsgOp, ImageSize, Lighting, Object, Repeat, Scene, SceneError, Shape, Sun,
-    Transform,
+    AoSettings, Camera, CsgOp, Direction, Extent3, ImageSize, Length, Lighting, Object, Repeat,
+    SampleCount, Scene, SceneError, Shape, Sun, Transform,
 };
 use crate::ao::{AoMethod, Axis, Membership, Normalization};
 
@@ -162,12 +162,12 @@ impl<'a, 'i> Table<'a, 'i> {
         Ok(self.number(key)?.map(|(x, _)| x))
     }
 
-    fn positive(&self, key: &str) -> Result<Option<f64>> {
+    fn positive(&self, key: &str) -> Result<Option<Length>> {
         match self.number(key)? {
-            Some((x, span)) if x <= 0.0 => {
-                Err(self.err(span, format!("`{key}` must be greater than 0, found {x}")))
-            }
-            other => Ok(other.map(|(x, _)| x)),
+            None => Ok(None),
+            Some((x, span)) => Length::new(x)
+                .map(Some)
+                .map_err(|_| self.err(span, format!("`{key}` must be greater than 0, found {x}"))),
         }
     }
 
@@ -252,27 +252,24 @@ impl<'a, 'i> Table<'a, 'i> {
     }
 
     /// A non-zero vector, normalised.
-    fn direction(&self, key: &str) -> Result<Option<DVec3>> {
+    fn direction(&self, key: &str) -> Result<Option<Direction>> {
         match self.vec3(key)? {
             None => Ok(None),
-            Some((v, span)) => {
-                let len = v.length();
-                if len < 1e-12 || !len.is_finite() {
-                    Err(self.err(span, format!("`{key}` must be a non-zero vector")))
-                } else {
-                    Ok(Some(v / len))
-                }
-            }
+            Some((v, span)) => Direction::new(v)
+                .map(Some)
+                .map_err(|m| self.err(span, format!("`{key}` {m}"))),
         }
     }
 
-    fn positive_vec3(&self, key: &str) -> Result<Option<DVec3>> {
+    fn positive_vec3(&self, key: &str) -> Result<Option<Extent3>> {
         match self.vec3(key)? {
-            Some((v, span)) if v.min_element() <= 0.0 => Err(self.err(
-                span,
-                format!("every component of `{key}` must be greater than 0, found {v}"),
-            )),
-            other => Ok(other.map(|(v, _)| v)),
+            None => Ok(None),
+            Some((v, span)) => Extent3::new(v).map(Some).map_err(|_| {
+                self.err(
+                    span,
+                    format!("every component of `{key}` must be greater than 0, found {v}"),
+                )
+            }),
         }
     }
 
@@ -407,7 +404,7 @@ fn camera(t: &Table) -> Result<Camera> {
     t.check_keys(&["position", "look_at", "up", "fov_y"])?;
     let position = t.req("position", t.point("position")?)?;
     let (look_at, look_span) = t.req("look_at", t.vec3("look_at")?)?;
-    let up = t.direction("up")?.unwrap_or(DVec3::Y);
+    let up = t.direction("up")?.unwrap_or(Direction::Y);
     let fov_y = match t.number("fov_y")? {
         Some((f, span)) if f <= 0.0 || f >= 180.0 => {
             return Err(t.err(
@@ -422,7 +419,7 @@ fn camera(t: &Table) -> Result<Camera> {
     if view.length() < 1e-9 * (1.0 + position.length()) {
         return Err(t.err(look_span, "`look_at` must differ from `position`"));
     }
-    if view.normalize().cross(up).length() < 1e-6 {
+    if view.normalize().cross(up.get()).length() < 1e-6 {
         return Err(t.err(
             look_span,
             "the view direction is parallel to `up`: set `up` to another direction",
@@ -471,7 +468,7 @@ fn ao(t: &Table) -> Result<AoSettings> {
         Some(2) => Membership::Sqrt,
         Some(3) => Membership::Cubic,
         Some(_) => Membership::Exponential {
-            tau: tau.unwrap_or(1.0),
+            tau: tau.map_or(1.0, Length::get),
         },
     };
     if tau.is_some() && !matches!(membership, Membership::Exponential { .. }) {
@@ -481,7 +478,15 @@ fn ao(t: &Table) -> Result<AoSettings> {
     Ok(AoSettings {
         method,
         radius: t.positive("radius")?.unwrap_or(d.radius),
-        samples: t.u32_in("samples", 1, MAX_SAMPLES)?.unwrap_or(d.samples),
+        samples: match t.u32_in("samples", 1, MAX_SAMPLES)? {
+            None => d.samples,
+            Some(n) => SampleCount::new(n).map_err(|m| {
+                t.err(
+                    t.key_span("samples").unwrap_or(0..0),
+                    format!("`samples` = {m}"),
+                )
+            })?,
+        },
         membership,
         normalization: match t.choice("normalization", &Normalization::NAMES)? {
             None => d.normalization,
@@ -595,13 +600,13 @@ fn object(t: &Table, depth: usize) -> Result<Object> {
         "round_box" => {
             let half_extents = t.req("half_extents", t.positive_vec3("half_extents")?)?;
             let radius = t.req("radius", t.positive("radius")?)?;
-            if radius > half_extents.min_element() {
+            if radius.get() > half_extents.get().min_element() {
                 let span = t.key_span("radius").unwrap_or(t.span.clone());
                 return Err(t.err(
                     span,
                     format!(
                         "`radius` = {radius} must not exceed the smallest half extent {}",
-                        half_extents.min_element()
+                        half_extents.get().min_element()
                     ),
                 ));
             }
@@ -730,7 +735,7 @@ fn object(t: &Table, depth: usize) -> Result<Object> {
     };
     let translate = t.point("translate")?.unwrap_or(DVec3::ZERO);
     let rotate = t.point("rotate")?.unwrap_or(DVec3::ZERO);
-    let scale = t.positive("scale")?.unwrap_or(1.0);
+    let scale = t.positive("scale")?.unwrap_or(Length::ONE);
     Ok(Object {
         shape,
         transform: Transform::new(translate, rotate, scale),
@@ -787,8 +792,8 @@ half_extents = [0.5, 0.5, 0.5]
                 height: 240
             }
         );
-        assert_eq!(s.ao.samples, 8);
-        assert!(matches!(s.objects[1].shape, Shape::Sphere { radius, .. } if radius == 0.5));
+        assert_eq!(s.ao.samples.get(), 8);
+        assert!(matches!(s.objects[1].shape, Shape::Sphere { radius, .. } if radius.get() == 0.5));
     }
 
     #[test]

@@ -108,7 +108,8 @@ pub fn ao_with(
 ) -> f64 {
     let mut settings = scene.ao.clone();
     settings.method = method;
-    settings.samples = samples;
+    settings.samples =
+        sdf_vao::scene::SampleCount::new(samples).expect("test sample count in range");
     settings.normalization = normalization;
     settings.axis = axis;
     let params = AoParams::new(&settings);
