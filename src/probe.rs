@@ -42,6 +42,17 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         ao_at(scene, &params, x, n, view, [1.0, 0.0]) as f64
     };
     use AoMethod::*;
+    // The references keep their f64 result; `ao_at` returns the renderer's f32.
+    let radius = scene.ao.radius.get();
+    let raytraced = crate::cpu::ao_raytraced(
+        &f,
+        point,
+        normal,
+        radius,
+        scene.ao.membership,
+        scene.ao.rays,
+    );
+    let exact = crate::cpu::ao_exact(&f, point, normal, radius, scene.ao.chords);
     ProbeReport {
         f: f(point),
         gradient: gradient(f, point, h),
@@ -49,8 +60,8 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         volumetric_analytic: run(Volumetric, Normalization::Analytic, Axis::Normal),
         volumetric_view: run(Volumetric, Normalization::Wis, Axis::View),
         containment: run(Containment, Normalization::Wis, Axis::Normal),
-        raytraced: run(Raytraced, Normalization::Wis, Axis::Normal),
-        exact: run(Exact, Normalization::Wis, Axis::Normal),
+        raytraced,
+        exact,
     }
 }
 

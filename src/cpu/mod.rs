@@ -117,6 +117,8 @@ const MISS: Sample = Sample {
 /// Renders `scene` on the CPU. `progress` is called with the number of pixels finished by each
 /// tile, from rayon's threads. Deterministic: the same scene gives the same bytes.
 pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
+    // Evaluate in camera-relative coordinates, as the GPU does (docs/numerics.md).
+    let scene = &scene.camera_relative();
     let (w, h) = (scene.image.width(), scene.image.height());
     let params = AoParams::new(&scene.ao);
     let policy = StepPolicy::new(&scene.camera, h);

@@ -398,6 +398,8 @@ impl GpuRenderer {
             )));
         }
         self.context.check_lost()?;
+        // Camera-relative coordinates keep f32 precision far from the origin (docs/numerics.md).
+        let scene = &scene.camera_relative();
         let ao = AoParams::new(&scene.ao);
         let policy = StepPolicy::new(&scene.camera, h);
         let filtered =

@@ -58,8 +58,8 @@ impl Tolerance {
     };
 
     /// A GPU against the CPU's goldens. Measured over the project's suite (`tests/regress/`,
-    /// 40 GPU cases each): llvmpipe GL matched every golden exactly; lavapipe Vulkan's worst
-    /// was max_abs 1/255, RMSE 9e-5, no pixel over 2/255, FLIP mean 4e-5. At 160×120 the
+    /// 40 GPU cases each): on llvmpipe GL and on lavapipe Vulkan the worst was max_abs 1/255,
+    /// RMSE 7e-5, no pixel over 2/255, FLIP mean 6e-5. At 160×120 the
     /// GPU-vs-CPU test (`tests/gpu.rs`) saw one ray of 64 flip (0.0156, 4/255). The limits
     /// sit above those, and far below a real change (AO moved by 0.05 on 10% of the pixels
     /// gives RMSE 0.016); the reasoning is in docs/regress.md.

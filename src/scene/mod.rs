@@ -275,3 +275,59 @@ impl Object {
         }
     }
 }
+
+impl Scene {
+    /// The same scene with camera and geometry moved by `offset`, computed in f64.
+    pub fn translated(&self, offset: DVec3) -> Scene {
+        let mut s = self.clone();
+        s.camera.position += offset;
+        s.camera.look_at += offset;
+        for o in &mut s.objects {
+            translate_object(o, offset);
+        }
+        s
+    }
+
+    /// The scene in camera-relative coordinates (the camera at the origin), so that f32
+    /// positions keep their precision however far the scene lies from the world origin.
+    /// Renderers evaluate this; the shift is exact to f64 rounding.
+    pub fn camera_relative(&self) -> Scene {
+        self.translated(-self.camera.position)
+    }
+}
+
+/// Moves one object by `offset`. Where the object has its own frame (a rotation, a scale or a
+/// repetition) only its translation moves; otherwise the shape's own coordinates move, so that
+/// no large offset is left to cancel in f32 against the point.
+fn translate_object(o: &mut Object, offset: DVec3) {
+    let t = &o.transform;
+    let plain_frame = t.inverse_rotation_rows == [DVec3::X, DVec3::Y, DVec3::Z]
+        && t.scale == Length::ONE
+        && o.repeat.is_none();
+    if !plain_frame {
+        o.transform.translate += offset;
+        return;
+    }
+    // With no rotation or scale, moving the translation or the shape is the same; fold the
+    // existing translation into the shape first so that nothing large is left in it.
+    let shift = offset + o.transform.translate;
+    o.transform.translate = DVec3::ZERO;
+    match &mut o.shape {
+        Shape::Plane { normal, offset: d } => *d += normal.get().dot(shift),
+        Shape::Sphere { center, .. }
+        | Shape::Box { center, .. }
+        | Shape::RoundBox { center, .. }
+        | Shape::Torus { center, .. }
+        | Shape::Cylinder { center, .. }
+        | Shape::Cone { center, .. } => *center += shift,
+        Shape::Capsule { a, b, .. } => {
+            *a += shift;
+            *b += shift;
+        }
+        Shape::Csg { children, .. } => {
+            for c in children {
+                translate_object(c, shift);
+            }
+        }
+    }
+}
