@@ -184,8 +184,10 @@ pub struct AoParams {
     pub interleave: bool,
     pub rays: u32,
     pub chords: u32,
-    /// Step of the central difference for ∂f/∂z along a pipe.
+    /// Step of the central difference for ∂f/∂z along a pipe, at least
+    /// `derivative_step_per_distance` times the pipe's distance from the camera.
     pub derivative_step: f32,
+    pub derivative_step_per_distance: f32,
     /// Below this |∂f/∂z| a pipe counts as parallel to the surface (no division).
     pub parallel_eps: f32,
     /// The interleaving filter skips neighbours whose view depth differs by more than this.
@@ -195,6 +197,11 @@ pub struct AoParams {
 /// ∂f/∂z is taken by central differences with a step of this fraction of R: small against the
 /// tangent sphere, large against f32 rounding of f (relative 6e-8 of the distance to the origin).
 pub const DERIVATIVE_STEP_PER_RADIUS: f64 = 1e-3;
+/// The floor of the ∂f/∂z step relative to the pipe's distance from the camera (renderers work
+/// in camera-relative coordinates). f32 rounds a position at distance d to about 6e-8 d, so a
+/// step of 1e-5 d keeps the difference's rounding error near 1% of a unit slope. Without it, at
+/// R = 1e-4 of the framing distance the step was one ulp and an open floor came out 0.991.
+pub const DERIVATIVE_STEP_PER_DISTANCE: f32 = 1e-5;
 /// |∂f/∂z| below which a pipe is treated as parallel. The central difference's rounding noise
 /// in f32 is about 1e-4 for a scene a few units from the origin; a real slope this small moves
 /// z* only where |f| < h |g|, a volume fraction below 1e-3.
@@ -224,6 +231,7 @@ impl AoParams {
             rays: s.rays,
             chords: s.chords,
             derivative_step: (s.radius.get() * DERIVATIVE_STEP_PER_RADIUS) as f32,
+            derivative_step_per_distance: DERIVATIVE_STEP_PER_DISTANCE,
             parallel_eps: PARALLEL_EPS,
             filter_depth_limit: (s.radius.get() * FILTER_DEPTH_LIMIT_PER_RADIUS) as f32,
         }
@@ -238,4 +246,16 @@ impl AoParams {
             [1.0, 0.0]
         }
     }
+}
+
+/// A point to evaluate AO at, in world coordinates: the probe of the CPU and GPU estimators.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AoPoint {
+    pub position: glam::DVec3,
+    /// Unit outward normal.
+    pub normal: glam::DVec3,
+    /// Unit view direction (the pipes' axis when `Axis::View`).
+    pub view: glam::DVec3,
+    /// `(cos α, sin α)` of the sample set's rotation.
+    pub rotation: [f32; 2],
 }

@@ -89,10 +89,21 @@ pub enum Stage {
     Interleave,
     /// Compose and shade.
     Shade,
+    /// The AO estimator at given points (the probe): the AO module's other entry point.
+    AoPoints,
 }
 
 impl Stage {
-    pub const ALL: [Stage; 4] = [Stage::Raymarch, Stage::Ao, Stage::Interleave, Stage::Shade];
+    /// Every shader entry, for validation.
+    pub const ALL: [Stage; 5] = [
+        Stage::Raymarch,
+        Stage::Ao,
+        Stage::Interleave,
+        Stage::Shade,
+        Stage::AoPoints,
+    ];
+    /// The passes of one frame, in order.
+    pub const FRAME: [Stage; 4] = [Stage::Raymarch, Stage::Ao, Stage::Interleave, Stage::Shade];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -100,6 +111,7 @@ impl Stage {
             Stage::Ao => "ao",
             Stage::Interleave => "interleave",
             Stage::Shade => "shade",
+            Stage::AoPoints => "ao_points",
         }
     }
 
@@ -109,6 +121,7 @@ impl Stage {
             Stage::Ao => "fs_ao",
             Stage::Interleave => "fs_interleave",
             Stage::Shade => "fs_shade",
+            Stage::AoPoints => "fs_ao_points",
         }
     }
 }
@@ -133,7 +146,7 @@ pub fn assemble(scene: &Scene, stage: Stage) -> String {
     }
     let stage_files: &[&str] = match stage {
         Stage::Raymarch => &[RAYMARCH],
-        Stage::Ao => match scene.ao.method {
+        Stage::Ao | Stage::AoPoints => match scene.ao.method {
             AoMethod::Volumetric => &[AO_VOLUMETRIC, AO_PASS],
             AoMethod::Containment => &[AO_CONTAINMENT, AO_PASS],
             AoMethod::Raytraced => &[AO_RAYTRACED, AO_PASS],
@@ -146,7 +159,7 @@ pub fn assemble(scene: &Scene, stage: Stage) -> String {
         out.push('\n');
         out.push_str(s);
     }
-    if stage == Stage::Ao {
+    if matches!(stage, Stage::Ao | Stage::AoPoints) {
         out.push('\n');
         out.push_str(&ao_estimate(scene.ao.method));
     }

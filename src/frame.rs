@@ -11,6 +11,30 @@ pub struct Frame {
     pub ao: Vec<f32>,
     /// View depth along the camera axis; infinite where the ray missed.
     pub depth: Vec<f32>,
+    /// Non-finite values each pass produced (`render --check-finite` reports them).
+    pub non_finite: NonFinite,
+}
+
+/// Counts of NaN and infinite values per pass. Misses' infinite depth is by design and not
+/// counted; everything else should be finite.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NonFinite {
+    /// G-buffer of hits: position, depth, normal, albedo.
+    pub raymarch: usize,
+    pub ao: usize,
+    pub interleave: usize,
+    pub shade: usize,
+}
+
+impl NonFinite {
+    pub fn total(&self) -> usize {
+        self.raymarch + self.ao + self.interleave + self.shade
+    }
+}
+
+/// How many of `values` are NaN or infinite.
+pub fn count_non_finite<'a>(values: impl IntoIterator<Item = &'a f32>) -> usize {
+    values.into_iter().filter(|v| !v.is_finite()).count()
 }
 
 impl Frame {

@@ -27,5 +27,5 @@ pub mod samples;
 pub mod scene;
 pub mod sdf;
 
-pub use frame::Frame;
+pub use frame::{Frame, NonFinite};
 pub use scene::{Scene, SceneError, parse};

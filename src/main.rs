@@ -110,6 +110,9 @@ struct RenderArgs {
     /// Print milliseconds per pass, the median of --frames frames.
     #[arg(long)]
     timings: bool,
+    /// Count the NaN and infinite values every pass produced, print them, and exit 1 if any.
+    #[arg(long)]
+    check_finite: bool,
     /// Frames to time with --timings.
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
     frames: u32,
@@ -353,6 +356,16 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             scene.ao.method.name(),
             elapsed.as_secs_f64()
         );
+    }
+    if args.check_finite {
+        let n = frame.non_finite;
+        println!(
+            "non-finite values: raymarch {}, ao {}, interleave {}, shade {}",
+            n.raymarch, n.ao, n.interleave, n.shade
+        );
+        if n.total() > 0 {
+            return Err(Failure::runtime("the render produced non-finite values"));
+        }
     }
     if args.timings {
         print_timings(gpu.as_mut(), &scene_name, &scene, args.frames as usize)?;

@@ -178,6 +178,7 @@ fn wedge_mean_error(n: u32) -> (f64, f64) {
                 rotation,
                 normalization: Normalization::Wis,
                 derivative_step: params.derivative_step,
+                derivative_step_per_distance: params.derivative_step_per_distance,
                 parallel_eps: params.parallel_eps,
             };
             let x = Vec3::new(s as f32, 0.0, 0.0);
@@ -242,6 +243,7 @@ fn volumetric_bias_on_the_ball_is_the_methods_own() {
             rotation: [1.0, 0.0],
             normalization: Normalization::Wis,
             derivative_step: 1e-3,
+            derivative_step_per_distance: sdf_vao::ao::DERIVATIVE_STEP_PER_DISTANCE,
             parallel_eps: sdf_vao::ao::PARALLEL_EPS,
         };
         let x = Vec3::new(s as f32, 0.0, 0.0);

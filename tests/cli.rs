@@ -150,6 +150,28 @@ fn bad_input_is_reported() {
     std::fs::remove_dir_all(dir).ok();
 }
 
+/// `--check-finite` reports the count for every pass.
+#[test]
+fn check_finite_reports_every_pass() {
+    let o = sdf_vao(&[
+        "render",
+        "scenes/showcase.toml",
+        "--size",
+        "32x24",
+        "--backend",
+        "cpu",
+        "--check-finite",
+        "-q",
+        "-o",
+        "/dev/null.png",
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("non-finite values: raymarch 0, ao 0, interleave 0, shade 0"),
+        "{stdout}"
+    );
+}
+
 /// `probe --json` has the keys the issue names, and the lens case of the notes.
 #[test]
 fn probe_json_on_the_lens_case() {

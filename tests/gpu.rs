@@ -122,6 +122,18 @@ fn gpu_matches_cpu_mirror_on_every_scene() {
             for (backend, r) in renderers.iter_mut() {
                 let gpu = pollster::block_on(r.render(&name, &s))
                     .unwrap_or_else(|e| panic!("{backend} {name}: {e}"));
+                assert_eq!(
+                    gpu.non_finite.total(),
+                    0,
+                    "{backend} {name}: {:?}",
+                    gpu.non_finite
+                );
+                assert_eq!(
+                    cpu.non_finite.total(),
+                    0,
+                    "cpu {name}: {:?}",
+                    cpu.non_finite
+                );
                 let a = agreement(&gpu, &cpu);
                 let total = cpu.ao.len();
                 let ok = a.ao_off as f64 <= 0.005 * a.same_surface as f64

@@ -24,3 +24,22 @@ fn fs_ao(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
     let view = normalize(pd.xyz - params.camera_position.xyz);
     return vec4<u32>(bitcast<u32>(ao_estimate(pd.xyz, n, view, rotation_at(pixel))));
 }
+
+// The probe: AO at given points instead of G-buffer pixels, one point per pixel of a 1-row
+// target (numerical tests). CPU twin: `cpu::ao_at_points`.
+struct ProbePoint {
+    position: vec4<f32>,
+    normal: vec4<f32>,
+    view: vec4<f32>,
+    // xy: (cos, sin) of the sample set's rotation.
+    rotation: vec4<f32>,
+}
+
+@group(0) @binding(8) var<storage, read> probe_points: array<ProbePoint>;
+
+@fragment
+fn fs_ao_points(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
+    let p = probe_points[u32(frag.x)];
+    let ao = ao_estimate(p.position.xyz, p.normal.xyz, p.view.xyz, p.rotation.xy);
+    return vec4<u32>(bitcast<u32>(ao));
+}

@@ -16,7 +16,6 @@ fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec
     let r = 0.5 * radius;
     let tangent_sphere_centre = x + normal * r;
     let frame = tangent_frame(axis);
-    let delta = params.ao.y;
     var free = 0.0;
     var chords = 0.0;
     let n = params.counts.y;
@@ -27,6 +26,7 @@ fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec
         let h = r * sqrt(max(1.0 - px * px - py * py, 0.0));
         let q = tangent_sphere_centre + (frame[0] * px + frame[1] * py) * r;
         let fq = map(q);
+        let delta = max(params.ao.y, params.ao_extra.x * length(q));
         let g = (map(q + axis * delta) - map(q - axis * delta)) / (2.0 * delta);
         free += pipe_free_length(fq, g, h);
         chords += 2.0 * h;

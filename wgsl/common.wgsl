@@ -22,6 +22,8 @@ struct Params {
     modes: vec4<u32>,
     // x: tau, y: the membership's cut-off distance.
     membership: vec4<f32>,
+    // x: the floor of the derivative step per unit of distance from the camera.
+    ao_extra: vec4<f32>,
     sky: vec4<f32>,
     // xyz: unit vector towards the sun; w: 1 if there is a sun.
     sun_direction: vec4<f32>,

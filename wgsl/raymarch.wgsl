@@ -41,11 +41,12 @@ struct SurfacePoint {
     normal: vec3<f32>,
 }
 
-// The unit normal at p and p projected onto the surface, x <- x - f(x) N.
-fn surface_point(p: vec3<f32>) -> SurfacePoint {
+// The unit normal at p and p projected onto the surface, x <- x - f(x) N. Where the gradient
+// vanishes the normal faces the viewer.
+fn surface_point(p: vec3<f32>, dir: vec3<f32>) -> SurfacePoint {
     let g = gradient(p, params.march.w);
     let len = length(g);
-    var n = vec3<f32>(0.0, 1.0, 0.0);
+    var n = -dir;
     if len > 0.0 {
         n = g / len;
     }
@@ -101,7 +102,7 @@ fn fs_raymarch(@builtin(position) frag: vec4<f32>) -> GBuffer {
         out.albedo = vec4<u32>(0u);
         return out;
     }
-    let s = surface_point(origin + dir * t);
+    let s = surface_point(origin + dir * t, dir);
     let depth = dot(s.position - origin, params.camera_forward.xyz);
     out.position_depth = bitcast<vec4<u32>>(vec4<f32>(s.position, depth));
     out.normal_hit = bitcast<vec4<u32>>(vec4<f32>(s.normal, 1.0));

@@ -31,6 +31,9 @@ pub struct Pipes<'a> {
     pub rotation: [f32; 2],
     pub normalization: Normalization,
     pub derivative_step: f32,
+    /// The step is at least this times the pipe centre's distance from the origin (the camera,
+    /// in the renderer's camera-relative coordinates).
+    pub derivative_step_per_distance: f32,
     pub parallel_eps: f32,
 }
 
@@ -50,7 +53,6 @@ pub fn ao_volumetric(
     let tangent_sphere_centre = x + normal * r;
     let (u, v) = tangent_frame(axis);
     let [c, s] = pipes.rotation;
-    let delta = pipes.derivative_step;
     let mut free = 0.0f32;
     let mut chords = 0.0f32;
     for &[dx, dy] in pipes.disk {
@@ -59,6 +61,9 @@ pub fn ao_volumetric(
         let h = r * (1.0 - px * px - py * py).max(0.0).sqrt();
         let q = tangent_sphere_centre + (u * px + v * py) * r;
         let fq = f(q);
+        let delta = pipes
+            .derivative_step
+            .max(pipes.derivative_step_per_distance * q.length());
         let g = (f(q + axis * delta) - f(q - axis * delta)) / (2.0 * delta);
         free += pipe_free_length(fq, g, h, pipes.parallel_eps);
         chords += 2.0 * h;

@@ -65,6 +65,7 @@ pub fn ao_at(
                 rotation,
                 normalization: params.normalization,
                 derivative_step: params.derivative_step,
+                derivative_step_per_distance: params.derivative_step_per_distance,
                 parallel_eps: params.parallel_eps,
             };
             ao_volumetric(&f32_field, x, normal, axis, params.radius, &pipes)
@@ -94,6 +95,26 @@ pub fn ao_at(
         ) as f32,
         AoMethod::None => 1.0,
     }
+}
+
+/// The AO of `params.method` at each point, in camera-relative coordinates as the renderer
+/// evaluates it: the CPU twin of the GPU's `fs_ao_points`.
+pub fn ao_at_points(scene: &Scene, params: &AoParams, points: &[crate::ao::AoPoint]) -> Vec<f32> {
+    let origin = scene.camera.position;
+    let local = scene.camera_relative();
+    points
+        .iter()
+        .map(|p| {
+            ao_at(
+                &local,
+                params,
+                (p.position - origin).as_vec3(),
+                p.normal.as_vec3(),
+                p.view.as_vec3(),
+                p.rotation,
+            )
+        })
+        .collect()
 }
 
 /// One pixel of the G-buffer.
@@ -140,7 +161,7 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
                         None => MISS,
                         Some(t) => {
                             let (position, normal) =
-                                raymarch::surface_point(&field, o + dir * t, &policy);
+                                raymarch::surface_point(&field, o + dir * t, dir, &policy);
                             let albedo = scene_material(&scene.objects, position).1;
                             let rotation = params.rotation_at(x, y);
                             // As the GPU's AO pass does: the view ray to the projected point.
@@ -166,7 +187,18 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
         gbuffer[i] = s;
     }
 
+    let hits = || gbuffer.iter().filter(|s| s.depth.is_finite());
+    let mut non_finite = crate::frame::NonFinite {
+        raymarch: hits()
+            .map(|s| {
+                let values = [s.position.to_array(), s.normal.to_array(), s.albedo];
+                crate::frame::count_non_finite(values.iter().flatten())
+            })
+            .sum(),
+        ..Default::default()
+    };
     let raw_ao: Vec<f32> = gbuffer.iter().map(|s| s.ao).collect();
+    non_finite.ao = crate::frame::count_non_finite(&raw_ao);
     let depth: Vec<f32> = gbuffer.iter().map(|s| s.depth).collect();
     let filtered =
         params.interleave && matches!(params.method, AoMethod::Volumetric | AoMethod::Containment);
@@ -175,6 +207,9 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     } else {
         raw_ao
     };
+    if filtered {
+        non_finite.interleave = crate::frame::count_non_finite(&ao);
+    }
 
     let color: Vec<[f32; 3]> = gbuffer
         .par_iter()
@@ -196,11 +231,13 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
             shade::shade(s.albedo, s.normal, ao, &scene.lighting, visibility)
         })
         .collect();
+    non_finite.shade = crate::frame::count_non_finite(color.iter().flatten());
     Frame {
         width: w,
         height: h,
         color,
         ao,
         depth,
+        non_finite,
     }
 }

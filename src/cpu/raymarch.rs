@@ -65,13 +65,20 @@ pub fn raymarch(
 }
 
 /// The unit normal ∇f/|∇f| at `p` by central differences, and `p` projected onto the surface.
-pub fn surface_point(f: &impl Fn(Vec3) -> f32, p: Vec3, policy: &StepPolicy) -> (Vec3, Vec3) {
+/// Where the gradient vanishes (a symmetric crease, a medial axis) the normal faces the viewer,
+/// against the ray direction `dir`.
+pub fn surface_point(
+    f: &impl Fn(Vec3) -> f32,
+    p: Vec3,
+    dir: Vec3,
+    policy: &StepPolicy,
+) -> (Vec3, Vec3) {
     let g = crate::sdf::gradient(f, p, policy.normal_step);
     let len = g.length();
     let normal = if len > 0.0 && len.is_finite() {
         g / len
     } else {
-        Vec3::Y
+        -dir
     };
     (p - normal * f(p), normal)
 }

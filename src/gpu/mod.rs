@@ -193,6 +193,7 @@ fn stage_bindings(stage: Stage) -> &'static [(u32, Binding)] {
             (6, Texture),
             (7, Texture),
         ],
+        Stage::AoPoints => &[(0, Uniform), (1, Storage), (4, Storage), (8, Storage)],
     }
 }
 
@@ -206,7 +207,7 @@ enum Binding {
 fn stage_targets(stage: Stage) -> &'static [wgpu::TextureFormat] {
     match stage {
         Stage::Raymarch => &[GBUFFER_FORMAT, GBUFFER_FORMAT, GBUFFER_FORMAT],
-        Stage::Ao | Stage::Interleave => &[AO_FORMAT],
+        Stage::Ao | Stage::Interleave | Stage::AoPoints => &[AO_FORMAT],
         Stage::Shade => &[GBUFFER_FORMAT],
     }
 }
@@ -377,6 +378,141 @@ impl GpuRenderer {
         Ok((times, source))
     }
 
+    /// The AO of `params.method` at each point (at most the adapter's largest texture side),
+    /// evaluated by the same shader code as a frame's AO pass: the GPU twin of
+    /// `cpu::ao_at_points`.
+    pub async fn ao_at_points(
+        &mut self,
+        scene_name: &str,
+        scene: &Scene,
+        params: &AoParams,
+        points: &[crate::ao::AoPoint],
+    ) -> Result<Vec<f32>, GpuError> {
+        if !codegen::gpu_supports(params.method) {
+            return Err(GpuError::Unsupported(format!(
+                "the {} method is a CPU-only f64 reference",
+                params.method.name()
+            )));
+        }
+        let n = points.len() as u32;
+        if n == 0 || n > self.context.max_texture_side {
+            return Err(GpuError::Unsupported(format!(
+                "{n} points: give 1 to {} at a time",
+                self.context.max_texture_side
+            )));
+        }
+        self.context.check_lost()?;
+        let origin = scene.camera.position;
+        let mut local = scene.camera_relative();
+        local.ao.method = params.method;
+        let key = self.pipeline(scene_name, &local, Stage::AoPoints).await?;
+        let device = &self.context.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let policy = StepPolicy::new(&local.camera, local.image.height());
+        let uniform = buffer_init(
+            device,
+            "params",
+            bytemuck::bytes_of(&GpuParams::new(&local, params, &policy)),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let samples = buffer_init(
+            device,
+            "samples",
+            bytemuck::cast_slice(&sample_buffer(params)),
+            wgpu::BufferUsages::STORAGE,
+        );
+        let rays = buffer_init(
+            device,
+            "ray_dirs",
+            bytemuck::cast_slice(&ray_buffer(params)),
+            wgpu::BufferUsages::STORAGE,
+        );
+        let v4 = |v: glam::DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
+        let probe: Vec<[[f32; 4]; 4]> = points
+            .iter()
+            .map(|p| {
+                [
+                    v4(p.position - origin),
+                    v4(p.normal),
+                    v4(p.view),
+                    [p.rotation[0], p.rotation[1], 0.0, 0.0],
+                ]
+            })
+            .collect();
+        let probe = buffer_init(
+            device,
+            "probe points",
+            bytemuck::cast_slice(&probe),
+            wgpu::BufferUsages::STORAGE,
+        );
+        let target = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("probe ao"),
+            size: wgpu::Extent3d {
+                width: n,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: AO_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ao_points"),
+            layout: &self.layouts[&Stage::AoPoints],
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: samples.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: rays.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 8,
+                    resource: probe.as_entire_binding(),
+                },
+            ],
+        });
+        let view = target.create_view(&Default::default());
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("ao_points"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipelines[&key]);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        let (buffer, row) = copy_texture(device, &mut encoder, &target, n, 1, 4);
+        self.context.queue.submit([encoder.finish()]);
+        if let Some(e) = scope.pop().await {
+            return Err(GpuError::Wgpu(e.to_string()));
+        }
+        let bytes = unpad(&map_read(&self.context, &buffer).await?, n, 1, 4, row);
+        Ok(bytemuck::cast_slice::<u8, f32>(&bytes).to_vec())
+    }
+
     async fn run(
         &mut self,
         scene_name: &str,
@@ -404,7 +540,7 @@ impl GpuRenderer {
         let policy = StepPolicy::new(&scene.camera, h);
         let filtered =
             ao.interleave && matches!(ao.method, AoMethod::Volumetric | AoMethod::Containment);
-        let stages: Vec<Stage> = Stage::ALL
+        let stages: Vec<Stage> = Stage::FRAME
             .into_iter()
             .filter(|&s| s != Stage::Interleave || filtered)
             .collect();
@@ -511,6 +647,7 @@ impl GpuRenderer {
                 Stage::Ao => vec![view(&t.ao_raw)],
                 Stage::Interleave => vec![view(&t.ao_final)],
                 Stage::Shade => vec![view(&t.color)],
+                Stage::AoPoints => unreachable!("not a pass of a frame"),
             };
             let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = outputs
                 .iter()
@@ -574,6 +711,8 @@ impl GpuRenderer {
                 (&t.ao_final, 4),
                 (&t.ao_raw, 4),
                 (&t.position, 16),
+                (&t.normal, 16),
+                (&t.albedo, 16),
             ]
             .map(|(tex, bpp)| copy_texture(device, &mut encoder, tex, w, h, bpp))
         });
@@ -601,26 +740,33 @@ impl GpuRenderer {
         }
         let frame = match readbacks {
             None => None,
-            Some([color, ao_final, ao_raw, position]) => {
-                let color = unpad(&map_read(&self.context, &color.0).await?, w, h, 16, color.1);
-                let ao_buf = if filtered { ao_final } else { ao_raw };
-                let ao_bytes = unpad(
-                    &map_read(&self.context, &ao_buf.0).await?,
-                    w,
-                    h,
-                    4,
-                    ao_buf.1,
-                );
-                let pos = unpad(
-                    &map_read(&self.context, &position.0).await?,
-                    w,
-                    h,
-                    16,
-                    position.1,
-                );
+            Some([color, ao_final, ao_raw, position, normal, albedo]) => {
+                let ctx = &self.context;
+                let color = unpad(&map_read(ctx, &color.0).await?, w, h, 16, color.1);
+                let raw = unpad(&map_read(ctx, &ao_raw.0).await?, w, h, 4, ao_raw.1);
+                let ao_bytes = if filtered {
+                    unpad(&map_read(ctx, &ao_final.0).await?, w, h, 4, ao_final.1)
+                } else {
+                    raw.clone()
+                };
+                let pos = unpad(&map_read(ctx, &position.0).await?, w, h, 16, position.1);
+                let normal = unpad(&map_read(ctx, &normal.0).await?, w, h, 16, normal.1);
+                let albedo = unpad(&map_read(ctx, &albedo.0).await?, w, h, 16, albedo.1);
                 let color: &[[f32; 4]] = bytemuck::cast_slice(&color);
                 let ao_values: &[f32] = bytemuck::cast_slice(&ao_bytes);
                 let pos: &[[f32; 4]] = bytemuck::cast_slice(&pos);
+                let normal: &[[f32; 4]] = bytemuck::cast_slice(&normal);
+                let albedo: &[[f32; 4]] = bytemuck::cast_slice(&albedo);
+                use crate::frame::count_non_finite as count;
+                let non_finite = crate::frame::NonFinite {
+                    raymarch: (0..pos.len())
+                        .filter(|&i| pos[i][3] >= 0.0)
+                        .map(|i| count(pos[i].iter().chain(&normal[i]).chain(&albedo[i])))
+                        .sum(),
+                    ao: count(bytemuck::cast_slice::<u8, f32>(&raw)),
+                    interleave: if filtered { count(ao_values) } else { 0 },
+                    shade: count(color.iter().flat_map(|c| &c[..3])),
+                };
                 Some(Frame {
                     width: w,
                     height: h,
@@ -630,6 +776,7 @@ impl GpuRenderer {
                         .iter()
                         .map(|p| if p[3] < 0.0 { f32::INFINITY } else { p[3] })
                         .collect(),
+                    non_finite,
                 })
             }
         };
@@ -643,6 +790,7 @@ fn set_time(times: &mut PassTimes, stage: Stage, ms: f64) {
         Stage::Ao => times.ao = ms,
         Stage::Interleave => times.interleave = ms,
         Stage::Shade => times.shade = ms,
+        Stage::AoPoints => {}
     }
 }
 

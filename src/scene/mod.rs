@@ -288,6 +288,23 @@ impl Scene {
         s
     }
 
+    /// The same scene scaled by `s` about the origin, R included: camera, objects and AO radius.
+    pub fn scaled(&self, s: f64) -> Scene {
+        let mut out = self.clone();
+        out.camera.position *= s;
+        out.camera.look_at *= s;
+        if let Ok(r) = Length::new(self.ao.radius.get() * s) {
+            out.ao.radius = r;
+        }
+        for o in &mut out.objects {
+            o.transform.translate *= s;
+            if let Ok(k) = Length::new(o.transform.scale.get() * s) {
+                o.transform.scale = k;
+            }
+        }
+        out
+    }
+
     /// The scene in camera-relative coordinates (the camera at the origin), so that f32
     /// positions keep their precision however far the scene lies from the world origin.
     /// Renderers evaluate this; the shift is exact to f64 rounding.
