@@ -307,15 +307,14 @@ fn scale_invariance() {
 }
 
 /// The exponential membership has no cut-off: with τ = 1e-3 its rays run to ln(1e6)/τ, and its
-/// containment radii reach thousands of R. An open plane still gives 1, in full renders on
-/// every backend. (Through `ao_at_points` the GPU gave 0.5 here for the ray-traced reference,
-/// the rays from index 128 on contributing 0, while full renders are right: an open bug of the
-/// probe path, see the closing note of the numerics issue.)
+/// containment radii reach thousands of R. An open plane still gives 1, through the probe and
+/// in full renders of sizes that are not multiples of llvmpipe's 4×4 blocks. (Before the
+/// out-of-target lanes returned early, both gave 0.5 here on llvmpipe: see docs/numerics.md.)
 #[test]
 fn exponential_membership_extremes() {
     for tau in [1e-3, 1e3] {
         let mut scene = common::scene(common::FLOOR, 1.0);
-        scene.image = ImageSize::new(16, 12).unwrap();
+        scene.image = ImageSize::new(13, 7).unwrap();
         scene.ao.membership = Membership::Exponential { tau };
         for method in [AoMethod::Containment, AoMethod::Raytraced] {
             scene.ao.method = method;
@@ -326,20 +325,31 @@ fn exponential_membership_extremes() {
             }
         }
         let xs = [point(&scene, DVec3::new(0.4, 0.0, -0.2), DVec3::Y)];
-        let v = cpu_and_gpus(&scene, &params(&scene, AoMethod::Containment), &xs);
-        assert!((v[0] - 1.0).abs() <= 1e-6, "τ = {tau}: {v:?}");
+        for method in [AoMethod::Containment, AoMethod::Raytraced] {
+            let v = cpu_and_gpus(&scene, &params(&scene, method), &xs);
+            assert!((v[0] - 1.0).abs() <= 1e-6, "τ = {tau} {method:?}: {v:?}");
+        }
     }
 }
 
-/// 1×1 and 16384×1 render on every backend, finite.
+/// 1×1, 16384×1 and 1×64 render on every backend, finite and in agreement with the CPU, for
+/// the ray-traced reference too (its long loops met llvmpipe's loop budget on partly covered
+/// blocks, docs/numerics.md).
 #[test]
 fn image_size_extremes() {
     let mut scene = shipped("sphere_on_plane.toml");
-    for (w, h) in [(1, 1), (16384, 1), (1, 64)] {
-        scene.image = ImageSize::new(w, h).unwrap();
-        for (name, f) in render_all(&scene) {
-            assert_eq!(f.ao.len(), (w * h) as usize);
-            assert_finite(&name, &f);
+    for method in [AoMethod::Volumetric, AoMethod::Raytraced] {
+        scene.ao.method = method;
+        scene.ao.rays = 64;
+        for (w, h) in [(1, 1), (16384, 1), (1, 64)] {
+            scene.image = ImageSize::new(w, h).unwrap();
+            let frames = render_all(&scene);
+            for (name, f) in &frames {
+                assert_eq!(f.ao.len(), (w * h) as usize);
+                assert_finite(name, f);
+                let frac = ao_difference(&frames[0].1, f);
+                assert!(frac <= 0.005, "{name} {w}x{h} {method:?}: {frac}");
+            }
         }
     }
 }

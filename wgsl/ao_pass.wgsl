@@ -16,6 +16,11 @@ fn rotation_at(pixel: vec2<u32>) -> vec2<f32> {
 @fragment
 fn fs_ao(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
     let pixel = vec2<u32>(frag.xy);
+    // Lanes outside the target (llvmpipe shades whole 4x4 blocks) return before any estimator
+    // runs: see fs_ao_points.
+    if f32(pixel.x) >= params.size.x || f32(pixel.y) >= params.size.y {
+        return vec4<u32>(bitcast<u32>(1.0));
+    }
     let pd = gbuffer_load(gbuf_position, pixel);
     if pd.w < 0.0 {
         return vec4<u32>(bitcast<u32>(1.0));
@@ -39,7 +44,15 @@ struct ProbePoint {
 
 @fragment
 fn fs_ao_points(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
-    let p = probe_points[u32(frag.x)];
+    // llvmpipe shades whole 4x4 blocks and caps a loop at 65535 iterations over the whole
+    // block. Lanes outside the one-row target kept the ray tracer's inner loop running to its
+    // 512 steps, using up that budget, so that the real lane's later rays got no steps at all
+    // (docs/numerics.md). Lanes past the last point or below the first row return at once.
+    let index = u32(frag.x);
+    if index >= arrayLength(&probe_points) || frag.y >= 1.0 {
+        return vec4<u32>(0u);
+    }
+    let p = probe_points[index];
     let ao = ao_estimate(p.position.xyz, p.normal.xyz, p.view.xyz, p.rotation.xy);
     return vec4<u32>(bitcast<u32>(ao));
 }
