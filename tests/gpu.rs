@@ -2,56 +2,28 @@
 //! through Vulkan and Mesa's llvmpipe through GL in CI). With `SDF_VAO_REQUIRE_GPU=1` a missing
 //! adapter fails; otherwise the tests say what they skipped.
 
-use std::io::Write as _;
+mod common;
+
 use std::process::Command;
 
 use sdf_vao::Scene;
 use sdf_vao::ao::AoMethod;
-use sdf_vao::gpu::{GpuContext, GpuRenderer};
-
-const BACKENDS: [(&str, wgpu::Backends); 2] = [
-    ("vulkan", wgpu::Backends::VULKAN),
-    ("gl", wgpu::Backends::GL),
-];
+use sdf_vao::gpu::GpuRenderer;
 
 /// A renderer per backend that has an adapter.
 fn renderers() -> Vec<(&'static str, GpuRenderer)> {
-    let require = std::env::var("SDF_VAO_REQUIRE_GPU").is_ok_and(|v| v == "1");
-    let mut out = Vec::new();
-    for (name, backends) in BACKENDS {
-        match pollster::block_on(GpuContext::new(backends)) {
-            Ok(ctx) => {
-                eprintln!(
-                    "GPU tests on {name}: {} ({:?})",
-                    ctx.info.name, ctx.info.device_type
-                );
-                out.push((name, GpuRenderer::new(ctx)));
-            }
-            Err(e) if require => {
-                panic!("SDF_VAO_REQUIRE_GPU=1 but the {name} backend has no adapter: {e}")
-            }
-            // Straight to stderr, past the test harness's capture, so a user sees it.
-            Err(e) => {
-                let _ = writeln!(std::io::stderr(), "skipped the GPU tests on {name}: {e}");
-            }
-        }
+    let out = common::gpu_renderers("the GPU tests");
+    for (name, r) in &out {
+        eprintln!(
+            "GPU tests on {name}: {} ({:?})",
+            r.context.info.name, r.context.info.device_type
+        );
     }
     out
 }
 
 fn shipped_scenes() -> Vec<(String, Scene)> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let mut out = Vec::new();
-    for e in std::fs::read_dir(dir).expect("scenes/") {
-        let p = e.expect("entry").path();
-        if p.extension().is_some_and(|x| x == "toml") {
-            let text = std::fs::read_to_string(&p).expect("readable");
-            let name = p.file_name().unwrap().to_string_lossy().to_string();
-            out.push((name.clone(), sdf_vao::parse(&name, &text).expect("valid")));
-        }
-    }
-    out.sort_by(|a, b| a.0.cmp(&b.0));
-    out
+    common::shipped_scenes()
 }
 
 /// How a GPU frame compares with the CPU mirror's.

@@ -4,12 +4,10 @@
 
 mod common;
 
-use std::io::Write as _;
-
 use glam::DVec3;
 use sdf_vao::Scene;
 use sdf_vao::ao::{AoMethod, AoParams, AoPoint, Axis, Membership, Normalization};
-use sdf_vao::gpu::{GpuContext, GpuRenderer};
+use sdf_vao::gpu::GpuRenderer;
 use sdf_vao::samples::SampleSet;
 use sdf_vao::scene::{ImageSize, Length, SampleCount};
 
@@ -17,24 +15,7 @@ use sdf_vao::scene::{ImageSize, Length, SampleCount};
 const GPU_TOLERANCE: f32 = 2.0 / 255.0;
 
 fn gpus() -> Vec<(&'static str, GpuRenderer)> {
-    let require = std::env::var("SDF_VAO_REQUIRE_GPU").is_ok_and(|v| v == "1");
-    let mut out = Vec::new();
-    for (name, b) in [
-        ("vulkan", wgpu::Backends::VULKAN),
-        ("gl", wgpu::Backends::GL),
-    ] {
-        match pollster::block_on(GpuContext::new(b)) {
-            Ok(c) => out.push((name, GpuRenderer::new(c))),
-            Err(e) if require => panic!("SDF_VAO_REQUIRE_GPU=1 but {name} has no adapter: {e}"),
-            Err(e) => {
-                let _ = writeln!(
-                    std::io::stderr(),
-                    "skipped the GPU half of the numerics tests on {name}: {e}"
-                );
-            }
-        }
-    }
-    out
+    common::gpu_renderers("the GPU half of the numerics tests")
 }
 
 fn params(scene: &Scene, method: AoMethod) -> AoParams {
@@ -200,8 +181,7 @@ fn assert_finite(name: &str, f: &sdf_vao::Frame) {
 }
 
 fn shipped(name: &str) -> Scene {
-    let path = format!("{}/scenes/{name}", env!("CARGO_MANIFEST_DIR"));
-    sdf_vao::parse(&path, &std::fs::read_to_string(&path).unwrap()).unwrap()
+    common::shipped(name)
 }
 
 /// The showcase moved 1e3, 1e5 and 1e6 from the origin renders as it does at home: renderers

@@ -3,8 +3,6 @@
 
 mod common;
 
-use std::io::Write as _;
-
 use glam::DVec3;
 use proptest::prelude::*;
 use sdf_vao::Scene;
@@ -201,22 +199,7 @@ proptest! {
 /// to the CPU mirror (2/255 on 99.5% of the values) and to [0, 1].
 #[test]
 fn gpu_properties_on_random_batches() {
-    let require = std::env::var("SDF_VAO_REQUIRE_GPU").is_ok_and(|v| v == "1");
-    for (name, b) in [
-        ("vulkan", wgpu::Backends::VULKAN),
-        ("gl", wgpu::Backends::GL),
-    ] {
-        let mut r = match pollster::block_on(sdf_vao::gpu::GpuContext::new(b)) {
-            Ok(c) => sdf_vao::gpu::GpuRenderer::new(c),
-            Err(e) if require => panic!("SDF_VAO_REQUIRE_GPU=1 but {name} has no adapter: {e}"),
-            Err(e) => {
-                let _ = writeln!(
-                    std::io::stderr(),
-                    "skipped the GPU properties on {name}: {e}"
-                );
-                continue;
-            }
-        };
+    for (name, mut r) in common::gpu_renderers("the GPU properties") {
         let mut rng = SplitMix64(2026);
         for _ in 0..6 {
             let radius = 10f64.powf(rng.next_f64() * 3.0 - 2.0);

@@ -1,23 +1,13 @@
 //! Every shader the renderer can generate is valid WGSL, checked by naga on the CPU: every
 //! scene in `scenes/`, every GPU method and every option, every pass.
 
+mod common;
+
 use sdf_vao::ao::{AoMethod, Axis, Membership, Normalization};
 use sdf_vao::codegen::{Stage, assemble, gpu_supports, validate};
 
 fn shipped_scenes() -> Vec<(String, sdf_vao::Scene)> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let mut out = Vec::new();
-    for e in std::fs::read_dir(dir).expect("scenes/") {
-        let p = e.expect("entry").path();
-        if p.extension().is_some_and(|x| x == "toml") {
-            let text = std::fs::read_to_string(&p).expect("readable");
-            let name = p.display().to_string();
-            let scene = sdf_vao::parse(&name, &text).expect("shipped scenes are valid");
-            out.push((name, scene));
-        }
-    }
-    out.sort_by(|a, b| a.0.cmp(&b.0));
-    out
+    common::shipped_scenes()
 }
 
 #[test]

@@ -136,3 +136,55 @@ pub fn dense_disk(side: usize) -> Vec<[f32; 2]> {
 pub fn vec3(v: DVec3) -> Vec3 {
     v.as_vec3()
 }
+
+/// Every scene in `scenes/`, by file name, sorted.
+pub fn shipped_scenes() -> Vec<(String, Scene)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).expect("scenes/") {
+        let p = e.expect("entry").path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let text = std::fs::read_to_string(&p).expect("readable");
+            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            out.push((
+                name.clone(),
+                sdf_vao::parse(&name, &text).expect("shipped scenes are valid"),
+            ));
+        }
+    }
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out
+}
+
+/// One shipped scene by file name.
+pub fn shipped(name: &str) -> Scene {
+    shipped_scenes()
+        .into_iter()
+        .find(|(n, _)| n == name)
+        .unwrap_or_else(|| panic!("no scene {name}"))
+        .1
+}
+
+/// A renderer for each wgpu backend CI tests (Vulkan, GL) that has an adapter. With
+/// `SDF_VAO_REQUIRE_GPU=1` a missing adapter fails; otherwise the skip is printed straight to
+/// stderr, past the test harness's capture, so that a user sees it.
+pub fn gpu_renderers(what: &str) -> Vec<(&'static str, sdf_vao::gpu::GpuRenderer)> {
+    use std::io::Write as _;
+    let require = std::env::var("SDF_VAO_REQUIRE_GPU").is_ok_and(|v| v == "1");
+    let mut out = Vec::new();
+    for (name, backends) in [
+        ("vulkan", wgpu::Backends::VULKAN),
+        ("gl", wgpu::Backends::GL),
+    ] {
+        match pollster::block_on(sdf_vao::gpu::GpuContext::new(backends)) {
+            Ok(ctx) => out.push((name, sdf_vao::gpu::GpuRenderer::new(ctx))),
+            Err(e) if require => {
+                panic!("SDF_VAO_REQUIRE_GPU=1 but the {name} backend has no adapter: {e}")
+            }
+            Err(e) => {
+                let _ = writeln!(std::io::stderr(), "skipped {what} on {name}: {e}");
+            }
+        }
+    }
+    out
+}
