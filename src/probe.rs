@@ -2,8 +2,8 @@
 
 use glam::DVec3;
 
-use crate::ao::{AoMethod, AoParams, Axis, Normalization};
-use crate::cpu::ao_at;
+use crate::ao::{AoMethod, AoParams, AoPoint, Axis, Normalization};
+use crate::cpu::ao_at_points;
 use crate::scene::Scene;
 use crate::sdf::{gradient, scene_distance};
 
@@ -28,18 +28,20 @@ pub struct ProbeReport {
 pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
     let f = |p: DVec3| scene_distance(&scene.objects, p);
     let h = 1e-6 * (1.0 + point.length()).max(scene.camera.scale());
-    let x = point.as_vec3();
-    let n = normal.as_vec3();
-    let view = (point - scene.camera.position)
-        .normalize_or(-normal)
-        .as_vec3();
+    let at = AoPoint {
+        position: point,
+        normal,
+        view: (point - scene.camera.position).normalize_or(-normal),
+        rotation: [1.0, 0.0],
+    };
+    // The f32 estimators evaluate as the renderers do: camera-relative.
     let run = |method: AoMethod, normalization: Normalization, axis: Axis| {
         let mut settings = scene.ao.clone();
         settings.method = method;
         settings.normalization = normalization;
         settings.axis = axis;
         let params = AoParams::new(&settings);
-        ao_at(scene, &params, x, n, view, [1.0, 0.0]) as f64
+        ao_at_points(scene, &params, &[at])[0] as f64
     };
     use AoMethod::*;
     // The references keep their f64 result; `ao_at` returns the renderer's f32.

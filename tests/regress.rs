@@ -215,3 +215,37 @@ fn bad_suite_exits_with_2() {
     assert_eq!(o.status.code(), Some(2));
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// An exact case that leaves out the CPU runs nowhere, and the suite says so (exit 2); a
+/// GPU-only case is still blessed, from a CPU render.
+#[test]
+fn backend_sets_are_checked_and_gpu_only_cases_bless() {
+    let dir = tiny_suite("backends");
+    let manifest = std::fs::read_to_string(dir.join("regress.toml")).unwrap();
+    let gpu_only = manifest.replace("backends = [\"cpu\"]", "backends = [\"gpu\"]");
+    std::fs::write(
+        dir.join("regress.toml"),
+        gpu_only.replace("size =", "method = \"exact\"\nsize ="),
+    )
+    .unwrap();
+    let o = sdf_vao(&["regress", s(&dir), "--backend", "cpu"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("runs nowhere"));
+    std::fs::write(dir.join("regress.toml"), gpu_only).unwrap();
+    let o = sdf_vao(&[
+        "regress",
+        s(&dir),
+        "--backend",
+        "cpu",
+        "--bless",
+        "--out",
+        s(&dir.join("out")),
+    ]);
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("blessed ball (new)"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert!(dir.join("ball.png").exists());
+    std::fs::remove_dir_all(dir).ok();
+}

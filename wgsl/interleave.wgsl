@@ -32,5 +32,8 @@ fn fs_interleave(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
             }
         }
     }
+    if count == 0.0 {
+        return textureLoad(ao_raw, pixel, 0);
+    }
     return vec4<u32>(bitcast<u32>(sum / count));
 }

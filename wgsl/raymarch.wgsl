@@ -47,7 +47,8 @@ fn surface_point(p: vec3<f32>, dir: vec3<f32>) -> SurfacePoint {
     let g = gradient(p, params.march.w);
     let len = length(g);
     var n = -dir;
-    if len > 0.0 {
+    // len == len rejects NaN; the bound rejects infinity (WGSL has no isinf).
+    if len > 0.0 && len == len && len < 3.0e38 {
         n = g / len;
     }
     return SurfacePoint(p - n * map(p), n);
@@ -103,7 +104,9 @@ fn fs_raymarch(@builtin(position) frag: vec4<f32>) -> GBuffer {
         return out;
     }
     let s = surface_point(origin + dir * t, dir);
-    let depth = dot(s.position - origin, params.camera_forward.xyz);
+    // A hit's depth is at least 0 (a camera inside a solid hits at t = 0, and the projection
+    // can move the point behind it); -1 marks a miss. CPU twin: the same clamp.
+    let depth = max(dot(s.position - origin, params.camera_forward.xyz), 0.0);
     out.position_depth = bitcast<vec4<u32>>(vec4<f32>(s.position, depth));
     out.normal_hit = bitcast<vec4<u32>>(vec4<f32>(s.normal, 1.0));
     out.albedo = bitcast<vec4<u32>>(vec4<f32>(material(s.position), 1.0));

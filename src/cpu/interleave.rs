@@ -37,7 +37,10 @@ pub fn interleave_filter(
                     }
                 }
             }
-            out[i] = sum / count as f32;
+            // The centre always counts unless its depth is NaN; then it keeps its own value.
+            if count > 0 {
+                out[i] = sum / count as f32;
+            }
         }
     }
     out

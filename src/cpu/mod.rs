@@ -167,7 +167,8 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
                             // As the GPU's AO pass does: the view ray to the projected point.
                             let view = (position - o).normalize();
                             Sample {
-                                depth: (position - o).dot(forward),
+                                // At least 0, as on the GPU: a camera inside a solid hits at t = 0.
+                                depth: (position - o).dot(forward).max(0.0),
                                 position,
                                 normal,
                                 albedo,

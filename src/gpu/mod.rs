@@ -510,7 +510,7 @@ impl GpuRenderer {
             return Err(GpuError::Wgpu(e.to_string()));
         }
         let bytes = unpad(&map_read(&self.context, &buffer).await?, n, 1, 4, row);
-        Ok(bytemuck::cast_slice::<u8, f32>(&bytes).to_vec())
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
 
     async fn run(
@@ -752,26 +752,28 @@ impl GpuRenderer {
                 let pos = unpad(&map_read(ctx, &position.0).await?, w, h, 16, position.1);
                 let normal = unpad(&map_read(ctx, &normal.0).await?, w, h, 16, normal.1);
                 let albedo = unpad(&map_read(ctx, &albedo.0).await?, w, h, 16, albedo.1);
-                let color: &[[f32; 4]] = bytemuck::cast_slice(&color);
-                let ao_values: &[f32] = bytemuck::cast_slice(&ao_bytes);
-                let pos: &[[f32; 4]] = bytemuck::cast_slice(&pos);
-                let normal: &[[f32; 4]] = bytemuck::cast_slice(&normal);
-                let albedo: &[[f32; 4]] = bytemuck::cast_slice(&albedo);
+                // Copied into typed vectors: a Vec<u8> need not be aligned for f32.
+                let color: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&color);
+                let ao_values: Vec<f32> = bytemuck::pod_collect_to_vec(&ao_bytes);
+                let raw: Vec<f32> = bytemuck::pod_collect_to_vec(&raw);
+                let pos: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&pos);
+                let normal: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&normal);
+                let albedo: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&albedo);
                 use crate::frame::count_non_finite as count;
                 let non_finite = crate::frame::NonFinite {
                     raymarch: (0..pos.len())
                         .filter(|&i| pos[i][3] >= 0.0)
                         .map(|i| count(pos[i].iter().chain(&normal[i]).chain(&albedo[i])))
                         .sum(),
-                    ao: count(bytemuck::cast_slice::<u8, f32>(&raw)),
-                    interleave: if filtered { count(ao_values) } else { 0 },
+                    ao: count(&raw),
+                    interleave: if filtered { count(&ao_values) } else { 0 },
                     shade: count(color.iter().flat_map(|c| &c[..3])),
                 };
                 Some(Frame {
                     width: w,
                     height: h,
                     color: color.iter().map(|c| [c[0], c[1], c[2]]).collect(),
-                    ao: ao_values.to_vec(),
+                    ao: ao_values,
                     depth: pos
                         .iter()
                         .map(|p| if p[3] < 0.0 { f32::INFINITY } else { p[3] })
@@ -855,10 +857,12 @@ fn copy_texture(
 }
 
 fn unpad(bytes: &[u8], w: u32, h: u32, bytes_per_pixel: u32, row: u32) -> Vec<u8> {
-    let mut out = Vec::with_capacity((w * h * bytes_per_pixel) as usize);
+    // usize throughout: 16384 × 16384 × 16 bytes is 2^32.
+    let line = w as usize * bytes_per_pixel as usize;
+    let mut out = Vec::with_capacity(line * h as usize);
     for y in 0..h as usize {
         let start = y * row as usize;
-        out.extend_from_slice(&bytes[start..start + (w * bytes_per_pixel) as usize]);
+        out.extend_from_slice(&bytes[start..start + line]);
     }
     out
 }

@@ -233,8 +233,11 @@ impl Suite {
                 scene.image = ImageSize::new(w, h).map_err(bad)?;
             }
             if let Some(r) = c.rays {
-                if r == 0 {
-                    return Err(bad("rays must be at least 1".into()));
+                if !(1..=crate::scene::MAX_RAYS).contains(&r) {
+                    return Err(bad(format!(
+                        "rays {r} is out of range 1..={}",
+                        crate::scene::MAX_RAYS
+                    )));
                 }
                 scene.ao.rays = r;
             }
@@ -254,6 +257,15 @@ impl Suite {
                         "unknown backend \"{b}\": use \"cpu\" or \"gpu\""
                     )));
                 }
+            }
+            let runs_on_cpu = backends.iter().any(|b| b == "cpu");
+            let runs_on_gpu = backends.iter().any(|b| b == "gpu")
+                && crate::codegen::gpu_supports(scene.ao.method);
+            if !runs_on_cpu && !runs_on_gpu {
+                return Err(bad(format!(
+                    "it runs nowhere: {} has no GPU estimator, and `backends` leaves out \"cpu\"",
+                    scene.ao.method.name()
+                )));
             }
             let own = c.tolerance.unwrap_or_default();
             let tolerance =
@@ -376,7 +388,8 @@ pub fn run(suite: &Suite, options: &Options) -> Result<Report, SuiteError> {
             .cases
             .par_iter()
             .map(|case| {
-                (cpu_wanted && case.cpu).then(|| {
+                // Goldens are CPU renders, so blessing renders GPU-only cases on the CPU too.
+                (options.bless || (cpu_wanted && case.cpu)).then(|| {
                     let start = Instant::now();
                     let frame = crate::cpu::render(&case.scene, &|_| {});
                     (rgb8_of(&frame, case.channel), start.elapsed().as_secs_f64())
@@ -387,23 +400,38 @@ pub fn run(suite: &Suite, options: &Options) -> Result<Report, SuiteError> {
 
     if options.bless {
         for (case, render) in suite.cases.iter().zip(&cpu_renders) {
-            let Some((img, _)) = render else { continue };
-            let path = suite.golden_path(case);
-            let status = match read_golden(&path) {
-                Err(_) => Some("new"),
-                Ok(old) if old != *img => Some("changed"),
-                Ok(_) => None,
+            let Some((img, seconds)) = render else {
+                continue;
             };
-            if let Some(status) = status {
-                write_png(&path, img).map_err(SuiteError)?;
-                report.blessed.push((case.name.clone(), status));
+            let path = suite.golden_path(case);
+            let status = if !path.exists() {
+                Some("new")
+            } else {
+                match read_golden(&path) {
+                    Err(_) => Some("unreadable, rewritten"),
+                    Ok(old) if old != *img => Some("changed"),
+                    Ok(_) => None,
+                }
+            };
+            let Some(status) = status else { continue };
+            // A golden that cannot be written is that case's failure; the others go on.
+            match write_png(&path, img) {
+                Ok(()) => report.blessed.push((case.name.clone(), status)),
+                Err(e) => report.outcomes.push(Outcome {
+                    case: case.name.clone(),
+                    backend: Backend::Cpu,
+                    metrics: None,
+                    failure: Some(format!("blessing failed: {e}")),
+                    seconds: *seconds,
+                    pictures: Vec::new(),
+                }),
             }
         }
     }
 
     if options.backends.contains(&Backend::Cpu) {
         for (case, render) in suite.cases.iter().zip(&cpu_renders) {
-            if let Some((img, seconds)) = render {
+            if let (true, Some((img, seconds))) = (case.cpu, render) {
                 report
                     .outcomes
                     .push(judge(suite, case, Backend::Cpu, img, *seconds, options));
@@ -477,11 +505,15 @@ fn judge(
     let golden_path = suite.golden_path(case);
     let golden = match read_golden(&golden_path) {
         Ok(g) => Some(g),
-        Err(_) => {
+        Err(_) if !golden_path.exists() => {
             outcome.failure = Some(format!(
                 "no golden {} (run with --bless to write it)",
                 golden_path.display()
             ));
+            None
+        }
+        Err(e) => {
+            outcome.failure = Some(e);
             None
         }
     };

@@ -11,8 +11,8 @@ mod values;
 use glam::{DMat3, DVec3};
 
 pub use error::SceneError;
-pub use parse::{MAX_IMAGE_SIDE, MAX_NESTING, MAX_SAMPLES, parse};
-pub use values::{Direction, Extent3, Length, SampleCount};
+pub use parse::{MAX_IMAGE_SIDE, MAX_NESTING, MAX_RAYS, MAX_SAMPLES, parse};
+pub use values::{Direction, Extent3, Length, MAX_MAGNITUDE, MIN_LENGTH, SampleCount};
 
 use crate::ao::{AoMethod, Axis, Membership, Normalization};
 

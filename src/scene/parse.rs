@@ -19,7 +19,8 @@ pub const MAX_IMAGE_SIDE: u32 = 16384;
 pub const MAX_SAMPLES: u32 = 1024;
 /// Deepest accepted nesting of `children`.
 pub const MAX_NESTING: usize = 16;
-const MAX_RAYS: u32 = 65536;
+/// Largest accepted ray count of the ray-traced reference.
+pub const MAX_RAYS: u32 = 65536;
 const MAX_CHORDS: u32 = 1024;
 const MAX_REPEAT: u32 = 1024;
 
@@ -155,6 +156,9 @@ impl<'a, 'i> Table<'a, 'i> {
         if !x.is_finite() {
             return Err(self.err(v.span(), format!("`{key}` must be finite, found {x}")));
         }
+        if x.abs() > super::MAX_MAGNITUDE {
+            return Err(self.err(v.span(), too_large(key, x)));
+        }
         Ok(Some((x, v.span())))
     }
 
@@ -165,9 +169,12 @@ impl<'a, 'i> Table<'a, 'i> {
     fn positive(&self, key: &str) -> Result<Option<Length>> {
         match self.number(key)? {
             None => Ok(None),
+            Some((x, span)) if x <= 0.0 => {
+                Err(self.err(span, format!("`{key}` must be greater than 0, found {x}")))
+            }
             Some((x, span)) => Length::new(x)
                 .map(Some)
-                .map_err(|_| self.err(span, format!("`{key}` must be greater than 0, found {x}"))),
+                .map_err(|m| self.err(span, format!("`{key}` {m}"))),
         }
     }
 
@@ -235,6 +242,9 @@ impl<'a, 'i> Table<'a, 'i> {
             })?;
             if !x.is_finite() {
                 return Err(self.err(item.span(), format!("`{key}` must be finite, found {x}")));
+            }
+            if x.abs() > super::MAX_MAGNITUDE {
+                return Err(self.err(item.span(), too_large(key, x)));
             }
             out.push(x);
         }
@@ -365,6 +375,13 @@ impl<'a, 'i> Table<'a, 'i> {
             .find(|(k, _)| k.get_ref().as_ref() == key)
             .map(|(k, _)| k.span())
     }
+}
+
+fn too_large(key: &str, x: f64) -> String {
+    format!(
+        "`{key}` = {x:e} is out of range: magnitudes above {:e} do not fit the renderer's f32",
+        super::MAX_MAGNITUDE
+    )
 }
 
 fn number_of(v: &DeValue<'_>) -> Option<f64> {
@@ -635,8 +652,8 @@ fn object(t: &Table, depth: usize) -> Result<Object> {
         "capsule" => {
             let a = t.req("a", t.point("a")?)?;
             let (b, b_span) = t.req("b", t.vec3("b")?)?;
-            if (a - b).length() < 1e-9 {
-                return Err(t.err(b_span, "capsule end `b` must differ from `a`"));
+            if (a - b).length() <= 1e-6 * a.length().max(b.length()).max(1.0) {
+                return Err(t.err(b_span, "capsule end `b` must differ from `a` (by more than 1e-6 of their size, so that f32 tells them apart)"));
             }
             Shape::Capsule {
                 a,

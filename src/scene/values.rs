@@ -3,7 +3,13 @@
 
 use glam::DVec3;
 
-/// A finite length greater than 0.
+/// The largest magnitude a scene value may have: the renderers compute in f32, whose range
+/// ends near 3.4e38, and products of two values must still fit.
+pub const MAX_MAGNITUDE: f64 = 1e30;
+/// The smallest length: reciprocals (of a scale, a smoothing width) must fit f32 too.
+pub const MIN_LENGTH: f64 = 1e-30;
+
+/// A finite length in `[MIN_LENGTH, MAX_MAGNITUDE]`.
 #[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
 pub struct Length(f64);
 
@@ -11,10 +17,14 @@ impl Length {
     pub const ONE: Length = Length(1.0);
 
     pub fn new(x: f64) -> Result<Self, String> {
-        if x.is_finite() && x > 0.0 {
-            Ok(Self(x))
-        } else {
+        if !(x.is_finite() && x > 0.0) {
             Err(format!("must be finite and greater than 0, found {x}"))
+        } else if !(MIN_LENGTH..=MAX_MAGNITUDE).contains(&x) {
+            Err(format!(
+                "must be between {MIN_LENGTH:e} and {MAX_MAGNITUDE:e} to fit the renderer's f32, found {x}"
+            ))
+        } else {
+            Ok(Self(x))
         }
     }
 
