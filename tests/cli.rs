@@ -1,20 +1,16 @@
 //! The command line as a user meets it: renders, flags, errors and exit codes.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn sdf_vao(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sdf-vao"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .expect("runs")
+    common::run_cli(args, &[])
 }
 
 fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sdf-vao-cli-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
+    common::temp_dir(&format!("cli-{name}"))
 }
 
 fn path(p: &Path) -> &str {

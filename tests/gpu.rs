@@ -4,8 +4,6 @@
 
 mod common;
 
-use std::process::Command;
-
 use sdf_vao::Scene;
 use sdf_vao::ao::AoMethod;
 use sdf_vao::gpu::GpuRenderer;
@@ -155,12 +153,7 @@ fn exact_is_refused_with_a_reason() {
 }
 
 fn sdf_vao(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_sdf-vao"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR")).args(args);
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("runs")
+    common::run_cli(args, env)
 }
 
 /// `render --backend gpu` writes every file kind the CPU backend writes, and the 8-bit images
@@ -171,8 +164,7 @@ fn gpu_backend_writes_the_same_files() {
     if renderers().is_empty() {
         return;
     }
-    let dir = std::env::temp_dir().join(format!("sdf-vao-gpu-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("gpu-cli");
     for (name, extra) in [
         ("c8.png", &[][..]),
         ("c16.png", &["--bit-depth", "16"][..]),
@@ -223,8 +215,7 @@ fn gpu_backend_writes_the_same_files() {
 /// and `gpu` fails with a message.
 #[test]
 fn auto_falls_back_to_the_cpu() {
-    let dir = std::env::temp_dir().join(format!("sdf-vao-auto-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("auto");
     let out = dir.join("a.png");
     let out = out.to_str().unwrap();
     // There is no Metal on Linux, so this asks wgpu for a backend with no adapter.

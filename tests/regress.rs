@@ -3,9 +3,11 @@
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use sdf_vao::regress::{self, Backend, Options, Suite};
+
+mod common;
 
 fn project_suite() -> Suite {
     Suite::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/regress"))
@@ -13,10 +15,7 @@ fn project_suite() -> Suite {
 }
 
 fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sdf-vao-regress-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
+    common::temp_dir(&format!("regress-{name}"))
 }
 
 fn options(backends: Vec<Backend>, out: &Path) -> Options {
@@ -77,11 +76,7 @@ fn project_suite_passes_on_the_gpu() {
 }
 
 fn sdf_vao(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sdf-vao"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .expect("runs")
+    common::run_cli(args, &[])
 }
 
 /// A one-case suite in a temporary directory.

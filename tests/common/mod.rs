@@ -188,3 +188,21 @@ pub fn gpu_renderers(what: &str) -> Vec<(&'static str, sdf_vao::gpu::GpuRenderer
     }
     out
 }
+
+/// Runs the `sdf-vao` binary in the crate's directory with `args` and extra environment.
+pub fn run_cli(args: &[&str], env: &[(&str, &str)]) -> std::process::Output {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_sdf-vao"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR")).args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("the sdf-vao binary runs")
+}
+
+/// A fresh, empty temporary directory for one test.
+pub fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("sdf-vao-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
