@@ -122,6 +122,55 @@ impl Normalization {
     }
 }
 
+/// How the pipe estimator takes ∂f/∂z.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Derivative {
+    /// (f(q + δa) − f(q − δa)) / 2δ: second-order accurate, 2 evaluations besides f(q).
+    Central,
+    /// (f(q + δa) − f(q)) / δ: first-order, 1 evaluation besides f(q).
+    Forward,
+}
+
+impl Derivative {
+    pub const NAMES: [&'static str; 2] = ["central", "forward"];
+    pub fn name(self) -> &'static str {
+        match self {
+            Derivative::Central => "central",
+            Derivative::Forward => "forward",
+        }
+    }
+}
+
+/// Which points of the unit disk the pipes pass through.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SampleSetKind {
+    /// Best-candidate Poisson disk, Lloyd-relaxed (the default).
+    Poisson,
+    /// Independent uniform points (seeded).
+    Random,
+    /// A Fibonacci spiral: one point per equal-area ring.
+    Spiral,
+}
+
+impl SampleSetKind {
+    pub const NAMES: [&'static str; 3] = ["poisson", "random", "spiral"];
+    pub fn name(self) -> &'static str {
+        match self {
+            SampleSetKind::Poisson => "poisson",
+            SampleSetKind::Random => "random",
+            SampleSetKind::Spiral => "spiral",
+        }
+    }
+}
+
+/// Newton refinement stops where |∂f/∂z| falls below this: a step divides by the slope, so a
+/// flatter one would amplify rounding (and the CPU and GPU would part ways), and a surface met
+/// at such a grazing angle is where the one-crossing model is least to be trusted anyway.
+pub const NEWTON_MIN_SLOPE: f32 = 0.1;
+
+/// Largest number of Newton steps refining z*.
+pub const MAX_NEWTON_STEPS: u32 = 8;
+
 /// The direction of the pipes (the paper's z axis).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Axis {
@@ -184,6 +233,9 @@ pub struct AoParams {
     pub interleave: bool,
     pub rays: u32,
     pub chords: u32,
+    /// Newton steps refining the Taylor z* of each pipe (0: the paper's single Taylor step).
+    pub newton_steps: u32,
+    pub derivative: Derivative,
     /// Step of the central difference for ∂f/∂z along a pipe, at least
     /// `derivative_step_per_distance` times the pipe's distance from the camera.
     pub derivative_step: f32,
@@ -212,7 +264,7 @@ pub const FILTER_DEPTH_LIMIT_PER_RADIUS: f64 = 0.5;
 
 impl AoParams {
     pub fn new(s: &crate::scene::AoSettings) -> Self {
-        let samples = SampleSet::new(s.samples.get() as usize, s.seed);
+        let samples = SampleSet::of_kind(s.sample_set, s.samples.get() as usize, s.seed);
         let containment_radii = samples
             .radius_xi
             .iter()
@@ -230,6 +282,8 @@ impl AoParams {
             interleave: s.interleave,
             rays: s.rays,
             chords: s.chords,
+            newton_steps: s.newton_steps,
+            derivative: s.derivative,
             derivative_step: (s.radius.get() * DERIVATIVE_STEP_PER_RADIUS) as f32,
             derivative_step_per_distance: DERIVATIVE_STEP_PER_DISTANCE,
             parallel_eps: PARALLEL_EPS,

@@ -98,6 +98,15 @@ struct RenderArgs {
     /// Image size WxH, overriding the scene, e.g. 800x600.
     #[arg(long, value_parser = parse_size)]
     size: Option<ImageSize>,
+    /// Newton steps refining each pipe's Taylor z* (volumetric), 0..=8.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=sdf_vao::ao::MAX_NEWTON_STEPS as i64))]
+    newton_steps: Option<u32>,
+    /// How the volumetric estimator takes ∂f/∂z.
+    #[arg(long, value_enum)]
+    derivative: Option<DerivativeArg>,
+    /// The disk points of the volumetric and containment estimators.
+    #[arg(long, value_enum)]
+    sample_set: Option<SampleSetArg>,
     /// Write the AO term as grey instead of the shaded image.
     #[arg(long)]
     ao_only: bool,
@@ -142,6 +151,19 @@ enum Backend {
     Gpu,
     /// The GPU when an adapter exists, else the CPU.
     Auto,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum DerivativeArg {
+    Central,
+    Forward,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SampleSetArg {
+    Poisson,
+    Random,
+    Spiral,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -299,6 +321,22 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     }
     if let Some(size) = args.size {
         scene.image = size;
+    }
+    if let Some(k) = args.newton_steps {
+        scene.ao.newton_steps = k;
+    }
+    if let Some(d) = args.derivative {
+        scene.ao.derivative = match d {
+            DerivativeArg::Central => sdf_vao::ao::Derivative::Central,
+            DerivativeArg::Forward => sdf_vao::ao::Derivative::Forward,
+        };
+    }
+    if let Some(s) = args.sample_set {
+        scene.ao.sample_set = match s {
+            SampleSetArg::Poisson => sdf_vao::ao::SampleSetKind::Poisson,
+            SampleSetArg::Random => sdf_vao::ao::SampleSetKind::Random,
+            SampleSetArg::Spiral => sdf_vao::ao::SampleSetKind::Spiral,
+        };
     }
     let out = match args.output.clone() {
         Some(p) => p,

@@ -56,6 +56,29 @@ impl SampleSet {
         }
     }
 
+    /// `n` samples of the given kind; the radii ξ_i are the same stratified shuffle for all.
+    pub fn of_kind(kind: crate::ao::SampleSetKind, n: usize, seed: u64) -> Self {
+        use crate::ao::SampleSetKind;
+        let mut set = Self::new(n, seed);
+        match kind {
+            SampleSetKind::Poisson => {}
+            SampleSetKind::Random => {
+                let mut rng = SplitMix64(seed ^ 0x0bad_5eed);
+                for p in &mut set.disk {
+                    let [x, y] = uniform_disk(rng.next_f64(), rng.next_f64());
+                    *p = [x as f32, y as f32];
+                }
+            }
+            SampleSetKind::Spiral => {
+                for (i, p) in set.disk.iter_mut().enumerate() {
+                    let [x, y] = fibonacci_disk(i, n);
+                    *p = [x as f32, y as f32];
+                }
+            }
+        }
+        set
+    }
+
     pub fn len(&self) -> usize {
         self.disk.len()
     }
@@ -194,6 +217,27 @@ mod tests {
         }
         let hex = (2.0 * PI / (3f64.sqrt() * n as f64)).sqrt();
         assert!(min_d > 0.5 * hex, "min spacing {min_d} vs hexagonal {hex}");
+    }
+
+    #[test]
+    fn every_kind_is_deterministic_and_inside_the_disk() {
+        use crate::ao::SampleSetKind;
+        for kind in [
+            SampleSetKind::Poisson,
+            SampleSetKind::Random,
+            SampleSetKind::Spiral,
+        ] {
+            let a = SampleSet::of_kind(kind, 32, 3);
+            assert_eq!(a, SampleSet::of_kind(kind, 32, 3), "{kind:?}");
+            assert!(
+                a.disk.iter().all(|p| p[0] * p[0] + p[1] * p[1] < 1.0),
+                "{kind:?}"
+            );
+            assert_eq!(a.radius_xi, SampleSet::new(32, 3).radius_xi);
+        }
+        let spiral = SampleSet::of_kind(SampleSetKind::Spiral, 8, 1);
+        let [x, y] = fibonacci_disk(5, 8);
+        assert_eq!(spiral.disk[5], [x as f32, y as f32]);
     }
 
     #[test]

@@ -180,6 +180,8 @@ fn wedge_mean_error(n: u32) -> (f64, f64) {
                 derivative_step: params.derivative_step,
                 derivative_step_per_distance: params.derivative_step_per_distance,
                 parallel_eps: params.parallel_eps,
+                derivative: params.derivative,
+                newton_steps: params.newton_steps,
             };
             let x = Vec3::new(s as f32, 0.0, 0.0);
             let v = ao_volumetric(&f, x, Vec3::Y, Vec3::Y, 1.0, &pipes) as f64;
@@ -245,6 +247,8 @@ fn volumetric_bias_on_the_ball_is_the_methods_own() {
             derivative_step: 1e-3,
             derivative_step_per_distance: sdf_vao::ao::DERIVATIVE_STEP_PER_DISTANCE,
             parallel_eps: sdf_vao::ao::PARALLEL_EPS,
+            derivative: sdf_vao::ao::Derivative::Central,
+            newton_steps: 0,
         };
         let x = Vec3::new(s as f32, 0.0, 0.0);
         let dense = ao_volumetric(&f, x, Vec3::Y, Vec3::Y, 1.0, &pipes) as f64;
@@ -301,5 +305,58 @@ fn ao_in_unit_interval() {
             let v = ao(&scene, method, DVec3::new(s, 0.0, 0.1), DVec3::Y, 8);
             assert!((0.0..=1.0).contains(&v), "{method:?} at {s}: {v}");
         }
+    }
+}
+
+/// What Newton refinement of z* does to the lens bias, measured with the dense 60×60 grid and
+/// held as measured (notes: "measure how Newton refinement of z* changes it"). Refinement
+/// starts only where |∂f/∂z| ≥ NEWTON_MIN_SLOPE at the pipe's centre. With the normal axis
+/// every pipe centre near the ρ = 0.5 ball sits at the height of its centre, where the slope is
+/// flat, so nothing is refined: 0.3155 for every k (exact 0.4365). On ρ = 1 refinement moves
+/// away from the exact 0.512 (0.4873 → 0.4364, 0.4459, 0.4339 for k = 1, 2, 4) and on ρ = 0.25
+/// it is mixed (0.8189 → 0.7856, 0.8261, 0.8432; exact 0.886). The bias comes from the one-
+/// crossing model and from deciding the free side by the slope at the pipe's centre, not from
+/// the accuracy of z*.
+#[test]
+fn newton_refinement_changes_the_lens_bias() {
+    use sdf_vao::ao::Derivative;
+    let run = |rho: f64, s: f64, derivative: Derivative, k: u32| {
+        let scene = ball_on_floor(rho, 1.0);
+        let f = |p: Vec3| scene_distance(&scene.objects, p);
+        let disk = dense_disk(60);
+        let pipes = Pipes {
+            disk: &disk,
+            rotation: [1.0, 0.0],
+            normalization: Normalization::Wis,
+            derivative_step: 1e-3,
+            derivative_step_per_distance: sdf_vao::ao::DERIVATIVE_STEP_PER_DISTANCE,
+            parallel_eps: sdf_vao::ao::PARALLEL_EPS,
+            derivative,
+            newton_steps: k,
+        };
+        ao_volumetric(
+            &f,
+            Vec3::new(s as f32, 0.0, 0.0),
+            Vec3::Y,
+            Vec3::Y,
+            1.0,
+            &pipes,
+        ) as f64
+    };
+    // 0.005 either side of the measured values: they depend on f32 rounding of the slopes.
+    let cases = [
+        (0.5, 0.3, Derivative::Central, 4, 0.3155),
+        (0.5, 0.3, Derivative::Forward, 4, 0.3151),
+        (1.0, 0.8, Derivative::Central, 1, 0.4364),
+        (1.0, 0.8, Derivative::Central, 4, 0.4339),
+        (0.25, 0.2, Derivative::Central, 1, 0.7856),
+        (0.25, 0.2, Derivative::Central, 4, 0.8432),
+    ];
+    for (rho, s, derivative, k, want) in cases {
+        let v = run(rho, s, derivative, k);
+        assert!(
+            (v - want).abs() <= 0.005,
+            "rho={rho} {derivative:?} k={k}: {v} (measured {want})"
+        );
     }
 }

@@ -118,6 +118,43 @@ fn gpu_matches_cpu_mirror_on_every_scene() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+/// The volumetric knobs (Newton steps, forward differences, other sample sets) agree with the
+/// CPU mirror to the same tolerance as the defaults.
+#[test]
+fn volumetric_knobs_match_cpu_mirror() {
+    let mut renderers = renderers();
+    if renderers.is_empty() {
+        return;
+    }
+    use sdf_vao::ao::{Derivative, SampleSetKind};
+    for name in ["sphere_on_plane.toml", "csg.toml"] {
+        let mut scene = common::shipped(name);
+        scene.image = sdf_vao::scene::ImageSize::new(80, 60).unwrap();
+        for (k, derivative, set) in [
+            (0, Derivative::Forward, SampleSetKind::Poisson),
+            (0, Derivative::Central, SampleSetKind::Random),
+            (2, Derivative::Central, SampleSetKind::Poisson),
+            (2, Derivative::Forward, SampleSetKind::Poisson),
+            (2, Derivative::Forward, SampleSetKind::Random),
+            (4, Derivative::Central, SampleSetKind::Spiral),
+        ] {
+            scene.ao.newton_steps = k;
+            scene.ao.derivative = derivative;
+            scene.ao.sample_set = set;
+            let cpu = sdf_vao::cpu::render(&scene, &|_| {});
+            for (backend, r) in renderers.iter_mut() {
+                let gpu = pollster::block_on(r.render(name, &scene)).expect("renders");
+                let a = agreement(&gpu, &cpu);
+                assert!(
+                    a.ao_off as f64 <= 0.005 * a.same_surface as f64
+                        && a.silhouette as f64 <= 0.01 * cpu.ao.len() as f64,
+                    "{backend} {name} k={k} {derivative:?} {set:?}: {a:?}"
+                );
+            }
+        }
+    }
+}
+
 /// Rendering the same scene twice builds no new pipeline; another method builds only its AO
 /// pass.
 #[test]

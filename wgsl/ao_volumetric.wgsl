@@ -7,8 +7,41 @@ fn pipe_free_length(f: f32, g: f32, h: f32) -> f32 {
         return select(0.0, 2.0 * h, f >= 0.0);
     }
     // The Taylor estimate of the crossing, z* = -f / (df/dz).
-    let z_star = clamp(-f / g, -h, h);
-    return select(h - z_star, z_star + h, g < 0.0);
+    return free_length_beyond(-f / g, g, h);
+}
+
+// The free length of the chord [-h, h] when the surface crosses it at z_star.
+fn free_length_beyond(z_star: f32, g: f32, h: f32) -> f32 {
+    let z = clamp(z_star, -h, h);
+    return select(h - z, z + h, g < 0.0);
+}
+
+// df/dz at p (where f is fp): central (knobs.y = 0) or forward (1) difference, with a step of
+// at least params.ao_extra.x times the distance from the camera.
+fn slope(p: vec3<f32>, fp: f32, axis: vec3<f32>) -> f32 {
+    let delta = max(params.ao.y, params.ao_extra.x * length(p));
+    if params.knobs.y == 1u {
+        return (map(p + axis * delta) - fp) / delta;
+    }
+    return (map(p + axis * delta) - map(p - axis * delta)) / (2.0 * delta);
+}
+
+// The crossing refined by params.knobs.x Newton steps from the Taylor estimate. CPU twin:
+// `newton_crossing`.
+fn newton_crossing(q: vec3<f32>, fq: f32, g: f32, axis: vec3<f32>) -> f32 {
+    var z = -fq / g;
+    for (var i = 0u; i < params.knobs.x; i++) {
+        let p = q + axis * z;
+        let fp = map(p);
+        let gp = slope(p, fp, axis);
+        let next = z - fp / gp;
+        // next == next rejects NaN; the bound rejects infinity (WGSL has no isinf).
+        if abs(gp) < params.ao_extra.y || next != next || abs(next) > 3.0e38 {
+            break;
+        }
+        z = next;
+    }
+    return z;
 }
 
 fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec2<f32>) -> f32 {
@@ -26,9 +59,13 @@ fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec
         let h = r * sqrt(max(1.0 - px * px - py * py, 0.0));
         let q = tangent_sphere_centre + (frame[0] * px + frame[1] * py) * r;
         let fq = map(q);
-        let delta = max(params.ao.y, params.ao_extra.x * length(q));
-        let g = (map(q + axis * delta) - map(q - axis * delta)) / (2.0 * delta);
-        free += pipe_free_length(fq, g, h);
+        let g = slope(q, fq, axis);
+        // Refinement starts only from a well-conditioned slope (CPU twin: the same test).
+        if abs(g) < params.ao_extra.y || params.knobs.x == 0u {
+            free += pipe_free_length(fq, g, h);
+        } else {
+            free += free_length_beyond(newton_crossing(q, fq, g, axis), g, h);
+        }
         chords += 2.0 * h;
     }
     var v = 1.0;

@@ -22,8 +22,11 @@ struct Params {
     modes: vec4<u32>,
     // x: tau, y: the membership's cut-off distance.
     membership: vec4<f32>,
-    // x: the floor of the derivative step per unit of distance from the camera.
+    // x: the floor of the derivative step per unit of distance from the camera,
+    // y: the slope below which Newton refinement stops.
     ao_extra: vec4<f32>,
+    // x: Newton steps refining z*, y: derivative (0 central, 1 forward).
+    knobs: vec4<u32>,
     sky: vec4<f32>,
     // xyz: unit vector towards the sun; w: 1 if there is a sun.
     sun_direction: vec4<f32>,

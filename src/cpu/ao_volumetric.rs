@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::ao::Normalization;
+use crate::ao::{Derivative, Normalization};
 use crate::cpu::tangent_frame;
 
 /// The free length Δz of one pipe's chord `z ∈ [-h, h]` under the linear model
@@ -18,8 +18,14 @@ pub fn pipe_free_length(f: f32, g: f32, h: f32, parallel_eps: f32) -> f32 {
         return if f >= 0.0 { 2.0 * h } else { 0.0 };
     }
     // The Taylor estimate of the crossing, z* = -f / (∂f/∂z).
-    let z_star = (-f / g).clamp(-h, h);
-    if g < 0.0 { z_star + h } else { h - z_star }
+    free_length_beyond(-f / g, g, h)
+}
+
+/// The free length of the chord `[-h, h]` when the surface crosses it at `z_star` and the pipe
+/// enters the solid going up (`g < 0`) or down (`g > 0`) the axis.
+pub fn free_length_beyond(z_star: f32, g: f32, h: f32) -> f32 {
+    let z = z_star.clamp(-h, h);
+    if g < 0.0 { z + h } else { h - z }
 }
 
 /// Inputs of the pipe estimator at one shaded point.
@@ -35,6 +41,9 @@ pub struct Pipes<'a> {
     /// in the renderer's camera-relative coordinates).
     pub derivative_step_per_distance: f32,
     pub parallel_eps: f32,
+    pub derivative: Derivative,
+    /// Newton steps refining the Taylor z* along the pipe (0: the paper's single step).
+    pub newton_steps: u32,
 }
 
 /// Volumetric AO V(x) ≈ free fraction of the tangent sphere S, centre `x + N R/2`, radius
@@ -61,11 +70,14 @@ pub fn ao_volumetric(
         let h = r * (1.0 - px * px - py * py).max(0.0).sqrt();
         let q = tangent_sphere_centre + (u * px + v * py) * r;
         let fq = f(q);
-        let delta = pipes
-            .derivative_step
-            .max(pipes.derivative_step_per_distance * q.length());
-        let g = (f(q + axis * delta) - f(q - axis * delta)) / (2.0 * delta);
-        free += pipe_free_length(fq, g, h, pipes.parallel_eps);
+        let g = slope(f, q, fq, axis, pipes);
+        // Refinement starts only from a well-conditioned slope: from a near-flat one the Taylor
+        // step lands far outside the chord and Newton wanders back to any root.
+        free += if g.abs() < crate::ao::NEWTON_MIN_SLOPE || pipes.newton_steps == 0 {
+            pipe_free_length(fq, g, h, pipes.parallel_eps)
+        } else {
+            free_length_beyond(newton_crossing(f, q, fq, g, axis, pipes), g, h)
+        };
         chords += 2.0 * h;
     }
     let v = match pipes.normalization {
@@ -79,6 +91,43 @@ pub fn ao_volumetric(
         Normalization::Analytic => 3.0 * free / (2.0 * radius * pipes.disk.len() as f32),
     };
     v.clamp(0.0, 1.0)
+}
+
+/// ∂f/∂z at `p` (where f is `fp`) by the chosen difference, with a step of at least
+/// `derivative_step_per_distance` times the distance from the origin (the camera).
+fn slope(f: &impl Fn(Vec3) -> f32, p: Vec3, fp: f32, axis: Vec3, pipes: &Pipes) -> f32 {
+    let delta = pipes
+        .derivative_step
+        .max(pipes.derivative_step_per_distance * p.length());
+    match pipes.derivative {
+        Derivative::Central => (f(p + axis * delta) - f(p - axis * delta)) / (2.0 * delta),
+        Derivative::Forward => (f(p + axis * delta) - fp) / delta,
+    }
+}
+
+/// The pipe's crossing refined by Newton steps from the Taylor estimate -f/g: each step moves
+/// to z - f(q + z a) / (∂f/∂z there). A step that meets a slope flatter than
+/// `NEWTON_MIN_SLOPE` or leaves the finite numbers stops the refinement at the last good z.
+fn newton_crossing(
+    f: &impl Fn(Vec3) -> f32,
+    q: Vec3,
+    fq: f32,
+    g: f32,
+    axis: Vec3,
+    pipes: &Pipes,
+) -> f32 {
+    let mut z = -fq / g;
+    for _ in 0..pipes.newton_steps {
+        let p = q + axis * z;
+        let fp = f(p);
+        let gp = slope(f, p, fp, axis, pipes);
+        let next = z - fp / gp;
+        if gp.abs() < crate::ao::NEWTON_MIN_SLOPE || !next.is_finite() {
+            break;
+        }
+        z = next;
+    }
+    z
 }
 
 #[cfg(test)]

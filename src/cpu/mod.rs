@@ -67,6 +67,8 @@ pub fn ao_at(
                 derivative_step: params.derivative_step,
                 derivative_step_per_distance: params.derivative_step_per_distance,
                 parallel_eps: params.parallel_eps,
+                derivative: params.derivative,
+                newton_steps: params.newton_steps,
             };
             ao_volumetric(&f32_field, x, normal, axis, params.radius, &pipes)
         }

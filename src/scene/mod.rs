@@ -102,8 +102,12 @@ pub struct AoSettings {
     pub rays: u32,
     /// Chords per side of the exact reference's polar grid (chords² chords in all).
     pub chords: u32,
-    /// Seed of the Poisson-disk sample set.
+    /// Seed of the sample set.
     pub seed: u64,
+    /// Newton steps refining each pipe's Taylor z*, in `0..=MAX_NEWTON_STEPS`.
+    pub newton_steps: u32,
+    pub derivative: crate::ao::Derivative,
+    pub sample_set: crate::ao::SampleSetKind,
 }
 
 impl Default for AoSettings {
@@ -119,6 +123,9 @@ impl Default for AoSettings {
             rays: 256,
             chords: 64,
             seed: 1,
+            newton_steps: 0,
+            derivative: crate::ao::Derivative::Central,
+            sample_set: crate::ao::SampleSetKind::Poisson,
         }
     }
 }

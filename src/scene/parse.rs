@@ -472,6 +472,9 @@ fn ao(t: &Table) -> Result<AoSettings> {
         "rays",
         "chords",
         "seed",
+        "newton_steps",
+        "derivative",
+        "sample_set",
     ])?;
     let d = AoSettings::default();
     let method = t
@@ -521,6 +524,20 @@ fn ao(t: &Table) -> Result<AoSettings> {
         seed: t
             .integer("seed", 0, u32::MAX as u64)?
             .map_or(d.seed, |(s, _)| s),
+        newton_steps: t
+            .u32_in("newton_steps", 0, crate::ao::MAX_NEWTON_STEPS)?
+            .unwrap_or(d.newton_steps),
+        derivative: match t.choice("derivative", &crate::ao::Derivative::NAMES)? {
+            None => d.derivative,
+            Some(0) => crate::ao::Derivative::Central,
+            Some(_) => crate::ao::Derivative::Forward,
+        },
+        sample_set: match t.choice("sample_set", &crate::ao::SampleSetKind::NAMES)? {
+            None => d.sample_set,
+            Some(0) => crate::ao::SampleSetKind::Poisson,
+            Some(1) => crate::ao::SampleSetKind::Random,
+            Some(_) => crate::ao::SampleSetKind::Spiral,
+        },
     })
 }
 
