@@ -17,16 +17,19 @@ pub enum AoMethod {
     Raytraced,
     /// The exact free fraction of the tangent sphere (Eq. 6): the reference for `Volumetric`.
     Exact,
+    /// Inigo Quilez's 5-tap normal march, the Shadertoy standard: a baseline.
+    NormalMarch,
     /// No occlusion: AO = 1.
     None,
 }
 
 impl AoMethod {
-    pub const ALL: [AoMethod; 5] = [
+    pub const ALL: [AoMethod; 6] = [
         AoMethod::Volumetric,
         AoMethod::Containment,
         AoMethod::Raytraced,
         AoMethod::Exact,
+        AoMethod::NormalMarch,
         AoMethod::None,
     ];
 
@@ -36,6 +39,7 @@ impl AoMethod {
             AoMethod::Containment => "containment",
             AoMethod::Raytraced => "raytraced",
             AoMethod::Exact => "exact",
+            AoMethod::NormalMarch => "normal_march",
             AoMethod::None => "none",
         }
     }

@@ -75,6 +75,7 @@ const AO_PASS: &str = include_str!("../wgsl/ao_pass.wgsl");
 const AO_VOLUMETRIC: &str = include_str!("../wgsl/ao_volumetric.wgsl");
 const AO_CONTAINMENT: &str = include_str!("../wgsl/ao_containment.wgsl");
 const AO_RAYTRACED: &str = include_str!("../wgsl/ao_raytraced.wgsl");
+const AO_NORMAL_MARCH: &str = include_str!("../wgsl/ao_normal_march.wgsl");
 const INTERLEAVE: &str = include_str!("../wgsl/interleave.wgsl");
 const SHADE: &str = include_str!("../wgsl/shade.wgsl");
 
@@ -150,6 +151,7 @@ pub fn assemble(scene: &Scene, stage: Stage) -> String {
             AoMethod::Volumetric => &[AO_VOLUMETRIC, AO_PASS],
             AoMethod::Containment => &[AO_CONTAINMENT, AO_PASS],
             AoMethod::Raytraced => &[AO_RAYTRACED, AO_PASS],
+            AoMethod::NormalMarch => &[AO_NORMAL_MARCH, AO_PASS],
             AoMethod::Exact | AoMethod::None => &[AO_PASS],
         },
         Stage::Interleave => &[INTERLEAVE],
@@ -306,6 +308,7 @@ fn ao_estimate(method: AoMethod) -> String {
         }
         AoMethod::Containment => "return ao_containment(x, normal, rotation);",
         AoMethod::Raytraced => "return ao_raytraced(x, normal);",
+        AoMethod::NormalMarch => "return ao_normal_march(x, normal);",
         AoMethod::Exact | AoMethod::None => "return 1.0;",
     };
     format!(

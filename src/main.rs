@@ -172,6 +172,9 @@ enum Method {
     Containment,
     Raytraced,
     Exact,
+    /// Quilez's 5-tap normal march (spelled as in scene files).
+    #[value(name = "normal_march")]
+    NormalMarch,
     None,
 }
 
@@ -182,6 +185,7 @@ impl From<Method> for AoMethod {
             Method::Containment => AoMethod::Containment,
             Method::Raytraced => AoMethod::Raytraced,
             Method::Exact => AoMethod::Exact,
+            Method::NormalMarch => AoMethod::NormalMarch,
             Method::None => AoMethod::None,
         }
     }
@@ -622,6 +626,7 @@ fn probe(args: ProbeArgs) -> Result<(), Failure> {
             ("containment", report.containment),
             ("raytraced", report.raytraced),
             ("exact", report.exact),
+            ("normal march (Quilez, 5 taps)", report.normal_march),
         ] {
             println!("{name:<36} {v:.4}");
         }

@@ -21,6 +21,8 @@ pub struct ProbeReport {
     pub containment: f64,
     pub raytraced: f64,
     pub exact: f64,
+    /// Quilez's 5-tap normal march (a baseline).
+    pub normal_march: f64,
 }
 
 /// Evaluates every method at `point` with unit `normal`, using the scene's `[ao]` settings
@@ -64,6 +66,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         containment: run(Containment, Normalization::Wis, Axis::Normal),
         raytraced,
         exact,
+        normal_march: run(NormalMarch, Normalization::Wis, Axis::Normal),
     }
 }
 
@@ -80,6 +83,7 @@ impl ProbeReport {
                 "containment": self.containment,
                 "raytraced": self.raytraced,
                 "exact": self.exact,
+                "normal_march": self.normal_march,
             }
         })
     }

@@ -107,6 +107,7 @@ fn plane_gives_one() {
                 AoMethod::Containment,
                 AoMethod::Raytraced,
                 AoMethod::Exact,
+                AoMethod::NormalMarch,
             ] {
                 for axis in [Axis::Normal, Axis::View] {
                     let v = ao_with(&scene, method, x, normal, 32, Normalization::Wis, axis);

@@ -81,6 +81,7 @@ fn gpu_matches_cpu_mirror_on_every_scene() {
             AoMethod::Volumetric,
             AoMethod::Containment,
             AoMethod::Raytraced,
+            AoMethod::NormalMarch,
             AoMethod::None,
         ] {
             let mut s = scene.clone();

@@ -6,6 +6,7 @@
 
 pub mod ao_containment;
 pub mod ao_exact;
+pub mod ao_normal_march;
 pub mod ao_raytraced;
 pub mod ao_volumetric;
 pub mod interleave;
@@ -22,6 +23,7 @@ use crate::sdf::{Real, Vector, scene_distance, scene_material};
 
 pub use ao_containment::ao_containment;
 pub use ao_exact::ao_exact;
+pub use ao_normal_march::ao_normal_march;
 pub use ao_raytraced::ao_raytraced;
 pub use ao_volumetric::{Pipes, ao_volumetric, pipe_free_length};
 pub use raymarch::StepPolicy;
@@ -95,6 +97,7 @@ pub fn ao_at(
             params.radius as f64,
             params.chords,
         ) as f32,
+        AoMethod::NormalMarch => ao_normal_march(&f32_field, x, normal, params.radius),
         AoMethod::None => 1.0,
     }
 }

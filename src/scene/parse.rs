@@ -457,7 +457,14 @@ fn image(t: &Table) -> Result<ImageSize> {
     Ok(ImageSize { width, height })
 }
 
-const METHODS: [&str; 5] = ["volumetric", "containment", "raytraced", "exact", "none"];
+const METHODS: [&str; 6] = [
+    "volumetric",
+    "containment",
+    "raytraced",
+    "exact",
+    "normal_march",
+    "none",
+];
 
 fn ao(t: &Table) -> Result<AoSettings> {
     t.check_keys(&[
