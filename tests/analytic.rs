@@ -174,16 +174,7 @@ fn wedge_mean_error(n: u32) -> (f64, f64) {
     let (mut sum, mut worst, mut count) = (0.0, 0.0f64, 0);
     for s in [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4] {
         for rotation in rotation_table() {
-            let pipes = Pipes {
-                disk: &params.samples.disk,
-                rotation,
-                normalization: Normalization::Wis,
-                derivative_step: params.derivative_step,
-                derivative_step_per_distance: params.derivative_step_per_distance,
-                parallel_eps: params.parallel_eps,
-                derivative: params.derivative,
-                newton_steps: params.newton_steps,
-            };
+            let pipes = Pipes::new(&params, &params.samples.disk, rotation);
             let x = Vec3::new(s as f32, 0.0, 0.0);
             let v = ao_volumetric(&f, x, Vec3::Y, Vec3::Y, 1.0, &pipes) as f64;
             let e = (v - wedge_exact(1.0, s)).abs();
@@ -241,16 +232,8 @@ fn volumetric_bias_on_the_ball_is_the_methods_own() {
         let scene = ball_on_floor(rho, 1.0);
         let f = |p: Vec3| scene_distance(&scene.objects, p);
         let disk = dense_disk(60);
-        let pipes = Pipes {
-            disk: &disk,
-            rotation: [1.0, 0.0],
-            normalization: Normalization::Wis,
-            derivative_step: 1e-3,
-            derivative_step_per_distance: sdf_vao::ao::DERIVATIVE_STEP_PER_DISTANCE,
-            parallel_eps: sdf_vao::ao::PARALLEL_EPS,
-            derivative: sdf_vao::ao::Derivative::Central,
-            newton_steps: 0,
-        };
+        let params = AoParams::new(&scene.ao);
+        let pipes = Pipes::new(&params, &disk, [1.0, 0.0]);
         let x = Vec3::new(s as f32, 0.0, 0.0);
         let dense = ao_volumetric(&f, x, Vec3::Y, Vec3::Y, 1.0, &pipes) as f64;
         assert!(
@@ -325,16 +308,11 @@ fn newton_refinement_changes_the_lens_bias() {
         let scene = ball_on_floor(rho, 1.0);
         let f = |p: Vec3| scene_distance(&scene.objects, p);
         let disk = dense_disk(60);
-        let pipes = Pipes {
-            disk: &disk,
-            rotation: [1.0, 0.0],
-            normalization: Normalization::Wis,
-            derivative_step: 1e-3,
-            derivative_step_per_distance: sdf_vao::ao::DERIVATIVE_STEP_PER_DISTANCE,
-            parallel_eps: sdf_vao::ao::PARALLEL_EPS,
-            derivative,
-            newton_steps: k,
-        };
+        let mut settings = scene.ao.clone();
+        settings.derivative = derivative;
+        settings.newton_steps = k;
+        let params = AoParams::new(&settings);
+        let pipes = Pipes::new(&params, &disk, [1.0, 0.0]);
         ao_volumetric(
             &f,
             Vec3::new(s as f32, 0.0, 0.0),

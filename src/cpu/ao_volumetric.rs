@@ -46,6 +46,23 @@ pub struct Pipes<'a> {
     pub newton_steps: u32,
 }
 
+impl<'a> Pipes<'a> {
+    /// The pipes of `params` (its normalisation, derivative, steps and thresholds) through
+    /// `disk`, turned by `rotation`.
+    pub fn new(params: &crate::ao::AoParams, disk: &'a [[f32; 2]], rotation: [f32; 2]) -> Self {
+        Self {
+            disk,
+            rotation,
+            normalization: params.normalization,
+            derivative_step: params.derivative_step,
+            derivative_step_per_distance: params.derivative_step_per_distance,
+            parallel_eps: params.parallel_eps,
+            derivative: params.derivative,
+            newton_steps: params.newton_steps,
+        }
+    }
+}
+
 /// Volumetric AO V(x) ≈ free fraction of the tangent sphere S, centre `x + N R/2`, radius
 /// `R/2` (Eq. 6), estimated with n pipes parallel to `axis` (Eqs. 7–8). Each pipe's crossing
 /// is the Taylor step z* = -f/(∂f/∂z), with ∂f/∂z by a central difference along the axis.

@@ -62,16 +62,7 @@ pub fn ao_at(
                 Axis::Normal => normal,
                 Axis::View => view,
             };
-            let pipes = Pipes {
-                disk: &params.samples.disk,
-                rotation,
-                normalization: params.normalization,
-                derivative_step: params.derivative_step,
-                derivative_step_per_distance: params.derivative_step_per_distance,
-                parallel_eps: params.parallel_eps,
-                derivative: params.derivative,
-                newton_steps: params.newton_steps,
-            };
+            let pipes = Pipes::new(params, &params.samples.disk, rotation);
             ao_volumetric(&f32_field, x, normal, axis, params.radius, &pipes)
         }
         AoMethod::Containment => ao_containment(
