@@ -13,6 +13,9 @@ pub struct Frame {
     pub depth: Vec<f32>,
     /// Non-finite values each pass produced (`render --check-finite` reports them).
     pub non_finite: NonFinite,
+    /// Distance-function evaluations of the AO pass, where the renderer counted them (the CPU
+    /// does; the GPU does not).
+    pub sdf_evals: Option<u64>,
 }
 
 /// Counts of NaN and infinite values per pass. Misses' infinite depth is by design and not

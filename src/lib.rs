@@ -23,9 +23,11 @@ pub mod gpu;
 pub mod output;
 pub mod probe;
 pub mod regress;
+pub mod report;
 pub mod samples;
 pub mod scene;
 pub mod sdf;
+pub mod sweep;
 
 pub use frame::{Frame, NonFinite};
 pub use scene::{Scene, SceneError, parse};

@@ -42,6 +42,39 @@ enum Command {
     Info,
     /// Render a regression suite and compare it with its golden images.
     Regress(RegressArgs),
+    /// Measure error against ground truth and time per frame for every AO variant.
+    Sweep(SweepArgs),
+}
+
+#[derive(clap::Args)]
+struct SweepArgs {
+    scene: PathBuf,
+    /// Methods to sweep, comma-separated (default: every method).
+    #[arg(long, value_delimiter = ',')]
+    methods: Vec<String>,
+    /// Sample counts n.
+    #[arg(long, value_delimiter = ',', value_parser = parse_samples, default_value = "1,2,4,8,16,32")]
+    samples: Vec<SampleCount>,
+    /// AO radii R (default: the scene's).
+    #[arg(long, value_delimiter = ',', value_parser = parse_radius)]
+    radius: Vec<Length>,
+    /// Image size WxH.
+    #[arg(long, value_parser = parse_size, default_value = "160x120")]
+    size: ImageSize,
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// Frames timed per variant (the median is reported).
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    frames: u32,
+    /// The output directory.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Where references are cached (default: $XDG_CACHE_HOME/sdf-vao, else ~/.cache/sdf-vao).
+    #[arg(long)]
+    cache: Option<PathBuf>,
+    /// No progress bars.
+    #[arg(short, long)]
+    quiet: bool,
 }
 
 #[derive(clap::Args)]
@@ -283,6 +316,7 @@ fn main() -> ExitCode {
         Command::Probe(args) => probe(args),
         Command::Info => info(),
         Command::Regress(args) => regress(args),
+        Command::Sweep(args) => sweep(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -629,6 +663,124 @@ fn probe(args: ProbeArgs) -> Result<(), Failure> {
             ("normal march (Quilez, 5 taps)", report.normal_march),
         ] {
             println!("{name:<36} {v:.4}");
+        }
+    }
+    Ok(())
+}
+
+/// Progress bars for the sweep's phases, on a terminal only.
+struct SweepBars {
+    bar: std::sync::Mutex<Option<ProgressBar>>,
+    show: bool,
+}
+
+impl sdf_vao::sweep::Progress for SweepBars {
+    fn start(&self, phase: &str, total: u64) {
+        if !self.show {
+            return;
+        }
+        let bar = ProgressBar::new(total);
+        // The template is a constant, so it always parses; without it the bar keeps its default.
+        if let Ok(style) =
+            ProgressStyle::with_template("{msg:>16} [{bar:40}] {pos}/{len} ({eta} left)")
+        {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_message(phase.to_string());
+        if let Ok(mut slot) = self.bar.lock() {
+            *slot = Some(bar);
+        }
+    }
+    fn advance(&self, n: u64) {
+        if let Ok(slot) = self.bar.lock()
+            && let Some(b) = slot.as_ref()
+        {
+            b.inc(n);
+        }
+    }
+    fn finish(&self) {
+        if let Ok(mut slot) = self.bar.lock()
+            && let Some(b) = slot.take()
+        {
+            b.finish_and_clear();
+        }
+    }
+}
+
+fn default_cache_dir() -> PathBuf {
+    match (std::env::var_os("XDG_CACHE_HOME"), std::env::var_os("HOME")) {
+        (Some(x), _) if !x.is_empty() => PathBuf::from(x).join("sdf-vao"),
+        (_, Some(h)) if !h.is_empty() => PathBuf::from(h).join(".cache").join("sdf-vao"),
+        _ => PathBuf::from(".sdf-vao-cache"),
+    }
+}
+
+fn sweep(args: SweepArgs) -> Result<(), Failure> {
+    use sdf_vao::sweep::{self, FAMILIES};
+    let mut scene = load(&args.scene)?;
+    scene.image = args.size;
+    let known = sweep::method_names();
+    for m in &args.methods {
+        if !known.contains(&m.as_str()) {
+            return Err(Failure::input(format!(
+                "unknown method `{m}` in --methods; the sweep knows: {}",
+                known.join(", ")
+            )));
+        }
+    }
+    let families: Vec<sweep::Family> = FAMILIES
+        .iter()
+        .filter(|f| args.methods.is_empty() || args.methods.iter().any(|m| m == f.method.name()))
+        .copied()
+        .collect();
+    let radii = if args.radius.is_empty() {
+        vec![scene.ao.radius]
+    } else {
+        args.radius.clone()
+    };
+    let options = sweep::Options {
+        families,
+        samples: args.samples.clone(),
+        radii,
+        frames: args.frames,
+        cache_dir: args.cache.clone().unwrap_or_else(default_cache_dir),
+    };
+    let mut gpu = match args.backend {
+        Backend::Cpu => None,
+        Backend::Gpu => Some(open_gpu().map_err(|e| Failure::runtime(e.to_string()))?),
+        Backend::Auto => match open_gpu() {
+            Ok(r) => Some(r),
+            Err(e) => {
+                if !args.quiet {
+                    eprintln!("note: {e}; sweeping on the CPU");
+                }
+                None
+            }
+        },
+    };
+    let mut renderer = match gpu.as_mut() {
+        Some(g) => sweep::Renderer::Gpu(g),
+        None => sweep::Renderer::Cpu,
+    };
+    let bars = SweepBars {
+        bar: std::sync::Mutex::new(None),
+        show: !args.quiet && std::io::stderr().is_terminal(),
+    };
+    let scene_name = args.scene.display().to_string();
+    let result = sweep::run(&scene_name, &scene, &options, &mut renderer, &bars)
+        .map_err(Failure::runtime)?;
+    let written = result.write(&args.output).map_err(Failure::runtime)?;
+    if !args.quiet {
+        eprintln!(
+            "swept {} variants of {} on {} ({} references computed, the rest from {}); wrote:",
+            result.outcomes.len(),
+            scene_name,
+            result.renderer,
+            result.references_computed,
+            options.cache_dir.display()
+        );
+        for p in written {
+            eprintln!("  {}", p.display());
         }
     }
     Ok(())

@@ -54,8 +54,31 @@ pub fn ao_at(
     view: Vec3,
     rotation: [f32; 2],
 ) -> f32 {
-    let f32_field = |p: Vec3| scene_distance(&scene.objects, p);
-    let f64_field = |p: DVec3| scene_distance(&scene.objects, p);
+    let fields = Fields {
+        f32: &|p: Vec3| scene_distance(&scene.objects, p),
+        f64: &|p: DVec3| scene_distance(&scene.objects, p),
+    };
+    ao_at_with(&fields, params, x, normal, view, rotation)
+}
+
+/// The scene's distance function in the two precisions the estimators use: f32 for the GPU
+/// mirrors, f64 for the references. The renderer wraps them to count evaluations.
+pub struct Fields<'a> {
+    pub f32: &'a (dyn Fn(Vec3) -> f32 + 'a),
+    pub f64: &'a (dyn Fn(DVec3) -> f64 + 'a),
+}
+
+/// [`ao_at`] on given distance functions.
+pub fn ao_at_with(
+    fields: &Fields,
+    params: &AoParams,
+    x: Vec3,
+    normal: Vec3,
+    view: Vec3,
+    rotation: [f32; 2],
+) -> f32 {
+    let f32_field = |p: Vec3| (fields.f32)(p);
+    let f64_field = |p: DVec3| (fields.f64)(p);
     match params.method {
         AoMethod::Volumetric => {
             let axis = match params.axis {
@@ -120,7 +143,6 @@ struct Sample {
     position: Vec3,
     normal: Vec3,
     albedo: [f32; 3],
-    ao: f32,
 }
 
 const MISS: Sample = Sample {
@@ -128,11 +150,24 @@ const MISS: Sample = Sample {
     position: Vec3::ZERO,
     normal: Vec3::ZERO,
     albedo: [0.0; 3],
-    ao: 1.0,
 };
 
+/// The rectangles that rayon renders in parallel, as (x0, y0) corners.
+fn tiles(w: u32, h: u32) -> Vec<(u32, u32)> {
+    let tiles_x = w.div_ceil(TILE_SIDE);
+    (0..tiles_x * h.div_ceil(TILE_SIDE))
+        .map(|i| ((i % tiles_x) * TILE_SIDE, (i / tiles_x) * TILE_SIDE))
+        .collect()
+}
+
+/// The pixels of the tile at (x0, y0), clipped to the image.
+fn tile_pixels(x0: u32, y0: u32, w: u32, h: u32) -> impl Iterator<Item = (u32, u32)> {
+    (y0..(y0 + TILE_SIDE).min(h))
+        .flat_map(move |y| (x0..(x0 + TILE_SIDE).min(w)).map(move |x| (x, y)))
+}
+
 /// Renders `scene` on the CPU. `progress` is called with the number of pixels finished by each
-/// tile, from rayon's threads. Deterministic: the same scene gives the same bytes.
+/// tile of the AO pass, from rayon's threads. Deterministic: the same scene gives the same bytes.
 pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     // Evaluate in camera-relative coordinates, as the GPU does (docs/numerics.md).
     let scene = &scene.camera_relative();
@@ -142,46 +177,82 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     let forward = scene.camera.frame().2.as_vec3();
     let field = |p: Vec3| scene_distance(&scene.objects, p);
 
-    let tiles_x = w.div_ceil(TILE_SIDE);
-    let tiles: Vec<(u32, u32)> = (0..tiles_x * h.div_ceil(TILE_SIDE))
-        .map(|i| ((i % tiles_x) * TILE_SIDE, (i / tiles_x) * TILE_SIDE))
-        .collect();
-    let rendered: Vec<Vec<(usize, Sample)>> = tiles
+    // Pass 1: the G-buffer.
+    let rendered: Vec<Vec<(usize, Sample)>> = tiles(w, h)
         .par_iter()
         .map(|&(x0, y0)| {
-            let mut out = Vec::with_capacity((TILE_SIDE * TILE_SIDE) as usize);
-            for y in y0..(y0 + TILE_SIDE).min(h) {
-                for x in x0..(x0 + TILE_SIDE).min(w) {
+            tile_pixels(x0, y0, w, h)
+                .map(|(x, y)| {
                     let (o, dir) = raymarch::camera_ray(&scene.camera, w, h, x, y);
                     let s = match raymarch::raymarch(&field, o, dir, &policy) {
                         None => MISS,
                         Some(t) => {
                             let (position, normal) =
                                 raymarch::surface_point(&field, o + dir * t, dir, &policy);
-                            let albedo = scene_material(&scene.objects, position).1;
-                            let rotation = params.rotation_at(x, y);
-                            // As the GPU's AO pass does: the view ray to the projected point.
-                            let view = (position - o).normalize();
                             Sample {
                                 // At least 0, as on the GPU: a camera inside a solid hits at t = 0.
                                 depth: (position - o).dot(forward).max(0.0),
                                 position,
                                 normal,
-                                albedo,
-                                ao: ao_at(scene, &params, position, normal, view, rotation),
+                                albedo: scene_material(&scene.objects, position).1,
                             }
                         }
                     };
-                    out.push(((y * w + x) as usize, s));
-                }
-            }
-            progress(out.len() as u64);
-            out
+                    ((y * w + x) as usize, s)
+                })
+                .collect()
         })
         .collect();
     let mut gbuffer = vec![MISS; (w * h) as usize];
     for (i, s) in rendered.into_iter().flatten() {
         gbuffer[i] = s;
+    }
+    let depth: Vec<f32> = gbuffer.iter().map(|s| s.depth).collect();
+
+    // Pass 2: the AO term, counting the SDF evaluations of each tile.
+    let ao_tiles: Vec<(Vec<(usize, f32)>, u64)> = tiles(w, h)
+        .par_iter()
+        .map(|&(x0, y0)| {
+            let evals = std::cell::Cell::new(0u64);
+            let f32_field = |p: Vec3| {
+                evals.set(evals.get() + 1);
+                scene_distance(&scene.objects, p)
+            };
+            let f64_field = |p: DVec3| {
+                evals.set(evals.get() + 1);
+                scene_distance(&scene.objects, p)
+            };
+            let fields = Fields {
+                f32: &f32_field,
+                f64: &f64_field,
+            };
+            let out: Vec<(usize, f32)> = tile_pixels(x0, y0, w, h)
+                .map(|(x, y)| {
+                    let i = (y * w + x) as usize;
+                    let s = &gbuffer[i];
+                    if !s.depth.is_finite() {
+                        return (i, 1.0);
+                    }
+                    // As the GPU's AO pass does: the view ray to the projected point.
+                    let view = (s.position - scene.camera.position.as_vec3()).normalize();
+                    let rotation = params.rotation_at(x, y);
+                    (
+                        i,
+                        ao_at_with(&fields, &params, s.position, s.normal, view, rotation),
+                    )
+                })
+                .collect();
+            progress(out.len() as u64);
+            (out, evals.get())
+        })
+        .collect();
+    let mut raw_ao = vec![1.0f32; (w * h) as usize];
+    let mut sdf_evals = 0u64;
+    for (values, evals) in ao_tiles {
+        sdf_evals += evals;
+        for (i, a) in values {
+            raw_ao[i] = a;
+        }
     }
 
     let hits = || gbuffer.iter().filter(|s| s.depth.is_finite());
@@ -194,9 +265,7 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
             .sum(),
         ..Default::default()
     };
-    let raw_ao: Vec<f32> = gbuffer.iter().map(|s| s.ao).collect();
     non_finite.ao = crate::frame::count_non_finite(&raw_ao);
-    let depth: Vec<f32> = gbuffer.iter().map(|s| s.depth).collect();
     let filtered =
         params.interleave && matches!(params.method, AoMethod::Volumetric | AoMethod::Containment);
     let ao = if filtered {
@@ -236,5 +305,6 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
         ao,
         depth,
         non_finite,
+        sdf_evals: Some(sdf_evals),
     }
 }

@@ -779,6 +779,7 @@ impl GpuRenderer {
                         .map(|p| if p[3] < 0.0 { f32::INFINITY } else { p[3] })
                         .collect(),
                     non_finite,
+                    sdf_evals: None,
                 })
             }
         };

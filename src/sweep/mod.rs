@@ -1,0 +1,730 @@
+//! The speed/accuracy sweep: every variant of every AO method at every sample count and
+//! radius, scored against its ground truth, timed, and summarised as a CSV table, a Markdown
+//! report, a Pareto plot and a contact sheet.
+//!
+//! Volumetric variants (and the baselines that estimate the same free volume) are scored
+//! against `exact` (Eq. 6); the containment test against `raytraced` with the same membership
+//! (Eq. 2). References are cached on disk under a hash of the scene and reference settings.
+
+pub mod metrics;
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::ao::{AoMethod, Axis, Derivative, Membership, Normalization, SampleSetKind};
+use crate::frame::Frame;
+use crate::report::{self, grid, plot};
+use crate::scene::{AoSettings, Length, SampleCount, Scene};
+
+pub use metrics::{AoError, abs_errors, ao_error};
+
+/// A family of variants: one method with fixed options, swept over n and R.
+#[derive(Clone, Copy, Debug)]
+pub struct Family {
+    pub method: AoMethod,
+    /// The options that differ from the method's defaults, as `key=value` pairs.
+    pub options: &'static str,
+    configure: fn(&mut AoSettings),
+    /// Whether n means anything to the method (the 5-tap normal march has fixed taps).
+    pub uses_samples: bool,
+}
+
+impl Family {
+    /// `method` or `method (options)`.
+    pub fn label(&self) -> String {
+        if self.options.is_empty() {
+            self.method.name().to_string()
+        } else {
+            format!("{} ({})", self.method.name(), self.options)
+        }
+    }
+}
+
+/// The volumetric estimator's defaults in the sweep: the paper's choices (WIS, view axis, one
+/// Taylor step, central differences, Poisson disk), no interleaving.
+fn volumetric_defaults(s: &mut AoSettings) {
+    s.method = AoMethod::Volumetric;
+    s.normalization = Normalization::Wis;
+    s.axis = Axis::View;
+    s.newton_steps = 0;
+    s.derivative = Derivative::Central;
+    s.sample_set = SampleSetKind::Poisson;
+    s.interleave = false;
+}
+
+fn containment(s: &mut AoSettings, m: Membership) {
+    s.method = AoMethod::Containment;
+    s.membership = m;
+    s.sample_set = SampleSetKind::Poisson;
+    s.interleave = false;
+}
+
+/// Every family the sweep knows, in report order.
+pub const FAMILIES: &[Family] = &[
+    Family {
+        method: AoMethod::Volumetric,
+        options: "",
+        configure: volumetric_defaults,
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Volumetric,
+        options: "normalization=analytic",
+        configure: |s| {
+            volumetric_defaults(s);
+            s.normalization = Normalization::Analytic;
+        },
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Volumetric,
+        options: "axis=normal",
+        configure: |s| {
+            volumetric_defaults(s);
+            s.axis = Axis::Normal;
+        },
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Volumetric,
+        options: "newton=2",
+        configure: |s| {
+            volumetric_defaults(s);
+            s.newton_steps = 2;
+        },
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Volumetric,
+        options: "derivative=forward",
+        configure: |s| {
+            volumetric_defaults(s);
+            s.derivative = Derivative::Forward;
+        },
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Volumetric,
+        options: "sample_set=random",
+        configure: |s| {
+            volumetric_defaults(s);
+            s.sample_set = SampleSetKind::Random;
+        },
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Volumetric,
+        options: "sample_set=spiral",
+        configure: |s| {
+            volumetric_defaults(s);
+            s.sample_set = SampleSetKind::Spiral;
+        },
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Volumetric,
+        options: "interleave=on",
+        configure: |s| {
+            volumetric_defaults(s);
+            s.interleave = true;
+        },
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Containment,
+        options: "membership=step",
+        configure: |s| containment(s, Membership::Step),
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Containment,
+        options: "membership=linear",
+        configure: |s| containment(s, Membership::Linear),
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Containment,
+        options: "membership=sqrt",
+        configure: |s| containment(s, Membership::Sqrt),
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Containment,
+        options: "membership=cubic",
+        configure: |s| containment(s, Membership::Cubic),
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Containment,
+        options: "membership=exponential",
+        configure: |s| {
+            let tau = match s.membership {
+                Membership::Exponential { tau } => tau,
+                _ => 4.0 / s.radius.get(),
+            };
+            containment(s, Membership::Exponential { tau });
+        },
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::NormalMarch,
+        options: "",
+        configure: |s| {
+            s.method = AoMethod::NormalMarch;
+            s.interleave = false;
+        },
+        uses_samples: false,
+    },
+];
+
+/// The methods a sweep can be asked for by name.
+pub fn method_names() -> Vec<&'static str> {
+    let mut names: Vec<&'static str> = FAMILIES.iter().map(|f| f.method.name()).collect();
+    names.dedup();
+    names
+}
+
+/// The reference a variant is scored against: `exact` for estimates of the free volume,
+/// `raytraced` with the variant's membership for the containment test.
+pub fn reference_settings(variant: &AoSettings) -> AoSettings {
+    let mut r = variant.clone();
+    r.interleave = false;
+    r.method = match variant.method {
+        AoMethod::Containment => AoMethod::Raytraced,
+        _ => AoMethod::Exact,
+    };
+    if r.method == AoMethod::Exact {
+        // The exact reference does not depend on μ: one cache entry serves every variant.
+        r.membership = Membership::Cubic;
+    }
+    // Nor on the estimators' knobs.
+    let d = AoSettings::default();
+    r.samples = d.samples;
+    r.normalization = d.normalization;
+    r.axis = d.axis;
+    r.newton_steps = d.newton_steps;
+    r.derivative = d.derivative;
+    r.sample_set = d.sample_set;
+    r.seed = d.seed;
+    r
+}
+
+/// Where the sweep renders its variants.
+pub enum Renderer<'a> {
+    Cpu,
+    Gpu(&'a mut crate::gpu::GpuRenderer),
+}
+
+impl Renderer<'_> {
+    pub fn name(&self) -> String {
+        match self {
+            Renderer::Cpu => "cpu".into(),
+            Renderer::Gpu(r) => format!(
+                "gpu: {} ({:?})",
+                r.context.info.name, r.context.info.backend
+            ),
+        }
+    }
+}
+
+/// What a sweep reports while it works, so a front end can draw progress bars.
+pub trait Progress: Sync {
+    /// A new phase of `total` units begins.
+    fn start(&self, phase: &str, total: u64);
+    /// `n` units of the current phase are done (called from rayon's threads).
+    fn advance(&self, n: u64);
+    fn finish(&self);
+}
+
+/// Progress that nobody sees.
+pub struct Silent;
+impl Progress for Silent {
+    fn start(&self, _: &str, _: u64) {}
+    fn advance(&self, _: u64) {}
+    fn finish(&self) {}
+}
+
+pub struct Options {
+    pub families: Vec<Family>,
+    pub samples: Vec<SampleCount>,
+    pub radii: Vec<Length>,
+    /// Frames timed per variant; the median is reported.
+    pub frames: u32,
+    pub cache_dir: PathBuf,
+}
+
+/// One variant's scores.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    pub family: Family,
+    pub samples: u32,
+    pub radius: f64,
+    pub error: AoError,
+    pub ms_per_frame: f64,
+    pub sdf_evals_per_pixel: f64,
+    pub reference: &'static str,
+    pub ao: Vec<f32>,
+    pub abs_error: Vec<Option<f32>>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    pub scene_name: String,
+    pub width: u32,
+    pub height: u32,
+    pub renderer: String,
+    pub frames: u32,
+    pub samples: Vec<u32>,
+    pub outcomes: Vec<Outcome>,
+    /// References computed (not found in the cache).
+    pub references_computed: usize,
+}
+
+/// FNV-1a, 64 bit: a hash that stays the same across Rust releases (the std hasher may not).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// The cache key of a reference render: the crate version and everything the render reads.
+pub fn reference_key(scene: &Scene) -> String {
+    let text = format!("sdf-vao {} {scene:?}", env!("CARGO_PKG_VERSION"));
+    format!("{:016x}", fnv1a(text.as_bytes()))
+}
+
+const CACHE_MAGIC: &[u8; 8] = b"SDFVAOR1";
+
+fn encode_reference(frame: &Frame) -> Vec<u8> {
+    let mut b = Vec::with_capacity(16 + 8 * frame.ao.len());
+    b.extend_from_slice(CACHE_MAGIC);
+    b.extend_from_slice(&frame.width.to_le_bytes());
+    b.extend_from_slice(&frame.height.to_le_bytes());
+    for v in frame.ao.iter().chain(&frame.depth) {
+        b.extend_from_slice(&v.to_le_bytes());
+    }
+    b
+}
+
+/// The AO and depth of a cached reference, if `bytes` is one of `width`×`height`.
+fn decode_reference(bytes: &[u8], width: u32, height: u32) -> Option<(Vec<f32>, Vec<f32>)> {
+    let n = (width * height) as usize;
+    if bytes.len() != 16 + 8 * n || &bytes[..8] != CACHE_MAGIC {
+        return None;
+    }
+    let word = |i: usize| bytes.get(i..i + 4).and_then(|w| w.try_into().ok());
+    if word(8).map(u32::from_le_bytes) != Some(width)
+        || word(12).map(u32::from_le_bytes) != Some(height)
+    {
+        return None;
+    }
+    let values: Vec<f32> = bytes[16..]
+        .chunks_exact(4)
+        .filter_map(|c| c.try_into().ok().map(f32::from_le_bytes))
+        .collect();
+    let (ao, depth) = values.split_at(n);
+    Some((ao.to_vec(), depth.to_vec()))
+}
+
+fn with_ao(scene: &Scene, ao: AoSettings) -> Scene {
+    let mut s = scene.clone();
+    s.ao = ao;
+    s
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Runs the sweep: references first (cached, or rendered on the CPU in parallel), then every
+/// variant on `renderer`.
+pub fn run(
+    scene_name: &str,
+    scene: &Scene,
+    options: &Options,
+    renderer: &mut Renderer,
+    progress: &dyn Progress,
+) -> Result<Sweep, String> {
+    let (w, h) = (scene.image.width(), scene.image.height());
+    // Every (family, radius, n) variant; a family without n gets one per radius.
+    let mut variants: Vec<(Family, AoSettings)> = Vec::new();
+    for family in &options.families {
+        for &radius in &options.radii {
+            let counts: Vec<SampleCount> = if family.uses_samples {
+                options.samples.clone()
+            } else {
+                vec![scene.ao.samples]
+            };
+            for n in counts {
+                let mut s = scene.ao.clone();
+                s.radius = radius;
+                s.samples = n;
+                (family.configure)(&mut s);
+                variants.push((*family, s));
+            }
+        }
+    }
+
+    // References, each computed once.
+    let mut references: Vec<(String, Vec<f32>, Vec<f32>)> = Vec::new();
+    let mut missing: Vec<(String, Scene)> = Vec::new();
+    for (_, s) in &variants {
+        let ref_scene = with_ao(scene, reference_settings(s));
+        let key = reference_key(&ref_scene);
+        if references.iter().any(|r| r.0 == key) || missing.iter().any(|m| m.0 == key) {
+            continue;
+        }
+        let path = options.cache_dir.join(format!("{key}.ref"));
+        match std::fs::read(&path)
+            .ok()
+            .and_then(|b| decode_reference(&b, w, h))
+        {
+            Some((ao, depth)) => references.push((key, ao, depth)),
+            None => missing.push((key, ref_scene)),
+        }
+    }
+    let references_computed = missing.len();
+    if !missing.is_empty() {
+        std::fs::create_dir_all(&options.cache_dir).map_err(|e| {
+            format!(
+                "cannot create the cache `{}`: {e}",
+                options.cache_dir.display()
+            )
+        })?;
+        progress.start(
+            &format!("{} references", missing.len()),
+            missing.len() as u64 * (w * h) as u64,
+        );
+        for (key, ref_scene) in missing {
+            let frame = crate::cpu::render(&ref_scene, &|n| progress.advance(n));
+            let path = options.cache_dir.join(format!("{key}.ref"));
+            crate::output::write_atomic(&path, &encode_reference(&frame))
+                .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+            references.push((key, frame.ao, frame.depth));
+        }
+        progress.finish();
+    }
+
+    progress.start(
+        &format!("{} variants", variants.len()),
+        variants.len() as u64,
+    );
+    let mut outcomes = Vec::with_capacity(variants.len());
+    for (family, settings) in variants {
+        let variant_scene = with_ao(scene, settings.clone());
+        // The CPU render counts the SDF evaluations of the estimator (the GPU cannot).
+        let start = Instant::now();
+        let cpu_frame = crate::cpu::render(&variant_scene, &|_| {});
+        let first_cpu_ms = start.elapsed().as_secs_f64() * 1e3;
+        let (frame, ms) = match renderer {
+            Renderer::Cpu => {
+                let mut times = vec![first_cpu_ms];
+                for _ in 1..options.frames.max(1) {
+                    let t = Instant::now();
+                    crate::cpu::render(&variant_scene, &|_| {});
+                    times.push(t.elapsed().as_secs_f64() * 1e3);
+                }
+                (cpu_frame.clone(), median(times))
+            }
+            Renderer::Gpu(gpu) => {
+                let frame = pollster::block_on(gpu.render(scene_name, &variant_scene))
+                    .map_err(|e| e.to_string())?;
+                let (times, _) = pollster::block_on(gpu.time_passes(
+                    scene_name,
+                    &variant_scene,
+                    options.frames as usize,
+                ))
+                .map_err(|e| e.to_string())?;
+                (frame, times.total())
+            }
+        };
+        let ref_scene = with_ao(scene, reference_settings(&settings));
+        let key = reference_key(&ref_scene);
+        let Some((_, ref_ao, ref_depth)) = references.iter().find(|r| r.0 == key) else {
+            return Err("internal error: a reference went missing".into());
+        };
+        let errors = abs_errors(&frame.ao, &frame.depth, ref_ao, ref_depth);
+        let Some(error) = ao_error(&errors) else {
+            return Err(format!(
+                "{scene_name}: no pixel hits a surface, so there is nothing to score"
+            ));
+        };
+        let hits = cpu_frame
+            .depth
+            .iter()
+            .filter(|d| d.is_finite())
+            .count()
+            .max(1);
+        outcomes.push(Outcome {
+            family,
+            samples: settings.samples.get(),
+            radius: settings.radius.get(),
+            error,
+            ms_per_frame: ms,
+            sdf_evals_per_pixel: cpu_frame.sdf_evals.unwrap_or(0) as f64 / hits as f64,
+            reference: ref_scene.ao.method.name(),
+            ao: frame.ao,
+            abs_error: errors,
+        });
+        progress.advance(1);
+    }
+    progress.finish();
+    Ok(Sweep {
+        scene_name: scene_name.to_string(),
+        width: w,
+        height: h,
+        renderer: renderer.name(),
+        frames: options.frames,
+        samples: options.samples.iter().map(|n| n.get()).collect(),
+        outcomes,
+        references_computed,
+    })
+}
+
+/// The columns of `results.csv`, in order.
+pub const CSV_COLUMNS: [&str; 13] = [
+    "method",
+    "samples",
+    "radius",
+    "options",
+    "mae",
+    "rmse",
+    "max_error",
+    "p99_error",
+    "psnr",
+    "ms_per_frame",
+    "sdf_evals_per_pixel",
+    "reference",
+    "pixels",
+];
+
+impl Sweep {
+    /// One row per variant. `samples` is the method's own count where n does not apply.
+    pub fn csv(&self) -> String {
+        let mut s = CSV_COLUMNS.join(",");
+        s.push('\n');
+        for o in &self.outcomes {
+            let samples = if o.family.uses_samples { o.samples } else { 5 };
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.4},{:.2},{},{}",
+                o.family.method.name(),
+                samples,
+                o.radius,
+                o.family.options.replace(',', ";"),
+                o.error.mae,
+                o.error.rmse,
+                o.error.max_error,
+                o.error.p99_error,
+                o.error.psnr,
+                o.ms_per_frame,
+                o.sdf_evals_per_pixel,
+                o.reference,
+                o.error.pixels
+            );
+        }
+        s
+    }
+
+    /// The Markdown report: settings, the table, and the pictures.
+    pub fn markdown(&self) -> String {
+        let mut s = format!(
+            "# Sweep of `{}`\n\n{}x{} pixels, {} variants on {}; time is the median of {} frame(s).\n\
+             Errors are in AO units over the pixels the variant and its reference hit on the same surface.\n\
+             `sdf_evals_per_pixel` counts the AO pass's distance evaluations per shaded pixel (on the CPU mirror).\n\n",
+            self.scene_name,
+            self.width,
+            self.height,
+            self.outcomes.len(),
+            self.renderer,
+            self.frames
+        );
+        s.push_str("![Pareto plot](pareto.png)\n\n![Contact sheet](grid.png)\n\n");
+        s.push_str("| method | options | n | R | MAE | RMSE | max | p99 | PSNR dB | ms/frame | SDF evals/px | reference |\n");
+        s.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+        for o in &self.outcomes {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {:.4} | {:.4} | {:.3} | {:.3} | {:.1} | {:.2} | {:.1} | {} |",
+                o.family.method.name(),
+                if o.family.options.is_empty() {
+                    "–"
+                } else {
+                    o.family.options
+                },
+                if o.family.uses_samples {
+                    o.samples.to_string()
+                } else {
+                    "5 taps".into()
+                },
+                o.radius,
+                o.error.mae,
+                o.error.rmse,
+                o.error.max_error,
+                o.error.p99_error,
+                o.error.psnr,
+                o.ms_per_frame,
+                o.sdf_evals_per_pixel,
+                o.reference
+            );
+        }
+        s
+    }
+
+    /// Series label: the family, with R when the sweep has several radii.
+    fn series_label(&self, o: &Outcome) -> String {
+        let radii: Vec<f64> = {
+            let mut r: Vec<f64> = self.outcomes.iter().map(|o| o.radius).collect();
+            r.sort_by(f64::total_cmp);
+            r.dedup();
+            r
+        };
+        if radii.len() > 1 {
+            format!("{} R={}", o.family.label(), o.radius)
+        } else {
+            o.family.label()
+        }
+    }
+
+    /// MAE against time per frame, one line per family (and radius), points labelled with n.
+    pub fn pareto(&self) -> Result<tiny_skia::Pixmap, String> {
+        let mut series: Vec<plot::Series> = Vec::new();
+        for o in &self.outcomes {
+            let name = self.series_label(o);
+            let label = if o.family.uses_samples {
+                o.samples.to_string()
+            } else {
+                "5 taps".to_string()
+            };
+            let point = (o.ms_per_frame, o.error.mae, label);
+            match series.iter_mut().find(|s| s.name == name) {
+                Some(s) => s.points.push(point),
+                None => series.push(plot::Series {
+                    name,
+                    points: vec![point],
+                }),
+            }
+        }
+        let height = (480 + 14 * series.len() as u32).max(640);
+        plot::draw(
+            &plot::Plot {
+                title: format!("{}: error against time", self.scene_name),
+                x_label: format!(
+                    "ms per frame ({}x{}, {})",
+                    self.width, self.height, self.renderer
+                ),
+                y_label: "MAE vs reference".into(),
+                series,
+                y_floor: 1e-5,
+            },
+            1200,
+            height,
+        )
+    }
+
+    /// The contact sheet: a row per family (and radius), a column per n.
+    pub fn grid(&self) -> Result<tiny_skia::Pixmap, String> {
+        let columns: Vec<String> = self.samples.iter().map(|n| format!("n = {n}")).collect();
+        let mut rows: Vec<grid::Row> = Vec::new();
+        for o in &self.outcomes {
+            let title = self.series_label(o);
+            // A family without n sits in the column of the count nearest its taps.
+            let column = if o.family.uses_samples {
+                self.samples.iter().position(|&n| n == o.samples)
+            } else {
+                (0..self.samples.len()).min_by_key(|&i| self.samples[i].abs_diff(5))
+            };
+            let cell = grid::Cell {
+                width: self.width,
+                height: self.height,
+                ao: o.ao.clone(),
+                error: o.abs_error.clone(),
+                caption: format!("MAE {:.4}", o.error.mae),
+            };
+            let index = match rows.iter().position(|r| r.title == title) {
+                Some(i) => i,
+                None => {
+                    rows.push(grid::Row {
+                        title,
+                        cells: vec![None; columns.len()],
+                    });
+                    rows.len() - 1
+                }
+            };
+            if let Some(c) = column {
+                rows[index].cells[c] = Some(cell);
+            }
+        }
+        grid::draw(&columns, &rows, ERROR_SCALE)
+    }
+
+    /// Writes results.csv, report.md, pareto.png and grid.png into `dir`, each atomically.
+    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, String> {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+        let files: Vec<(&str, Vec<u8>)> = vec![
+            ("results.csv", self.csv().into_bytes()),
+            ("report.md", self.markdown().into_bytes()),
+            ("pareto.png", report::png_bytes(&self.pareto()?)?),
+            ("grid.png", report::png_bytes(&self.grid()?)?),
+        ];
+        let mut written = Vec::new();
+        for (name, bytes) in files {
+            let path = dir.join(name);
+            crate::output::write_atomic(&path, &bytes)
+                .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+}
+
+/// The error drawn brightest in the contact sheet's heat maps.
+pub const ERROR_SCALE: f32 = 0.25;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fnv1a_matches_its_published_vectors() {
+        assert_eq!(fnv1a(b""), 0xcbf29ce484222325);
+        assert_eq!(fnv1a(b"a"), 0xaf63dc4c8601ec8c);
+    }
+
+    #[test]
+    fn cached_references_round_trip() {
+        let frame = Frame {
+            width: 2,
+            height: 1,
+            color: vec![[0.0; 3]; 2],
+            ao: vec![0.25, 1.0],
+            depth: vec![3.0, f32::INFINITY],
+            non_finite: Default::default(),
+            sdf_evals: None,
+        };
+        let bytes = encode_reference(&frame);
+        let (ao, depth) = decode_reference(&bytes, 2, 1).unwrap();
+        assert_eq!((ao, depth), (frame.ao.clone(), frame.depth.clone()));
+        assert!(decode_reference(&bytes, 1, 2).is_none());
+        assert!(decode_reference(&bytes[..bytes.len() - 1], 2, 1).is_none());
+    }
+
+    /// The references ignore the estimators' knobs, so variants share them.
+    #[test]
+    fn variants_share_references() {
+        let base = AoSettings::default();
+        let mut a = base.clone();
+        (FAMILIES[0].configure)(&mut a);
+        let mut b = base.clone();
+        (FAMILIES[1].configure)(&mut b);
+        b.samples = SampleCount::new(3).unwrap();
+        assert_eq!(reference_settings(&a), reference_settings(&b));
+        let mut c = base;
+        containment(&mut c, Membership::Linear);
+        assert_eq!(reference_settings(&c).method, AoMethod::Raytraced);
+        assert_eq!(reference_settings(&c).membership, Membership::Linear);
+    }
+}

@@ -1,0 +1,148 @@
+//! `sdf-vao sweep`: every file it promises, with the columns and pictures it promises.
+
+mod common;
+
+use common::{run_cli, temp_dir};
+
+/// Distinct colours in an image: a blank or flat picture has one or two.
+fn distinct_colours(img: &image::RgbaImage) -> usize {
+    let mut seen: Vec<[u8; 4]> = img.pixels().map(|p| p.0).collect();
+    seen.sort_unstable();
+    seen.dedup();
+    seen.len()
+}
+
+#[test]
+fn sweep_writes_every_file_with_every_method() {
+    let dir = temp_dir("sweep");
+    let out = dir.join("out");
+    let cache = dir.join("cache");
+    let args = [
+        "sweep",
+        "scenes/sphere_on_plane.toml",
+        "--size",
+        "40x30",
+        "--samples",
+        "2,8",
+        "--frames",
+        "1",
+        "--backend",
+        "cpu",
+        "--quiet",
+        "-o",
+        out.to_str().unwrap(),
+        "--cache",
+        cache.to_str().unwrap(),
+    ];
+    let run = run_cli(&args, &[]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for column in [
+        "method",
+        "samples",
+        "radius",
+        "options",
+        "mae",
+        "rmse",
+        "max_error",
+        "p99_error",
+        "psnr",
+        "ms_per_frame",
+        "sdf_evals_per_pixel",
+    ] {
+        assert!(
+            header.contains(&column),
+            "column {column} missing: {header:?}"
+        );
+    }
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(rows.iter().all(|r| r.len() == header.len()));
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    // Without --methods every method the sweep knows is there.
+    for method in sdf_vao::sweep::method_names() {
+        assert!(
+            rows.iter().any(|r| r[col("method")] == method),
+            "{method} missing from the sweep"
+        );
+    }
+    for r in &rows {
+        let mae: f64 = r[col("mae")].parse().unwrap();
+        let max: f64 = r[col("max_error")].parse().unwrap();
+        let ms: f64 = r[col("ms_per_frame")].parse().unwrap();
+        assert!(
+            (0.0..=1.0).contains(&mae) && mae <= max && ms > 0.0,
+            "{r:?}"
+        );
+    }
+    // Counted evaluations: the volumetric estimator with central differences takes 3 per
+    // pipe, so 2 and 8 pipes give exactly 6 and 24 per shaded pixel.
+    let evals = |n: &str| {
+        rows.iter()
+            .find(|r| {
+                r[col("method")] == "volumetric"
+                    && r[col("options")].is_empty()
+                    && r[col("samples")] == n
+            })
+            .map(|r| r[col("sdf_evals_per_pixel")].parse::<f64>().unwrap())
+            .unwrap()
+    };
+    assert_eq!((evals("2"), evals("8")), (6.0, 24.0));
+
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("pareto.png") && report.contains("| volumetric |"));
+    let pareto = image::open(out.join("pareto.png")).unwrap().to_rgba8();
+    assert_eq!(pareto.width(), 1200);
+    assert!(pareto.height() >= 640);
+    assert!(distinct_colours(&pareto) > 12, "the plot is blank");
+    let grid = image::open(out.join("grid.png")).unwrap().to_rgba8();
+    // Two columns of 80-pixel-wide cells (the caption is wider than the 40-pixel image) and
+    // one row of two 30-pixel images per family.
+    let families = sdf_vao::sweep::FAMILIES.len() as u32;
+    assert!(
+        grid.width() > 2 * 80 && grid.height() > families * 60,
+        "{}x{}",
+        grid.width(),
+        grid.height()
+    );
+    assert!(distinct_colours(&grid) > 32, "the contact sheet is blank");
+
+    // A second run finds every reference in the cache.
+    let again = run_cli(
+        &args[..args.len()]
+            .iter()
+            .copied()
+            .filter(|a| *a != "--quiet")
+            .collect::<Vec<_>>(),
+        &[],
+    );
+    assert!(again.status.success());
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert!(stderr.contains("(0 references computed"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn sweep_rejects_an_unknown_method() {
+    let dir = temp_dir("sweep-bad");
+    let run = run_cli(
+        &[
+            "sweep",
+            "scenes/plane.toml",
+            "--methods",
+            "volumetric,ssao2",
+            "-o",
+            dir.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(run.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("unknown method `ssao2`"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
