@@ -19,12 +19,30 @@ pub enum AoMethod {
     Exact,
     /// Inigo Quilez's 5-tap normal march, the Shadertoy standard: a baseline.
     NormalMarch,
+    /// Crytek's screen-space AO (Mittring 2007): points in the ball of radius R around x tested
+    /// against the depth buffer, rotated per pixel in a 4×4 tile, then a depth-aware blur.
+    Crytek,
+    /// The paper's z-buffer VAO: pipes along the view ray, z* read from the depth buffer.
+    ZBuffer,
     /// No occlusion: AO = 1.
     None,
 }
 
 impl AoMethod {
-    pub const ALL: [AoMethod; 6] = [
+    pub const ALL: [AoMethod; 8] = [
+        AoMethod::Volumetric,
+        AoMethod::Containment,
+        AoMethod::Raytraced,
+        AoMethod::Exact,
+        AoMethod::NormalMarch,
+        AoMethod::Crytek,
+        AoMethod::ZBuffer,
+        AoMethod::None,
+    ];
+
+    /// The methods that read only the scene's distance function, so have a value at any point
+    /// (the probe's and the point tests' methods). The others read a frame's depth buffer.
+    pub const POINTWISE: [AoMethod; 6] = [
         AoMethod::Volumetric,
         AoMethod::Containment,
         AoMethod::Raytraced,
@@ -33,6 +51,22 @@ impl AoMethod {
         AoMethod::None,
     ];
 
+    /// Whether the method reads the depth buffer instead of the distance function.
+    pub fn is_screen_space(self) -> bool {
+        matches!(self, AoMethod::Crytek | AoMethod::ZBuffer)
+    }
+
+    /// Whether interleaving (a rotation per pixel of a 4×4 tile, then the depth-aware filter)
+    /// applies: to the sampled estimators when asked, and always to Crytek's SSAO, whose
+    /// definition includes it.
+    pub fn interleaves(self, asked: bool) -> bool {
+        match self {
+            AoMethod::Crytek => true,
+            AoMethod::Volumetric | AoMethod::Containment | AoMethod::ZBuffer => asked,
+            _ => false,
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             AoMethod::Volumetric => "volumetric",
@@ -40,6 +74,8 @@ impl AoMethod {
             AoMethod::Raytraced => "raytraced",
             AoMethod::Exact => "exact",
             AoMethod::NormalMarch => "normal_march",
+            AoMethod::Crytek => "crytek",
+            AoMethod::ZBuffer => "zbuffer",
             AoMethod::None => "none",
         }
     }
@@ -283,7 +319,7 @@ impl AoParams {
             membership: s.membership,
             normalization: s.normalization,
             axis: s.axis,
-            interleave: s.interleave,
+            interleave: s.method.interleaves(s.interleave),
             rays: s.rays,
             chords: s.chords,
             newton_steps: s.newton_steps,

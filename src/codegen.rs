@@ -76,6 +76,10 @@ const AO_VOLUMETRIC: &str = include_str!("../wgsl/ao_volumetric.wgsl");
 const AO_CONTAINMENT: &str = include_str!("../wgsl/ao_containment.wgsl");
 const AO_RAYTRACED: &str = include_str!("../wgsl/ao_raytraced.wgsl");
 const AO_NORMAL_MARCH: &str = include_str!("../wgsl/ao_normal_march.wgsl");
+const AO_CRYTEK: &str = include_str!("../wgsl/ao_crytek.wgsl");
+const AO_ZBUFFER: &str = include_str!("../wgsl/ao_zbuffer.wgsl");
+const PIPES: &str = include_str!("../wgsl/pipes.wgsl");
+const DEPTH_BUFFER: &str = include_str!("../wgsl/depth_buffer.wgsl");
 const INTERLEAVE: &str = include_str!("../wgsl/interleave.wgsl");
 const SHADE: &str = include_str!("../wgsl/shade.wgsl");
 
@@ -148,10 +152,12 @@ pub fn assemble(scene: &Scene, stage: Stage) -> String {
     let stage_files: &[&str] = match stage {
         Stage::Raymarch => &[RAYMARCH],
         Stage::Ao | Stage::AoPoints => match scene.ao.method {
-            AoMethod::Volumetric => &[AO_VOLUMETRIC, AO_PASS],
+            AoMethod::Volumetric => &[PIPES, AO_VOLUMETRIC, AO_PASS],
             AoMethod::Containment => &[AO_CONTAINMENT, AO_PASS],
             AoMethod::Raytraced => &[AO_RAYTRACED, AO_PASS],
             AoMethod::NormalMarch => &[AO_NORMAL_MARCH, AO_PASS],
+            AoMethod::Crytek => &[DEPTH_BUFFER, AO_CRYTEK, AO_PASS],
+            AoMethod::ZBuffer => &[DEPTH_BUFFER, PIPES, AO_ZBUFFER, AO_PASS],
             AoMethod::Exact | AoMethod::None => &[AO_PASS],
         },
         Stage::Interleave => &[INTERLEAVE],
@@ -309,6 +315,8 @@ fn ao_estimate(method: AoMethod) -> String {
         AoMethod::Containment => "return ao_containment(x, normal, rotation);",
         AoMethod::Raytraced => "return ao_raytraced(x, normal);",
         AoMethod::NormalMarch => "return ao_normal_march(x, normal);",
+        AoMethod::Crytek => "return ao_crytek(x, view, rotation);",
+        AoMethod::ZBuffer => "return ao_zbuffer(x, normal, view, rotation);",
         AoMethod::Exact | AoMethod::None => "return 1.0;",
     };
     format!(

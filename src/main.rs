@@ -208,6 +208,10 @@ enum Method {
     /// Quilez's 5-tap normal march (spelled as in scene files).
     #[value(name = "normal_march")]
     NormalMarch,
+    /// Crytek's screen-space AO (Mittring 2007).
+    Crytek,
+    /// The paper's z-buffer VAO.
+    Zbuffer,
     None,
 }
 
@@ -219,6 +223,8 @@ impl From<Method> for AoMethod {
             Method::Raytraced => AoMethod::Raytraced,
             Method::Exact => AoMethod::Exact,
             Method::NormalMarch => AoMethod::NormalMarch,
+            Method::Crytek => AoMethod::Crytek,
+            Method::Zbuffer => AoMethod::ZBuffer,
             Method::None => AoMethod::None,
         }
     }

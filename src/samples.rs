@@ -17,6 +17,31 @@ pub struct SampleSet {
     pub disk: Vec<[f32; 2]>,
     /// Stratified ξ_i in (0, 1), shuffled, for the containment test's radii r_i = μ⁻¹(ξ_i).
     pub radius_xi: Vec<f32>,
+    /// Points in the unit ball, uniform by volume, for Crytek's SSAO kernel: directions on a
+    /// Fibonacci sphere at radii ξ_i^(1/3), so radii and directions are both stratified.
+    pub ball: Vec<[f32; 3]>,
+}
+
+/// The unit-ball kernel of `radius_xi.len()` points: the i-th Fibonacci-sphere direction at
+/// radius ξ_i^(1/3) (the cube root makes the radii uniform by volume).
+pub fn ball_kernel(radius_xi: &[f32]) -> Vec<[f32; 3]> {
+    let n = radius_xi.len();
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    radius_xi
+        .iter()
+        .enumerate()
+        .map(|(i, &xi)| {
+            let z = 1.0 - (2 * i + 1) as f64 / n as f64;
+            let ring = (1.0 - z * z).max(0.0).sqrt();
+            let phi = golden * i as f64;
+            let r = (xi as f64).cbrt();
+            [
+                (r * ring * phi.cos()) as f32,
+                (r * ring * phi.sin()) as f32,
+                (r * z) as f32,
+            ]
+        })
+        .collect()
 }
 
 impl SampleSet {
@@ -52,6 +77,7 @@ impl SampleSet {
         }
         Self {
             disk: points.iter().map(|p| [p[0] as f32, p[1] as f32]).collect(),
+            ball: ball_kernel(&radius_xi),
             radius_xi,
         }
     }

@@ -284,7 +284,7 @@ fn containment_estimates_raytraced_on_the_wedge() {
 #[test]
 fn ao_in_unit_interval() {
     let scene = ball_on_floor(0.5, 1.5);
-    for method in AoMethod::ALL {
+    for method in AoMethod::POINTWISE {
         for s in [0.0, 0.05, 0.3, 1.0] {
             let v = ao(&scene, method, DVec3::new(s, 0.0, 0.1), DVec3::Y, 8);
             assert!((0.0..=1.0).contains(&v), "{method:?} at {s}: {v}");
@@ -338,4 +338,70 @@ fn newton_refinement_changes_the_lens_bias() {
             "rho={rho} {derivative:?} k={k}: {v} (measured {want})"
         );
     }
+}
+
+/// The screen-space baselines on an open plane seen straight down, where every pixel stores
+/// the same depth. Crytek's kernel (a Fibonacci sphere) is symmetric about the pixel's view
+/// ray, so half of it lies behind the plane, and by less than R: V = 0.5, the darkening of
+/// open surfaces the paper calls unrealistic. Off the image centre the view ray tilts against
+/// the plane's normal, and a kernel point near the plane can cross it: one point of 32 either
+/// way is the bound (measured: 1/128 after the 4×4 blur). The z-buffer VAO's tangent sphere
+/// lies wholly in front of the stored depth: V = 1 to rounding.
+#[test]
+fn screen_space_baselines_on_a_plane_seen_head_on() {
+    let text = "[camera]\nposition = [0.0, 6.0, 0.0]\nlook_at = [0.0, 0.0, 0.0]\nup = [0.0, 0.0, -1.0]\n\
+                [image]\nwidth = 48\nheight = 36\n[ao]\nradius = 1.0\nsamples = 32\n\
+                [[object]]\ntype = \"plane\"\nnormal = [0.0, 1.0, 0.0]\n";
+    let mut scene = sdf_vao::parse("head-on.toml", text).unwrap();
+    for (method, expected, bound) in [
+        (AoMethod::Crytek, 0.5, 1.0 / 32.0),
+        // f32 rounding of the pipes' depths at 6 units: a few ulps.
+        (AoMethod::ZBuffer, 1.0, 1e-5),
+    ] {
+        scene.ao.method = method;
+        let frame = sdf_vao::cpu::render(&scene, &|_| {});
+        assert!(
+            frame.depth.iter().all(|d| d.is_finite()),
+            "the plane fills the view"
+        );
+        // Kernel points that project off screen find no occluder: keep R (7.2 pixels here)
+        // plus the blur's 2 pixels away from the edges.
+        let mut worst = 0.0f32;
+        for y in 10..26 {
+            for x in 10..38 {
+                worst = worst.max((frame.ao[y * 48 + x] - expected).abs());
+            }
+        }
+        assert!(worst <= bound, "{method:?}: {worst}");
+        assert_eq!(
+            frame.sdf_evals,
+            Some(0),
+            "{method:?} reads only the depth buffer"
+        );
+    }
+}
+
+/// The z-buffer VAO sees occlusion by what the camera sees: on the ball-on-floor scene it
+/// darkens like the implicit estimator, a little more, since everything behind the visible
+/// surface counts as solid.
+#[test]
+fn zbuffer_vao_darkens_the_contact_like_the_implicit_estimator() {
+    let mut scene = common::shipped("sphere_on_plane.toml");
+    scene.image = sdf_vao::scene::ImageSize::new(80, 60).unwrap();
+    let mean = |method| {
+        let mut s = scene.clone();
+        s.ao.method = method;
+        s.ao.interleave = false;
+        let f = sdf_vao::cpu::render(&s, &|_| {});
+        let hits: Vec<f32> = (0..f.ao.len())
+            .filter(|&i| f.hit(i))
+            .map(|i| f.ao[i])
+            .collect();
+        hits.iter().sum::<f32>() / hits.len() as f32
+    };
+    let (implicit, zbuffer) = (mean(AoMethod::Volumetric), mean(AoMethod::ZBuffer));
+    // Both below 1 (there is occlusion) and within 0.05 of each other: measured 0.968 and
+    // 0.942, the z-buffer darker where it counts the hidden space behind the ball as solid.
+    assert!(implicit < 0.99 && zbuffer < 0.99, "{implicit} {zbuffer}");
+    assert!((implicit - zbuffer).abs() < 0.05, "{implicit} {zbuffer}");
 }

@@ -82,6 +82,8 @@ fn gpu_matches_cpu_mirror_on_every_scene() {
             AoMethod::Containment,
             AoMethod::Raytraced,
             AoMethod::NormalMarch,
+            AoMethod::Crytek,
+            AoMethod::ZBuffer,
             AoMethod::None,
         ] {
             let mut s = scene.clone();

@@ -66,6 +66,7 @@ fn parallel_pipes_and_zero_over_zero() {
     p.samples = SampleSet {
         disk: vec![[-0.5, 0.0]],
         radius_xi: vec![0.5],
+        ball: vec![[0.0; 3]],
     };
     p.containment_radii = vec![0.5];
     let v = cpu_and_gpus(
@@ -93,6 +94,7 @@ fn rim_samples() {
     p.samples = SampleSet {
         disk: vec![[1.0, 0.0], [0.0, -1.0], [0.0, 1.0 - 1e-7], [0.6, 0.8]],
         radius_xi: vec![0.5; 4],
+        ball: vec![[0.0; 3]; 4],
     };
     p.containment_radii = vec![0.5; 4];
     let x = point(&scene, DVec3::new(0.3, 0.0, 0.0), DVec3::Y);

@@ -94,7 +94,7 @@ proptest! {
         let mut rng = SplitMix64(seed);
         let scene = random_scene(&mut rng, 10f64.powf(log_r), n);
         let points = random_points(&mut rng, &scene, 4);
-        for method in AoMethod::ALL {
+        for method in AoMethod::POINTWISE {
             for axis in [Axis::Normal, Axis::View] {
                 for v in sdf_vao::cpu::ao_at_points(&scene, &params(&scene, method, axis), &points) {
                     prop_assert!(v.is_finite() && (0.0..=1.0).contains(&v), "{method:?} {axis:?}: {v}");

@@ -1,5 +1,6 @@
 // Volumetric AO by pipes through the tangent sphere (Eqs. 7-8).
-// CPU twin: `src/cpu/ao_volumetric.rs`. Needs: map(p), the `samples` buffer (ao_pass.wgsl).
+// CPU twin: `src/cpu/ao_volumetric.rs`. Needs: map(p), the `samples` buffer (ao_pass.wgsl),
+// free_length_beyond and pipe_openness (pipes.wgsl).
 
 // Free length of one pipe's chord z in [-h, h] under the linear model f + z g (Eq. 7).
 fn pipe_free_length(f: f32, g: f32, h: f32) -> f32 {
@@ -8,12 +9,6 @@ fn pipe_free_length(f: f32, g: f32, h: f32) -> f32 {
     }
     // The Taylor estimate of the crossing, z* = -f / (df/dz).
     return free_length_beyond(-f / g, g, h);
-}
-
-// The free length of the chord [-h, h] when the surface crosses it at z_star.
-fn free_length_beyond(z_star: f32, g: f32, h: f32) -> f32 {
-    let z = clamp(z_star, -h, h);
-    return select(h - z, z + h, g < 0.0);
 }
 
 // df/dz at p (where f is fp): central (knobs.y = 0) or forward (1) difference, with a step of
@@ -68,13 +63,5 @@ fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec
         }
         chords += 2.0 * h;
     }
-    var v = 1.0;
-    if params.modes.x == 0u {
-        if chords > 0.0 {
-            v = free / chords;
-        }
-    } else {
-        v = 3.0 * free / (2.0 * radius * f32(n));
-    }
-    return clamp(v, 0.0, 1.0);
+    return pipe_openness(free, chords, n);
 }

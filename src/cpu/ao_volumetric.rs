@@ -4,6 +4,7 @@
 use glam::Vec3;
 
 use crate::ao::{Derivative, Normalization};
+use crate::cpu::pipes::{free_length_beyond, pipe_openness};
 use crate::cpu::tangent_frame;
 
 /// The free length Δz of one pipe's chord `z ∈ [-h, h]` under the linear model
@@ -19,13 +20,6 @@ pub fn pipe_free_length(f: f32, g: f32, h: f32, parallel_eps: f32) -> f32 {
     }
     // The Taylor estimate of the crossing, z* = -f / (∂f/∂z).
     free_length_beyond(-f / g, g, h)
-}
-
-/// The free length of the chord `[-h, h]` when the surface crosses it at `z_star` and the pipe
-/// enters the solid going up (`g < 0`) or down (`g > 0`) the axis.
-pub fn free_length_beyond(z_star: f32, g: f32, h: f32) -> f32 {
-    let z = z_star.clamp(-h, h);
-    if g < 0.0 { z + h } else { h - z }
 }
 
 /// Inputs of the pipe estimator at one shaded point.
@@ -97,17 +91,7 @@ pub fn ao_volumetric(
         };
         chords += 2.0 * h;
     }
-    let v = match pipes.normalization {
-        Normalization::Wis => {
-            if chords > 0.0 {
-                free / chords
-            } else {
-                1.0
-            }
-        }
-        Normalization::Analytic => 3.0 * free / (2.0 * radius * pipes.disk.len() as f32),
-    };
-    v.clamp(0.0, 1.0)
+    pipe_openness(free, chords, pipes.disk.len(), radius, pipes.normalization)
 }
 
 /// ∂f/∂z at `p` (where f is `fp`) by the chosen difference, with a step of at least

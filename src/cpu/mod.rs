@@ -5,11 +5,15 @@
 //! truths. Passes: raymarch + AO into a G-buffer → optional interleaving filter → shading.
 
 pub mod ao_containment;
+pub mod ao_crytek;
 pub mod ao_exact;
 pub mod ao_normal_march;
 pub mod ao_raytraced;
 pub mod ao_volumetric;
+pub mod ao_zbuffer;
+pub mod depth_buffer;
 pub mod interleave;
+pub mod pipes;
 pub mod raymarch;
 pub mod shade;
 
@@ -22,10 +26,13 @@ use crate::scene::Scene;
 use crate::sdf::{Real, Vector, scene_distance, scene_material};
 
 pub use ao_containment::ao_containment;
+pub use ao_crytek::ao_crytek;
 pub use ao_exact::ao_exact;
 pub use ao_normal_march::ao_normal_march;
 pub use ao_raytraced::ao_raytraced;
 pub use ao_volumetric::{Pipes, ao_volumetric, pipe_free_length};
+pub use ao_zbuffer::ao_zbuffer;
+pub use depth_buffer::DepthBuffer;
 pub use raymarch::StepPolicy;
 
 /// Side of the square tiles that rayon renders in parallel.
@@ -45,7 +52,8 @@ pub fn tangent_frame<V: Vector>(n: V) -> (V, V) {
 }
 
 /// The AO of one method at surface point `x` with unit normal `normal`, seen along `view`.
-/// `rotation` turns the sample set (interleaving); the references ignore it.
+/// `rotation` turns the sample set (interleaving); the references ignore it. Only the
+/// [`AoMethod::POINTWISE`] methods have a value here; the screen-space ones give 1.
 pub fn ao_at(
     scene: &Scene,
     params: &AoParams,
@@ -112,7 +120,9 @@ pub fn ao_at_with(
             params.chords,
         ) as f32,
         AoMethod::NormalMarch => ao_normal_march(&f32_field, x, normal, params.radius),
-        AoMethod::None => 1.0,
+        // A screen-space method reads a whole frame's depth buffer and has no value at an
+        // isolated point: `render` computes it in its AO pass. Here nothing occludes.
+        AoMethod::Crytek | AoMethod::ZBuffer | AoMethod::None => 1.0,
     }
 }
 
@@ -208,6 +218,7 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
         gbuffer[i] = s;
     }
     let depth: Vec<f32> = gbuffer.iter().map(|s| s.depth).collect();
+    let depth_buffer = DepthBuffer::new(&scene.camera, w, h, &depth);
 
     // Pass 2: the AO term, counting the SDF evaluations of each tile.
     let ao_tiles: Vec<(Vec<(usize, f32)>, u64)> = tiles(w, h)
@@ -236,10 +247,28 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
                     // As the GPU's AO pass does: the view ray to the projected point.
                     let view = (s.position - scene.camera.position.as_vec3()).normalize();
                     let rotation = params.rotation_at(x, y);
-                    (
-                        i,
-                        ao_at_with(&fields, &params, s.position, s.normal, view, rotation),
-                    )
+                    let ao = match params.method {
+                        AoMethod::Crytek => ao_crytek(
+                            &depth_buffer,
+                            s.position,
+                            view,
+                            params.radius,
+                            &params.samples.ball,
+                            rotation,
+                        ),
+                        AoMethod::ZBuffer => ao_zbuffer(
+                            &depth_buffer,
+                            s.position,
+                            s.normal,
+                            view,
+                            params.radius,
+                            &params.samples.disk,
+                            rotation,
+                            params.normalization,
+                        ),
+                        _ => ao_at_with(&fields, &params, s.position, s.normal, view, rotation),
+                    };
+                    (i, ao)
                 })
                 .collect();
             progress(out.len() as u64);
@@ -266,8 +295,7 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
         ..Default::default()
     };
     non_finite.ao = crate::frame::count_non_finite(&raw_ao);
-    let filtered =
-        params.interleave && matches!(params.method, AoMethod::Volumetric | AoMethod::Containment);
+    let filtered = params.interleave;
     let ao = if filtered {
         interleave::interleave_filter(&raw_ao, &depth, w, h, params.filter_depth_limit)
     } else {

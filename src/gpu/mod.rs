@@ -11,7 +11,7 @@ use std::hash::{Hash, Hasher};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use crate::ao::{AoMethod, AoParams};
+use crate::ao::AoParams;
 use crate::codegen::{self, ShaderError, Stage};
 use crate::cpu::StepPolicy;
 use crate::frame::Frame;
@@ -388,6 +388,12 @@ impl GpuRenderer {
         params: &AoParams,
         points: &[crate::ao::AoPoint],
     ) -> Result<Vec<f32>, GpuError> {
+        if params.method.is_screen_space() {
+            return Err(GpuError::Unsupported(format!(
+                "the {} method reads a frame's depth buffer and has no value at a lone point",
+                params.method.name()
+            )));
+        }
         if !codegen::gpu_supports(params.method) {
             return Err(GpuError::Unsupported(format!(
                 "the {} method is a CPU-only f64 reference",
@@ -538,8 +544,7 @@ impl GpuRenderer {
         let scene = &scene.camera_relative();
         let ao = AoParams::new(&scene.ao);
         let policy = StepPolicy::new(&scene.camera, h);
-        let filtered =
-            ao.interleave && matches!(ao.method, AoMethod::Volumetric | AoMethod::Containment);
+        let filtered = ao.interleave;
         let stages: Vec<Stage> = Stage::FRAME
             .into_iter()
             .filter(|&s| s != Stage::Interleave || filtered)

@@ -128,14 +128,17 @@ impl GpuParams {
     }
 }
 
-/// The `samples` buffer: (x_i, y_i, r_i, 0) per sample.
+/// The `samples` buffer: (x_i, y_i, r_i, 0) for each of the n samples, then the n points of
+/// Crytek's ball kernel, (x, y, z, 0), at indices n to 2n - 1.
 pub fn sample_buffer(ao: &AoParams) -> Vec<[f32; 4]> {
-    ao.samples
+    let disk = ao
+        .samples
         .disk
         .iter()
         .zip(&ao.containment_radii)
-        .map(|(d, &r)| [d[0], d[1], r, 0.0])
-        .collect()
+        .map(|(d, &r)| [d[0], d[1], r, 0.0]);
+    let ball = ao.samples.ball.iter().map(|b| [b[0], b[1], b[2], 0.0]);
+    disk.chain(ball).collect()
 }
 
 /// The `ray_dirs` buffer of the ray-traced estimator: the same Fibonacci disk points as

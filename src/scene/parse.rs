@@ -457,15 +457,6 @@ fn image(t: &Table) -> Result<ImageSize> {
     Ok(ImageSize { width, height })
 }
 
-const METHODS: [&str; 6] = [
-    "volumetric",
-    "containment",
-    "raytraced",
-    "exact",
-    "normal_march",
-    "none",
-];
-
 fn ao(t: &Table) -> Result<AoSettings> {
     t.check_keys(&[
         "method",
@@ -484,8 +475,9 @@ fn ao(t: &Table) -> Result<AoSettings> {
         "sample_set",
     ])?;
     let d = AoSettings::default();
+    let methods = AoMethod::ALL.map(AoMethod::name);
     let method = t
-        .choice("method", &METHODS)?
+        .choice("method", &methods)?
         .map_or(d.method, |i| AoMethod::ALL[i]);
     let tau = t.positive("tau")?;
     let membership = match t.choice("membership", &Membership::NAMES)? {

@@ -176,6 +176,23 @@ pub const FAMILIES: &[Family] = &[
         },
         uses_samples: false,
     },
+    Family {
+        method: AoMethod::Crytek,
+        options: "",
+        configure: |s| s.method = AoMethod::Crytek,
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::ZBuffer,
+        options: "",
+        configure: |s| {
+            s.method = AoMethod::ZBuffer;
+            s.normalization = Normalization::Wis;
+            s.sample_set = SampleSetKind::Poisson;
+            s.interleave = false;
+        },
+        uses_samples: true,
+    },
 ];
 
 /// The methods a sweep can be asked for by name.

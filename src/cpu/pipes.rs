@@ -1,0 +1,33 @@
+//! What the pipe estimators share (Eqs. 7–8): the CPU twin of `wgsl/pipes.wgsl`.
+
+use crate::ao::Normalization;
+
+/// The free length of the chord `[-h, h]` when the surface crosses it at `z_star` and the pipe
+/// enters the solid going up (`g < 0`) or down (`g > 0`) the axis.
+pub fn free_length_beyond(z_star: f32, g: f32, h: f32) -> f32 {
+    let z = z_star.clamp(-h, h);
+    if g < 0.0 { z + h } else { h - z }
+}
+
+/// V from the summed free lengths and chord lengths of `n` pipes of a tangent sphere of
+/// diameter `radius` (R): WIS `Σ Δz / Σ 2h` (1 when no pipe has a chord) or Eq. 8
+/// `3 Σ Δz / (2 R n)`, clamped to [0, 1].
+pub fn pipe_openness(
+    free: f32,
+    chords: f32,
+    n: usize,
+    radius: f32,
+    normalization: Normalization,
+) -> f32 {
+    let v = match normalization {
+        Normalization::Wis => {
+            if chords > 0.0 {
+                free / chords
+            } else {
+                1.0
+            }
+        }
+        Normalization::Analytic => 3.0 * free / (2.0 * radius * n as f32),
+    };
+    v.clamp(0.0, 1.0)
+}

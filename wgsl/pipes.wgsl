@@ -1,0 +1,23 @@
+// What the pipe estimators share (Eqs. 7-8): the implicit-surface VAO and the z-buffer VAO.
+// CPU twin: `src/cpu/pipes.rs`.
+
+// The free length of the chord [-h, h] when the surface crosses it at z_star, and the pipe
+// enters the solid going up (g < 0) or down (g > 0) the axis.
+fn free_length_beyond(z_star: f32, g: f32, h: f32) -> f32 {
+    let z = clamp(z_star, -h, h);
+    return select(h - z, z + h, g < 0.0);
+}
+
+// V from the summed free lengths and chord lengths of n pipes: WIS (modes.x = 0) or Eq. 8
+// (modes.x = 1), clamped to [0, 1].
+fn pipe_openness(free: f32, chords: f32, n: u32) -> f32 {
+    var v = 1.0;
+    if params.modes.x == 0u {
+        if chords > 0.0 {
+            v = free / chords;
+        }
+    } else {
+        v = 3.0 * free / (2.0 * params.ao.x * f32(n));
+    }
+    return clamp(v, 0.0, 1.0);
+}
