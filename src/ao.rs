@@ -169,14 +169,18 @@ pub enum Derivative {
     Central,
     /// (f(q + δa) − f(q)) / δ: first-order, 1 evaluation besides f(q).
     Forward,
+    /// a · ∇f(q) exactly, from one evaluation of the scene on dual numbers (`dual`), which
+    /// also gives f(q).
+    Analytic,
 }
 
 impl Derivative {
-    pub const NAMES: [&'static str; 2] = ["central", "forward"];
+    pub const NAMES: [&'static str; 3] = ["central", "forward", "analytic"];
     pub fn name(self) -> &'static str {
         match self {
             Derivative::Central => "central",
             Derivative::Forward => "forward",
+            Derivative::Analytic => "analytic",
         }
     }
 }

@@ -5,7 +5,7 @@
 
 use std::fmt::Write as _;
 
-use crate::ao::AoMethod;
+use crate::ao::{AoMethod, Derivative};
 use crate::scene::{CsgOp, DEFAULT_ALBEDO, Length, Object, Scene, Shape};
 
 /// One library file: its name, its text, and the library files it calls.
@@ -67,6 +67,57 @@ const LIBRARY: &[LibraryFile] = &[
         source: include_str!("../wgsl/sdf_repeat.wgsl"),
         needs: &[],
     },
+    // The dual-number twins, for the analytic derivative only.
+    LibraryFile {
+        name: "dual",
+        source: include_str!("../wgsl/dual.wgsl"),
+        needs: &[],
+    },
+    LibraryFile {
+        name: "sdf_plane_dual",
+        source: include_str!("../wgsl/sdf_plane_dual.wgsl"),
+        needs: &["dual"],
+    },
+    LibraryFile {
+        name: "sdf_sphere_dual",
+        source: include_str!("../wgsl/sdf_sphere_dual.wgsl"),
+        needs: &["dual"],
+    },
+    LibraryFile {
+        name: "sdf_box_dual",
+        source: include_str!("../wgsl/sdf_box_dual.wgsl"),
+        needs: &["dual"],
+    },
+    LibraryFile {
+        name: "sdf_round_box_dual",
+        source: include_str!("../wgsl/sdf_round_box_dual.wgsl"),
+        needs: &["sdf_box_dual", "dual"],
+    },
+    LibraryFile {
+        name: "sdf_torus_dual",
+        source: include_str!("../wgsl/sdf_torus_dual.wgsl"),
+        needs: &["dual"],
+    },
+    LibraryFile {
+        name: "sdf_capsule_dual",
+        source: include_str!("../wgsl/sdf_capsule_dual.wgsl"),
+        needs: &["dual"],
+    },
+    LibraryFile {
+        name: "sdf_cylinder_dual",
+        source: include_str!("../wgsl/sdf_cylinder_dual.wgsl"),
+        needs: &["dual"],
+    },
+    LibraryFile {
+        name: "sdf_capped_cone_dual",
+        source: include_str!("../wgsl/sdf_capped_cone_dual.wgsl"),
+        needs: &["dual"],
+    },
+    LibraryFile {
+        name: "sdf_smooth_dual",
+        source: include_str!("../wgsl/sdf_smooth_dual.wgsl"),
+        needs: &["dual"],
+    },
 ];
 
 const COMMON: &str = include_str!("../wgsl/common.wgsl");
@@ -78,6 +129,8 @@ const AO_RAYTRACED: &str = include_str!("../wgsl/ao_raytraced.wgsl");
 const AO_NORMAL_MARCH: &str = include_str!("../wgsl/ao_normal_march.wgsl");
 const AO_CRYTEK: &str = include_str!("../wgsl/ao_crytek.wgsl");
 const AO_ZBUFFER: &str = include_str!("../wgsl/ao_zbuffer.wgsl");
+const SLOPE_DIFFERENCE: &str = include_str!("../wgsl/slope_difference.wgsl");
+const SLOPE_DUAL: &str = include_str!("../wgsl/slope_dual.wgsl");
 const PIPES: &str = include_str!("../wgsl/pipes.wgsl");
 const DEPTH_BUFFER: &str = include_str!("../wgsl/depth_buffer.wgsl");
 const INTERLEAVE: &str = include_str!("../wgsl/interleave.wgsl");
@@ -136,23 +189,33 @@ pub fn gpu_supports(method: AoMethod) -> bool {
     method != AoMethod::Exact
 }
 
+/// Whether the pass evaluates the scene on dual numbers: the volumetric AO pass with the
+/// analytic derivative.
+fn needs_dual(scene: &Scene, stage: Stage) -> bool {
+    matches!(stage, Stage::Ao | Stage::AoPoints)
+        && scene.ao.method == AoMethod::Volumetric
+        && scene.ao.derivative == Derivative::Analytic
+}
+
 /// The whole WGSL of one pass for `scene` with its `[ao]` method.
 pub fn assemble(scene: &Scene, stage: Stage) -> String {
     let mut out = String::from(COMMON);
     let needs_scene = stage != Stage::Interleave;
+    let dual = needs_dual(scene, stage);
     if needs_scene {
-        let used = library_used(&scene.objects);
+        let used = library_used(&scene.objects, dual);
         for file in LIBRARY.iter().filter(|f| used.contains(&f.name)) {
             out.push('\n');
             out.push_str(file.source);
         }
         out.push('\n');
-        out.push_str(&scene_part(scene));
+        out.push_str(&scene_part(scene, dual));
     }
     let stage_files: &[&str] = match stage {
         Stage::Raymarch => &[RAYMARCH],
         Stage::Ao | Stage::AoPoints => match scene.ao.method {
-            AoMethod::Volumetric => &[PIPES, AO_VOLUMETRIC, AO_PASS],
+            AoMethod::Volumetric if dual => &[SLOPE_DUAL, PIPES, AO_VOLUMETRIC, AO_PASS],
+            AoMethod::Volumetric => &[SLOPE_DIFFERENCE, PIPES, AO_VOLUMETRIC, AO_PASS],
             AoMethod::Containment => &[AO_CONTAINMENT, AO_PASS],
             AoMethod::Raytraced => &[AO_RAYTRACED, AO_PASS],
             AoMethod::NormalMarch => &[AO_NORMAL_MARCH, AO_PASS],
@@ -213,8 +276,9 @@ pub fn validate(scene_name: &str, stage: Stage, source: &str) -> Result<naga::Mo
     Ok(module)
 }
 
-/// Which library files the objects need, with their dependencies.
-fn library_used(objects: &[Object]) -> Vec<&'static str> {
+/// Which library files the objects need, with their dependencies, and with their dual-number
+/// twins when `dual`.
+fn library_used(objects: &[Object], dual: bool) -> Vec<&'static str> {
     fn visit(o: &Object, used: &mut Vec<&'static str>) {
         let mut add = |name: &'static str| {
             if !used.contains(&name) {
@@ -247,6 +311,19 @@ fn library_used(objects: &[Object]) -> Vec<&'static str> {
     for o in objects {
         visit(o, &mut used);
     }
+    if dual {
+        let twins: Vec<&'static str> = used
+            .iter()
+            .filter_map(|name| {
+                LIBRARY
+                    .iter()
+                    .find(|f| f.name.strip_suffix("_dual") == Some(name))
+                    .map(|f| f.name)
+            })
+            .collect();
+        used.extend(twins);
+        used.push("dual");
+    }
     let mut i = 0;
     while i < used.len() {
         if let Some(file) = LIBRARY.iter().find(|f| f.name == used[i]) {
@@ -278,10 +355,11 @@ fn vec3(v: impl Into<glam::DVec3>) -> String {
 }
 
 /// `map`, `material` and one function per object, in the order of the CPU evaluator.
-fn scene_part(scene: &Scene) -> String {
+fn scene_part(scene: &Scene, dual: bool) -> String {
     let mut generator = Generator {
         out: String::new(),
         next: 0,
+        dual,
     };
     let mut top = Vec::new();
     for o in &scene.objects {
@@ -304,6 +382,16 @@ fn scene_part(scene: &Scene) -> String {
         );
     }
     out.push_str("    return best.xyz;\n}\n");
+    if dual {
+        out.push_str(
+            "\n// f(p) and its derivative along `axis`, on dual numbers (dual.wgsl).\nfn map_dual(p: vec3<f32>, axis: vec3<f32>) -> vec2<f32> {\n    let q = Dual3(p, axis);\n",
+        );
+        let _ = writeln!(out, "    var d = obj_{}_dual(q);", top[0]);
+        for id in &top[1..] {
+            let _ = writeln!(out, "    d = d_min(d, obj_{id}_dual(q));");
+        }
+        out.push_str("    return d;\n}\n");
+    }
     out
 }
 
@@ -327,6 +415,8 @@ fn ao_estimate(method: AoMethod) -> String {
 struct Generator {
     out: String,
     next: usize,
+    /// Also emit `obj_N_dual`, each object's distance on dual numbers.
+    dual: bool,
 }
 
 impl Generator {
@@ -470,6 +560,9 @@ impl Generator {
             self.out,
             "fn obj_{id}(p: vec3<f32>) -> f32 {{\n{local}    var d = {shape};\n{finish}    return d{scale};\n}}\n\n"
         );
+        if self.dual {
+            self.object_dual(id, o, &children);
+        }
         // The surface of a union belongs to its nearest child; of an intersection or a
         // difference, to its first child (as `sdf::scene_material`).
         let rgb = |a: [f32; 3]| {
@@ -505,6 +598,137 @@ impl Generator {
             "fn mat_{id}(p: vec3<f32>) -> vec4<f32> {{\n{body}}}\n\n"
         );
         id
+    }
+}
+
+impl Generator {
+    /// Emits `obj_N_dual`: object N's distance on dual numbers, the same steps as `obj_N`
+    /// with the dual.wgsl operations (`children` are the ids of its CSG children).
+    fn object_dual(&mut self, id: usize, o: &Object, children: &[usize]) {
+        let t = &o.transform;
+        let mut local = String::from("    var q = p;\n");
+        if t.translate != glam::DVec3::ZERO {
+            let _ = writeln!(local, "    q = d3_sub(q, {});", vec3(t.translate));
+        }
+        let [r0, r1, r2] = t.inverse_rotation_rows;
+        if [r0, r1, r2] != [glam::DVec3::X, glam::DVec3::Y, glam::DVec3::Z] {
+            let _ = writeln!(
+                local,
+                "    q = d3_rotate(q, {}, {}, {});",
+                vec3(r0),
+                vec3(r1),
+                vec3(r2)
+            );
+        }
+        if t.scale != Length::ONE {
+            let _ = writeln!(local, "    q = d3_scale(q, {});", lit(1.0 / t.scale.get()));
+        }
+        if let Some(r) = &o.repeat {
+            let count = glam::DVec3::new(r.count[0] as f64, r.count[1] as f64, r.count[2] as f64);
+            // Repetition shifts the point piecewise: the derivative passes through.
+            let _ = writeln!(
+                local,
+                "    q = Dual3(op_repeat(q.v, {}, {}), q.d);",
+                vec3(r.period),
+                vec3(count)
+            );
+        }
+        let at = |c: &glam::DVec3| format!("d3_sub(q, {})", vec3(*c));
+        let shape = match &o.shape {
+            Shape::Plane { normal, offset } => {
+                format!("sd_plane_dual(q, {}, {})", vec3(*normal), lit(*offset))
+            }
+            Shape::Sphere { center, radius } => {
+                format!("sd_sphere_dual({}, {})", at(center), lit(*radius))
+            }
+            Shape::Box {
+                center,
+                half_extents,
+            } => format!("sd_box_dual({}, {})", at(center), vec3(*half_extents)),
+            Shape::RoundBox {
+                center,
+                half_extents,
+                radius,
+            } => format!(
+                "sd_round_box_dual({}, {}, {})",
+                at(center),
+                vec3(*half_extents),
+                lit(*radius)
+            ),
+            Shape::Torus {
+                center,
+                major_radius,
+                minor_radius,
+            } => format!(
+                "sd_torus_dual({}, {}, {})",
+                at(center),
+                lit(*major_radius),
+                lit(*minor_radius)
+            ),
+            Shape::Capsule { a, b, radius } => format!(
+                "sd_capsule_dual(q, {}, {}, {})",
+                vec3(*a),
+                vec3(*b),
+                lit(*radius)
+            ),
+            Shape::Cylinder {
+                center,
+                radius,
+                height,
+            } => format!(
+                "sd_cylinder_dual({}, {}, {})",
+                at(center),
+                lit(*radius),
+                lit(0.5 * height.get())
+            ),
+            Shape::Cone {
+                center,
+                height,
+                radius_bottom,
+                radius_top,
+            } => format!(
+                "sd_capped_cone_dual({}, {}, {}, {})",
+                at(center),
+                lit(0.5 * height.get()),
+                lit(*radius_bottom),
+                lit(*radius_top)
+            ),
+            Shape::Csg { op, k, .. } => {
+                let mut expr = format!("obj_{}_dual(q)", children[0]);
+                for c in &children[1..] {
+                    expr = match (op, k) {
+                        (CsgOp::Union, None) => format!("d_min({expr}, obj_{c}_dual(q))"),
+                        (CsgOp::Intersection, None) => format!("d_max({expr}, obj_{c}_dual(q))"),
+                        (CsgOp::Difference, None) => format!("d_max({expr}, -obj_{c}_dual(q))"),
+                        (op, Some(k)) => {
+                            let f = match op {
+                                CsgOp::Union => "op_smooth_union_dual",
+                                CsgOp::Intersection => "op_smooth_intersection_dual",
+                                CsgOp::Difference => "op_smooth_difference_dual",
+                            };
+                            format!("{f}({expr}, obj_{c}_dual(q), {})", lit(*k))
+                        }
+                    };
+                }
+                expr
+            }
+        };
+        let mut finish = String::new();
+        if let Some(r) = o.round {
+            let _ = writeln!(finish, "    d = d - d_const({});", lit(r));
+        }
+        if let Some(s) = o.shell {
+            let _ = writeln!(finish, "    d = d_abs(d) - d_const({});", lit(s));
+        }
+        let scale = if t.scale != Length::ONE {
+            format!(" * {}", lit(t.scale))
+        } else {
+            String::new()
+        };
+        let _ = write!(
+            self.out,
+            "fn obj_{id}_dual(p: Dual3) -> vec2<f32> {{\n{local}    var d = {shape};\n{finish}    return d{scale};\n}}\n\n"
+        );
     }
 }
 

@@ -18,6 +18,7 @@
 pub mod ao;
 pub mod codegen;
 pub mod cpu;
+pub mod dual;
 pub mod frame;
 pub mod gpu;
 pub mod output;

@@ -190,6 +190,8 @@ enum Backend {
 enum DerivativeArg {
     Central,
     Forward,
+    /// Dual numbers: exact, and f(q) comes with it.
+    Analytic,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -373,6 +375,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         scene.ao.derivative = match d {
             DerivativeArg::Central => sdf_vao::ao::Derivative::Central,
             DerivativeArg::Forward => sdf_vao::ao::Derivative::Forward,
+            DerivativeArg::Analytic => sdf_vao::ao::Derivative::Analytic,
         };
     }
     if let Some(s) = args.sample_set {

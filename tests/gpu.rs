@@ -121,8 +121,8 @@ fn gpu_matches_cpu_mirror_on_every_scene() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// The volumetric knobs (Newton steps, forward differences, other sample sets) agree with the
-/// CPU mirror to the same tolerance as the defaults.
+/// The volumetric knobs (Newton steps, forward differences, the dual-number derivative, other
+/// sample sets) agree with the CPU mirror to the same tolerance as the defaults.
 #[test]
 fn volumetric_knobs_match_cpu_mirror() {
     let mut renderers = renderers();
@@ -130,7 +130,7 @@ fn volumetric_knobs_match_cpu_mirror() {
         return;
     }
     use sdf_vao::ao::{Derivative, SampleSetKind};
-    for name in ["sphere_on_plane.toml", "csg.toml"] {
+    for name in ["sphere_on_plane.toml", "csg.toml", "showcase.toml"] {
         let mut scene = common::shipped(name);
         scene.image = sdf_vao::scene::ImageSize::new(80, 60).unwrap();
         for (k, derivative, set) in [
@@ -140,6 +140,8 @@ fn volumetric_knobs_match_cpu_mirror() {
             (2, Derivative::Forward, SampleSetKind::Poisson),
             (2, Derivative::Forward, SampleSetKind::Random),
             (4, Derivative::Central, SampleSetKind::Spiral),
+            (0, Derivative::Analytic, SampleSetKind::Poisson),
+            (2, Derivative::Analytic, SampleSetKind::Poisson),
         ] {
             scene.ao.newton_steps = k;
             scene.ao.derivative = derivative;

@@ -335,3 +335,49 @@ fn image_size_extremes() {
         }
     }
 }
+
+/// The dual-number ∂f/∂z is the derivative the differences approximate: on every shipped
+/// scene, at points around its objects, it matches an f64 central difference of the same
+/// distance function wherever f is smooth there. Kinks (where the difference straddles a
+/// min/max switch) are found by comparing the two one-sided differences and skipped.
+#[test]
+fn dual_derivative_matches_differences_on_every_scene() {
+    use sdf_vao::samples::SplitMix64;
+    let mut checked = 0;
+    for (name, scene) in common::shipped_scenes() {
+        let mut rng = SplitMix64(7);
+        let f = |p: DVec3| sdf_vao::sdf::scene_distance(&scene.objects, p);
+        for _ in 0..400 {
+            let p = DVec3::new(
+                rng.next_f64() * 6.0 - 3.0,
+                rng.next_f64() * 3.0,
+                rng.next_f64() * 6.0 - 3.0,
+            );
+            let a = DVec3::new(
+                rng.next_f64() - 0.5,
+                rng.next_f64() - 0.5,
+                rng.next_f64() - 0.5,
+            )
+            .normalize();
+            let h = 1e-5;
+            let (back, fwd) = ((f(p) - f(p - a * h)) / h, (f(p + a * h) - f(p)) / h);
+            // A kink or a strongly curved spot within h: no derivative to compare with.
+            if (back - fwd).abs() > 1e-3 {
+                continue;
+            }
+            let (v, d) = sdf_vao::dual::value_and_slope(&scene.objects, p.as_vec3(), a.as_vec3());
+            // f32 evaluation of a distance up to ~10 units: value to 1e-5, slope (|∇f| ≤ 1)
+            // to 1e-3, the one-sided differences' spread.
+            assert!(
+                (v as f64 - f(p)).abs() < 1e-5 * f(p).abs().max(1.0),
+                "{name} {p}"
+            );
+            assert!(
+                (d as f64 - 0.5 * (back + fwd)).abs() < 1e-3,
+                "{name} at {p} along {a}: {d} vs {back}/{fwd}"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 2000, "{checked}");
+}

@@ -44,6 +44,42 @@ fn every_generated_shader_validates() {
     assert!(checked >= 8 * 4 * 3 * 4);
 }
 
+/// The volumetric AO pass with the analytic derivative evaluates each scene on dual numbers:
+/// its shader validates, holds `map_dual` and the dual twin of each primitive the scene uses,
+/// and no other shader carries dual code.
+#[test]
+fn dual_number_shaders_validate() {
+    for (name, scene) in shipped_scenes() {
+        let mut s = scene.clone();
+        s.ao.method = AoMethod::Volumetric;
+        s.ao.derivative = sdf_vao::ao::Derivative::Analytic;
+        for stage in [Stage::Ao, Stage::AoPoints] {
+            let wgsl = assemble(&s, stage);
+            if let Err(e) = validate(&name, stage, &wgsl) {
+                panic!("{e}\n--- shader ---\n{wgsl}");
+            }
+            assert!(wgsl.contains("fn map_dual") && wgsl.contains("fn value_and_slope"));
+            for prim in [
+                "sphere",
+                "box",
+                "torus",
+                "capsule",
+                "cylinder",
+                "capped_cone",
+            ] {
+                assert_eq!(
+                    wgsl.contains(&format!("fn sd_{prim}(")),
+                    wgsl.contains(&format!("fn sd_{prim}_dual(")),
+                    "{name}: sd_{prim} and its twin come together"
+                );
+            }
+        }
+        assert!(!assemble(&s, Stage::Raymarch).contains("Dual3"));
+        s.ao.derivative = sdf_vao::ao::Derivative::Central;
+        assert!(!assemble(&s, Stage::Ao).contains("Dual3"));
+    }
+}
+
 /// A naga error names the scene and the stage and carries naga's located message.
 #[test]
 fn naga_errors_are_located() {

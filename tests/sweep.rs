@@ -83,17 +83,26 @@ fn sweep_writes_every_file_with_every_method() {
     }
     // Counted evaluations: the volumetric estimator with central differences takes 3 per
     // pipe, so 2 and 8 pipes give exactly 6 and 24 per shaded pixel.
-    let evals = |n: &str| {
+    let evals_of = |options: &str, n: &str| {
         rows.iter()
             .find(|r| {
                 r[col("method")] == "volumetric"
-                    && r[col("options")].is_empty()
+                    && r[col("options")] == options
                     && r[col("samples")] == n
             })
             .map(|r| r[col("sdf_evals_per_pixel")].parse::<f64>().unwrap())
             .unwrap()
     };
-    assert_eq!((evals("2"), evals("8")), (6.0, 24.0));
+    assert_eq!((evals_of("", "2"), evals_of("", "8")), (6.0, 24.0));
+    // The dual-number derivative gives f and ∂f/∂z from one evaluation a pipe; the screen-space
+    // baselines evaluate no distance at all.
+    assert_eq!(evals_of("derivative=analytic", "8"), 8.0);
+    for r in rows
+        .iter()
+        .filter(|r| r[col("method")] == "crytek" || r[col("method")] == "zbuffer")
+    {
+        assert_eq!(r[col("sdf_evals_per_pixel")], "0.00", "{r:?}");
+    }
 
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("pareto.png") && report.contains("| volumetric |"));

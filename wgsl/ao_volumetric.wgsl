@@ -1,6 +1,7 @@
 // Volumetric AO by pipes through the tangent sphere (Eqs. 7-8).
-// CPU twin: `src/cpu/ao_volumetric.rs`. Needs: map(p), the `samples` buffer (ao_pass.wgsl),
-// free_length_beyond and pipe_openness (pipes.wgsl).
+// CPU twin: `src/cpu/ao_volumetric.rs`. Needs: value_and_slope (slope_difference.wgsl or
+// slope_dual.wgsl), the `samples` buffer (ao_pass.wgsl), free_length_beyond and pipe_openness
+// (pipes.wgsl).
 
 // Free length of one pipe's chord z in [-h, h] under the linear model f + z g (Eq. 7).
 fn pipe_free_length(f: f32, g: f32, h: f32) -> f32 {
@@ -11,24 +12,15 @@ fn pipe_free_length(f: f32, g: f32, h: f32) -> f32 {
     return free_length_beyond(-f / g, g, h);
 }
 
-// df/dz at p (where f is fp): central (knobs.y = 0) or forward (1) difference, with a step of
-// at least params.ao_extra.x times the distance from the camera.
-fn slope(p: vec3<f32>, fp: f32, axis: vec3<f32>) -> f32 {
-    let delta = max(params.ao.y, params.ao_extra.x * length(p));
-    if params.knobs.y == 1u {
-        return (map(p + axis * delta) - fp) / delta;
-    }
-    return (map(p + axis * delta) - map(p - axis * delta)) / (2.0 * delta);
-}
-
 // The crossing refined by params.knobs.x Newton steps from the Taylor estimate. CPU twin:
 // `newton_crossing`.
 fn newton_crossing(q: vec3<f32>, fq: f32, g: f32, axis: vec3<f32>) -> f32 {
     var z = -fq / g;
     for (var i = 0u; i < params.knobs.x; i++) {
         let p = q + axis * z;
-        let fp = map(p);
-        let gp = slope(p, fp, axis);
+        let fg = value_and_slope(p, axis);
+        let fp = fg.x;
+        let gp = fg.y;
         let next = z - fp / gp;
         // next == next rejects NaN; the bound rejects infinity (WGSL has no isinf).
         if abs(gp) < params.ao_extra.y || next != next || abs(next) > 3.0e38 {
@@ -53,8 +45,9 @@ fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec
         let py = rotation.y * d.x + rotation.x * d.y;
         let h = r * sqrt(max(1.0 - px * px - py * py, 0.0));
         let q = tangent_sphere_centre + (frame[0] * px + frame[1] * py) * r;
-        let fq = map(q);
-        let g = slope(q, fq, axis);
+        let fg = value_and_slope(q, axis);
+        let fq = fg.x;
+        let g = fg.y;
         // Refinement starts only from a well-conditioned slope (CPU twin: the same test).
         if abs(g) < params.ao_extra.y || params.knobs.x == 0u {
             free += pipe_free_length(fq, g, h);

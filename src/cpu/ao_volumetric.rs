@@ -22,8 +22,11 @@ pub fn pipe_free_length(f: f32, g: f32, h: f32, parallel_eps: f32) -> f32 {
     free_length_beyond(-f / g, g, h)
 }
 
+/// f(p) and ∂f/∂z along an axis from one evaluation of the scene on dual numbers.
+pub type ValueAndSlope<'a> = &'a (dyn Fn(Vec3, Vec3) -> (f32, f32) + 'a);
+
 /// Inputs of the pipe estimator at one shaded point.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy)]
 pub struct Pipes<'a> {
     /// Points (x_i, y_i) in the unit disk.
     pub disk: &'a [[f32; 2]],
@@ -38,6 +41,9 @@ pub struct Pipes<'a> {
     pub derivative: Derivative,
     /// Newton steps refining the Taylor z* along the pipe (0: the paper's single step).
     pub newton_steps: u32,
+    /// The scene on dual numbers, for [`Derivative::Analytic`]; without it the analytic
+    /// derivative falls back to the central difference.
+    pub analytic: Option<ValueAndSlope<'a>>,
 }
 
 impl<'a> Pipes<'a> {
@@ -53,13 +59,14 @@ impl<'a> Pipes<'a> {
             parallel_eps: params.parallel_eps,
             derivative: params.derivative,
             newton_steps: params.newton_steps,
+            analytic: None,
         }
     }
 }
 
 /// Volumetric AO V(x) ≈ free fraction of the tangent sphere S, centre `x + N R/2`, radius
 /// `R/2` (Eq. 6), estimated with n pipes parallel to `axis` (Eqs. 7–8). Each pipe's crossing
-/// is the Taylor step z* = -f/(∂f/∂z), with ∂f/∂z by a central difference along the axis.
+/// is the Taylor step z* = -f/(∂f/∂z), with ∂f/∂z as `pipes.derivative` says.
 /// The result is normalised by [`Normalization`] and clamped to [0, 1].
 pub fn ao_volumetric(
     f: &impl Fn(Vec3) -> f32,
@@ -80,8 +87,7 @@ pub fn ao_volumetric(
         let py = s * dx + c * dy;
         let h = r * (1.0 - px * px - py * py).max(0.0).sqrt();
         let q = tangent_sphere_centre + (u * px + v * py) * r;
-        let fq = f(q);
-        let g = slope(f, q, fq, axis, pipes);
+        let (fq, g) = value_and_slope(f, q, axis, pipes);
         // Refinement starts only from a well-conditioned slope: from a near-flat one the Taylor
         // step lands far outside the chord and Newton wanders back to any root.
         free += if g.abs() < crate::ao::NEWTON_MIN_SLOPE || pipes.newton_steps == 0 {
@@ -94,16 +100,22 @@ pub fn ao_volumetric(
     pipe_openness(free, chords, pipes.disk.len(), radius, pipes.normalization)
 }
 
-/// ∂f/∂z at `p` (where f is `fp`) by the chosen difference, with a step of at least
-/// `derivative_step_per_distance` times the distance from the origin (the camera).
-fn slope(f: &impl Fn(Vec3) -> f32, p: Vec3, fp: f32, axis: Vec3, pipes: &Pipes) -> f32 {
+/// f(p) and ∂f/∂z there by the chosen derivative: a difference with a step of at least
+/// `derivative_step_per_distance` times the distance from the origin (the camera), or the
+/// dual-number evaluation.
+fn value_and_slope(f: &impl Fn(Vec3) -> f32, p: Vec3, axis: Vec3, pipes: &Pipes) -> (f32, f32) {
+    if let (Derivative::Analytic, Some(dual)) = (pipes.derivative, pipes.analytic) {
+        return dual(p, axis);
+    }
+    let fp = f(p);
     let delta = pipes
         .derivative_step
         .max(pipes.derivative_step_per_distance * p.length());
-    match pipes.derivative {
-        Derivative::Central => (f(p + axis * delta) - f(p - axis * delta)) / (2.0 * delta),
+    let g = match pipes.derivative {
         Derivative::Forward => (f(p + axis * delta) - fp) / delta,
-    }
+        _ => (f(p + axis * delta) - f(p - axis * delta)) / (2.0 * delta),
+    };
+    (fp, g)
 }
 
 /// The pipe's crossing refined by Newton steps from the Taylor estimate -f/g: each step moves
@@ -120,8 +132,7 @@ fn newton_crossing(
     let mut z = -fq / g;
     for _ in 0..pipes.newton_steps {
         let p = q + axis * z;
-        let fp = f(p);
-        let gp = slope(f, p, fp, axis, pipes);
+        let (fp, gp) = value_and_slope(f, p, axis, pipes);
         let next = z - fp / gp;
         if gp.abs() < crate::ao::NEWTON_MIN_SLOPE || !next.is_finite() {
             break;

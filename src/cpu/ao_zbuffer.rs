@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::ao::Normalization;
+use crate::cpu::ao_volumetric::Pipes;
 use crate::cpu::depth_buffer::DepthBuffer;
 use crate::cpu::pipes::{free_length_beyond, pipe_openness};
 use crate::cpu::tangent_frame;
@@ -12,21 +12,21 @@ use crate::cpu::tangent_frame;
 /// buffer's characteristic function: a point is solid when it lies behind the stored depth at
 /// its pixel. Pipe i runs along the view ray `view` through q_i; the stored depth D there
 /// crosses it at z* = (D − depth(q_i)) / (view · forward), and the pipe is free in front of
-/// that (Eq. 7 with z* from the buffer instead of a Taylor step). Normalised as Eq. 8 or WIS.
+/// that (Eq. 7 with z* from the buffer instead of a Taylor step). Of `pipes` it reads the disk,
+/// the rotation and the normalisation (Eq. 8 or WIS).
 pub fn ao_zbuffer(
     depth: &DepthBuffer,
     x: Vec3,
     normal: Vec3,
     view: Vec3,
     radius: f32,
-    disk: &[[f32; 2]],
-    rotation: [f32; 2],
-    normalization: Normalization,
+    pipes: &Pipes,
 ) -> f32 {
+    let disk = pipes.disk;
     let r = 0.5 * radius;
     let tangent_sphere_centre = x + normal * r;
     let (u, v) = tangent_frame(view);
-    let [c, s] = rotation;
+    let [c, s] = pipes.rotation;
     // How fast view depth grows along the pipe; at least the cosine at the image corner.
     let rate = view.dot(depth.forward).max(1e-3);
     let mut free = 0.0f32;
@@ -41,5 +41,5 @@ pub fn ao_zbuffer(
         free += free_length_beyond(z_star, -1.0, h);
         chords += 2.0 * h;
     }
-    pipe_openness(free, chords, disk.len(), radius, normalization)
+    pipe_openness(free, chords, disk.len(), radius, pipes.normalization)
 }

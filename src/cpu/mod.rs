@@ -65,6 +65,7 @@ pub fn ao_at(
     let fields = Fields {
         f32: &|p: Vec3| scene_distance(&scene.objects, p),
         f64: &|p: DVec3| scene_distance(&scene.objects, p),
+        dual: &|p: Vec3, a: Vec3| crate::dual::value_and_slope(&scene.objects, p, a),
     };
     ao_at_with(&fields, params, x, normal, view, rotation)
 }
@@ -74,6 +75,8 @@ pub fn ao_at(
 pub struct Fields<'a> {
     pub f32: &'a (dyn Fn(Vec3) -> f32 + 'a),
     pub f64: &'a (dyn Fn(DVec3) -> f64 + 'a),
+    /// f32 on dual numbers: f(p) and ∂f/∂a at p.
+    pub dual: ao_volumetric::ValueAndSlope<'a>,
 }
 
 /// [`ao_at`] on given distance functions.
@@ -93,7 +96,8 @@ pub fn ao_at_with(
                 Axis::Normal => normal,
                 Axis::View => view,
             };
-            let pipes = Pipes::new(params, &params.samples.disk, rotation);
+            let mut pipes = Pipes::new(params, &params.samples.disk, rotation);
+            pipes.analytic = Some(fields.dual);
             ao_volumetric(&f32_field, x, normal, axis, params.radius, &pipes)
         }
         AoMethod::Containment => ao_containment(
@@ -233,9 +237,15 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
                 evals.set(evals.get() + 1);
                 scene_distance(&scene.objects, p)
             };
+            // One dual evaluation counts as one evaluation: it gives f and ∂f/∂z together.
+            let dual_field = |p: Vec3, a: Vec3| {
+                evals.set(evals.get() + 1);
+                crate::dual::value_and_slope(&scene.objects, p, a)
+            };
             let fields = Fields {
                 f32: &f32_field,
                 f64: &f64_field,
+                dual: &dual_field,
             };
             let out: Vec<(usize, f32)> = tile_pixels(x0, y0, w, h)
                 .map(|(x, y)| {
@@ -262,9 +272,7 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
                             s.normal,
                             view,
                             params.radius,
-                            &params.samples.disk,
-                            rotation,
-                            params.normalization,
+                            &Pipes::new(&params, &params.samples.disk, rotation),
                         ),
                         _ => ao_at_with(&fields, &params, s.position, s.normal, view, rotation),
                     };

@@ -116,6 +116,7 @@ impl GpuParams {
                 match ao.derivative {
                     crate::ao::Derivative::Central => 0,
                     crate::ao::Derivative::Forward => 1,
+                    crate::ao::Derivative::Analytic => 2,
                 },
                 0,
                 0,

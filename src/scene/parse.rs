@@ -529,7 +529,8 @@ fn ao(t: &Table) -> Result<AoSettings> {
         derivative: match t.choice("derivative", &crate::ao::Derivative::NAMES)? {
             None => d.derivative,
             Some(0) => crate::ao::Derivative::Central,
-            Some(_) => crate::ao::Derivative::Forward,
+            Some(1) => crate::ao::Derivative::Forward,
+            Some(_) => crate::ao::Derivative::Analytic,
         },
         sample_set: match t.choice("sample_set", &crate::ao::SampleSetKind::NAMES)? {
             None => d.sample_set,

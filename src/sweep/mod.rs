@@ -106,6 +106,15 @@ pub const FAMILIES: &[Family] = &[
     },
     Family {
         method: AoMethod::Volumetric,
+        options: "derivative=analytic",
+        configure: |s| {
+            volumetric_defaults(s);
+            s.derivative = Derivative::Analytic;
+        },
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Volumetric,
         options: "sample_set=random",
         configure: |s| {
             volumetric_defaults(s);

@@ -1,0 +1,213 @@
+//! Forward-mode dual numbers over f32: the analytic ∂f/∂z of the volumetric estimator.
+//!
+//! A [`Dual`] carries a value and its derivative along one direction; evaluating the scene's
+//! distance function (generic over [`Real`]) on a [`DualVec`] point `(p, a)` gives f(p) and
+//! a · ∇f(p) in one pass. The GPU twin is `wgsl/dual.wgsl` with the `*_dual.wgsl` primitives,
+//! written separately by hand; kinks pick the same branch on both: `min` and `max` keep their
+//! first argument on a tie, `abs` and `sqrt` have derivative 0 at 0.
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+use glam::{DVec3, Vec3};
+
+use crate::sdf::{Real, Vector};
+
+#[derive(Clone, Copy, Debug)]
+pub struct Dual {
+    /// The value.
+    pub v: f32,
+    /// Its derivative.
+    pub d: f32,
+}
+
+impl Dual {
+    pub fn new(v: f32, d: f32) -> Self {
+        Self { v, d }
+    }
+}
+
+/// Ordered and compared by value, as a kink's branch is chosen.
+impl PartialEq for Dual {
+    fn eq(&self, o: &Self) -> bool {
+        self.v == o.v
+    }
+}
+
+impl PartialOrd for Dual {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        self.v.partial_cmp(&o.v)
+    }
+}
+
+impl Add for Dual {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self::new(self.v + o.v, self.d + o.d)
+    }
+}
+
+impl Sub for Dual {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self::new(self.v - o.v, self.d - o.d)
+    }
+}
+
+impl Mul for Dual {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        Self::new(self.v * o.v, self.v * o.d + self.d * o.v)
+    }
+}
+
+impl Div for Dual {
+    type Output = Self;
+    fn div(self, o: Self) -> Self {
+        Self::new(self.v / o.v, (self.d * o.v - self.v * o.d) / (o.v * o.v))
+    }
+}
+
+impl Neg for Dual {
+    type Output = Self;
+    fn neg(self) -> Self {
+        Self::new(-self.v, -self.d)
+    }
+}
+
+impl Real for Dual {
+    fn lit(x: impl Into<f64>) -> Self {
+        Self::new(x.into() as f32, 0.0)
+    }
+    fn to_f64(self) -> f64 {
+        self.v as f64
+    }
+    fn sqrt(self) -> Self {
+        let s = self.v.sqrt();
+        Self::new(s, if s > 0.0 { 0.5 * self.d / s } else { 0.0 })
+    }
+    fn abs(self) -> Self {
+        if self.v < 0.0 { -self } else { self }
+    }
+    fn max(self, o: Self) -> Self {
+        if self.v >= o.v { self } else { o }
+    }
+    fn min(self, o: Self) -> Self {
+        if self.v <= o.v { self } else { o }
+    }
+    fn floor(self) -> Self {
+        Self::new(self.v.floor(), 0.0)
+    }
+}
+
+/// A point and its derivative along the direction of differentiation.
+#[derive(Clone, Copy, Debug)]
+pub struct DualVec {
+    pub x: Dual,
+    pub y: Dual,
+    pub z: Dual,
+}
+
+impl DualVec {
+    /// The point `p`, differentiated along `direction`.
+    pub fn along(p: Vec3, direction: Vec3) -> Self {
+        Self {
+            x: Dual::new(p.x, direction.x),
+            y: Dual::new(p.y, direction.y),
+            z: Dual::new(p.z, direction.z),
+        }
+    }
+}
+
+impl Add for DualVec {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self::new(self.x + o.x, self.y + o.y, self.z + o.z)
+    }
+}
+
+impl Sub for DualVec {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self::new(self.x - o.x, self.y - o.y, self.z - o.z)
+    }
+}
+
+impl Mul<Dual> for DualVec {
+    type Output = Self;
+    fn mul(self, s: Dual) -> Self {
+        Self::new(self.x * s, self.y * s, self.z * s)
+    }
+}
+
+impl Neg for DualVec {
+    type Output = Self;
+    fn neg(self) -> Self {
+        Self::new(-self.x, -self.y, -self.z)
+    }
+}
+
+impl Vector for DualVec {
+    type S = Dual;
+    fn new(x: Dual, y: Dual, z: Dual) -> Self {
+        Self { x, y, z }
+    }
+    fn lit(v: impl Into<DVec3>) -> Self {
+        let v: DVec3 = v.into();
+        Self::new(Dual::lit(v.x), Dual::lit(v.y), Dual::lit(v.z))
+    }
+    fn to_dvec3(self) -> DVec3 {
+        DVec3::new(self.x.v as f64, self.y.v as f64, self.z.v as f64)
+    }
+    fn x(self) -> Dual {
+        self.x
+    }
+    fn y(self) -> Dual {
+        self.y
+    }
+    fn z(self) -> Dual {
+        self.z
+    }
+    fn dot(self, o: Self) -> Dual {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+}
+
+/// f(p) and the directional derivative a · ∇f(p) of the scene's distance function.
+pub fn value_and_slope(objects: &[crate::scene::Object], p: Vec3, axis: Vec3) -> (f32, f32) {
+    let f = crate::sdf::scene_distance(objects, DualVec::along(p, axis));
+    (f.v, f.d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sdf::{sd_box, sd_sphere, sd_torus};
+
+    /// Dual derivatives against central differences in f64, away from kinks.
+    #[test]
+    fn derivatives_match_differences() {
+        let a = Vec3::new(0.3, -0.5, 0.81).normalize();
+        let p = Vec3::new(1.3, 0.7, -0.4);
+        type OnDuals = fn(DualVec) -> Dual;
+        type OnF64 = fn(DVec3) -> f64;
+        let cases: [(OnDuals, OnF64); 3] = [
+            (|q| sd_sphere(q, Dual::lit(0.5)), |q| sd_sphere(q, 0.5)),
+            (
+                |q| sd_box(q, DualVec::lit(DVec3::new(0.5, 0.2, 0.3))),
+                |q| sd_box(q, DVec3::new(0.5, 0.2, 0.3)),
+            ),
+            (
+                |q| sd_torus(q, Dual::lit(1.0), Dual::lit(0.25)),
+                |q| sd_torus(q, 1.0, 0.25),
+            ),
+        ];
+        for (dual, plain) in cases {
+            let d = dual(DualVec::along(p, a));
+            let (pd, ad) = (p.as_dvec3(), a.as_dvec3());
+            let h = 1e-6;
+            let numeric = (plain(pd + ad * h) - plain(pd - ad * h)) / (2.0 * h);
+            assert!((d.v as f64 - plain(pd)).abs() < 1e-6);
+            assert!((d.d as f64 - numeric).abs() < 1e-5, "{} vs {numeric}", d.d);
+        }
+    }
+}
