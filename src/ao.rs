@@ -222,14 +222,18 @@ pub enum Axis {
     View,
     /// The surface normal.
     Normal,
+    /// The world's +y axis: the up axis of unrotated height fields, along which their surface
+    /// is read directly (the paper's height-field VAO).
+    Up,
 }
 
 impl Axis {
-    pub const NAMES: [&'static str; 2] = ["view", "normal"];
+    pub const NAMES: [&'static str; 3] = ["view", "normal", "up"];
     pub fn name(self) -> &'static str {
         match self {
             Axis::View => "view",
             Axis::Normal => "normal",
+            Axis::Up => "up",
         }
     }
 }

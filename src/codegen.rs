@@ -67,7 +67,17 @@ const LIBRARY: &[LibraryFile] = &[
         source: include_str!("../wgsl/sdf_repeat.wgsl"),
         needs: &[],
     },
+    LibraryFile {
+        name: "sdf_heightfield",
+        source: include_str!("../wgsl/sdf_heightfield.wgsl"),
+        needs: &["sdf_box"],
+    },
     // The dual-number twins, for the analytic derivative only.
+    LibraryFile {
+        name: "sdf_heightfield_dual",
+        source: include_str!("../wgsl/sdf_heightfield_dual.wgsl"),
+        needs: &["sdf_box_dual", "dual"],
+    },
     LibraryFile {
         name: "dual",
         source: include_str!("../wgsl/dual.wgsl"),
@@ -131,6 +141,7 @@ const AO_CRYTEK: &str = include_str!("../wgsl/ao_crytek.wgsl");
 const AO_ZBUFFER: &str = include_str!("../wgsl/ao_zbuffer.wgsl");
 const SLOPE_DIFFERENCE: &str = include_str!("../wgsl/slope_difference.wgsl");
 const SLOPE_DUAL: &str = include_str!("../wgsl/slope_dual.wgsl");
+const AO_HEIGHTFIELD: &str = include_str!("../wgsl/ao_heightfield.wgsl");
 const PIPES: &str = include_str!("../wgsl/pipes.wgsl");
 const DEPTH_BUFFER: &str = include_str!("../wgsl/depth_buffer.wgsl");
 const INTERLEAVE: &str = include_str!("../wgsl/interleave.wgsl");
@@ -209,13 +220,21 @@ pub fn assemble(scene: &Scene, stage: Stage) -> String {
             out.push_str(file.source);
         }
         out.push('\n');
-        out.push_str(&scene_part(scene, dual));
+        let volumetric =
+            matches!(stage, Stage::Ao | Stage::AoPoints) && scene.ao.method == AoMethod::Volumetric;
+        out.push_str(&scene_part(scene, dual, volumetric));
     }
     let stage_files: &[&str] = match stage {
         Stage::Raymarch => &[RAYMARCH],
         Stage::Ao | Stage::AoPoints => match scene.ao.method {
-            AoMethod::Volumetric if dual => &[SLOPE_DUAL, PIPES, AO_VOLUMETRIC, AO_PASS],
-            AoMethod::Volumetric => &[SLOPE_DIFFERENCE, PIPES, AO_VOLUMETRIC, AO_PASS],
+            AoMethod::Volumetric => {
+                let slope = if dual { SLOPE_DUAL } else { SLOPE_DIFFERENCE };
+                if scene.objects.iter().any(|o| o.is_height_field_factor()) {
+                    &[slope, PIPES, AO_HEIGHTFIELD, AO_VOLUMETRIC, AO_PASS]
+                } else {
+                    &[slope, PIPES, AO_VOLUMETRIC, AO_PASS]
+                }
+            }
             AoMethod::Containment => &[AO_CONTAINMENT, AO_PASS],
             AoMethod::Raytraced => &[AO_RAYTRACED, AO_PASS],
             AoMethod::NormalMarch => &[AO_NORMAL_MARCH, AO_PASS],
@@ -297,6 +316,7 @@ fn library_used(objects: &[Object], dual: bool) -> Vec<&'static str> {
             Shape::Capsule { .. } => add("sdf_capsule"),
             Shape::Cylinder { .. } => add("sdf_cylinder"),
             Shape::Cone { .. } => add("sdf_capped_cone"),
+            Shape::Heightfield(_) => add("sdf_heightfield"),
             Shape::Csg { children, k, .. } => {
                 if k.is_some() {
                     add("sdf_smooth");
@@ -354,12 +374,48 @@ fn vec3(v: impl Into<glam::DVec3>) -> String {
     format!("vec3<f32>({}, {}, {})", lit(v.x), lit(v.y), lit(v.z))
 }
 
+/// The arguments after the point of `sd_heightfield` for `hf`, whose samples start at
+/// `offset` in the `heights` buffer.
+fn heightfield_args(hf: &crate::scene::Heightfield, offset: u32) -> String {
+    format!(
+        "vec2<f32>({}, {}), {}, {}, {}, {offset}u, vec2<u32>({}u, {}u)",
+        lit(hf.size[0].get()),
+        lit(hf.size[1].get()),
+        lit(hf.height.get()),
+        lit(hf.depth.get()),
+        lit(1.0 / (1.0 + hf.lipschitz * hf.lipschitz).sqrt()),
+        hf.map.width,
+        hf.map.height
+    )
+}
+
+/// The `heights` storage buffer: every height field's samples, in the order the generated
+/// code addresses them (depth first, children in order), or one 0 when there are none (a
+/// binding cannot be empty).
+pub fn height_buffer(scene: &Scene) -> Vec<f32> {
+    fn visit(o: &Object, out: &mut Vec<f32>) {
+        match &o.shape {
+            Shape::Csg { children, .. } => children.iter().for_each(|c| visit(c, out)),
+            Shape::Heightfield(hf) => out.extend_from_slice(&hf.map.samples),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    scene.objects.iter().for_each(|o| visit(o, &mut out));
+    if out.is_empty() {
+        out.push(0.0);
+    }
+    out
+}
+
 /// `map`, `material` and one function per object, in the order of the CPU evaluator.
-fn scene_part(scene: &Scene, dual: bool) -> String {
+fn scene_part(scene: &Scene, dual: bool, volumetric: bool) -> String {
     let mut generator = Generator {
         out: String::new(),
         next: 0,
         dual,
+        height_offset: 0,
+        height_offsets: Vec::new(),
     };
     let mut top = Vec::new();
     for o in &scene.objects {
@@ -382,23 +438,101 @@ fn scene_part(scene: &Scene, dual: bool) -> String {
         );
     }
     out.push_str("    return best.xyz;\n}\n");
-    if dual {
-        out.push_str(
-            "\n// f(p) and its derivative along `axis`, on dual numbers (dual.wgsl).\nfn map_dual(p: vec3<f32>, axis: vec3<f32>) -> vec2<f32> {\n    let q = Dual3(p, axis);\n",
-        );
-        let _ = writeln!(out, "    var d = obj_{}_dual(q);", top[0]);
-        for id in &top[1..] {
-            let _ = writeln!(out, "    d = d_min(d, obj_{id}_dual(q));");
-        }
-        out.push_str("    return d;\n}\n");
+    if volumetric {
+        out.push_str(&volumetric_factors(scene, &top, &generator, dual));
     }
+    out
+}
+
+/// For the volumetric estimator: `map_implicit` (and `map_implicit_dual`), the distance to the
+/// top-level objects it steps by Taylor, and `height_fields_free`, the part of a pipe's chord
+/// that its height-field factors leave (the CPU twin splits them in `cpu::Occluders`).
+fn volumetric_factors(scene: &Scene, top: &[usize], generator: &Generator, dual: bool) -> String {
+    let (factors, implicit): (Vec<_>, Vec<_>) = scene
+        .objects
+        .iter()
+        .zip(top)
+        .partition(|(o, _)| o.is_height_field_factor());
+    let mut out = String::from(
+        "\n// The objects the volumetric estimator steps by Taylor (cpu::Occluders).\nfn map_implicit(p: vec3<f32>) -> f32 {\n",
+    );
+    match implicit.split_first() {
+        None => out.push_str("    return 3.0e38;\n}\n"),
+        Some(((_, first), rest)) => {
+            let _ = writeln!(out, "    var d = obj_{first}(p);");
+            for (_, id) in rest {
+                let _ = writeln!(out, "    d = min(d, obj_{id}(p));");
+            }
+            out.push_str("    return d;\n}\n");
+        }
+    }
+    if dual {
+        out.push_str("\n// map_implicit and its derivative along `axis`, on dual numbers (dual.wgsl).\nfn map_implicit_dual(p: vec3<f32>, axis: vec3<f32>) -> vec2<f32> {\n    let q = Dual3(p, axis);\n");
+        match implicit.split_first() {
+            None => out.push_str("    return vec2<f32>(3.0e38, 0.0);\n}\n"),
+            Some(((_, first), rest)) => {
+                let _ = writeln!(out, "    var d = obj_{first}_dual(q);");
+                for (_, id) in rest {
+                    let _ = writeln!(out, "    d = d_min(d, obj_{id}_dual(q));");
+                }
+                out.push_str("    return d;\n}\n");
+            }
+        }
+    }
+    let mut body = String::new();
+    for (o, id) in &factors {
+        let Shape::Heightfield(hf) = &o.shape else {
+            continue;
+        };
+        let offset = generator
+            .height_offsets
+            .iter()
+            .find(|(i, _)| i == *id)
+            .map_or(0, |(_, at)| *at);
+        let t = &o.transform;
+        let mut f = format!(
+            "\nfn height_field_free_{id}(q: vec3<f32>, axis: vec3<f32>, h: f32, delta: f32) -> vec2<f32> {{\n    var p = q - {};\n    var a = axis;\n",
+            vec3(t.translate)
+        );
+        let [r0, r1, r2] = t.inverse_rotation_rows;
+        let _ = writeln!(
+            f,
+            "    p = vec3<f32>(dot({0}, p), dot({1}, p), dot({2}, p));\n    a = vec3<f32>(dot({0}, a), dot({1}, a), dot({2}, a));",
+            vec3(r0),
+            vec3(r1),
+            vec3(r2)
+        );
+        let args = heightfield_args(hf, offset);
+        if t.scale == Length::ONE {
+            let _ = writeln!(
+                f,
+                "    return heightfield_free(p, a, h, delta, {args});\n}}"
+            );
+        } else {
+            let inv = lit(1.0 / t.scale.get());
+            let _ = writeln!(
+                f,
+                "    return heightfield_free(p * {inv}, a, h * {inv}, delta * {inv}, {args}) * {};\n}}",
+                lit(t.scale.get())
+            );
+        }
+        out.push_str(&f);
+        let _ = writeln!(
+            body,
+            "    let f_{id} = height_field_free_{id}(q, axis, h, delta);\n    free = vec2<f32>(max(free.x, f_{id}.x), min(free.y, f_{id}.y));"
+        );
+    }
+    let _ = write!(
+        out,
+        "\n// The part of a pipe's chord [-h, h] that the height-field factors leave (ao_heightfield.wgsl).\nfn height_fields_free(q: vec3<f32>, axis: vec3<f32>, h: f32, delta: f32) -> vec2<f32> {{\n    var free = vec2<f32>(-h, h);\n{body}    return free;\n}}\n"
+    );
     out
 }
 
 fn ao_estimate(method: AoMethod) -> String {
     let call = match method {
         AoMethod::Volumetric => {
-            "let axis = select(view, normal, params.modes.y == 1u);\n    return ao_volumetric(x, normal, axis, rotation);"
+            "var axis = select(view, normal, params.modes.y == 1u);\n    if params.modes.y == 2u {\n        axis = vec3<f32>(0.0, 1.0, 0.0);\n    }\n    return ao_volumetric(x, normal, axis, rotation);"
         }
         AoMethod::Containment => "return ao_containment(x, normal, rotation);",
         AoMethod::Raytraced => "return ao_raytraced(x, normal);",
@@ -417,6 +551,10 @@ struct Generator {
     next: usize,
     /// Also emit `obj_N_dual`, each object's distance on dual numbers.
     dual: bool,
+    /// Where the next height field's samples start in the `heights` buffer.
+    height_offset: u32,
+    /// Each height field's object id and where its samples start.
+    height_offsets: Vec<(usize, u32)>,
 }
 
 impl Generator {
@@ -432,6 +570,13 @@ impl Generator {
             }
             _ => Vec::new(),
         };
+        // Height fields take their samples' place in the `heights` buffer in visiting order,
+        // the order of `height_buffer`.
+        let heights_at = self.height_offset;
+        if let Shape::Heightfield(hf) = &o.shape {
+            self.height_offsets.push((id, heights_at));
+            self.height_offset += hf.map.width * hf.map.height;
+        }
         let t = &o.transform;
         let mut local = String::from("    var q = p;\n");
         if t.translate != glam::DVec3::ZERO {
@@ -522,6 +667,9 @@ impl Generator {
                 lit(*radius_bottom),
                 lit(*radius_top)
             ),
+            Shape::Heightfield(hf) => {
+                format!("sd_heightfield(q, {})", heightfield_args(hf, heights_at))
+            }
             Shape::Csg { op, k, .. } => {
                 let mut expr = format!("obj_{}(q)", children[0]);
                 for c in &children[1..] {
@@ -561,7 +709,7 @@ impl Generator {
             "fn obj_{id}(p: vec3<f32>) -> f32 {{\n{local}    var d = {shape};\n{finish}    return d{scale};\n}}\n\n"
         );
         if self.dual {
-            self.object_dual(id, o, &children);
+            self.object_dual(id, o, &children, heights_at);
         }
         // The surface of a union belongs to its nearest child; of an intersection or a
         // difference, to its first child (as `sdf::scene_material`).
@@ -604,7 +752,7 @@ impl Generator {
 impl Generator {
     /// Emits `obj_N_dual`: object N's distance on dual numbers, the same steps as `obj_N`
     /// with the dual.wgsl operations (`children` are the ids of its CSG children).
-    fn object_dual(&mut self, id: usize, o: &Object, children: &[usize]) {
+    fn object_dual(&mut self, id: usize, o: &Object, children: &[usize], heights_at: u32) {
         let t = &o.transform;
         let mut local = String::from("    var q = p;\n");
         if t.translate != glam::DVec3::ZERO {
@@ -693,6 +841,12 @@ impl Generator {
                 lit(*radius_bottom),
                 lit(*radius_top)
             ),
+            Shape::Heightfield(hf) => {
+                format!(
+                    "sd_heightfield_dual(q, {})",
+                    heightfield_args(hf, heights_at)
+                )
+            }
             Shape::Csg { op, k, .. } => {
                 let mut expr = format!("obj_{}_dual(q)", children[0]);
                 for c in &children[1..] {

@@ -311,9 +311,7 @@ impl Failure {
 }
 
 fn load(path: &Path) -> Result<Scene, Failure> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Failure::input(format!("cannot read scene `{}`: {e}", path.display())))?;
-    sdf_vao::parse(&path.display().to_string(), &text).map_err(|e| Failure::input(e.to_string()))
+    sdf_vao::files::load_scene(path).map_err(|e| Failure::input(e.to_string()))
 }
 
 fn main() -> ExitCode {

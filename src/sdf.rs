@@ -215,6 +215,31 @@ pub fn sd_capped_cone<V: Vector>(p: V, h: V::S, r1: V::S, r2: V::S) -> V::S {
 }
 
 /// Union. Exact outside, a bound inside.
+/// A height field (terrain y = height · map(u, v) over a `size_x`×`size_z` rectangle, solid
+/// down to y = −depth) as a distance bound: the larger of the slab's box distance and the
+/// vertical gap scaled by `inv_norm` = 1/sqrt(1 + L²), L the largest slope. Outside the
+/// rectangle the heights clamp to its edge, an extension with the same slope bound, so the
+/// bound holds everywhere.
+pub fn sd_heightfield<V: Vector>(
+    p: V,
+    size_x: V::S,
+    size_z: V::S,
+    height: V::S,
+    depth: V::S,
+    inv_norm: V::S,
+    map: &crate::heightmap::HeightMap,
+) -> V::S {
+    let half = V::S::lit(0.5);
+    let u = p.x() / size_x + half;
+    let v = p.z() / size_z + half;
+    let h = height * map.bilinear(u, v);
+    let surface = (p.y() - h) * inv_norm;
+    let zero = V::S::lit(0.0);
+    let centre = V::new(zero, half * (height - depth), zero);
+    let half_extents = V::new(half * size_x, half * (height + depth), half * size_z);
+    sd_box(p - centre, half_extents).max(surface)
+}
+
 pub fn op_union<S: Real>(a: S, b: S) -> S {
     a.min(b)
 }
@@ -406,6 +431,15 @@ fn shape_distance<V: Vector>(shape: &Shape, p: V) -> V::S {
             V::S::lit(0.5 * height.get()),
             V::S::lit(*radius_bottom),
             V::S::lit(*radius_top),
+        ),
+        Shape::Heightfield(hf) => sd_heightfield(
+            p,
+            V::S::lit(hf.size[0].get()),
+            V::S::lit(hf.size[1].get()),
+            V::S::lit(hf.height.get()),
+            V::S::lit(hf.depth.get()),
+            V::S::lit(1.0 / (1.0 + hf.lipschitz * hf.lipschitz).sqrt()),
+            &hf.map,
         ),
         Shape::Csg { op, children, k } => {
             let mut iter = children.iter();

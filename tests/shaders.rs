@@ -58,7 +58,7 @@ fn dual_number_shaders_validate() {
             if let Err(e) = validate(&name, stage, &wgsl) {
                 panic!("{e}\n--- shader ---\n{wgsl}");
             }
-            assert!(wgsl.contains("fn map_dual") && wgsl.contains("fn value_and_slope"));
+            assert!(wgsl.contains("fn map_implicit_dual") && wgsl.contains("fn value_and_slope"));
             for prim in [
                 "sphere",
                 "box",

@@ -1,16 +1,8 @@
 // Volumetric AO by pipes through the tangent sphere (Eqs. 7-8).
-// CPU twin: `src/cpu/ao_volumetric.rs`. Needs: value_and_slope (slope_difference.wgsl or
-// slope_dual.wgsl), the `samples` buffer (ao_pass.wgsl), free_length_beyond and pipe_openness
-// (pipes.wgsl).
-
-// Free length of one pipe's chord z in [-h, h] under the linear model f + z g (Eq. 7).
-fn pipe_free_length(f: f32, g: f32, h: f32) -> f32 {
-    if abs(g) < params.ao.z {
-        return select(0.0, 2.0 * h, f >= 0.0);
-    }
-    // The Taylor estimate of the crossing, z* = -f / (df/dz).
-    return free_length_beyond(-f / g, g, h);
-}
+// CPU twin: `src/cpu/ao_volumetric.rs`. Needs: value_and_slope of the scene's implicit part
+// (slope_difference.wgsl or slope_dual.wgsl), height_fields_free (generated: the other factors
+// of the product of characteristic functions, see ao_heightfield.wgsl), the `samples` buffer
+// (ao_pass.wgsl), and pipes.wgsl.
 
 // The crossing refined by params.knobs.x Newton steps from the Taylor estimate. CPU twin:
 // `newton_crossing`.
@@ -49,11 +41,15 @@ fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec
         let fq = fg.x;
         let g = fg.y;
         // Refinement starts only from a well-conditioned slope (CPU twin: the same test).
+        var part = vec2<f32>(0.0);
         if abs(g) < params.ao_extra.y || params.knobs.x == 0u {
-            free += pipe_free_length(fq, g, h);
+            part = pipe_free_interval(fq, g, h);
         } else {
-            free += free_length_beyond(newton_crossing(q, fq, g, axis), g, h);
+            part = interval_beyond(newton_crossing(q, fq, g, axis), g, h);
         }
+        // The free set is the intersection of every factor's: so is its part of the chord.
+        let others = height_fields_free(q, axis, h, difference_step(q));
+        free += max(min(part.y, others.y) - max(part.x, others.x), 0.0);
         chords += 2.0 * h;
     }
     return pipe_openness(free, chords, n);

@@ -8,6 +8,22 @@ fn free_length_beyond(z_star: f32, g: f32, h: f32) -> f32 {
     return select(h - z, z + h, g < 0.0);
 }
 
+// The free part (lo, hi) of the chord [-h, h] when the surface crosses it at z_star: below the
+// crossing for g < 0, above it for g > 0.
+fn interval_beyond(z_star: f32, g: f32, h: f32) -> vec2<f32> {
+    let z = clamp(z_star, -h, h);
+    return select(vec2<f32>(z, h), vec2<f32>(-h, z), g < 0.0);
+}
+
+// The free part of the chord under the linear model f + z g (Eq. 7); a pipe parallel to the
+// surface is all free or all solid by the sign of f. An empty part has lo = hi.
+fn pipe_free_interval(f: f32, g: f32, h: f32) -> vec2<f32> {
+    if abs(g) < params.ao.z {
+        return select(vec2<f32>(h, h), vec2<f32>(-h, h), f >= 0.0);
+    }
+    return interval_beyond(-f / g, g, h);
+}
+
 // V from the summed free lengths and chord lengths of n pipes: WIS (modes.x = 0) or Eq. 8
 // (modes.x = 1), clamped to [0, 1].
 fn pipe_openness(free: f32, chords: f32, n: u32) -> f32 {

@@ -1,11 +1,16 @@
-// f and ∂f/∂z at p along the pipe axis by a central (knobs.y = 0) or forward (1) difference,
-// with a step of at least params.ao_extra.x times the distance from the camera.
-// CPU twin: `cpu::ao_volumetric`'s difference slope.
+// The difference step at p: at least params.ao_extra.x times the distance from the camera.
+fn difference_step(p: vec3<f32>) -> f32 {
+    return max(params.ao.y, params.ao_extra.x * length(p));
+}
+
+// f and df/dz of the scene's implicit part (map_implicit, generated) at p along the pipe axis,
+// by a central (knobs.y = 0) or forward (1) difference.
+// CPU twin: `cpu::ao_volumetric`'s value_and_slope.
 fn value_and_slope(p: vec3<f32>, axis: vec3<f32>) -> vec2<f32> {
-    let fp = map(p);
-    let delta = max(params.ao.y, params.ao_extra.x * length(p));
+    let fp = map_implicit(p);
+    let delta = difference_step(p);
     if params.knobs.y == 1u {
-        return vec2<f32>(fp, (map(p + axis * delta) - fp) / delta);
+        return vec2<f32>(fp, (map_implicit(p + axis * delta) - fp) / delta);
     }
-    return vec2<f32>(fp, (map(p + axis * delta) - map(p - axis * delta)) / (2.0 * delta));
+    return vec2<f32>(fp, (map_implicit(p + axis * delta) - map_implicit(p - axis * delta)) / (2.0 * delta));
 }

@@ -4,7 +4,7 @@
 use glam::Vec3;
 
 use crate::ao::{Derivative, Normalization};
-use crate::cpu::pipes::{free_length_beyond, pipe_openness};
+use crate::cpu::pipes::{free_length_beyond, interval_beyond, pipe_free_interval, pipe_openness};
 use crate::cpu::tangent_frame;
 
 /// The free length Δz of one pipe's chord `z ∈ [-h, h]` under the linear model
@@ -25,6 +25,11 @@ pub fn pipe_free_length(f: f32, g: f32, h: f32, parallel_eps: f32) -> f32 {
 /// f(p) and ∂f/∂z along an axis from one evaluation of the scene on dual numbers.
 pub type ValueAndSlope<'a> = &'a (dyn Fn(Vec3, Vec3) -> (f32, f32) + 'a);
 
+/// The free part `(lo, hi)` of the chord `[-h, h]` through q along the axis that the scene's
+/// other factors leave (its height fields, see `cpu::ao_heightfield`), given q, the axis, h and
+/// the difference step.
+pub type OtherFactors<'a> = &'a (dyn Fn(Vec3, Vec3, f32, f32) -> (f32, f32) + 'a);
+
 /// Inputs of the pipe estimator at one shaded point.
 #[derive(Clone, Copy)]
 pub struct Pipes<'a> {
@@ -44,6 +49,9 @@ pub struct Pipes<'a> {
     /// The scene on dual numbers, for [`Derivative::Analytic`]; without it the analytic
     /// derivative falls back to the central difference.
     pub analytic: Option<ValueAndSlope<'a>>,
+    /// The other factors of the product of characteristic functions; `f` is then the distance
+    /// to the rest of the scene.
+    pub other_factors: Option<OtherFactors<'a>>,
 }
 
 impl<'a> Pipes<'a> {
@@ -60,6 +68,7 @@ impl<'a> Pipes<'a> {
             derivative: params.derivative,
             newton_steps: params.newton_steps,
             analytic: None,
+            other_factors: None,
         }
     }
 }
@@ -90,14 +99,29 @@ pub fn ao_volumetric(
         let (fq, g) = value_and_slope(f, q, axis, pipes);
         // Refinement starts only from a well-conditioned slope: from a near-flat one the Taylor
         // step lands far outside the chord and Newton wanders back to any root.
-        free += if g.abs() < crate::ao::NEWTON_MIN_SLOPE || pipes.newton_steps == 0 {
-            pipe_free_length(fq, g, h, pipes.parallel_eps)
+        let (mut lo, mut hi) = if g.abs() < crate::ao::NEWTON_MIN_SLOPE || pipes.newton_steps == 0 {
+            pipe_free_interval(fq, g, h, pipes.parallel_eps)
         } else {
-            free_length_beyond(newton_crossing(f, q, fq, g, axis, pipes), g, h)
+            interval_beyond(newton_crossing(f, q, fq, g, axis, pipes), g, h)
         };
+        // The free set is the intersection of every factor's: so is its part of the chord.
+        if let Some(others) = pipes.other_factors {
+            let (l, u) = others(q, axis, h, difference_step(q, pipes));
+            lo = lo.max(l);
+            hi = hi.min(u);
+        }
+        free += (hi - lo).max(0.0);
         chords += 2.0 * h;
     }
     pipe_openness(free, chords, pipes.disk.len(), radius, pipes.normalization)
+}
+
+/// The difference step at p: at least `derivative_step_per_distance` times its distance from the
+/// origin (the camera).
+fn difference_step(p: Vec3, pipes: &Pipes) -> f32 {
+    pipes
+        .derivative_step
+        .max(pipes.derivative_step_per_distance * p.length())
 }
 
 /// f(p) and ∂f/∂z there by the chosen derivative: a difference with a step of at least
@@ -108,9 +132,7 @@ fn value_and_slope(f: &impl Fn(Vec3) -> f32, p: Vec3, axis: Vec3, pipes: &Pipes)
         return dual(p, axis);
     }
     let fp = f(p);
-    let delta = pipes
-        .derivative_step
-        .max(pipes.derivative_step_per_distance * p.length());
+    let delta = difference_step(p, pipes);
     let g = match pipes.derivative {
         Derivative::Forward => (f(p + axis * delta) - fp) / delta,
         _ => (f(p + axis * delta) - f(p - axis * delta)) / (2.0 * delta),

@@ -7,6 +7,7 @@
 pub mod ao_containment;
 pub mod ao_crytek;
 pub mod ao_exact;
+pub mod ao_heightfield;
 pub mod ao_normal_march;
 pub mod ao_raytraced;
 pub mod ao_volumetric;
@@ -62,21 +63,108 @@ pub fn ao_at(
     view: Vec3,
     rotation: [f32; 2],
 ) -> f32 {
-    let fields = Fields {
-        f32: &|p: Vec3| scene_distance(&scene.objects, p),
-        f64: &|p: DVec3| scene_distance(&scene.objects, p),
-        dual: &|p: Vec3, a: Vec3| crate::dual::value_and_slope(&scene.objects, p, a),
-    };
+    let occluders = Occluders::split(&scene.objects);
+    let fields = Fields::new(&scene.objects, &occluders, None);
     ao_at_with(&fields, params, x, normal, view, rotation)
 }
 
-/// The scene's distance function in the two precisions the estimators use: f32 for the GPU
-/// mirrors, f64 for the references. The renderer wraps them to count evaluations.
+/// Distance returned for "no surface" where a part of the scene is empty: large, finite, so
+/// that differences of it are 0 and the pipe counts as parallel and free, as on the GPU.
+pub const NO_SURFACE: f32 = 3.0e38;
+
+/// The scene's top-level objects as the volumetric estimator splits them: those it steps by
+/// Taylor, and the height fields it reads directly, each a factor of the product of
+/// characteristic functions (`cpu::ao_heightfield`).
+pub struct Occluders<'a> {
+    pub implicit: std::borrow::Cow<'a, [crate::scene::Object]>,
+    pub height_fields: Vec<crate::scene::Object>,
+}
+
+impl<'a> Occluders<'a> {
+    pub fn split(objects: &'a [crate::scene::Object]) -> Self {
+        if !objects.iter().any(|o| o.is_height_field_factor()) {
+            return Self {
+                implicit: std::borrow::Cow::Borrowed(objects),
+                height_fields: Vec::new(),
+            };
+        }
+        let (height_fields, implicit): (Vec<_>, Vec<_>) = objects
+            .iter()
+            .cloned()
+            .partition(|o| o.is_height_field_factor());
+        Self {
+            implicit: std::borrow::Cow::Owned(implicit),
+            height_fields,
+        }
+    }
+}
+
+/// The scene's distance function as the estimators evaluate it, in f32 (the GPU mirrors), f64
+/// (the references) and on dual numbers, counting evaluations when given a counter.
 pub struct Fields<'a> {
-    pub f32: &'a (dyn Fn(Vec3) -> f32 + 'a),
-    pub f64: &'a (dyn Fn(DVec3) -> f64 + 'a),
-    /// f32 on dual numbers: f(p) and ∂f/∂a at p.
-    pub dual: ao_volumetric::ValueAndSlope<'a>,
+    objects: &'a [crate::scene::Object],
+    occluders: &'a Occluders<'a>,
+    evals: Option<&'a std::cell::Cell<u64>>,
+}
+
+impl<'a> Fields<'a> {
+    pub fn new(
+        objects: &'a [crate::scene::Object],
+        occluders: &'a Occluders<'a>,
+        evals: Option<&'a std::cell::Cell<u64>>,
+    ) -> Self {
+        Self {
+            objects,
+            occluders,
+            evals,
+        }
+    }
+
+    fn count(&self, n: u64) {
+        if let Some(c) = self.evals {
+            c.set(c.get() + n);
+        }
+    }
+
+    pub fn f32(&self, p: Vec3) -> f32 {
+        self.count(1);
+        scene_distance(self.objects, p)
+    }
+
+    pub fn f64(&self, p: DVec3) -> f64 {
+        self.count(1);
+        scene_distance(self.objects, p)
+    }
+
+    /// The distance to the objects the volumetric estimator steps by Taylor.
+    pub fn implicit_f32(&self, p: Vec3) -> f32 {
+        self.count(1);
+        match &*self.occluders.implicit {
+            [] => NO_SURFACE,
+            objects => scene_distance(objects, p),
+        }
+    }
+
+    /// [`Fields::implicit_f32`] and its derivative along `a`, on dual numbers: one evaluation.
+    pub fn implicit_dual(&self, p: Vec3, a: Vec3) -> (f32, f32) {
+        self.count(1);
+        match &*self.occluders.implicit {
+            [] => (NO_SURFACE, 0.0),
+            objects => crate::dual::value_and_slope(objects, p, a),
+        }
+    }
+
+    /// The free part of a pipe's chord that the height-field factors leave.
+    pub fn height_fields_free(&self, q: Vec3, axis: Vec3, h: f32, delta: f32) -> (f32, f32) {
+        let (free, evals) =
+            ao_heightfield::height_fields_free(&self.occluders.height_fields, q, axis, h, delta);
+        self.count(evals);
+        free
+    }
+
+    fn has_height_fields(&self) -> bool {
+        !self.occluders.height_fields.is_empty()
+    }
 }
 
 /// [`ao_at`] on given distance functions.
@@ -88,17 +176,25 @@ pub fn ao_at_with(
     view: Vec3,
     rotation: [f32; 2],
 ) -> f32 {
-    let f32_field = |p: Vec3| (fields.f32)(p);
-    let f64_field = |p: DVec3| (fields.f64)(p);
+    let f32_field = |p: Vec3| fields.f32(p);
+    let f64_field = |p: DVec3| fields.f64(p);
     match params.method {
         AoMethod::Volumetric => {
             let axis = match params.axis {
                 Axis::Normal => normal,
                 Axis::View => view,
+                Axis::Up => Vec3::Y,
             };
+            let implicit = |p: Vec3| fields.implicit_f32(p);
+            let dual = |p: Vec3, a: Vec3| fields.implicit_dual(p, a);
+            let others =
+                |q: Vec3, a: Vec3, h: f32, delta: f32| fields.height_fields_free(q, a, h, delta);
             let mut pipes = Pipes::new(params, &params.samples.disk, rotation);
-            pipes.analytic = Some(fields.dual);
-            ao_volumetric(&f32_field, x, normal, axis, params.radius, &pipes)
+            pipes.analytic = Some(&dual);
+            if fields.has_height_fields() {
+                pipes.other_factors = Some(&others);
+            }
+            ao_volumetric(&implicit, x, normal, axis, params.radius, &pipes)
         }
         AoMethod::Containment => ao_containment(
             &f32_field,
@@ -225,28 +321,12 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     let depth_buffer = DepthBuffer::new(&scene.camera, w, h, &depth);
 
     // Pass 2: the AO term, counting the SDF evaluations of each tile.
+    let occluders = Occluders::split(&scene.objects);
     let ao_tiles: Vec<(Vec<(usize, f32)>, u64)> = tiles(w, h)
         .par_iter()
         .map(|&(x0, y0)| {
             let evals = std::cell::Cell::new(0u64);
-            let f32_field = |p: Vec3| {
-                evals.set(evals.get() + 1);
-                scene_distance(&scene.objects, p)
-            };
-            let f64_field = |p: DVec3| {
-                evals.set(evals.get() + 1);
-                scene_distance(&scene.objects, p)
-            };
-            // One dual evaluation counts as one evaluation: it gives f and ∂f/∂z together.
-            let dual_field = |p: Vec3, a: Vec3| {
-                evals.set(evals.get() + 1);
-                crate::dual::value_and_slope(&scene.objects, p, a)
-            };
-            let fields = Fields {
-                f32: &f32_field,
-                f64: &f64_field,
-                dual: &dual_field,
-            };
+            let fields = Fields::new(&scene.objects, &occluders, Some(&evals));
             let out: Vec<(usize, f32)> = tile_pixels(x0, y0, w, h)
                 .map(|(x, y)| {
                     let i = (y * w + x) as usize;

@@ -9,6 +9,24 @@ pub fn free_length_beyond(z_star: f32, g: f32, h: f32) -> f32 {
     if g < 0.0 { z + h } else { h - z }
 }
 
+/// The free part `(lo, hi)` of the chord `[-h, h]` when the surface crosses it at `z_star`:
+/// below the crossing when the pipe enters the solid going up the axis (`g < 0`), above it
+/// when going down (`g > 0`). Its length is [`free_length_beyond`].
+pub fn interval_beyond(z_star: f32, g: f32, h: f32) -> (f32, f32) {
+    let z = z_star.clamp(-h, h);
+    if g < 0.0 { (-h, z) } else { (z, h) }
+}
+
+/// The free part of the chord `[-h, h]` under the linear model `f + z g` (Eq. 7); a pipe
+/// parallel to the surface (`|g| < parallel_eps`) is all free or all solid by the sign of f.
+/// An empty part has `lo = hi`.
+pub fn pipe_free_interval(f: f32, g: f32, h: f32, parallel_eps: f32) -> (f32, f32) {
+    if g.abs() < parallel_eps {
+        return if f >= 0.0 { (-h, h) } else { (h, h) };
+    }
+    interval_beyond(-f / g, g, h)
+}
+
 /// V from the summed free lengths and chord lengths of `n` pipes of a tangent sphere of
 /// diameter `radius` (R): WIS `Σ Δz / Σ 2h` (1 when no pipe has a chord) or Eq. 8
 /// `3 Σ Δz / (2 R n)`, clamped to [0, 1].

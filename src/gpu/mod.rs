@@ -177,13 +177,14 @@ const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 fn stage_bindings(stage: Stage) -> &'static [(u32, Binding)] {
     use Binding::*;
     match stage {
-        Stage::Raymarch => &[(0, Uniform)],
+        Stage::Raymarch => &[(0, Uniform), (10, Storage)],
         Stage::Ao => &[
             (0, Uniform),
             (1, Storage),
             (2, Texture),
             (3, Texture),
             (4, Storage),
+            (10, Storage),
         ],
         Stage::Interleave => &[(0, Uniform), (2, Texture), (5, Texture)],
         Stage::Shade => &[
@@ -192,8 +193,15 @@ fn stage_bindings(stage: Stage) -> &'static [(u32, Binding)] {
             (3, Texture),
             (6, Texture),
             (7, Texture),
+            (10, Storage),
         ],
-        Stage::AoPoints => &[(0, Uniform), (1, Storage), (4, Storage), (8, Storage)],
+        Stage::AoPoints => &[
+            (0, Uniform),
+            (1, Storage),
+            (4, Storage),
+            (8, Storage),
+            (10, Storage),
+        ],
     }
 }
 
@@ -451,6 +459,12 @@ impl GpuRenderer {
             bytemuck::cast_slice(&probe),
             wgpu::BufferUsages::STORAGE,
         );
+        let heights = buffer_init(
+            device,
+            "heights",
+            bytemuck::cast_slice(&codegen::height_buffer(scene)),
+            wgpu::BufferUsages::STORAGE,
+        );
         let target = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("probe ao"),
             size: wgpu::Extent3d {
@@ -484,6 +498,10 @@ impl GpuRenderer {
                 wgpu::BindGroupEntry {
                     binding: 8,
                     resource: probe.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 10,
+                    resource: heights.as_entire_binding(),
                 },
             ],
         });
@@ -603,11 +621,18 @@ impl GpuRenderer {
         };
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
         let ao_for_shade = if filtered { &t.ao_final } else { &t.ao_raw };
+        let heights = buffer_init(
+            device,
+            "heights",
+            bytemuck::cast_slice(&codegen::height_buffer(scene)),
+            wgpu::BufferUsages::STORAGE,
+        );
         let resources = |binding: u32| -> wgpu::BindingResource {
             match binding {
                 0 => uniform.as_entire_binding(),
                 1 => samples.as_entire_binding(),
                 4 => rays.as_entire_binding(),
+                10 => heights.as_entire_binding(),
                 _ => unreachable!("textures are bound through views"),
             }
         };

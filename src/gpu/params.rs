@@ -95,6 +95,7 @@ impl GpuParams {
                 match ao.axis {
                     Axis::View => 0,
                     Axis::Normal => 1,
+                    Axis::Up => 2,
                 },
                 membership_id,
                 0,

@@ -213,10 +213,10 @@ impl Suite {
                 return Err(bad("the name is used twice".into()));
             }
             let scene_path = dir.join(&c.scene);
-            let scene_text = std::fs::read_to_string(&scene_path)
-                .map_err(|e| bad(format!("cannot read scene {}: {e}", scene_path.display())))?;
-            let mut scene = crate::parse(&scene_path.display().to_string(), &scene_text)
-                .map_err(|e| SuiteError(e.to_string()))?;
+            let mut scene = crate::files::load_scene(&scene_path).map_err(|e| match e {
+                crate::files::LoadError::Read(m) => bad(m),
+                crate::files::LoadError::Scene(e) => SuiteError(e.to_string()),
+            })?;
             if let Some(m) = &c.method {
                 scene.ao.method = AoMethod::ALL
                     .into_iter()

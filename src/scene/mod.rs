@@ -11,7 +11,7 @@ mod values;
 use glam::{DMat3, DVec3};
 
 pub use error::SceneError;
-pub use parse::{MAX_IMAGE_SIDE, MAX_NESTING, MAX_RAYS, MAX_SAMPLES, parse};
+pub use parse::{MAX_IMAGE_SIDE, MAX_NESTING, MAX_RAYS, MAX_SAMPLES, parse, parse_with_assets};
 pub use values::{Direction, Extent3, Length, MAX_MAGNITUDE, MIN_LENGTH, SampleCount};
 
 use crate::ao::{AoMethod, Axis, Membership, Normalization};
@@ -267,9 +267,56 @@ pub enum Shape {
         /// Smoothing width; `None` for the sharp operation.
         k: Option<Length>,
     },
+    /// Terrain y = height · map(u, v) over the rectangle |x| ≤ size[0]/2, |z| ≤ size[1]/2 of
+    /// the local frame (u = x / size[0] + 1/2, v = z / size[1] + 1/2), solid below the surface
+    /// down to y = −depth. Its characteristic function is I(p) = [p_y ≥ h(p_x, p_z)].
+    Heightfield(Heightfield),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Heightfield {
+    pub size: [Length; 2],
+    pub height: Length,
+    pub depth: Length,
+    pub map: crate::heightmap::HeightMap,
+    /// The largest slope |∇h| of the surface in local units, from the map's samples: the
+    /// distance bound divides by sqrt(1 + lipschitz²).
+    pub lipschitz: f64,
+}
+
+impl Heightfield {
+    pub fn new(
+        size: [Length; 2],
+        height: Length,
+        depth: Length,
+        map: crate::heightmap::HeightMap,
+    ) -> Self {
+        let (du, dv) = map.slope_bounds();
+        let (sx, sz) = (
+            du * height.get() / size[0].get(),
+            dv * height.get() / size[1].get(),
+        );
+        Self {
+            size,
+            height,
+            depth,
+            map,
+            lipschitz: (sx * sx + sz * sz).sqrt(),
+        }
+    }
 }
 
 impl Object {
+    /// Whether the volumetric estimator treats this object as its own factor of the product of
+    /// characteristic functions (a top-level height field with no repetition or distance
+    /// modifier), reading its surface directly instead of by a Taylor step on the scene.
+    pub fn is_height_field_factor(&self) -> bool {
+        matches!(self.shape, Shape::Heightfield(_))
+            && self.repeat.is_none()
+            && self.round.is_none()
+            && self.shell.is_none()
+    }
+
     /// An object with no transform or modifier.
     pub fn plain(shape: Shape) -> Self {
         Self {
@@ -353,5 +400,7 @@ fn translate_object(o: &mut Object, offset: DVec3) {
                 translate_object(c, shift);
             }
         }
+        // A height field has no centre of its own: its frame moves.
+        Shape::Heightfield(_) => o.transform.translate = shift,
     }
 }

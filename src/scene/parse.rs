@@ -29,8 +29,23 @@ type Result<T> = std::result::Result<T, SceneError>;
 
 /// Parses and validates a scene. `file` names the source in error messages; nothing is read
 /// from the file system.
+/// Reads the bytes of a file a scene refers to (a height map, an environment map) by the path
+/// written in the scene; the error is a message for the user.
+pub type Assets<'a> = &'a dyn Fn(&str) -> std::result::Result<Vec<u8>, String>;
+
+/// Parses and validates a scene that refers to no other file.
 pub fn parse(file: &str, text: &str) -> Result<Scene> {
-    let ctx = Ctx { file, text };
+    parse_with_assets(file, text, &|path: &str| {
+        Err(format!(
+            "this scene reads `{path}`, but it was parsed without access to files"
+        ))
+    })
+}
+
+/// Parses and validates a scene; `assets` supplies the files it names (resolved however the
+/// caller likes: next to the scene file on disk, or fetched in a browser).
+pub fn parse_with_assets(file: &str, text: &str, assets: Assets) -> Result<Scene> {
+    let ctx = Ctx { file, text, assets };
     let root = DeTable::parse(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
         let message = e.message().trim().replace('\n', "; ");
@@ -88,6 +103,7 @@ pub fn parse(file: &str, text: &str) -> Result<Scene> {
 struct Ctx<'s> {
     file: &'s str,
     text: &'s str,
+    assets: Assets<'s>,
 }
 
 impl Ctx<'_> {
@@ -515,7 +531,8 @@ fn ao(t: &Table) -> Result<AoSettings> {
         axis: match t.choice("axis", &Axis::NAMES)? {
             None => d.axis,
             Some(0) => Axis::View,
-            Some(_) => Axis::Normal,
+            Some(1) => Axis::Normal,
+            Some(_) => Axis::Up,
         },
         interleave: t.bool("interleave")?.unwrap_or(d.interleave),
         rays: t.u32_in("rays", 1, MAX_RAYS)?.unwrap_or(d.rays),
@@ -570,7 +587,7 @@ const COMMON_KEYS: [&str; 8] = [
     "repeat",
 ];
 
-const TYPES: [&str; 11] = [
+const TYPES: [&str; 12] = [
     "plane",
     "sphere",
     "box",
@@ -582,6 +599,7 @@ const TYPES: [&str; 11] = [
     "union",
     "intersection",
     "difference",
+    "heightfield",
 ];
 
 fn object(t: &Table, depth: usize) -> Result<Object> {
@@ -606,6 +624,7 @@ fn object(t: &Table, depth: usize) -> Result<Object> {
         "capsule" => &["a", "b", "radius"],
         "cylinder" => &["center", "radius", "height"],
         "cone" => &["center", "height", "radius_bottom", "radius_top"],
+        "heightfield" => &["size", "height", "depth", "image", "noise"],
         _ => &["children", "k"],
     };
     let allowed: Vec<&str> = COMMON_KEYS.iter().chain(specific).copied().collect();
@@ -709,6 +728,7 @@ fn object(t: &Table, depth: usize) -> Result<Object> {
                 radius_top,
             }
         }
+        "heightfield" => Shape::Heightfield(heightfield(&t)?),
         _ => {
             let op = match kind {
                 "union" => CsgOp::Union,
@@ -778,6 +798,69 @@ fn object(t: &Table, depth: usize) -> Result<Object> {
         shell: t.positive("shell")?,
         albedo: t.color("albedo", 1.0)?,
     })
+}
+
+/// A height map from `image = "file.png"` or `noise = { ... }` in `t`: exactly one of them.
+fn height_map(t: &Table) -> Result<crate::heightmap::HeightMap> {
+    use crate::heightmap::{Fbm, HeightMap};
+    match (t.string("image")?, t.table("noise")?) {
+        (Some((path, span)), None) => {
+            let bytes = (t.ctx.assets)(path)
+                .map_err(|e| t.err(span.clone(), format!("cannot read `{path}`: {e}")))?;
+            HeightMap::from_png(&bytes).map_err(|e| t.err(span, format!("`{path}`: {e}")))
+        }
+        (None, Some(n)) => {
+            n.check_keys(&[
+                "octaves",
+                "frequency",
+                "lacunarity",
+                "gain",
+                "seed",
+                "resolution",
+            ])?;
+            let d = Fbm::default();
+            let gain = n.positive("gain")?.map_or(d.gain, |g| g.get());
+            if gain > 1.0 {
+                let span = n.key_span("gain").unwrap_or(n.span.clone());
+                return Err(n.err(span, format!("`gain` = {gain} must not exceed 1")));
+            }
+            Ok(HeightMap::fbm(&Fbm {
+                octaves: n.u32_in("octaves", 1, 12)?.unwrap_or(d.octaves),
+                frequency: n.positive("frequency")?.map_or(d.frequency, |f| f.get()),
+                lacunarity: n.positive("lacunarity")?.map_or(d.lacunarity, |l| l.get()),
+                gain,
+                seed: n.integer("seed", 0, u64::MAX)?.map_or(d.seed, |(s, _)| s),
+                resolution: n
+                    .u32_in("resolution", 2, crate::heightmap::MAX_SIDE)?
+                    .unwrap_or(d.resolution),
+            }))
+        }
+        (Some((_, span)), Some(_)) => Err(t.err(
+            span,
+            format!("{} has both `image` and `noise`: give one", t.what),
+        )),
+        (None, None) => Err(t.err(
+            t.span.clone(),
+            format!(
+                "{} needs `image = \"file.png\"` or `noise = {{ ... }}`",
+                t.what
+            ),
+        )),
+    }
+}
+
+fn heightfield(t: &Table) -> Result<super::Heightfield> {
+    let (size, span) = t.req("size", t.array_of_numbers("size", 2)?)?;
+    let side = |x: f64| {
+        Length::new(x).map_err(|m| t.err(span.clone(), format!("every `size` component {m}")))
+    };
+    let size = [side(size[0])?, side(size[1])?];
+    let height = t.req("height", t.positive("height")?)?;
+    let depth = match t.positive("depth")? {
+        Some(d) => d,
+        None => Length::new(0.1 * height.get()).map_err(|m| t.err(t.span.clone(), m))?,
+    };
+    Ok(super::Heightfield::new(size, height, depth, height_map(t)?))
 }
 
 #[cfg(test)]

@@ -144,12 +144,10 @@ pub fn shipped_scenes() -> Vec<(String, Scene)> {
     for e in std::fs::read_dir(dir).expect("scenes/") {
         let p = e.expect("entry").path();
         if p.extension().is_some_and(|x| x == "toml") {
-            let text = std::fs::read_to_string(&p).expect("readable");
             let name = p.file_name().unwrap().to_string_lossy().to_string();
-            out.push((
-                name.clone(),
-                sdf_vao::parse(&name, &text).expect("shipped scenes are valid"),
-            ));
+            let scene = sdf_vao::files::load_scene(&p)
+                .unwrap_or_else(|e| panic!("shipped scenes are valid: {e}"));
+            out.push((name, scene));
         }
     }
     out.sort_by(|a, b| a.0.cmp(&b.0));

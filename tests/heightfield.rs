@@ -1,0 +1,202 @@
+//! Height fields: the paper's height-field VAO (z* read from the heights for pipes along the
+//! up axis), checked against the exact reference and an independent volume integral.
+
+mod common;
+
+use std::f64::consts::PI;
+
+use glam::DVec3;
+use sdf_vao::Scene;
+use sdf_vao::ao::{AoMethod, AoParams, Axis};
+use sdf_vao::heightmap::HeightMap;
+use sdf_vao::scene::{Heightfield, Shape};
+
+/// A scene holding one 4×4 height field of height 1 at the origin, whose map is `samples`
+/// (`width` columns along x, `rows` along z).
+fn height_field_scene(width: u32, rows: u32, samples: Vec<f32>, radius: f64) -> Scene {
+    let text = format!(
+        "[camera]\nposition = [0.0, 3.0, 4.0]\nlook_at = [0.0, 0.0, 0.0]\n[ao]\nradius = {radius}\n\
+         [[object]]\ntype = \"heightfield\"\nsize = [4.0, 4.0]\nheight = 1.0\ndepth = 2.0\nnoise = {{ resolution = 2 }}\n"
+    );
+    let mut scene = sdf_vao::parse("hf.toml", &text).unwrap();
+    let Shape::Heightfield(hf) = &scene.objects[0].shape else {
+        unreachable!()
+    };
+    let map = HeightMap {
+        width,
+        height: rows,
+        samples: samples.into(),
+    };
+    scene.objects[0].shape =
+        Shape::Heightfield(Heightfield::new(hf.size, hf.height, hf.depth, map));
+    scene
+}
+
+/// The AO of `method` at `x` (normal `n`) with the pipes through a dense 60×60 disk grid.
+fn ao_dense(scene: &Scene, method: AoMethod, axis: Axis, x: DVec3, n: DVec3) -> f64 {
+    let mut settings = scene.ao.clone();
+    settings.method = method;
+    settings.axis = axis;
+    let mut params = AoParams::new(&settings);
+    params.samples.disk = common::dense_disk(60);
+    let view = (x - scene.camera.position).normalize().as_vec3();
+    sdf_vao::cpu::ao_at(scene, &params, x.as_vec3(), n.as_vec3(), view, [1.0, 0.0]) as f64
+}
+
+/// A flat height field is a plane: every estimator and the reference give 1 on it.
+#[test]
+fn flat_height_field_gives_one() {
+    let scene = height_field_scene(3, 3, vec![0.5; 9], 1.0);
+    let x = DVec3::new(0.3, 0.5, -0.2);
+    for axis in [Axis::Up, Axis::Normal, Axis::View] {
+        let v = common::ao_with(
+            &scene,
+            AoMethod::Volumetric,
+            x,
+            DVec3::Y,
+            16,
+            sdf_vao::ao::Normalization::Wis,
+            axis,
+        );
+        assert!((v - 1.0).abs() < 1e-6, "{axis:?}: {v}");
+    }
+    for method in [AoMethod::Exact, AoMethod::Containment, AoMethod::Raytraced] {
+        let v = common::ao(&scene, method, x, DVec3::Y, 16);
+        assert!((v - 1.0).abs() < 1e-6, "{method:?}: {v}");
+    }
+}
+
+/// Heights 0.5 + A sin(2π k u) along x, constant along z, sampled finely.
+const A: f64 = 0.4;
+const K: f64 = 3.0;
+fn sine_height(x: f64) -> f64 {
+    // u = x / 4 + 1/2 over the 4-unit rectangle.
+    0.5 + A * (2.0 * PI * K * (x / 4.0 + 0.5)).sin()
+}
+
+fn sine_scene(radius: f64) -> Scene {
+    let width = 2049;
+    let samples: Vec<f32> = (0..2)
+        .flat_map(|_| {
+            (0..width).map(|i| sine_height(-2.0 + 4.0 * i as f64 / (width - 1) as f64) as f32)
+        })
+        .collect();
+    height_field_scene(width, 2, samples, radius)
+}
+
+/// The free fraction of the tangent sphere at the surface point above `x0`, integrated
+/// independently of every estimator: a 120³ midpoint grid over the sphere's bounding cube,
+/// counting the points inside the sphere that lie above the true sine surface.
+fn sine_volume_integral(x0: f64, radius: f64) -> f64 {
+    let r = radius / 2.0;
+    let slope = A * 2.0 * PI * K / 4.0 * (2.0 * PI * K * (x0 / 4.0 + 0.5)).cos();
+    let n = DVec3::new(-slope, 1.0, 0.0).normalize();
+    let c = DVec3::new(x0, sine_height(x0), 0.0) + n * r;
+    let side = 120;
+    let (mut inside, mut free) = (0u64, 0u64);
+    for k in 0..side {
+        for j in 0..side {
+            for i in 0..side {
+                let t = |m: usize| -r + (2.0 * m as f64 + 1.0) * r / side as f64;
+                let p = c + DVec3::new(t(i), t(j), t(k));
+                if (p - c).length_squared() <= r * r {
+                    inside += 1;
+                    if p.y >= sine_height(p.x) {
+                        free += 1;
+                    }
+                }
+            }
+        }
+    }
+    free as f64 / inside as f64
+}
+
+/// On the sine field, pipes along the up axis read every crossing exactly (a vertical line
+/// crosses a height field once), so with a dense disk the estimator matches the volume
+/// integral to the grid's resolution: 0.004 covers the 120³ grid's count error (measured
+/// against 200³: within 0.001) plus the dense disk's 60×60 cells (0.002, analytic.rs). The
+/// exact reference (f64, bracketed chord roots) agrees to the notes' 0.002 plus the grid's.
+#[test]
+fn sine_height_field_matches_an_independent_integral() {
+    let radius = 1.5;
+    let scene = sine_scene(radius);
+    // The period is 4/3: a valley floor at x = -1, its flanks, and a crest at x = -1/3.
+    for x0 in [-1.0, -0.9, -0.75, -0.6, -1.0 / 3.0] {
+        let y0 = sine_height(x0);
+        let slope = A * 2.0 * PI * K / 4.0 * (2.0 * PI * K * (x0 / 4.0 + 0.5)).cos();
+        let n = DVec3::new(-slope, 1.0, 0.0).normalize();
+        let x = DVec3::new(x0, y0, 0.0);
+        let integral = sine_volume_integral(x0, radius);
+        let up = ao_dense(&scene, AoMethod::Volumetric, Axis::Up, x, n);
+        let exact = common::ao(&scene, AoMethod::Exact, x, n, 16);
+        eprintln!("x0 {x0}: integral {integral:.4} up {up:.4} exact {exact:.4}");
+        assert!(
+            (up - integral).abs() < 0.004,
+            "x0 = {x0}: pipes {up} vs {integral}"
+        );
+        assert!(
+            (exact - integral).abs() < 0.004,
+            "x0 = {x0}: exact {exact} vs {integral}"
+        );
+    }
+}
+
+/// The estimator's direct read is a separate factor of the product: a ball on a flat height
+/// field darkens it as it darkens a plane (analytic case 2 of the notes).
+#[test]
+fn ball_on_flat_height_field_is_the_lens_case() {
+    let mut scene = height_field_scene(3, 3, vec![0.0; 9], 1.0);
+    let ball = sdf_vao::parse(
+        "b.toml",
+        "[camera]\nposition = [0.0, 3.0, 4.0]\nlook_at = [0.0, 0.0, 0.0]\n[[object]]\ntype = \"sphere\"\ncenter = [0.0, 0.5, 0.0]\nradius = 0.5\n",
+    )
+    .unwrap();
+    scene.objects.extend(ball.objects);
+    let x = DVec3::new(0.3, 0.0, 0.0);
+    let exact = common::ball_exact(1.0, 0.5, 0.3);
+    let reference = common::ao(&scene, AoMethod::Exact, x, DVec3::Y, 16);
+    assert!((reference - exact).abs() < 0.002, "{reference} vs {exact}");
+    // Pipes along the up axis are the normal axis here: the sphere's factor has the notes'
+    // lens bias (0.316 for the normal axis with a dense disk), the height field adds nothing.
+    let up = ao_dense(&scene, AoMethod::Volumetric, Axis::Up, x, DVec3::Y);
+    let normal = ao_dense(&scene, AoMethod::Volumetric, Axis::Normal, x, DVec3::Y);
+    assert!((up - normal).abs() < 1e-6, "{up} {normal}");
+    assert!((up - 0.316).abs() < 0.003, "{up}");
+}
+
+/// The GPU reads the same heights: its AO matches the CPU mirror on the terrain scene
+/// (checked with the others in tests/gpu.rs) and at points, through the probe pass.
+#[test]
+fn gpu_height_field_factor_matches_cpu() {
+    let mut renderers = common::gpu_renderers("height fields");
+    if renderers.is_empty() {
+        return;
+    }
+    let scene = sine_scene(1.0);
+    let mut settings = scene.ao.clone();
+    settings.axis = Axis::Up;
+    let params = AoParams::new(&settings);
+    let points: Vec<sdf_vao::ao::AoPoint> = (0..32)
+        .map(|i| {
+            let x0 = -1.5 + 3.0 * i as f64 / 31.0;
+            let slope = A * 2.0 * PI * K / 4.0 * (2.0 * PI * K * (x0 / 4.0 + 0.5)).cos();
+            sdf_vao::ao::AoPoint {
+                position: DVec3::new(x0, sine_height(x0), 0.1),
+                normal: DVec3::new(-slope, 1.0, 0.0).normalize(),
+                view: DVec3::new(0.0, -0.6, -0.8),
+                rotation: [1.0, 0.0],
+            }
+        })
+        .collect();
+    let cpu = sdf_vao::cpu::ao_at_points(&scene, &params, &points);
+    for (backend, r) in renderers.iter_mut() {
+        let gpu = pollster::block_on(r.ao_at_points("sine", &scene, &params, &points)).unwrap();
+        for (i, (g, c)) in gpu.iter().zip(&cpu).enumerate() {
+            // 2/255, the GPU issue's tolerance.
+            assert!(
+                (g - c).abs() <= 2.0 / 255.0,
+                "{backend} point {i}: {g} vs {c}"
+            );
+        }
+    }
+}
