@@ -19,6 +19,7 @@ pub mod ao;
 pub mod codegen;
 pub mod cpu;
 pub mod dual;
+pub mod environment;
 pub mod files;
 pub mod frame;
 pub mod gpu;

@@ -1,5 +1,7 @@
-// The AO pass: reads the G-buffer and writes the raw AO term (f32 bits, see raymarch.wgsl). The scene's generated code
-// supplies ao_estimate(x, normal, view, rotation), which calls the chosen estimator.
+// The AO pass: reads the G-buffer and writes the raw AO term and the bent normal (f32 bits, see
+// raymarch.wgsl): x = AO, yzw = the average open direction (the normal where the estimator has
+// none). The scene's generated code supplies ao_estimate(x, normal, view, rotation) -> vec4,
+// which calls the chosen estimator.
 
 @group(0) @binding(1) var<storage, read> samples: array<vec4<f32>>;
 @group(0) @binding(2) var gbuf_position: texture_2d<u32>;
@@ -19,15 +21,15 @@ fn fs_ao(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
     // Lanes outside the target (llvmpipe shades whole 4x4 blocks) return before any estimator
     // runs: see fs_ao_points.
     if f32(pixel.x) >= params.size.x || f32(pixel.y) >= params.size.y {
-        return vec4<u32>(bitcast<u32>(1.0));
+        return bitcast<vec4<u32>>(vec4<f32>(1.0, 0.0, 0.0, 0.0));
     }
     let pd = gbuffer_load(gbuf_position, pixel);
     if pd.w < 0.0 {
-        return vec4<u32>(bitcast<u32>(1.0));
+        return bitcast<vec4<u32>>(vec4<f32>(1.0, 0.0, 0.0, 0.0));
     }
     let n = gbuffer_load(gbuf_normal, pixel).xyz;
     let view = normalize(pd.xyz - params.camera_position.xyz);
-    return vec4<u32>(bitcast<u32>(ao_estimate(pd.xyz, n, view, rotation_at(pixel))));
+    return bitcast<vec4<u32>>(ao_estimate(pd.xyz, n, view, rotation_at(pixel)));
 }
 
 // The probe: AO at given points instead of G-buffer pixels, one point per pixel of a 1-row
@@ -53,6 +55,6 @@ fn fs_ao_points(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
         return vec4<u32>(0u);
     }
     let p = probe_points[index];
-    let ao = ao_estimate(p.position.xyz, p.normal.xyz, p.view.xyz, p.rotation.xy);
+    let ao = ao_estimate(p.position.xyz, p.normal.xyz, p.view.xyz, p.rotation.xy).x;
     return vec4<u32>(bitcast<u32>(ao));
 }

@@ -23,13 +23,18 @@ fn newton_crossing(q: vec3<f32>, fq: f32, g: f32, axis: vec3<f32>) -> f32 {
     return z;
 }
 
-fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec2<f32>) -> f32 {
+// V(x) and the bent normal: the direction from x to the free volume's centroid, estimated as
+// N r plus how far the free parts' centroid lies from the chords' centroid (so an open point
+// gets exactly N, whatever the sample set's asymmetry).
+fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec2<f32>) -> vec4<f32> {
     let radius = params.ao.x;
     let r = 0.5 * radius;
     let tangent_sphere_centre = x + normal * r;
     let frame = tangent_frame(axis);
     var free = 0.0;
     var chords = 0.0;
+    var free_moment = vec3<f32>(0.0);
+    var chord_moment = vec3<f32>(0.0);
     let n = params.counts.y;
     for (var i = 0u; i < n; i++) {
         let d = samples[i].xy;
@@ -49,8 +54,18 @@ fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec
         }
         // The free set is the intersection of every factor's: so is its part of the chord.
         let others = height_fields_free(q, axis, h, difference_step(q));
-        free += max(min(part.y, others.y) - max(part.x, others.x), 0.0);
+        let lo = max(part.x, others.x);
+        let hi = min(part.y, others.y);
+        let free_part = max(hi - lo, 0.0);
+        free += free_part;
         chords += 2.0 * h;
+        let offset = q - tangent_sphere_centre;
+        free_moment += (offset + axis * (0.5 * (lo + hi))) * free_part;
+        chord_moment += offset * (2.0 * h);
     }
-    return pipe_openness(free, chords, n);
+    var bent = normal * r;
+    if free > 0.0 && chords > 0.0 {
+        bent += free_moment / free - chord_moment / chords;
+    }
+    return vec4<f32>(pipe_openness(free, chords, n), normalize(bent));
 }

@@ -33,6 +33,11 @@ struct Params {
     sun_color: vec4<f32>,
     // xy: (cos, sin) of the 16 interleaving rotations.
     rotations: array<vec4<f32>, 16>,
+    // x, y: the environment map's kept size; z: 1 if there is one; w: 1 to light by the bent
+    // normal.
+    environment: vec4<f32>,
+    // rgb: irradiance over pi per SH basis function (src/environment.rs).
+    environment_sh: array<vec4<f32>, 9>,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;

@@ -1,5 +1,5 @@
-// The 4x4 depth-aware box filter of interleaved sampling (Section 3.3).
-// CPU twin: `src/cpu/interleave.rs`.
+// The 4x4 depth-aware box filter of interleaved sampling (Section 3.3), of the AO term and the
+// bent normal alike. CPU twin: `src/cpu/interleave.rs`.
 
 // Textures hold f32 bits in uints, as the G-buffer does (raymarch.wgsl).
 @group(0) @binding(2) var gbuf_position: texture_2d<u32>;
@@ -17,7 +17,7 @@ fn fs_interleave(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
     if d0 < 0.0 {
         return textureLoad(ao_raw, pixel, 0);
     }
-    var sum = 0.0;
+    var sum = vec4<f32>(0.0);
     var count = 0.0;
     for (var dy = -2; dy < 2; dy++) {
         for (var dx = -2; dx < 2; dx++) {
@@ -27,7 +27,7 @@ fn fs_interleave(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
             }
             let d = depth_at(q);
             if d >= 0.0 && abs(d - d0) <= params.ao.w {
-                sum += bitcast<f32>(textureLoad(ao_raw, q, 0).x);
+                sum += bitcast<vec4<f32>>(textureLoad(ao_raw, q, 0));
                 count += 1.0;
             }
         }
@@ -35,5 +35,5 @@ fn fs_interleave(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
     if count == 0.0 {
         return textureLoad(ao_raw, pixel, 0);
     }
-    return vec4<u32>(bitcast<u32>(sum / count));
+    return bitcast<vec4<u32>>(sum / count);
 }

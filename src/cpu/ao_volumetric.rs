@@ -85,12 +85,28 @@ pub fn ao_volumetric(
     radius: f32,
     pipes: &Pipes,
 ) -> f32 {
+    ao_volumetric_bent(f, x, normal, axis, radius, pipes).0
+}
+
+/// [`ao_volumetric`] and the bent normal: the direction from x to the free volume's centroid,
+/// estimated as N r plus how far the free parts' centroid lies from the chords' centroid, so
+/// that an open point gets exactly N whatever the sample set's asymmetry.
+pub fn ao_volumetric_bent(
+    f: &impl Fn(Vec3) -> f32,
+    x: Vec3,
+    normal: Vec3,
+    axis: Vec3,
+    radius: f32,
+    pipes: &Pipes,
+) -> (f32, Vec3) {
     let r = 0.5 * radius;
     let tangent_sphere_centre = x + normal * r;
     let (u, v) = tangent_frame(axis);
     let [c, s] = pipes.rotation;
     let mut free = 0.0f32;
     let mut chords = 0.0f32;
+    let mut free_moment = Vec3::ZERO;
+    let mut chord_moment = Vec3::ZERO;
     for &[dx, dy] in pipes.disk {
         let px = c * dx - s * dy;
         let py = s * dx + c * dy;
@@ -110,10 +126,21 @@ pub fn ao_volumetric(
             lo = lo.max(l);
             hi = hi.min(u);
         }
-        free += (hi - lo).max(0.0);
+        let free_part = (hi - lo).max(0.0);
+        free += free_part;
         chords += 2.0 * h;
+        let offset = q - tangent_sphere_centre;
+        free_moment += (offset + axis * (0.5 * (lo + hi))) * free_part;
+        chord_moment += offset * (2.0 * h);
     }
-    pipe_openness(free, chords, pipes.disk.len(), radius, pipes.normalization)
+    let mut bent = normal * r;
+    if free > 0.0 && chords > 0.0 {
+        bent += free_moment / free - chord_moment / chords;
+    }
+    (
+        pipe_openness(free, chords, pipes.disk.len(), radius, pipes.normalization),
+        bent.normalize(),
+    )
 }
 
 /// The difference step at p: at least `derivative_step_per_distance` times its distance from the

@@ -31,7 +31,7 @@ pub use ao_crytek::ao_crytek;
 pub use ao_exact::ao_exact;
 pub use ao_normal_march::ao_normal_march;
 pub use ao_raytraced::ao_raytraced;
-pub use ao_volumetric::{Pipes, ao_volumetric, pipe_free_length};
+pub use ao_volumetric::{Pipes, ao_volumetric, ao_volumetric_bent, pipe_free_length};
 pub use ao_zbuffer::ao_zbuffer;
 pub use depth_buffer::DepthBuffer;
 pub use raymarch::StepPolicy;
@@ -176,9 +176,22 @@ pub fn ao_at_with(
     view: Vec3,
     rotation: [f32; 2],
 ) -> f32 {
+    ao_and_bent_normal_at(fields, params, x, normal, view, rotation).0
+}
+
+/// [`ao_at_with`] and the bent normal, the average open direction: the volumetric estimator's
+/// (`ao_volumetric_bent`), the surface normal for the other methods.
+pub fn ao_and_bent_normal_at(
+    fields: &Fields,
+    params: &AoParams,
+    x: Vec3,
+    normal: Vec3,
+    view: Vec3,
+    rotation: [f32; 2],
+) -> (f32, Vec3) {
     let f32_field = |p: Vec3| fields.f32(p);
     let f64_field = |p: DVec3| fields.f64(p);
-    match params.method {
+    let ao = match params.method {
         AoMethod::Volumetric => {
             let axis = match params.axis {
                 Axis::Normal => normal,
@@ -194,7 +207,7 @@ pub fn ao_at_with(
             if fields.has_height_fields() {
                 pipes.other_factors = Some(&others);
             }
-            ao_volumetric(&implicit, x, normal, axis, params.radius, &pipes)
+            return ao_volumetric_bent(&implicit, x, normal, axis, params.radius, &pipes);
         }
         AoMethod::Containment => ao_containment(
             &f32_field,
@@ -223,7 +236,8 @@ pub fn ao_at_with(
         // A screen-space method reads a whole frame's depth buffer and has no value at an
         // isolated point: `render` computes it in its AO pass. Here nothing occludes.
         AoMethod::Crytek | AoMethod::ZBuffer | AoMethod::None => 1.0,
-    }
+    };
+    (ao, normal)
 }
 
 /// The AO of `params.method` at each point, in camera-relative coordinates as the renderer
@@ -322,41 +336,51 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
 
     // Pass 2: the AO term, counting the SDF evaluations of each tile.
     let occluders = Occluders::split(&scene.objects);
-    let ao_tiles: Vec<(Vec<(usize, f32)>, u64)> = tiles(w, h)
+    // Per tile: (pixel, AO, bent normal) and the tile's SDF evaluations.
+    type AoTile = (Vec<(usize, f32, Vec3)>, u64);
+    let ao_tiles: Vec<AoTile> = tiles(w, h)
         .par_iter()
         .map(|&(x0, y0)| {
             let evals = std::cell::Cell::new(0u64);
             let fields = Fields::new(&scene.objects, &occluders, Some(&evals));
-            let out: Vec<(usize, f32)> = tile_pixels(x0, y0, w, h)
+            let out: Vec<(usize, f32, Vec3)> = tile_pixels(x0, y0, w, h)
                 .map(|(x, y)| {
                     let i = (y * w + x) as usize;
                     let s = &gbuffer[i];
                     if !s.depth.is_finite() {
-                        return (i, 1.0);
+                        return (i, 1.0, Vec3::ZERO);
                     }
                     // As the GPU's AO pass does: the view ray to the projected point.
                     let view = (s.position - scene.camera.position.as_vec3()).normalize();
                     let rotation = params.rotation_at(x, y);
-                    let ao = match params.method {
-                        AoMethod::Crytek => ao_crytek(
-                            &depth_buffer,
-                            s.position,
-                            view,
-                            params.radius,
-                            &params.samples.ball,
-                            rotation,
-                        ),
-                        AoMethod::ZBuffer => ao_zbuffer(
-                            &depth_buffer,
-                            s.position,
+                    let (ao, bent) = match params.method {
+                        AoMethod::Crytek => (
+                            ao_crytek(
+                                &depth_buffer,
+                                s.position,
+                                view,
+                                params.radius,
+                                &params.samples.ball,
+                                rotation,
+                            ),
                             s.normal,
-                            view,
-                            params.radius,
-                            &Pipes::new(&params, &params.samples.disk, rotation),
                         ),
-                        _ => ao_at_with(&fields, &params, s.position, s.normal, view, rotation),
+                        AoMethod::ZBuffer => (
+                            ao_zbuffer(
+                                &depth_buffer,
+                                s.position,
+                                s.normal,
+                                view,
+                                params.radius,
+                                &Pipes::new(&params, &params.samples.disk, rotation),
+                            ),
+                            s.normal,
+                        ),
+                        _ => ao_and_bent_normal_at(
+                            &fields, &params, s.position, s.normal, view, rotation,
+                        ),
                     };
-                    (i, ao)
+                    (i, ao, bent)
                 })
                 .collect();
             progress(out.len() as u64);
@@ -364,11 +388,13 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
         })
         .collect();
     let mut raw_ao = vec![1.0f32; (w * h) as usize];
+    let mut raw_bent = vec![[0.0f32; 3]; (w * h) as usize];
     let mut sdf_evals = 0u64;
     for (values, evals) in ao_tiles {
         sdf_evals += evals;
-        for (i, a) in values {
+        for (i, a, b) in values {
             raw_ao[i] = a;
+            raw_bent[i] = b.to_array();
         }
     }
 
@@ -384,10 +410,17 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     };
     non_finite.ao = crate::frame::count_non_finite(&raw_ao);
     let filtered = params.interleave;
-    let ao = if filtered {
-        interleave::interleave_filter(&raw_ao, &depth, w, h, params.filter_depth_limit)
+    let filter = |values: &[f32]| {
+        interleave::interleave_filter(values, &depth, w, h, params.filter_depth_limit)
+    };
+    let (ao, bent) = if filtered {
+        // The bent normal is filtered channel by channel with the same neighbours.
+        let channel = |c: usize| filter(&raw_bent.iter().map(|b| b[c]).collect::<Vec<f32>>());
+        let (bx, by, bz) = (channel(0), channel(1), channel(2));
+        let bent: Vec<[f32; 3]> = (0..raw_bent.len()).map(|i| [bx[i], by[i], bz[i]]).collect();
+        (filter(&raw_ao), bent)
     } else {
-        raw_ao
+        (raw_ao, raw_bent)
     };
     if filtered {
         non_finite.interleave = crate::frame::count_non_finite(&ao);
@@ -395,10 +428,13 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
 
     let color: Vec<[f32; 3]> = gbuffer
         .par_iter()
-        .zip(ao.par_iter())
-        .map(|(s, &ao)| {
+        .zip(ao.par_iter().zip(bent.par_iter()))
+        .enumerate()
+        .map(|(i, (s, (&ao, bent)))| {
             if !s.depth.is_finite() {
-                return scene.lighting.sky;
+                let (x, y) = (i as u32 % w, i as u32 / w);
+                let dir = raymarch::camera_ray(&scene.camera, w, h, x, y).1;
+                return shade::background(&scene.lighting, dir);
             }
             let visibility = match &scene.lighting.sun {
                 Some(sun) => raymarch::sun_visibility(
@@ -410,7 +446,14 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
                 ),
                 None => 1.0,
             };
-            shade::shade(s.albedo, s.normal, ao, &scene.lighting, visibility)
+            shade::shade(
+                s.albedo,
+                s.normal,
+                ao,
+                &scene.lighting,
+                visibility,
+                Vec3::from(*bent),
+            )
         })
         .collect();
     non_finite.shade = crate::frame::count_non_finite(color.iter().flatten());

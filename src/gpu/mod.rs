@@ -94,7 +94,7 @@ impl GpuContext {
         } else {
             wgpu::Features::empty()
         };
-        for format in [GBUFFER_FORMAT, AO_FORMAT] {
+        for format in [GBUFFER_FORMAT, AO_FORMAT, POINT_FORMAT] {
             let usages = adapter.get_texture_format_features(format).allowed_usages;
             if !usages.contains(wgpu::TextureUsages::RENDER_ATTACHMENT) {
                 return Err(GpuError::Unsupported(format!(
@@ -171,7 +171,10 @@ pub enum TimingSource {
 /// f32 values travel as their bits in uint targets: exact, and renderable on GL and WebGPU,
 /// which cannot render to float32 formats.
 const GBUFFER_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
-const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+/// The AO pass's target: x = AO, yzw = the bent normal.
+const AO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
+/// The probe's target: the AO only.
+const POINT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 
 /// Bindings of each stage, as declared in its WGSL file.
 fn stage_bindings(stage: Stage) -> &'static [(u32, Binding)] {
@@ -194,6 +197,7 @@ fn stage_bindings(stage: Stage) -> &'static [(u32, Binding)] {
             (6, Texture),
             (7, Texture),
             (10, Storage),
+            (11, Storage),
         ],
         Stage::AoPoints => &[
             (0, Uniform),
@@ -215,7 +219,8 @@ enum Binding {
 fn stage_targets(stage: Stage) -> &'static [wgpu::TextureFormat] {
     match stage {
         Stage::Raymarch => &[GBUFFER_FORMAT, GBUFFER_FORMAT, GBUFFER_FORMAT],
-        Stage::Ao | Stage::Interleave | Stage::AoPoints => &[AO_FORMAT],
+        Stage::Ao | Stage::Interleave => &[AO_FORMAT],
+        Stage::AoPoints => &[POINT_FORMAT],
         Stage::Shade => &[GBUFFER_FORMAT],
     }
 }
@@ -475,7 +480,7 @@ impl GpuRenderer {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: AO_FORMAT,
+            format: POINT_FORMAT,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
@@ -627,12 +632,19 @@ impl GpuRenderer {
             bytemuck::cast_slice(&codegen::height_buffer(scene)),
             wgpu::BufferUsages::STORAGE,
         );
+        let environment = buffer_init(
+            device,
+            "environment",
+            bytemuck::cast_slice(&params::environment_buffer(scene)),
+            wgpu::BufferUsages::STORAGE,
+        );
         let resources = |binding: u32| -> wgpu::BindingResource {
             match binding {
                 0 => uniform.as_entire_binding(),
                 1 => samples.as_entire_binding(),
                 4 => rays.as_entire_binding(),
                 10 => heights.as_entire_binding(),
+                11 => environment.as_entire_binding(),
                 _ => unreachable!("textures are bound through views"),
             }
         };
@@ -738,8 +750,8 @@ impl GpuRenderer {
         let readbacks = read_back.then(|| {
             [
                 (&t.color, 16u32),
-                (&t.ao_final, 4),
-                (&t.ao_raw, 4),
+                (&t.ao_final, 16),
+                (&t.ao_raw, 16),
                 (&t.position, 16),
                 (&t.normal, 16),
                 (&t.albedo, 16),
@@ -773,9 +785,9 @@ impl GpuRenderer {
             Some([color, ao_final, ao_raw, position, normal, albedo]) => {
                 let ctx = &self.context;
                 let color = unpad(&map_read(ctx, &color.0).await?, w, h, 16, color.1);
-                let raw = unpad(&map_read(ctx, &ao_raw.0).await?, w, h, 4, ao_raw.1);
+                let raw = unpad(&map_read(ctx, &ao_raw.0).await?, w, h, 16, ao_raw.1);
                 let ao_bytes = if filtered {
-                    unpad(&map_read(ctx, &ao_final.0).await?, w, h, 4, ao_final.1)
+                    unpad(&map_read(ctx, &ao_final.0).await?, w, h, 16, ao_final.1)
                 } else {
                     raw.clone()
                 };
@@ -784,8 +796,13 @@ impl GpuRenderer {
                 let albedo = unpad(&map_read(ctx, &albedo.0).await?, w, h, 16, albedo.1);
                 // Copied into typed vectors: a Vec<u8> need not be aligned for f32.
                 let color: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&color);
-                let ao_values: Vec<f32> = bytemuck::pod_collect_to_vec(&ao_bytes);
-                let raw: Vec<f32> = bytemuck::pod_collect_to_vec(&raw);
+                // The AO is each texel's first channel; the bent normal stays on the GPU.
+                let first = |bytes: &[u8]| -> Vec<f32> {
+                    let texels: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(bytes);
+                    texels.iter().map(|t| t[0]).collect()
+                };
+                let ao_values: Vec<f32> = first(&ao_bytes);
+                let raw: Vec<f32> = first(&raw);
                 let pos: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&pos);
                 let normal: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&normal);
                 let albedo: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&albedo);

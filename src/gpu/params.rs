@@ -28,6 +28,8 @@ pub struct GpuParams {
     pub sun_direction: [f32; 4],
     pub sun_color: [f32; 4],
     pub rotations: [[f32; 4]; 16],
+    pub environment: [f32; 4],
+    pub environment_sh: [[f32; 4]; 9],
 }
 
 fn v4(v: glam::DVec3, w: f32) -> [f32; 4] {
@@ -126,6 +128,19 @@ impl GpuParams {
             sun_direction,
             sun_color,
             rotations,
+            environment: match &scene.lighting.environment {
+                Some(env) => [
+                    env.width as f32,
+                    env.height as f32,
+                    1.0,
+                    if scene.lighting.bent_normal { 1.0 } else { 0.0 },
+                ],
+                None => [0.0; 4],
+            },
+            environment_sh: match &scene.lighting.environment {
+                Some(env) => env.sh.map(|c| [c[0], c[1], c[2], 0.0]),
+                None => [[0.0; 4]; 9],
+            },
         }
     }
 }
@@ -141,6 +156,15 @@ pub fn sample_buffer(ao: &AoParams) -> Vec<[f32; 4]> {
         .map(|(d, &r)| [d[0], d[1], r, 0.0]);
     let ball = ao.samples.ball.iter().map(|b| [b[0], b[1], b[2], 0.0]);
     disk.chain(ball).collect()
+}
+
+/// The `environment` buffer: the kept environment map's linear radiance, (r, g, b, 0) per
+/// pixel, or one black pixel when there is none (a binding cannot be empty).
+pub fn environment_buffer(scene: &Scene) -> Vec<[f32; 4]> {
+    match &scene.lighting.environment {
+        Some(env) => env.pixels.iter().map(|p| [p[0], p[1], p[2], 0.0]).collect(),
+        None => vec![[0.0; 4]],
+    }
 }
 
 /// The `ray_dirs` buffer of the ray-traced estimator: the same Fibonacci disk points as

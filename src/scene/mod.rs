@@ -135,6 +135,12 @@ impl Default for AoSettings {
 pub struct Lighting {
     pub sky: [f32; 3],
     pub sun: Option<Sun>,
+    /// An environment map: it replaces the uniform sky as the sky radiance, and the diffuse
+    /// light becomes albedo × irradiance(N) × AO.
+    pub environment: Option<crate::environment::Environment>,
+    /// Light by the irradiance in the estimator's bent normal (the average open direction)
+    /// instead of the surface normal. Needs an environment.
+    pub bent_normal: bool,
 }
 
 impl Default for Lighting {
@@ -142,6 +148,8 @@ impl Default for Lighting {
         Self {
             sky: [1.0, 1.0, 1.0],
             sun: None,
+            environment: None,
+            bent_normal: false,
         }
     }
 }

@@ -559,7 +559,40 @@ fn ao(t: &Table) -> Result<AoSettings> {
 }
 
 fn lighting(t: &Table) -> Result<Lighting> {
-    t.check_keys(&["sky", "sun"])?;
+    t.check_keys(&[
+        "sky",
+        "sun",
+        "environment",
+        "environment_intensity",
+        "bent_normal",
+    ])?;
+    let intensity = t.positive("environment_intensity")?.map(|i| i.get() as f32);
+    let environment = match t.string("environment")? {
+        None => {
+            if let Some(span) = t.key_span("environment_intensity") {
+                return Err(t.err(span, "`environment_intensity` needs an `environment`"));
+            }
+            None
+        }
+        Some((path, span)) => {
+            let bytes = (t.ctx.assets)(path)
+                .map_err(|e| t.err(span.clone(), format!("cannot read `{path}`: {e}")))?;
+            let env = crate::environment::Environment::decode(&bytes)
+                .map_err(|e| t.err(span, format!("`{path}`: {e}")))?;
+            Some(match intensity {
+                Some(k) => env.scaled(k),
+                None => env,
+            })
+        }
+    };
+    let bent_normal = t.bool("bent_normal")?.unwrap_or(false);
+    if bent_normal && environment.is_none() {
+        let span = t.key_span("bent_normal").unwrap_or(t.span.clone());
+        return Err(t.err(
+            span,
+            "`bent_normal` lights by the environment's irradiance: it needs an `environment`",
+        ));
+    }
     let sun = match t.table("sun")? {
         None => None,
         Some(s) => {
@@ -573,6 +606,8 @@ fn lighting(t: &Table) -> Result<Lighting> {
     Ok(Lighting {
         sky: t.color("sky", 1e4)?.unwrap_or([1.0; 3]),
         sun,
+        environment,
+        bent_normal,
     })
 }
 
