@@ -68,15 +68,35 @@ const LIBRARY: &[LibraryFile] = &[
         needs: &[],
     },
     LibraryFile {
+        name: "heights",
+        source: include_str!("../wgsl/heights.wgsl"),
+        needs: &[],
+    },
+    LibraryFile {
         name: "sdf_heightfield",
         source: include_str!("../wgsl/sdf_heightfield.wgsl"),
-        needs: &["sdf_box"],
+        needs: &["heights", "sdf_box"],
+    },
+    LibraryFile {
+        name: "sdf_displace",
+        source: include_str!("../wgsl/sdf_displace.wgsl"),
+        needs: &["heights"],
     },
     // The dual-number twins, for the analytic derivative only.
     LibraryFile {
+        name: "heights_dual",
+        source: include_str!("../wgsl/heights_dual.wgsl"),
+        needs: &["heights", "dual"],
+    },
+    LibraryFile {
         name: "sdf_heightfield_dual",
         source: include_str!("../wgsl/sdf_heightfield_dual.wgsl"),
-        needs: &["sdf_box_dual", "dual"],
+        needs: &["heights_dual", "sdf_box_dual", "dual"],
+    },
+    LibraryFile {
+        name: "sdf_displace_dual",
+        source: include_str!("../wgsl/sdf_displace_dual.wgsl"),
+        needs: &["heights_dual", "dual"],
     },
     LibraryFile {
         name: "dual",
@@ -141,6 +161,7 @@ const AO_CRYTEK: &str = include_str!("../wgsl/ao_crytek.wgsl");
 const AO_ZBUFFER: &str = include_str!("../wgsl/ao_zbuffer.wgsl");
 const SLOPE_DIFFERENCE: &str = include_str!("../wgsl/slope_difference.wgsl");
 const SLOPE_DUAL: &str = include_str!("../wgsl/slope_dual.wgsl");
+const AO_RELIEF: &str = include_str!("../wgsl/ao_relief.wgsl");
 const AO_HEIGHTFIELD: &str = include_str!("../wgsl/ao_heightfield.wgsl");
 const PIPES: &str = include_str!("../wgsl/pipes.wgsl");
 const DEPTH_BUFFER: &str = include_str!("../wgsl/depth_buffer.wgsl");
@@ -230,9 +251,16 @@ pub fn assemble(scene: &Scene, stage: Stage) -> String {
             AoMethod::Volumetric => {
                 let slope = if dual { SLOPE_DUAL } else { SLOPE_DIFFERENCE };
                 if scene.objects.iter().any(|o| o.is_height_field_factor()) {
-                    &[slope, PIPES, AO_HEIGHTFIELD, AO_VOLUMETRIC, AO_PASS]
+                    &[
+                        slope,
+                        PIPES,
+                        AO_HEIGHTFIELD,
+                        AO_RELIEF,
+                        AO_VOLUMETRIC,
+                        AO_PASS,
+                    ]
                 } else {
-                    &[slope, PIPES, AO_VOLUMETRIC, AO_PASS]
+                    &[slope, PIPES, AO_RELIEF, AO_VOLUMETRIC, AO_PASS]
                 }
             }
             AoMethod::Containment => &[AO_CONTAINMENT, AO_PASS],
@@ -306,6 +334,9 @@ fn library_used(objects: &[Object], dual: bool) -> Vec<&'static str> {
         };
         if o.repeat.is_some() {
             add("sdf_repeat");
+        }
+        if o.displace.is_some() {
+            add("sdf_displace");
         }
         match &o.shape {
             Shape::Plane { .. } => add("sdf_plane"),
@@ -389,15 +420,29 @@ fn heightfield_args(hf: &crate::scene::Heightfield, offset: u32) -> String {
     )
 }
 
-/// The `heights` storage buffer: every height field's samples, in the order the generated
-/// code addresses them (depth first, children in order), or one 0 when there are none (a
-/// binding cannot be empty).
+/// The arguments after the point of `relief_height` for `dp`, whose samples start at `offset`.
+fn displace_args(dp: &crate::scene::Displace, offset: u32) -> String {
+    format!(
+        "{}, {}, {offset}u, vec2<u32>({}u, {}u)",
+        lit(dp.amplitude.get()),
+        lit(dp.tile.get()),
+        dp.map.width,
+        dp.map.height
+    )
+}
+
+/// The `heights` storage buffer: every height map's samples (height fields, then each
+/// object's displacement), in the order the generated code addresses them (children before
+/// their parent, in order), or one 0 when there are none (a binding cannot be empty).
 pub fn height_buffer(scene: &Scene) -> Vec<f32> {
     fn visit(o: &Object, out: &mut Vec<f32>) {
         match &o.shape {
             Shape::Csg { children, .. } => children.iter().for_each(|c| visit(c, out)),
             Shape::Heightfield(hf) => out.extend_from_slice(&hf.map.samples),
             _ => {}
+        }
+        if let Some(dp) = &o.displace {
+            out.extend_from_slice(&dp.map.samples);
         }
     }
     let mut out = Vec::new();
@@ -448,37 +493,92 @@ fn scene_part(scene: &Scene, dual: bool, volumetric: bool) -> String {
 /// top-level objects it steps by Taylor, and `height_fields_free`, the part of a pipe's chord
 /// that its height-field factors leave (the CPU twin splits them in `cpu::Occluders`).
 fn volumetric_factors(scene: &Scene, top: &[usize], generator: &Generator, dual: bool) -> String {
+    let relief = scene.ao.relief_occlusion && scene.objects.iter().any(|o| o.is_relief_factor());
+    // Top-level index i is relief id i + 1 (0: none), as `cpu::ao_relief::relief_at` finds it.
     let (factors, implicit): (Vec<_>, Vec<_>) = scene
         .objects
         .iter()
         .zip(top)
-        .partition(|(o, _)| o.is_height_field_factor());
+        .enumerate()
+        .map(|(i, (o, id))| (i, o, id))
+        .partition(|(_, o, _)| o.is_height_field_factor());
+    let factors: Vec<(&Object, &usize)> = factors.into_iter().map(|(_, o, id)| (o, id)).collect();
+    // One term of map_implicit: the object, or its base where it is the shaded relief.
+    let term = |i: usize, o: &Object, id: usize, suffix: &str, arg: &str, min: &str| -> String {
+        if relief && o.is_relief_factor() {
+            format!(
+                "    if relief_own == {}u {{\n        d = {min}(d, obj_{id}_base{suffix}({arg}));\n    }} else {{\n        d = {min}(d, obj_{id}{suffix}({arg}));\n    }}\n",
+                i + 1
+            )
+        } else {
+            format!("    d = {min}(d, obj_{id}{suffix}({arg}));\n")
+        }
+    };
     let mut out = String::from(
-        "\n// The objects the volumetric estimator steps by Taylor (cpu::Occluders).\nfn map_implicit(p: vec3<f32>) -> f32 {\n",
+        "\n// The objects the volumetric estimator steps by Taylor (cpu::Occluders); the shaded\n// relief object (relief_own, ao_relief.wgsl) by its base.\nfn map_implicit(p: vec3<f32>) -> f32 {\n",
     );
-    match implicit.split_first() {
-        None => out.push_str("    return 3.0e38;\n}\n"),
-        Some(((_, first), rest)) => {
-            let _ = writeln!(out, "    var d = obj_{first}(p);");
-            for (_, id) in rest {
-                let _ = writeln!(out, "    d = min(d, obj_{id}(p));");
+    if implicit.is_empty() {
+        out.push_str("    return 3.0e38;\n}\n");
+    } else {
+        out.push_str("    var d = 3.0e38;\n");
+        for (i, o, id) in &implicit {
+            out.push_str(&term(*i, o, **id, "", "p", "min"));
+        }
+        out.push_str("    return d;\n}\n");
+    }
+    if dual {
+        out.push_str("\n// map_implicit and its derivative along `axis`, on dual numbers (dual.wgsl).\nfn map_implicit_dual(p: vec3<f32>, axis: vec3<f32>) -> vec2<f32> {\n    let q = Dual3(p, axis);\n");
+        if implicit.is_empty() {
+            out.push_str("    return vec2<f32>(3.0e38, 0.0);\n}\n");
+        } else {
+            out.push_str("    var d = vec2<f32>(3.0e38, 0.0);\n");
+            for (i, o, id) in &implicit {
+                out.push_str(&term(*i, o, **id, "_dual", "q", "d_min"));
             }
             out.push_str("    return d;\n}\n");
         }
     }
-    if dual {
-        out.push_str("\n// map_implicit and its derivative along `axis`, on dual numbers (dual.wgsl).\nfn map_implicit_dual(p: vec3<f32>, axis: vec3<f32>) -> vec2<f32> {\n    let q = Dual3(p, axis);\n");
-        match implicit.split_first() {
-            None => out.push_str("    return vec2<f32>(3.0e38, 0.0);\n}\n"),
-            Some(((_, first), rest)) => {
-                let _ = writeln!(out, "    var d = obj_{first}_dual(q);");
-                for (_, id) in rest {
-                    let _ = writeln!(out, "    d = d_min(d, obj_{id}_dual(q));");
-                }
-                out.push_str("    return d;\n}\n");
+    // The relief dispatch of ao_relief.wgsl.
+    let mut object = String::from(
+        "\n// The relief id at x: the nearest top-level object's, 0 unless it is displaced.\nfn relief_object(x: vec3<f32>) -> u32 {\n",
+    );
+    let mut base = String::from(
+        "\nfn relief_base_distance(id: u32, p: vec3<f32>) -> f32 {\n    switch id {\n",
+    );
+    let mut height =
+        String::from("\nfn relief_height_at(id: u32, p: vec3<f32>) -> f32 {\n    switch id {\n");
+    if relief {
+        for (i, (o, id)) in scene.objects.iter().zip(top).enumerate() {
+            let rid = if o.is_relief_factor() { i + 1 } else { 0 };
+            if i == 0 {
+                let _ = writeln!(object, "    var best = obj_{id}(x);\n    var id = {rid}u;");
+            } else {
+                let _ = writeln!(
+                    object,
+                    "    let d_{i} = obj_{id}(x);\n    if d_{i} < best {{\n        best = d_{i};\n        id = {rid}u;\n    }}"
+                );
+            }
+            if o.is_relief_factor() {
+                let _ = writeln!(
+                    base,
+                    "        case {rid}u: {{\n            return obj_{id}_base(p);\n        }}"
+                );
+                let _ = writeln!(
+                    height,
+                    "        case {rid}u: {{\n            return relief_height_{id}(p);\n        }}"
+                );
             }
         }
+        object.push_str("    return id;\n}\n");
+    } else {
+        object.push_str("    return 0u;\n}\n");
     }
+    for f in [&mut base, &mut height] {
+        f.push_str("        default: {\n            return 0.0;\n        }\n    }\n}\n");
+    }
+    out.push_str(&object);
+    out.push_str(&base);
+    out.push_str(&height);
     let mut body = String::new();
     for (o, id) in &factors {
         let Shape::Heightfield(hf) = &o.shape else {
@@ -576,6 +676,10 @@ impl Generator {
         if let Shape::Heightfield(hf) = &o.shape {
             self.height_offsets.push((id, heights_at));
             self.height_offset += hf.map.width * hf.map.height;
+        }
+        let displace_at = self.height_offset;
+        if let Some(dp) = &o.displace {
+            self.height_offset += dp.map.width * dp.map.height;
         }
         let t = &o.transform;
         let mut local = String::from("    var q = p;\n");
@@ -704,12 +808,30 @@ impl Generator {
         } else {
             String::new()
         };
+        if let Some(dp) = &o.displace {
+            // The base surface (for the relief factor) and the displaced one.
+            let _ = write!(
+                self.out,
+                "fn obj_{id}_base(p: vec3<f32>) -> f32 {{\n{local}    var d = {shape};\n{finish}    return d{scale};\n}}\n\n"
+            );
+            let _ = write!(
+                self.out,
+                "fn relief_height_{id}(p: vec3<f32>) -> f32 {{\n{local}    return relief_height(q, {}){scale};\n}}\n\n",
+                displace_args(dp, displace_at)
+            );
+            let _ = writeln!(
+                finish,
+                "    d = (d - relief_height(q, {})) * {};",
+                displace_args(dp, displace_at),
+                lit(dp.inv_bound())
+            );
+        }
         let _ = write!(
             self.out,
             "fn obj_{id}(p: vec3<f32>) -> f32 {{\n{local}    var d = {shape};\n{finish}    return d{scale};\n}}\n\n"
         );
         if self.dual {
-            self.object_dual(id, o, &children, heights_at);
+            self.object_dual(id, o, &children, heights_at, displace_at);
         }
         // The surface of a union belongs to its nearest child; of an intersection or a
         // difference, to its first child (as `sdf::scene_material`).
@@ -752,7 +874,14 @@ impl Generator {
 impl Generator {
     /// Emits `obj_N_dual`: object N's distance on dual numbers, the same steps as `obj_N`
     /// with the dual.wgsl operations (`children` are the ids of its CSG children).
-    fn object_dual(&mut self, id: usize, o: &Object, children: &[usize], heights_at: u32) {
+    fn object_dual(
+        &mut self,
+        id: usize,
+        o: &Object,
+        children: &[usize],
+        heights_at: u32,
+        displace_at: u32,
+    ) {
         let t = &o.transform;
         let mut local = String::from("    var q = p;\n");
         if t.translate != glam::DVec3::ZERO {
@@ -879,6 +1008,18 @@ impl Generator {
         } else {
             String::new()
         };
+        if let Some(dp) = &o.displace {
+            let _ = write!(
+                self.out,
+                "fn obj_{id}_base_dual(p: Dual3) -> vec2<f32> {{\n{local}    var d = {shape};\n{finish}    return d{scale};\n}}\n\n"
+            );
+            let _ = writeln!(
+                finish,
+                "    d = (d - relief_height_dual(q, {})) * {};",
+                displace_args(dp, displace_at),
+                lit(dp.inv_bound())
+            );
+        }
         let _ = write!(
             self.out,
             "fn obj_{id}_dual(p: Dual3) -> vec2<f32> {{\n{local}    var d = {shape};\n{finish}    return d{scale};\n}}\n\n"

@@ -90,7 +90,8 @@ impl HeightMap {
         })
     }
 
-    /// Fractal value noise with smoothstep interpolation, normalised to [0, 1].
+    /// Fractal value noise with smoothstep interpolation, stretched to span [0, 1] exactly (so
+    /// that a height field's `height` and a displacement's `amplitude` are peak to valley).
     pub fn fbm(p: &Fbm) -> Self {
         let n = p.resolution.clamp(2, MAX_SIDE);
         let mut samples = Vec::with_capacity((n * n) as usize);
@@ -114,9 +115,13 @@ impl HeightMap {
                     freq *= p.lacunarity;
                     amp *= p.gain;
                 }
-                samples.push((sum / total.max(1e-12)) as f32);
+                samples.push(sum / total.max(1e-12));
             }
         }
+        let lo = samples.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = samples.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let span = if hi > lo { hi - lo } else { 1.0 };
+        let samples: Vec<f32> = samples.iter().map(|s| ((s - lo) / span) as f32).collect();
         Self {
             width: n,
             height: n,
@@ -221,6 +226,11 @@ mod tests {
         let (a, b) = (HeightMap::fbm(&p), HeightMap::fbm(&p));
         assert_eq!(a, b);
         assert!(a.samples.iter().all(|s| (0.0..=1.0).contains(s)));
+        let extremes = (
+            a.samples.iter().copied().fold(1.0f32, f32::min),
+            a.samples.iter().copied().fold(0.0f32, f32::max),
+        );
+        assert_eq!(extremes, (0.0, 1.0), "stretched to span [0, 1]");
         let spread = a.samples.iter().fold(0.0f32, |m, s| m.max(*s))
             - a.samples.iter().fold(1.0f32, |m, s| m.min(*s));
         assert!(spread > 0.2, "noise has relief: {spread}");

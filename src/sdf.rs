@@ -337,21 +337,59 @@ fn to_local<V: Vector>(o: &Object, p: V) -> V {
     }
 }
 
-fn finish<S: Real>(o: &Object, mut d: S) -> S {
+/// The mirrored repeat of u: u for u in [0, 1], then back down to 0 at 2, and so on.
+/// Continuous, with slope ±1, so a height map tiles without seams or a larger slope.
+pub fn mirror_repeat<S: Real>(u: S) -> S {
+    let s = u - S::lit(2.0) * (u * S::lit(0.5)).floor();
+    if s > S::lit(1.0) { S::lit(2.0) - s } else { s }
+}
+
+/// The displacement height `amplitude · H(u, v)` at the local point q, in local units.
+pub fn relief_height<V: Vector>(dp: &crate::scene::Displace, q: V) -> V::S {
+    let tile = V::S::lit(dp.tile.get());
+    let u = mirror_repeat(q.x() / tile);
+    let v = mirror_repeat(q.z() / tile);
+    V::S::lit(dp.amplitude.get()) * dp.map.bilinear(u, v)
+}
+
+fn finish<V: Vector>(o: &Object, q: V, d: V::S) -> V::S {
+    let mut d = finish_base(o, d);
+    if let Some(dp) = &o.displace {
+        d = (d - relief_height(dp, q)) * V::S::lit(dp.inv_bound());
+    }
+    d * V::S::lit(o.transform.scale)
+}
+
+/// The round and shell modifiers, in local units.
+fn finish_base<S: Real>(o: &Object, mut d: S) -> S {
     if let Some(r) = o.round {
         d = d - S::lit(r);
     }
     if let Some(t) = o.shell {
         d = d.abs() - S::lit(t);
     }
-    d * S::lit(o.transform.scale)
+    d
 }
 
 /// Distance to one object in world space: transforms move the point, modifiers act on the
 /// local distance, uniform scale multiplies it back.
+/// The object's displacement height at world point p, in world units (0 without one).
+pub fn object_relief_height<V: Vector>(o: &Object, p: V) -> V::S {
+    match &o.displace {
+        Some(dp) => relief_height(dp, to_local(o, p)) * V::S::lit(o.transform.scale.get()),
+        None => V::S::lit(0.0),
+    }
+}
+
+/// The object's distance without its displacement: the base surface the relief stands on.
+pub fn object_base_distance<V: Vector>(o: &Object, p: V) -> V::S {
+    let q = to_local(o, p);
+    finish_base(o, shape_distance(&o.shape, q)) * V::S::lit(o.transform.scale)
+}
+
 pub fn object_distance<V: Vector>(o: &Object, p: V) -> V::S {
     let q = to_local(o, p);
-    finish(o, shape_distance(&o.shape, q))
+    finish(o, q, shape_distance(&o.shape, q))
 }
 
 fn object_material<V: Vector>(o: &Object, p: V, inherited: [f32; 3]) -> (V::S, [f32; 3]) {
@@ -377,7 +415,7 @@ fn object_material<V: Vector>(o: &Object, p: V, inherited: [f32; 3]) -> (V::S, [
                     children.first().and_then(|c| c.albedo).unwrap_or(albedo)
                 }
             };
-            (finish(o, d), albedo)
+            (finish(o, q, d), albedo)
         }
         _ => (object_distance(o, p), albedo),
     }

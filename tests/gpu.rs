@@ -130,7 +130,13 @@ fn volumetric_knobs_match_cpu_mirror() {
         return;
     }
     use sdf_vao::ao::{Derivative, SampleSetKind};
-    for name in ["sphere_on_plane.toml", "csg.toml", "showcase.toml"] {
+    for name in [
+        "sphere_on_plane.toml",
+        "csg.toml",
+        "showcase.toml",
+        "stones.toml",
+        "terrain.toml",
+    ] {
         let mut scene = common::shipped(name);
         scene.image = sdf_vao::scene::ImageSize::new(80, 60).unwrap();
         for (k, derivative, set) in [

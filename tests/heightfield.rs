@@ -200,3 +200,103 @@ fn gpu_height_field_factor_matches_cpu() {
         }
     }
 }
+
+/// A scene text with a displaced floor (and optionally a displaced ball), relief on or off.
+fn displaced(map: &str, amplitude: f64, ball: bool, relief: bool) -> Scene {
+    let ball = if ball {
+        format!(
+            "[[object]]\ntype = \"sphere\"\ncenter = [0.0, 0.4, 0.0]\nradius = 0.4\ndisplace = {{ {map}, amplitude = {amplitude}, tile = 0.5 }}\n"
+        )
+    } else {
+        String::new()
+    };
+    let text = format!(
+        "[camera]\nposition = [0.0, 1.5, 2.0]\nlook_at = [0.0, 0.2, 0.0]\n[image]\nwidth = 64\nheight = 48\n\
+         [ao]\nradius = 0.4\nsamples = 16\ninterleave = false\nrelief_occlusion = {relief}\n\
+         [[object]]\ntype = \"plane\"\nnormal = [0.0, 1.0, 0.0]\ndisplace = {{ {map}, amplitude = {amplitude}, tile = 1.0 }}\n{ball}"
+    );
+    sdf_vao::parse("displaced.toml", &text).unwrap()
+}
+
+/// A flat displacement map (noise of resolution 2 at one seed is two samples; a constant map
+/// via a 1-octave noise would not be flat, so the map is replaced) raises the floor uniformly:
+/// it stays an open plane, and every estimator gives 1 on it, relief factor on or off.
+#[test]
+fn uniform_displacement_is_still_a_plane() {
+    for relief in [true, false] {
+        let mut scene = displaced("noise = { resolution = 2 }", 0.1, false, relief);
+        if let Some(dp) = scene.objects[0].displace.as_mut() {
+            *dp = sdf_vao::scene::Displace::new(
+                HeightMap {
+                    width: 2,
+                    height: 2,
+                    samples: vec![0.5; 4].into(),
+                },
+                dp.amplitude,
+                dp.tile,
+            );
+        }
+        let frame = sdf_vao::cpu::render(&scene, &|_| {});
+        let worst = (0..frame.ao.len())
+            .filter(|&i| frame.hit(i))
+            .map(|i| (frame.ao[i] - 1.0).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-5, "relief {relief}: {worst}");
+    }
+}
+
+/// The displaced distance is a bound: it changes by no more than the distance between two
+/// points (1-Lipschitz), at 20 000 random pairs around a displaced floor and ball.
+#[test]
+fn displaced_distance_is_a_bound() {
+    let scene = displaced(
+        "noise = { octaves = 4, frequency = 6.0, seed = 3, resolution = 129 }",
+        0.12,
+        true,
+        true,
+    );
+    let mut rng = sdf_vao::samples::SplitMix64(5);
+    let mut r = || rng.next_f64();
+    for _ in 0..20_000 {
+        let p = DVec3::new(r() * 2.0 - 1.0, r() * 0.9 - 0.05, r() * 2.0 - 1.0);
+        let q = p + DVec3::new(r() - 0.5, r() - 0.5, r() - 0.5) * 0.05;
+        let f = |x: DVec3| sdf_vao::sdf::scene_distance(&scene.objects, x);
+        // 1e-9: f64 rounding of the bilinear interpolation.
+        assert!((f(p) - f(q)).abs() <= (p - q).length() + 1e-9, "{p} {q}");
+    }
+}
+
+/// Displaced surfaces occlude themselves in their crevices: with the relief factor the AO of a
+/// rough floor and ball falls below 0.9 in places, as the exact reference's does, while the
+/// floor alone undisplaced is open everywhere; and the relief factor is at least as close to
+/// the reference as stepping the displaced surfaces by Taylor (measured: MAE 0.0432 against
+/// 0.0470; 5% is the margin for that ordering, not for either figure).
+#[test]
+fn displacement_occludes_its_crevices() {
+    let map = "noise = { octaves = 3, frequency = 6.0, seed = 9, resolution = 129 }";
+    let on = displaced(map, 0.3, true, true);
+    let off = displaced(map, 0.3, true, false);
+    let mut exact = on.clone();
+    exact.ao.method = AoMethod::Exact;
+    exact.ao.chords = 32;
+    let render = |s: &Scene| sdf_vao::cpu::render(s, &|_| {});
+    let (a, b, e) = (render(&on), render(&off), render(&exact));
+    let hits: Vec<usize> = (0..a.ao.len()).filter(|&i| a.hit(i) && e.hit(i)).collect();
+    let dark = |f: &sdf_vao::Frame| hits.iter().filter(|&&i| f.ao[i] < 0.9).count();
+    assert!(dark(&e) > 20, "the reference sees crevices: {}", dark(&e));
+    assert!(dark(&a) > 20, "the relief factor sees them: {}", dark(&a));
+    let mae = |f: &sdf_vao::Frame| {
+        hits.iter()
+            .map(|&i| (f.ao[i] - e.ao[i]).abs() as f64)
+            .sum::<f64>()
+            / hits.len() as f64
+    };
+    let (mae_on, mae_off) = (mae(&a), mae(&b));
+    eprintln!("relief factor MAE {mae_on:.4}, Taylor on the displaced surface {mae_off:.4}");
+    assert!(mae_on <= mae_off * 1.05, "{mae_on} vs {mae_off}");
+    let mut flat = on.clone();
+    flat.objects.truncate(1);
+    flat.objects[0].displace = None;
+    let f = render(&flat);
+    assert!(f.ao.iter().all(|&v| (v - 1.0).abs() < 1e-5));
+}

@@ -1,9 +1,6 @@
 // The height-field factor of the volumetric estimator (the product of characteristic
 // functions). CPU twin: `src/cpu/ao_heightfield.rs`. Needs: height_bilinear and
-// sd_heightfield (sdf_heightfield.wgsl), pipe_free_interval (pipes.wgsl).
-
-// |a . up| at or above this: the pipe runs along the height field's up axis.
-const UP_PARALLEL: f32 = 0.9999;
+// sd_heightfield (sdf_heightfield.wgsl), pipe_free_interval and UP_PARALLEL (pipes.wgsl).
 
 // The free part of the chord z in [-h, h] through the local point p along the local unit axis
 // a that the height field leaves, in local units: read from the heights along the up axis,

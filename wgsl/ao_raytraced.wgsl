@@ -42,7 +42,13 @@ fn ao_raytraced(x: vec3<f32>, normal: vec3<f32>) -> f32 {
     let max_t = params.membership.y;
     let offset = 1e-4 * radius;
     let origin = x + normal * offset;
-    let eps = 0.5 * offset;
+    // Half the field at the origin where a bound's short gradient keeps it below the offset.
+    // CPU twin: `ao_raytraced::hit_epsilon`.
+    let f0 = map(origin);
+    var eps = 0.5 * offset;
+    if f0 > 0.0 && f0 < 0.9 * offset {
+        eps = 0.5 * f0;
+    }
     let rays = params.counts.z;
     var sum = 0.0;
     for (var i = 0u; i < rays; i++) {

@@ -2,7 +2,7 @@
 // CPU twin: `src/cpu/ao_volumetric.rs`. Needs: value_and_slope of the scene's implicit part
 // (slope_difference.wgsl or slope_dual.wgsl), height_fields_free (generated: the other factors
 // of the product of characteristic functions, see ao_heightfield.wgsl), the `samples` buffer
-// (ao_pass.wgsl), and pipes.wgsl.
+// (ao_pass.wgsl), pipes.wgsl, and the relief factor (ao_relief.wgsl).
 
 // The crossing refined by params.knobs.x Newton steps from the Taylor estimate. CPU twin:
 // `newton_crossing`.
@@ -31,6 +31,8 @@ fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec
     let r = 0.5 * radius;
     let tangent_sphere_centre = x + normal * r;
     let frame = tangent_frame(axis);
+    let relief = relief_at(x, difference_step(x));
+    relief_own = relief.id;
     var free = 0.0;
     var chords = 0.0;
     var free_moment = vec3<f32>(0.0);
@@ -54,8 +56,9 @@ fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec
         }
         // The free set is the intersection of every factor's: so is its part of the chord.
         let others = height_fields_free(q, axis, h, difference_step(q));
-        let lo = max(part.x, others.x);
-        let hi = min(part.y, others.y);
+        let own = relief_free(relief, q, axis, h, difference_step(q));
+        let lo = max(max(part.x, others.x), own.x);
+        let hi = min(min(part.y, others.y), own.y);
         let free_part = max(hi - lo, 0.0);
         free += free_part;
         chords += 2.0 * h;

@@ -8,6 +8,10 @@ fn free_length_beyond(z_star: f32, g: f32, h: f32) -> f32 {
     return select(h - z, z + h, g < 0.0);
 }
 
+// |a . up| at or above this: a pipe runs along a height field's up axis (or a relief's base
+// normal) and its crossing is read from the heights. CPU twin: `ao_heightfield::UP_PARALLEL`.
+const UP_PARALLEL: f32 = 0.9999;
+
 // The free part (lo, hi) of the chord [-h, h] when the surface crosses it at z_star: below the
 // crossing for g < 0, above it for g > 0.
 fn interval_beyond(z_star: f32, g: f32, h: f32) -> vec2<f32> {

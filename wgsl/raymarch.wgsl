@@ -51,7 +51,20 @@ fn surface_point(p: vec3<f32>, dir: vec3<f32>) -> SurfacePoint {
     if len > 0.0 && len == len && len < 3.0e38 {
         n = g / len;
     }
-    return SurfacePoint(p - n * map(p), n);
+    // A Newton step f / |grad f| where the field is a bound with a short gradient (a displaced
+    // surface's), else f. CPU twin: `raymarch::projection_slope`.
+    var slope = 1.0;
+    if params.size.z > 0.0 && len > 0.0 && len < 0.9 {
+        slope = len;
+    }
+    var x = p - n * (map(p) / slope);
+    if slope < 1.0 {
+        // Two more Newton steps along the same normal (CPU twin: BOUND_PROJECTION_STEPS).
+        for (var i = 0u; i < 2u; i++) {
+            x = x - n * (map(x) / slope);
+        }
+    }
+    return SurfacePoint(x, n);
 }
 
 // 1 if the sun is visible from x along to_sun, else 0.

@@ -27,7 +27,7 @@ pub fn ao_raytraced(
     // on; hits count once closer than half that offset.
     let offset = 1e-4 * radius;
     let origin = x + normal * offset;
-    let hit_eps = 0.5 * offset;
+    let hit_eps = hit_epsilon(f(origin), offset);
     let mut sum = 0.0;
     for i in 0..rays as usize {
         let [dx, dy] = fibonacci_disk(i, rays as usize);
@@ -39,6 +39,18 @@ pub fn ao_raytraced(
 }
 
 /// Distance to the first hit along the ray, or infinity if there is none before `max_t`.
+/// Half the offset; where the field at the ray origin is clearly below the offset (a bound
+/// whose gradient is short, such as a displaced surface's), half the field there, so that the
+/// start is not taken for a hit. GPU twin: the same rule in `wgsl/ao_raytraced.wgsl`.
+pub fn hit_epsilon<S: crate::sdf::Real>(f_origin: S, offset: S) -> S {
+    let half = S::lit(0.5);
+    if f_origin > S::lit(0.0) && f_origin < S::lit(0.9) * offset {
+        half * f_origin
+    } else {
+        half * offset
+    }
+}
+
 fn first_hit(f: &impl Fn(DVec3) -> f64, o: DVec3, dir: DVec3, max_t: f64, eps: f64) -> f64 {
     let mut t = 0.0;
     for _ in 0..MAX_STEPS {

@@ -10,6 +10,7 @@ pub mod ao_exact;
 pub mod ao_heightfield;
 pub mod ao_normal_march;
 pub mod ao_raytraced;
+pub mod ao_relief;
 pub mod ao_volumetric;
 pub mod ao_zbuffer;
 pub mod depth_buffer;
@@ -63,7 +64,7 @@ pub fn ao_at(
     view: Vec3,
     rotation: [f32; 2],
 ) -> f32 {
-    let occluders = Occluders::split(&scene.objects);
+    let occluders = Occluders::split(&scene.objects, scene.ao.relief_occlusion);
     let fields = Fields::new(&scene.objects, &occluders, None);
     ao_at_with(&fields, params, x, normal, view, rotation)
 }
@@ -74,27 +75,29 @@ pub const NO_SURFACE: f32 = 3.0e38;
 
 /// The scene's top-level objects as the volumetric estimator splits them: those it steps by
 /// Taylor, and the height fields it reads directly, each a factor of the product of
-/// characteristic functions (`cpu::ao_heightfield`).
-pub struct Occluders<'a> {
-    pub implicit: std::borrow::Cow<'a, [crate::scene::Object]>,
+/// characteristic functions (`cpu::ao_heightfield`); and whether displaced objects carry their
+/// own relief factor (`cpu::ao_relief`).
+pub struct Occluders {
+    /// Indices of the top-level objects stepped by Taylor.
+    pub implicit: Vec<usize>,
     pub height_fields: Vec<crate::scene::Object>,
+    pub relief: bool,
 }
 
-impl<'a> Occluders<'a> {
-    pub fn split(objects: &'a [crate::scene::Object]) -> Self {
-        if !objects.iter().any(|o| o.is_height_field_factor()) {
-            return Self {
-                implicit: std::borrow::Cow::Borrowed(objects),
-                height_fields: Vec::new(),
-            };
-        }
-        let (height_fields, implicit): (Vec<_>, Vec<_>) = objects
-            .iter()
-            .cloned()
-            .partition(|o| o.is_height_field_factor());
+impl Occluders {
+    /// `relief`: whether displaced objects get their self-occlusion factor, in which case the
+    /// Taylor part sees the shaded object's base surface.
+    pub fn split(objects: &[crate::scene::Object], relief: bool) -> Self {
         Self {
-            implicit: std::borrow::Cow::Owned(implicit),
-            height_fields,
+            implicit: (0..objects.len())
+                .filter(|&i| !objects[i].is_height_field_factor())
+                .collect(),
+            height_fields: objects
+                .iter()
+                .filter(|o| o.is_height_field_factor())
+                .cloned()
+                .collect(),
+            relief: relief && objects.iter().any(|o| o.is_relief_factor()),
         }
     }
 }
@@ -103,14 +106,14 @@ impl<'a> Occluders<'a> {
 /// (the references) and on dual numbers, counting evaluations when given a counter.
 pub struct Fields<'a> {
     objects: &'a [crate::scene::Object],
-    occluders: &'a Occluders<'a>,
+    occluders: &'a Occluders,
     evals: Option<&'a std::cell::Cell<u64>>,
 }
 
 impl<'a> Fields<'a> {
     pub fn new(
         objects: &'a [crate::scene::Object],
-        occluders: &'a Occluders<'a>,
+        occluders: &'a Occluders,
         evals: Option<&'a std::cell::Cell<u64>>,
     ) -> Self {
         Self {
@@ -136,22 +139,34 @@ impl<'a> Fields<'a> {
         scene_distance(self.objects, p)
     }
 
-    /// The distance to the objects the volumetric estimator steps by Taylor.
-    pub fn implicit_f32(&self, p: Vec3) -> f32 {
+    /// The distance to the objects the volumetric estimator steps by Taylor; the object at
+    /// index `own` (the shaded point's, when its relief is a factor) by its base surface.
+    pub fn implicit_f32(&self, p: Vec3, own: Option<usize>) -> f32 {
         self.count(1);
-        match &*self.occluders.implicit {
-            [] => NO_SURFACE,
-            objects => scene_distance(objects, p),
+        self.implicit(p, own)
+    }
+
+    fn implicit<V: Vector>(&self, p: V, own: Option<usize>) -> V::S {
+        if self.occluders.implicit.is_empty() {
+            return V::S::lit(NO_SURFACE);
         }
+        let mut d = V::S::lit(f64::INFINITY);
+        for &i in &self.occluders.implicit {
+            let o = &self.objects[i];
+            d = d.min(if own == Some(i) {
+                crate::sdf::object_base_distance(o, p)
+            } else {
+                crate::sdf::object_distance(o, p)
+            });
+        }
+        d
     }
 
     /// [`Fields::implicit_f32`] and its derivative along `a`, on dual numbers: one evaluation.
-    pub fn implicit_dual(&self, p: Vec3, a: Vec3) -> (f32, f32) {
+    pub fn implicit_dual(&self, p: Vec3, a: Vec3, own: Option<usize>) -> (f32, f32) {
         self.count(1);
-        match &*self.occluders.implicit {
-            [] => (NO_SURFACE, 0.0),
-            objects => crate::dual::value_and_slope(objects, p, a),
-        }
+        let d = self.implicit(crate::dual::DualVec::along(p, a), own);
+        (d.v, d.d)
     }
 
     /// The free part of a pipe's chord that the height-field factors leave.
@@ -164,6 +179,31 @@ impl<'a> Fields<'a> {
 
     fn has_height_fields(&self) -> bool {
         !self.occluders.height_fields.is_empty()
+    }
+
+    /// The tangent-space relief at x, when x lies on a displaced object and reliefs are on.
+    pub fn relief_at(&self, x: Vec3, step: f32) -> Option<ao_relief::Relief<'a>> {
+        if !self.occluders.relief {
+            return None;
+        }
+        self.count(ao_relief::RELIEF_SETUP_EVALS);
+        ao_relief::relief_at(self.objects, x, step)
+    }
+
+    /// The free part of a pipe's chord that the relief leaves, counted.
+    pub fn relief_free(
+        &self,
+        relief: &ao_relief::Relief,
+        q: Vec3,
+        axis: Vec3,
+        h: f32,
+        delta: f32,
+    ) -> (f32, f32) {
+        // A base distance and a height a point: one point along the base normal, three for the
+        // Taylor step.
+        let along = axis.dot(relief.base_normal).abs() >= ao_heightfield::UP_PARALLEL;
+        self.count(if along { 2 } else { 6 });
+        relief.free(q, axis, h, delta)
     }
 }
 
@@ -198,13 +238,29 @@ pub fn ao_and_bent_normal_at(
                 Axis::View => view,
                 Axis::Up => Vec3::Y,
             };
-            let implicit = |p: Vec3| fields.implicit_f32(p);
-            let dual = |p: Vec3, a: Vec3| fields.implicit_dual(p, a);
-            let others =
-                |q: Vec3, a: Vec3, h: f32, delta: f32| fields.height_fields_free(q, a, h, delta);
+            let step = params
+                .derivative_step
+                .max(params.derivative_step_per_distance * x.length());
+            let relief = fields.relief_at(x, step);
+            let own = relief.as_ref().map(|r| r.index);
+            let implicit = |p: Vec3| fields.implicit_f32(p, own);
+            let dual = |p: Vec3, a: Vec3| fields.implicit_dual(p, a, own);
+            let others = |q: Vec3, a: Vec3, h: f32, delta: f32| {
+                let (mut lo, mut hi) = if fields.has_height_fields() {
+                    fields.height_fields_free(q, a, h, delta)
+                } else {
+                    (-h, h)
+                };
+                if let Some(r) = &relief {
+                    let (l, u) = fields.relief_free(r, q, a, h, delta);
+                    lo = lo.max(l);
+                    hi = hi.min(u);
+                }
+                (lo, hi)
+            };
             let mut pipes = Pipes::new(params, &params.samples.disk, rotation);
             pipes.analytic = Some(&dual);
-            if fields.has_height_fields() {
+            if fields.has_height_fields() || relief.is_some() {
                 pipes.other_factors = Some(&others);
             }
             return ao_volumetric_bent(&implicit, x, normal, axis, params.radius, &pipes);
@@ -297,7 +353,7 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     let scene = &scene.camera_relative();
     let (w, h) = (scene.image.width(), scene.image.height());
     let params = AoParams::new(&scene.ao);
-    let policy = StepPolicy::new(&scene.camera, h);
+    let policy = StepPolicy::for_scene(scene);
     let forward = scene.camera.frame().2.as_vec3();
     let field = |p: Vec3| scene_distance(&scene.objects, p);
 
@@ -335,7 +391,7 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     let depth_buffer = DepthBuffer::new(&scene.camera, w, h, &depth);
 
     // Pass 2: the AO term, counting the SDF evaluations of each tile.
-    let occluders = Occluders::split(&scene.objects);
+    let occluders = Occluders::split(&scene.objects, scene.ao.relief_occlusion);
     // Per tile: (pixel, AO, bent normal) and the tile's SDF evaluations.
     type AoTile = (Vec<(usize, f32, Vec3)>, u64);
     let ao_tiles: Vec<AoTile> = tiles(w, h)

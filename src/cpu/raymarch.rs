@@ -22,6 +22,9 @@ pub struct StepPolicy {
     pub pixel_cone: f32,
     /// Step of the central differences for the normal, 1e-4 L.
     pub normal_step: f32,
+    /// Whether the field is a bound by construction (the scene has displacement or height
+    /// fields): the surface projection then takes Newton steps `f / |∇f|`.
+    pub newton_projection: bool,
 }
 
 impl StepPolicy {
@@ -33,6 +36,24 @@ impl StepPolicy {
             min_eps: 1e-5 * scale,
             pixel_cone: (2.0 * (0.5 * camera.fov_y).to_radians().tan() / height as f64) as f32,
             normal_step: 1e-4 * scale,
+            newton_projection: false,
+        }
+    }
+
+    /// The policy for `scene`: [`StepPolicy::new`], with Newton projection where the scene's
+    /// field is a bound by construction.
+    pub fn for_scene(scene: &crate::scene::Scene) -> Self {
+        fn bound(o: &crate::scene::Object) -> bool {
+            o.displace.is_some()
+                || match &o.shape {
+                    crate::scene::Shape::Heightfield(_) => true,
+                    crate::scene::Shape::Csg { children, .. } => children.iter().any(bound),
+                    _ => false,
+                }
+        }
+        Self {
+            newton_projection: scene.objects.iter().any(bound),
+            ..Self::new(&scene.camera, scene.image.height())
         }
     }
 
@@ -80,8 +101,41 @@ pub fn surface_point(
     } else {
         -dir
     };
-    (p - normal * f(p), normal)
+    let slope = if policy.newton_projection {
+        projection_slope(len)
+    } else {
+        1.0
+    };
+    let mut x = p - normal * (f(p) / slope);
+    if slope < 1.0 {
+        // A bound stops the march up to eps / |∇f| short of the surface: two more Newton steps
+        // along the same normal bring the point onto it.
+        for _ in 0..BOUND_PROJECTION_STEPS {
+            x = x - normal * (f(x) / slope);
+        }
+    }
+    (x, normal)
 }
+
+/// Extra Newton steps of the surface projection where the field is a bound.
+pub const BOUND_PROJECTION_STEPS: u32 = 2;
+
+/// |∇f| as the surface projection divides by it in a scene whose field is a bound by
+/// construction: a Newton step `f / |∇f|` where the gradient is clearly shorter than 1 (a
+/// displaced surface's is down to 1 / (1 + amplitude · slope)), so that the point lands on the
+/// surface rather than a fraction of the way; 1 where it is 1 up to the difference's rounding.
+/// Other scenes project by f alone: at the kinks of CSG bounds the central difference's
+/// gradient is short too, and a Newton step there would overshoot the edge.
+pub fn projection_slope(len: f32) -> f32 {
+    if len > 0.0 && len < BOUND_SLOPE {
+        len
+    } else {
+        1.0
+    }
+}
+
+/// Below this |∇f| the field is a bound, not a distance.
+pub const BOUND_SLOPE: f32 = 0.9;
 
 /// 1 if the sun is visible from surface point `x` (normal `n`) along `to_sun`, else 0.
 pub fn sun_visibility(

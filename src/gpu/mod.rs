@@ -427,7 +427,7 @@ impl GpuRenderer {
         let key = self.pipeline(scene_name, &local, Stage::AoPoints).await?;
         let device = &self.context.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let policy = StepPolicy::new(&local.camera, local.image.height());
+        let policy = StepPolicy::for_scene(&local);
         let uniform = buffer_init(
             device,
             "params",
@@ -566,7 +566,7 @@ impl GpuRenderer {
         // Camera-relative coordinates keep f32 precision far from the origin (docs/numerics.md).
         let scene = &scene.camera_relative();
         let ao = AoParams::new(&scene.ao);
-        let policy = StepPolicy::new(&scene.camera, h);
+        let policy = StepPolicy::for_scene(scene);
         let filtered = ao.interleave;
         let stages: Vec<Stage> = Stage::FRAME
             .into_iter()

@@ -108,6 +108,10 @@ pub struct AoSettings {
     pub newton_steps: u32,
     pub derivative: crate::ao::Derivative,
     pub sample_set: crate::ao::SampleSetKind,
+    /// The volumetric estimator's self-occlusion factor for displaced objects: the rest of the
+    /// scene sees their base surface and their relief is a height field in tangent space.
+    /// `false` steps the displaced surface by Taylor like any other.
+    pub relief_occlusion: bool,
 }
 
 impl Default for AoSettings {
@@ -126,6 +130,7 @@ impl Default for AoSettings {
             newton_steps: 0,
             derivative: crate::ao::Derivative::Central,
             sample_set: crate::ao::SampleSetKind::Poisson,
+            relief_occlusion: true,
         }
     }
 }
@@ -172,7 +177,40 @@ pub struct Object {
     pub round: Option<Length>,
     /// Hollows the shape into a wall around its surface, `|d| - t`: the wall is 2t thick.
     pub shell: Option<Length>,
+    /// A height map raising the surface along its normal, last of the distance modifiers.
+    pub displace: Option<Displace>,
     pub albedo: Option<[f32; 3]>,
+}
+
+/// Displacement: the surface moves out by `amplitude · H(u, v)`, H a height map in [0, 1]
+/// projected along the object's local y axis (u = x / tile, v = z / tile, mirrored so that the
+/// map repeats without seams): its own parametrisation for floors, terrain and stones seen from
+/// above. The distance becomes the bound `(d − amplitude · H) / (1 + amplitude · L)`, L the
+/// map's largest slope per unit length.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Displace {
+    pub map: crate::heightmap::HeightMap,
+    pub amplitude: Length,
+    pub tile: Length,
+    /// The map's largest slope per unit of local length, `sqrt(du² + dv²) / tile`.
+    pub slope: f64,
+}
+
+impl Displace {
+    pub fn new(map: crate::heightmap::HeightMap, amplitude: Length, tile: Length) -> Self {
+        let (du, dv) = map.slope_bounds();
+        Self {
+            slope: (du * du + dv * dv).sqrt() / tile.get(),
+            map,
+            amplitude,
+            tile,
+        }
+    }
+
+    /// 1 / (1 + amplitude · slope): what keeps the displaced distance a bound.
+    pub fn inv_bound(&self) -> f64 {
+        1.0 / (1.0 + self.amplitude.get() * self.slope)
+    }
 }
 
 /// Rigid transform plus uniform scale; the point moves by the inverse.
@@ -323,6 +361,14 @@ impl Object {
             && self.repeat.is_none()
             && self.round.is_none()
             && self.shell.is_none()
+            && self.displace.is_none()
+    }
+
+    /// Whether the volumetric estimator treats this top-level object's displacement as a
+    /// height field in its tangent space (the paper's self-occlusion factor) and the rest of
+    /// the scene sees its undisplaced base.
+    pub fn is_relief_factor(&self) -> bool {
+        self.displace.is_some()
     }
 
     /// An object with no transform or modifier.
@@ -333,6 +379,7 @@ impl Object {
             repeat: None,
             round: None,
             shell: None,
+            displace: None,
             albedo: None,
         }
     }

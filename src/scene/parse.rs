@@ -489,6 +489,7 @@ fn ao(t: &Table) -> Result<AoSettings> {
         "newton_steps",
         "derivative",
         "sample_set",
+        "relief_occlusion",
     ])?;
     let d = AoSettings::default();
     let methods = AoMethod::ALL.map(AoMethod::name);
@@ -555,6 +556,7 @@ fn ao(t: &Table) -> Result<AoSettings> {
             Some(1) => crate::ao::SampleSetKind::Random,
             Some(_) => crate::ao::SampleSetKind::Spiral,
         },
+        relief_occlusion: t.bool("relief_occlusion")?.unwrap_or(d.relief_occlusion),
     })
 }
 
@@ -611,7 +613,7 @@ fn lighting(t: &Table) -> Result<Lighting> {
     })
 }
 
-const COMMON_KEYS: [&str; 8] = [
+const COMMON_KEYS: [&str; 9] = [
     "type",
     "albedo",
     "translate",
@@ -620,6 +622,7 @@ const COMMON_KEYS: [&str; 8] = [
     "round",
     "shell",
     "repeat",
+    "displace",
 ];
 
 const TYPES: [&str; 12] = [
@@ -831,6 +834,15 @@ fn object(t: &Table, depth: usize) -> Result<Object> {
         repeat,
         round: t.positive("round")?,
         shell: t.positive("shell")?,
+        displace: match t.table("displace")? {
+            None => None,
+            Some(d) => {
+                d.check_keys(&["image", "noise", "amplitude", "tile"])?;
+                let amplitude = d.req("amplitude", d.positive("amplitude")?)?;
+                let tile = d.positive("tile")?.unwrap_or(Length::ONE);
+                Some(super::Displace::new(height_map(&d)?, amplitude, tile))
+            }
+        },
         albedo: t.color("albedo", 1.0)?,
     })
 }

@@ -45,6 +45,7 @@ impl Family {
 /// Taylor step, central differences, Poisson disk), no interleaving.
 fn volumetric_defaults(s: &mut AoSettings) {
     s.method = AoMethod::Volumetric;
+    s.relief_occlusion = true;
     s.normalization = Normalization::Wis;
     s.axis = Axis::View;
     s.newton_steps = 0;
@@ -83,6 +84,24 @@ pub const FAMILIES: &[Family] = &[
         configure: |s| {
             volumetric_defaults(s);
             s.axis = Axis::Normal;
+        },
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Volumetric,
+        options: "axis=up",
+        configure: |s| {
+            volumetric_defaults(s);
+            s.axis = Axis::Up;
+        },
+        uses_samples: true,
+    },
+    Family {
+        method: AoMethod::Volumetric,
+        options: "relief_occlusion=off",
+        configure: |s| {
+            volumetric_defaults(s);
+            s.relief_occlusion = false;
         },
         uses_samples: true,
     },
@@ -233,6 +252,7 @@ pub fn reference_settings(variant: &AoSettings) -> AoSettings {
     r.derivative = d.derivative;
     r.sample_set = d.sample_set;
     r.seed = d.seed;
+    r.relief_occlusion = d.relief_occlusion;
     r
 }
 
