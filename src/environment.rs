@@ -254,6 +254,34 @@ mod tests {
         assert_eq!(env.radiance(-Vec3::Y), [0.0; 3]);
     }
 
+    /// Radiance .hdr and OpenEXR maps decode as linear radiance (no sRGB curve), PNG as sRGB.
+    #[test]
+    fn hdr_exr_and_png_decode_to_linear_radiance() {
+        let img = image::Rgb32FImage::from_pixel(16, 8, image::Rgb([2.0, 0.5, 0.25]));
+        for format in [image::ImageFormat::Hdr, image::ImageFormat::OpenExr] {
+            let mut bytes = std::io::Cursor::new(Vec::new());
+            image::DynamicImage::ImageRgb32F(img.clone())
+                .write_to(&mut bytes, format)
+                .unwrap();
+            let env = Environment::decode(bytes.get_ref()).unwrap();
+            let e = env.irradiance(Vec3::Y);
+            // RGBE keeps 8 bits of mantissa: 2/256 relative; the 16×8 midpoint rule 1e-2.
+            for (got, want) in e.iter().zip([2.0, 0.5, 0.25]) {
+                assert!((got - want).abs() < 0.02 * want, "{format:?}: {e:?}");
+            }
+        }
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        image::RgbImage::from_pixel(16, 8, image::Rgb([188, 188, 188]))
+            .write_to(&mut bytes, image::ImageFormat::Png)
+            .unwrap();
+        let env = Environment::decode(bytes.get_ref()).unwrap();
+        assert!(
+            (env.radiance(Vec3::Y)[0] - 0.5029).abs() < 1e-3,
+            "sRGB 188 is linear 0.503"
+        );
+        assert!(Environment::decode(b"nope").is_err());
+    }
+
     /// The direction convention: the image centre looks along −z, a quarter to the right +x.
     #[test]
     fn pixel_directions_follow_the_convention() {
