@@ -140,6 +140,18 @@ struct RenderArgs {
     /// The disk points of the volumetric and containment estimators.
     #[arg(long, value_enum)]
     sample_set: Option<SampleSetArg>,
+    /// How the volumetric estimator normalises the pipes' free lengths.
+    #[arg(long, value_enum)]
+    normalization: Option<NormalizationArg>,
+    /// The direction of the volumetric estimator's pipes.
+    #[arg(long, value_enum)]
+    axis: Option<AxisArg>,
+    /// Interleaved sampling and the depth-aware filter, on or off.
+    #[arg(long, value_parser = parse_on_off)]
+    interleave: Option<bool>,
+    /// Displaced objects' relief as its own height-field factor, on or off.
+    #[arg(long, value_parser = parse_on_off)]
+    relief_occlusion: Option<bool>,
     /// Write the AO term as grey instead of the shaded image.
     #[arg(long)]
     ao_only: bool,
@@ -192,6 +204,27 @@ enum DerivativeArg {
     Forward,
     /// Dual numbers: exact, and f(q) comes with it.
     Analytic,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum NormalizationArg {
+    Wis,
+    Analytic,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AxisArg {
+    View,
+    Normal,
+    Up,
+}
+
+fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s {
+        "on" | "true" => Ok(true),
+        "off" | "false" => Ok(false),
+        _ => Err(format!("`{s}` is not on or off")),
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -375,6 +408,25 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             DerivativeArg::Forward => sdf_vao::ao::Derivative::Forward,
             DerivativeArg::Analytic => sdf_vao::ao::Derivative::Analytic,
         };
+    }
+    if let Some(n) = args.normalization {
+        scene.ao.normalization = match n {
+            NormalizationArg::Wis => sdf_vao::ao::Normalization::Wis,
+            NormalizationArg::Analytic => sdf_vao::ao::Normalization::Analytic,
+        };
+    }
+    if let Some(a) = args.axis {
+        scene.ao.axis = match a {
+            AxisArg::View => sdf_vao::ao::Axis::View,
+            AxisArg::Normal => sdf_vao::ao::Axis::Normal,
+            AxisArg::Up => sdf_vao::ao::Axis::Up,
+        };
+    }
+    if let Some(on) = args.interleave {
+        scene.ao.interleave = on;
+    }
+    if let Some(on) = args.relief_occlusion {
+        scene.ao.relief_occlusion = on;
     }
     if let Some(s) = args.sample_set {
         scene.ao.sample_set = match s {

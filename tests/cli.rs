@@ -215,3 +215,54 @@ fn check_accepts_every_shipped_scene() {
     let o = sdf_vao(&args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// Every volumetric knob has a flag; a bad value is exit 2 with the flag named.
+#[test]
+fn volumetric_knob_flags() {
+    let dir = common::temp_dir("knob-flags");
+    let out = dir.join("a.png");
+    let run = common::run_cli(
+        &[
+            "render",
+            "scenes/stones.toml",
+            "--backend",
+            "cpu",
+            "--size",
+            "32x24",
+            "--quiet",
+            "--normalization",
+            "analytic",
+            "--axis",
+            "up",
+            "--interleave",
+            "off",
+            "--relief-occlusion",
+            "off",
+            "--derivative",
+            "analytic",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(out.exists());
+    let bad = common::run_cli(
+        &[
+            "render",
+            "scenes/plane.toml",
+            "--interleave",
+            "maybe",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--interleave"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
