@@ -39,11 +39,9 @@ fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec
     var chord_moment = vec3<f32>(0.0);
     let n = params.counts.y;
     for (var i = 0u; i < n; i++) {
-        let d = samples[i].xy;
-        let px = rotation.x * d.x - rotation.y * d.y;
-        let py = rotation.y * d.x + rotation.x * d.y;
-        let h = r * sqrt(max(1.0 - px * px - py * py, 0.0));
-        let q = tangent_sphere_centre + (frame[0] * px + frame[1] * py) * r;
+        let pipe = pipe_at(i, rotation, tangent_sphere_centre, frame, r);
+        let q = pipe.q;
+        let h = pipe.h;
         let fg = value_and_slope(q, axis);
         let fq = fg.x;
         let g = fg.y;

@@ -12,11 +12,9 @@ fn ao_zbuffer(x: vec3<f32>, normal: vec3<f32>, view: vec3<f32>, rotation: vec2<f
     var chords = 0.0;
     let n = params.counts.y;
     for (var i = 0u; i < n; i++) {
-        let d = samples[i].xy;
-        let px = rotation.x * d.x - rotation.y * d.y;
-        let py = rotation.y * d.x + rotation.x * d.y;
-        let h = r * sqrt(max(1.0 - px * px - py * py, 0.0));
-        let q = tangent_sphere_centre + (frame[0] * px + frame[1] * py) * r;
+        let pipe = pipe_at(i, rotation, tangent_sphere_centre, frame, r);
+        let q = pipe.q;
+        let h = pipe.h;
         let z_star = (stored_depth(q) - view_depth(q)) / rate;
         // Free in front of the stored surface: the case g < 0 of the implicit estimator.
         free += free_length_beyond(z_star, -1.0, h);

@@ -4,7 +4,9 @@
 use glam::Vec3;
 
 use crate::ao::{Derivative, Normalization};
-use crate::cpu::pipes::{free_length_beyond, interval_beyond, pipe_free_interval, pipe_openness};
+use crate::cpu::pipes::{
+    free_length_beyond, interval_beyond, pipe_at, pipe_free_interval, pipe_openness,
+};
 use crate::cpu::tangent_frame;
 
 /// The free length Δz of one pipe's chord `z ∈ [-h, h]` under the linear model
@@ -102,16 +104,12 @@ pub fn ao_volumetric_bent(
     let r = 0.5 * radius;
     let tangent_sphere_centre = x + normal * r;
     let (u, v) = tangent_frame(axis);
-    let [c, s] = pipes.rotation;
     let mut free = 0.0f32;
     let mut chords = 0.0f32;
     let mut free_moment = Vec3::ZERO;
     let mut chord_moment = Vec3::ZERO;
-    for &[dx, dy] in pipes.disk {
-        let px = c * dx - s * dy;
-        let py = s * dx + c * dy;
-        let h = r * (1.0 - px * px - py * py).max(0.0).sqrt();
-        let q = tangent_sphere_centre + (u * px + v * py) * r;
+    for &d in pipes.disk {
+        let (q, h) = pipe_at(d, pipes.rotation, tangent_sphere_centre, (u, v), r);
         let (fq, g) = value_and_slope(f, q, axis, pipes);
         // Refinement starts only from a well-conditioned slope: from a near-flat one the Taylor
         // step lands far outside the chord and Newton wanders back to any root.

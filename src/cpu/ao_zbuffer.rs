@@ -5,7 +5,7 @@ use glam::Vec3;
 
 use crate::cpu::ao_volumetric::Pipes;
 use crate::cpu::depth_buffer::DepthBuffer;
-use crate::cpu::pipes::{free_length_beyond, pipe_openness};
+use crate::cpu::pipes::{free_length_beyond, pipe_at, pipe_openness};
 use crate::cpu::tangent_frame;
 
 /// V(x) ≈ free fraction of the tangent sphere (centre x + N R/2, radius R/2) with the depth
@@ -26,16 +26,12 @@ pub fn ao_zbuffer(
     let r = 0.5 * radius;
     let tangent_sphere_centre = x + normal * r;
     let (u, v) = tangent_frame(view);
-    let [c, s] = pipes.rotation;
     // How fast view depth grows along the pipe; at least the cosine at the image corner.
     let rate = view.dot(depth.forward).max(1e-3);
     let mut free = 0.0f32;
     let mut chords = 0.0f32;
-    for &[dx, dy] in disk {
-        let px = c * dx - s * dy;
-        let py = s * dx + c * dy;
-        let h = r * (1.0 - px * px - py * py).max(0.0).sqrt();
-        let q = tangent_sphere_centre + (u * px + v * py) * r;
+    for &d in disk {
+        let (q, h) = pipe_at(d, pipes.rotation, tangent_sphere_centre, (u, v), r);
         let z_star = (depth.stored_depth(q) - depth.view_depth(q)) / rate;
         // Free in front of the stored surface: the case g < 0 of the implicit estimator.
         free += free_length_beyond(z_star, -1.0, h);
