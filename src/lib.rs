@@ -32,6 +32,7 @@ pub mod samples;
 pub mod scene;
 pub mod sdf;
 pub mod sweep;
+pub mod viewer;
 
 pub use frame::{Frame, NonFinite};
 pub use scene::{Scene, SceneError, parse};

@@ -44,6 +44,25 @@ enum Command {
     Regress(RegressArgs),
     /// Measure error against ground truth and time per frame for every AO variant.
     Sweep(SweepArgs),
+    /// Open a live window on a scene; saving the file reloads it.
+    View(ViewArgs),
+}
+
+#[derive(clap::Args)]
+struct ViewArgs {
+    scene: PathBuf,
+    /// Render this many frames, then exit.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    frames: Option<u32>,
+    /// With --frames: write the last frame here (PNG or EXR) before exiting.
+    #[arg(long, requires = "frames")]
+    screenshot: Option<PathBuf>,
+    /// Window size WxH, overriding the scene's image size.
+    #[arg(long, value_parser = parse_size)]
+    size: Option<ImageSize>,
+    /// Timed actions, one `SECONDS ACTION` a line: `copy FROM TO`, `screenshot PATH`, `quit`.
+    #[arg(long)]
+    script: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -356,6 +375,7 @@ fn main() -> ExitCode {
         Command::Info => info(),
         Command::Regress(args) => regress(args),
         Command::Sweep(args) => sweep(args),
+        Command::View(args) => view(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -843,4 +863,30 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+fn view(args: ViewArgs) -> Result<(), Failure> {
+    // A bad scene file is bad input before any window opens.
+    load(&args.scene)?;
+    if let Some(p) = &args.screenshot {
+        FileFormat::from_path(p).map_err(Failure::input)?;
+    }
+    let script = match &args.script {
+        None => Vec::new(),
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| {
+                Failure::input(format!("cannot read script `{}`: {e}", p.display()))
+            })?;
+            let folder = p.parent().unwrap_or(Path::new("."));
+            sdf_vao::viewer::parse_script(&text, folder).map_err(Failure::input)?
+        }
+    };
+    sdf_vao::viewer::run(sdf_vao::viewer::ViewOptions {
+        scene: args.scene,
+        script,
+        frames: args.frames,
+        screenshot: args.screenshot,
+        size: args.size,
+    })
+    .map_err(Failure::runtime)
 }

@@ -87,6 +87,12 @@ impl GpuContext {
             .request_adapter(&wgpu::RequestAdapterOptions::default())
             .await
             .map_err(|e| GpuError::NoAdapter(e.to_string()))?;
+        Self::from_adapter(adapter).await
+    }
+
+    /// Opens a device on an adapter the caller chose (the viewer's, which must present to its
+    /// window's surface).
+    pub async fn from_adapter(adapter: wgpu::Adapter) -> Result<Self, GpuError> {
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let limits = adapter.limits();
         let features = if timestamps {

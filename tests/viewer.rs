@@ -1,0 +1,162 @@
+//! `sdf-vao view` in a real window: under Xvfb in CI (`DISPLAY` set). Without a display the
+//! tests say they were skipped, unless `SDF_VAO_REQUIRE_DISPLAY=1` makes that a failure.
+
+mod common;
+
+use common::{run_cli, temp_dir};
+
+fn display_or_skip(what: &str) -> bool {
+    let has = std::env::var_os("DISPLAY").is_some_and(|d| !d.is_empty())
+        || std::env::var_os("WAYLAND_DISPLAY").is_some_and(|d| !d.is_empty());
+    if !has {
+        assert!(
+            std::env::var("SDF_VAO_REQUIRE_DISPLAY").as_deref() != Ok("1"),
+            "SDF_VAO_REQUIRE_DISPLAY=1 but there is no display for {what}"
+        );
+        eprintln!("skipped {what}: no DISPLAY (run under Xvfb)");
+    }
+    has
+}
+
+fn pixels(path: &std::path::Path) -> image::RgbImage {
+    image::open(path).unwrap().to_rgb8()
+}
+
+/// Pixels differing by more than 2/255 in some channel (the GPU tolerance).
+fn off(a: &image::RgbImage, b: &image::RgbImage) -> usize {
+    assert_eq!(a.dimensions(), b.dimensions());
+    a.pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| (0..3).any(|c| p.0[c].abs_diff(q.0[c]) > 2))
+        .count()
+}
+
+/// `--frames 5 --screenshot` renders five frames in the window and writes the last: the same
+/// image as an offscreen `render` of the scene, within the GPU tolerance (0.5% of the pixels).
+#[test]
+fn screenshot_matches_an_offscreen_render() {
+    if !display_or_skip("the viewer screenshot") {
+        return;
+    }
+    let dir = temp_dir("viewer-shot");
+    let (shot, offscreen) = (dir.join("shot.png"), dir.join("render.png"));
+    let scene = "scenes/sphere_on_plane.toml";
+    let view = run_cli(
+        &[
+            "view",
+            scene,
+            "--size",
+            "160x120",
+            "--frames",
+            "5",
+            "--screenshot",
+            shot.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(
+        view.status.success(),
+        "{}",
+        String::from_utf8_lossy(&view.stderr)
+    );
+    let render = run_cli(
+        &[
+            "render",
+            scene,
+            "--backend",
+            "gpu",
+            "--size",
+            "160x120",
+            "--quiet",
+            "-o",
+            offscreen.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(
+        render.status.success(),
+        "{}",
+        String::from_utf8_lossy(&render.stderr)
+    );
+    let (a, b) = (pixels(&shot), pixels(&offscreen));
+    assert!(
+        off(&a, &b) as f64 <= 0.005 * (160.0 * 120.0),
+        "{} pixels differ",
+        off(&a, &b)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Saving a broken scene keeps the viewer running on the last good one and reports the error
+/// with its location; saving a fixed one shows it. Driven by a `--script` of timed actions.
+#[test]
+fn live_reload_survives_a_broken_file() {
+    if !display_or_skip("live reload") {
+        return;
+    }
+    let dir = temp_dir("viewer-reload");
+    let original = std::fs::read_to_string("scenes/sphere_on_plane.toml").unwrap();
+    std::fs::write(dir.join("scene.toml"), &original).unwrap();
+    std::fs::write(
+        dir.join("broken.toml"),
+        original.replace("radius = 0.5", "radius = -0.5"),
+    )
+    .unwrap();
+    let fixed = original.replace("albedo = [0.85, 0.35, 0.3]", "albedo = [0.2, 0.4, 0.9]");
+    assert_ne!(fixed, original);
+    std::fs::write(dir.join("fixed.toml"), &fixed).unwrap();
+    std::fs::write(
+        dir.join("script.txt"),
+        "0.4 copy broken.toml scene.toml\n1.2 copy fixed.toml scene.toml\n2.4 screenshot shot.png\n2.6 quit\n",
+    )
+    .unwrap();
+    let scene = dir.join("scene.toml");
+    let view = run_cli(
+        &[
+            "view",
+            scene.to_str().unwrap(),
+            "--size",
+            "96x72",
+            "--script",
+            dir.join("script.txt").to_str().unwrap(),
+        ],
+        &[],
+    );
+    let stderr = String::from_utf8_lossy(&view.stderr);
+    assert!(view.status.success(), "{stderr}");
+    let error_at = stderr
+        .find("scene.toml:")
+        .expect("the error names the file");
+    assert!(
+        stderr.contains("must be greater than 0") && stderr.contains("keeping the last good scene"),
+        "{stderr}"
+    );
+    let reloaded_at = stderr
+        .rfind("reloaded")
+        .expect("the fixed scene was reloaded");
+    assert!(reloaded_at > error_at, "{stderr}");
+    // The screenshot shows the fixed scene.
+    let reference = dir.join("reference.png");
+    let render = run_cli(
+        &[
+            "render",
+            dir.join("fixed.toml").to_str().unwrap(),
+            "--backend",
+            "gpu",
+            "--size",
+            "96x72",
+            "--quiet",
+            "-o",
+            reference.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(render.status.success());
+    let (a, b) = (pixels(&dir.join("shot.png")), pixels(&reference));
+    assert!(
+        off(&a, &b) as f64 <= 0.005 * (96.0 * 72.0),
+        "{} pixels differ",
+        off(&a, &b)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
