@@ -60,9 +60,13 @@ struct ViewArgs {
     /// Window size WxH, overriding the scene's image size.
     #[arg(long, value_parser = parse_size)]
     size: Option<ImageSize>,
-    /// Timed actions, one `SECONDS ACTION` a line: `copy FROM TO`, `screenshot PATH`, `quit`.
+    /// Timed actions, one `SECONDS ACTION` a line: `copy FROM TO`, `screenshot PATH`, `key K`,
+    /// `quit`.
     #[arg(long)]
     script: Option<PathBuf>,
+    /// Screenshots include the HUD.
+    #[arg(long)]
+    hud: bool,
 }
 
 #[derive(clap::Args)]
@@ -887,6 +891,7 @@ fn view(args: ViewArgs) -> Result<(), Failure> {
         frames: args.frames,
         screenshot: args.screenshot,
         size: args.size,
+        hud: args.hud,
     })
     .map_err(Failure::runtime)
 }

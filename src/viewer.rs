@@ -23,11 +23,52 @@ pub enum Action {
     Copy(PathBuf, PathBuf),
     /// Write the current frame.
     Screenshot(PathBuf),
+    /// Press a key (its character, as in the key map).
+    Key(String),
     Quit,
 }
 
+/// The key map, shown by `h`.
+pub const KEYS: [&str; 12] = [
+    "1-7  method: volumetric containment raytraced normal_march crytek zbuffer none",
+    "+ -  samples n x2 / /2",
+    "[ ]  radius R /1.25 / x1.25",
+    "i    interleaving and filter on/off",
+    "a    pipe axis: view, normal, up",
+    "o    AO only / shaded",
+    "left drag  orbit   right drag  pan   wheel  zoom",
+    "r    reset the camera",
+    "c    print the camera as a [camera] table",
+    "s    screenshot beside the scene file",
+    "h    this key map",
+    "esc  quit",
+];
+
+/// The methods keys 1 to 7 select.
+const KEY_METHODS: [crate::ao::AoMethod; 7] = [
+    crate::ao::AoMethod::Volumetric,
+    crate::ao::AoMethod::Containment,
+    crate::ao::AoMethod::Raytraced,
+    crate::ao::AoMethod::NormalMarch,
+    crate::ao::AoMethod::Crytek,
+    crate::ao::AoMethod::ZBuffer,
+    crate::ao::AoMethod::None,
+];
+
+/// The camera as a `[camera]` table that can be pasted into a scene file.
+pub fn camera_toml(c: &crate::scene::Camera) -> String {
+    let v = |p: glam::DVec3| format!("[{:.4}, {:.4}, {:.4}]", p.x, p.y, p.z);
+    format!(
+        "[camera]\nposition = {}\nlook_at = {}\nup = {}\nfov_y = {:.2}\n",
+        v(c.position),
+        v(c.look_at),
+        v(c.up.get()),
+        c.fov_y
+    )
+}
+
 /// Parses a script: one `SECONDS ACTION ARGS` a line (`copy FROM TO`, `screenshot PATH`,
-/// `quit`), `#` comments and blank lines ignored; paths relative to the script's folder.
+/// `key K`, `quit`), `#` comments and blank lines ignored; paths relative to the script's folder.
 pub fn parse_script(text: &str, folder: &Path) -> Result<Vec<(f64, Action)>, String> {
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
@@ -45,8 +86,13 @@ pub fn parse_script(text: &str, folder: &Path) -> Result<Vec<(f64, Action)>, Str
         let action = match &words[1..] {
             ["copy", from, to] => Action::Copy(folder.join(from), folder.join(to)),
             ["screenshot", path] => Action::Screenshot(folder.join(path)),
+            ["key", k] => Action::Key(k.to_string()),
             ["quit"] => Action::Quit,
-            _ => return Err(bad("expected `copy FROM TO`, `screenshot PATH` or `quit`")),
+            _ => {
+                return Err(bad(
+                    "expected `copy FROM TO`, `screenshot PATH`, `key K` or `quit`",
+                ));
+            }
         };
         out.push((at, action));
     }
@@ -63,6 +109,8 @@ pub struct ViewOptions {
     pub screenshot: Option<PathBuf>,
     /// Override the scene's image size (the window's size).
     pub size: Option<crate::scene::ImageSize>,
+    /// Screenshots include the HUD.
+    pub hud: bool,
 }
 
 /// Opens the window and runs until it closes, or until `frames` frames have been shown.
@@ -97,6 +145,7 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
         start: std::time::Instant::now(),
         next_action: 0,
         reloaded_at: None,
+        view: ViewState::default(),
     };
     event_loop
         .run_app(&mut app)
@@ -119,6 +168,8 @@ struct State {
     config: wgpu::SurfaceConfiguration,
     renderer: GpuRenderer,
     last: Option<crate::Frame>,
+    /// The HUD drawn over `last`.
+    last_hud: Vec<String>,
 }
 
 struct App {
@@ -133,6 +184,26 @@ struct App {
     next_action: usize,
     /// When the scene file that was just reloaded was written.
     reloaded_at: Option<std::time::SystemTime>,
+    view: ViewState,
+}
+
+/// What the user changed since the scene loaded: the camera and the knobs survive reloads.
+#[derive(Default)]
+struct ViewState {
+    camera: Option<crate::scene::Camera>,
+    ao_only: bool,
+    show_keys: bool,
+    /// Mouse buttons held: left orbits, right or middle pans.
+    orbiting: bool,
+    panning: bool,
+    cursor: Option<(f64, f64)>,
+    frame_ms: f64,
+    /// The settings overridden by keys, applied over each reloaded scene.
+    method: Option<crate::ao::AoMethod>,
+    samples: Option<u32>,
+    radius: Option<f64>,
+    interleave: Option<bool>,
+    axis: Option<crate::ao::Axis>,
 }
 
 impl App {
@@ -205,6 +276,7 @@ impl App {
             config,
             renderer: GpuRenderer::new(context),
             last: None,
+            last_hud: Vec::new(),
         })
     }
 
@@ -251,19 +323,165 @@ impl App {
                         .map_err(|e| format!("script: cannot write {}: {e}", to.display()))?;
                 }
                 Action::Screenshot(path) => self.write_frame(&path)?,
+                Action::Key(k) => {
+                    if !self.key(&k)? {
+                        return Ok(false);
+                    }
+                }
                 Action::Quit => return Ok(false),
             }
         }
         Ok(true)
     }
 
+    /// The scene as shown: the file's, with the camera and knobs the user changed.
+    fn shown_scene(&self) -> Scene {
+        let mut s = self.scene.clone();
+        let v = &self.view;
+        if let Some(c) = &v.camera {
+            s.camera = c.clone();
+        }
+        if let Some(m) = v.method {
+            s.ao.method = m;
+        }
+        if let Some(n) = v
+            .samples
+            .and_then(|n| crate::scene::SampleCount::new(n).ok())
+        {
+            s.ao.samples = n;
+        }
+        if let Some(r) = v.radius.and_then(|r| crate::scene::Length::new(r).ok()) {
+            s.ao.radius = r;
+        }
+        if let Some(i) = v.interleave {
+            s.ao.interleave = i;
+        }
+        if let Some(a) = v.axis {
+            s.ao.axis = a;
+        }
+        s
+    }
+
+    /// A key of the key map; returns false for quit.
+    fn key(&mut self, key: &str) -> Result<bool, String> {
+        let shown = self.shown_scene();
+        let v = &mut self.view;
+        match key {
+            "1" | "2" | "3" | "4" | "5" | "6" | "7" => {
+                let i = key.parse::<usize>().unwrap_or(1) - 1;
+                v.method = KEY_METHODS.get(i).copied();
+            }
+            "+" | "=" => v.samples = Some((shown.ao.samples.get() * 2).min(1024)),
+            "-" => v.samples = Some((shown.ao.samples.get() / 2).max(1)),
+            "[" => v.radius = Some(shown.ao.radius.get() / 1.25),
+            "]" => v.radius = Some(shown.ao.radius.get() * 1.25),
+            "i" => v.interleave = Some(!shown.ao.interleave),
+            "a" => {
+                v.axis = Some(match shown.ao.axis {
+                    crate::ao::Axis::View => crate::ao::Axis::Normal,
+                    crate::ao::Axis::Normal => crate::ao::Axis::Up,
+                    crate::ao::Axis::Up => crate::ao::Axis::View,
+                })
+            }
+            "o" => v.ao_only = !v.ao_only,
+            "h" => v.show_keys = !v.show_keys,
+            "r" => v.camera = None,
+            "c" => print!("{}", camera_toml(&shown.camera)),
+            "s" => {
+                let path = self.screenshot_name(&shown);
+                self.write_frame(&path)?;
+                eprintln!("wrote {}", path.display());
+            }
+            "escape" => return Ok(false),
+            _ => {}
+        }
+        Ok(true)
+    }
+
+    /// `<scene>-<method>-n<N>-r<R>[-ao].png` beside the scene file.
+    fn screenshot_name(&self, s: &Scene) -> PathBuf {
+        let stem = self
+            .options
+            .scene
+            .file_stem()
+            .map_or("view".into(), |s| s.to_string_lossy().to_string());
+        let name = format!(
+            "{stem}-{}-n{}-r{}{}.png",
+            s.ao.method.name(),
+            s.ao.samples.get(),
+            s.ao.radius.get(),
+            if self.view.ao_only { "-ao" } else { "" }
+        );
+        self.options.scene.with_file_name(name)
+    }
+
+    /// Orbit (yaw about the camera's up, pitch about its right) or pan by a cursor move.
+    fn drag(&mut self, dx: f64, dy: f64) {
+        let mut c = self.shown_scene().camera;
+        let (right, up, _) = c.frame();
+        if self.view.orbiting {
+            let (yaw, pitch) = (-dx * 0.01, -dy * 0.01);
+            let offset = c.position - c.look_at;
+            let r = glam::DQuat::from_axis_angle(c.up.get(), yaw)
+                * glam::DQuat::from_axis_angle(right, pitch);
+            let moved = r * offset;
+            // Stop short of the poles, where the view would flip over the up vector.
+            if moved.normalize().dot(c.up.get()).abs() < 0.995 {
+                c.position = c.look_at + moved;
+            }
+        } else if self.view.panning {
+            let scale = c.scale() * 0.002;
+            let shift = (-right * dx + up * dy) * scale;
+            c.position += shift;
+            c.look_at += shift;
+        }
+        self.view.camera = Some(c);
+    }
+
+    fn zoom(&mut self, steps: f64) {
+        let mut c = self.shown_scene().camera;
+        let offset = (c.position - c.look_at) * 0.9f64.powf(steps);
+        if offset.length() > 1e-6 {
+            c.position = c.look_at + offset;
+        }
+        self.view.camera = Some(c);
+    }
+
+    /// The HUD's lines: method, n, R, frame time and FPS.
+    fn hud_lines(&self, s: &Scene) -> Vec<String> {
+        let mut lines = vec![
+            format!(
+                "{}  n={}  R={}  axis={}  interleave={}",
+                s.ao.method.name(),
+                s.ao.samples.get(),
+                s.ao.radius.get(),
+                s.ao.axis.name(),
+                if s.ao.interleave { "on" } else { "off" }
+            ),
+            format!(
+                "{:.1} ms/frame  {:.1} FPS  (h: keys)",
+                self.view.frame_ms,
+                1e3 / self.view.frame_ms.max(1e-3)
+            ),
+        ];
+        if self.view.show_keys {
+            lines.extend(KEYS.iter().map(|k| k.to_string()));
+        }
+        lines
+    }
+
     fn draw(&mut self) -> Result<(), String> {
         let name = self.options.scene.display().to_string();
+        let shown = self.shown_scene();
+        let hud = self.hud_lines(&shown);
+        let ao_only = self.view.ao_only;
         let Some(state) = self.state.as_mut() else {
             return Ok(());
         };
-        let frame = pollster::block_on(state.renderer.render(&name, &self.scene))
-            .map_err(|e| e.to_string())?;
+        let start = std::time::Instant::now();
+        let frame =
+            pollster::block_on(state.renderer.render(&name, &shown)).map_err(|e| e.to_string())?;
+        self.view.frame_ms = start.elapsed().as_secs_f64() * 1e3;
         let texture = match state.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
             | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
@@ -279,7 +497,17 @@ impl App {
             state.config.format,
             wgpu::TextureFormat::Bgra8UnormSrgb | wgpu::TextureFormat::Bgra8Unorm
         );
-        let rgb = crate::output::rgb8(&frame, Channel::Color);
+        let channel = if ao_only {
+            Channel::AoOnly
+        } else {
+            Channel::Color
+        };
+        let rgb = with_hud(
+            &crate::output::rgb8(&frame, channel),
+            frame.width,
+            frame.height,
+            &hud,
+        );
         let pixels: Vec<u8> = rgb
             .chunks_exact(3)
             .flat_map(|c| {
@@ -316,6 +544,7 @@ impl App {
         state.window.pre_present_notify();
         state.renderer.context.queue.present(texture);
         state.last = Some(frame);
+        state.last_hud = hud;
         Ok(())
     }
 
@@ -327,13 +556,30 @@ impl App {
     }
 
     fn write_frame(&self, path: &Path) -> Result<(), String> {
-        let frame = self
-            .state
-            .as_ref()
-            .and_then(|s| s.last.as_ref())
-            .ok_or("no frame was rendered")?;
+        let state = self.state.as_ref().ok_or("no window")?;
+        let frame = state.last.as_ref().ok_or("no frame was rendered")?;
         let format = FileFormat::from_path(path)?;
-        let bytes = crate::output::encode(frame, Channel::Color, format, BitDepth::Eight)?;
+        let channel = if self.view.ao_only {
+            Channel::AoOnly
+        } else {
+            Channel::Color
+        };
+        let bytes = if self.options.hud && format == FileFormat::Png {
+            let rgb = with_hud(
+                &crate::output::rgb8(frame, channel),
+                frame.width,
+                frame.height,
+                &state.last_hud,
+            );
+            let img = image::RgbImage::from_raw(frame.width, frame.height, rgb)
+                .ok_or("frame size mismatch")?;
+            let mut out = std::io::Cursor::new(Vec::new());
+            img.write_to(&mut out, image::ImageFormat::Png)
+                .map_err(|e| format!("cannot encode the screenshot: {e}"))?;
+            out.into_inner()
+        } else {
+            crate::output::encode(frame, channel, format, BitDepth::Eight)?
+        };
         crate::output::write_atomic(path, &bytes)
             .map_err(|e| format!("cannot write {}: {e}", path.display()))
     }
@@ -356,6 +602,46 @@ impl ApplicationHandler for App {
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::KeyboardInput { event, .. } if event.state.is_pressed() => {
+                let key = match &event.logical_key {
+                    winit::keyboard::Key::Named(winit::keyboard::NamedKey::Escape) => {
+                        "escape".to_string()
+                    }
+                    winit::keyboard::Key::Character(c) => c.to_lowercase(),
+                    _ => String::new(),
+                };
+                match self.key(&key) {
+                    Ok(true) => {}
+                    Ok(false) => event_loop.exit(),
+                    Err(e) => eprintln!("{e}"),
+                }
+            }
+            WindowEvent::MouseInput { state, button, .. } => {
+                let down = state.is_pressed();
+                match button {
+                    winit::event::MouseButton::Left => self.view.orbiting = down,
+                    winit::event::MouseButton::Right | winit::event::MouseButton::Middle => {
+                        self.view.panning = down
+                    }
+                    _ => {}
+                }
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                let now = (position.x, position.y);
+                if let Some((x, y)) = self.view.cursor
+                    && (self.view.orbiting || self.view.panning)
+                {
+                    self.drag(now.0 - x, now.1 - y);
+                }
+                self.view.cursor = Some(now);
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let steps = match delta {
+                    winit::event::MouseScrollDelta::LineDelta(_, y) => y as f64,
+                    winit::event::MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
+                };
+                self.zoom(steps);
+            }
             WindowEvent::RedrawRequested => {
                 self.reload();
                 if let Err(e) = self.draw() {
@@ -391,4 +677,52 @@ impl ApplicationHandler for App {
             s.window.request_redraw();
         }
     }
+}
+
+/// `rgb` with `lines` of HUD text drawn at the top left over a dark band (tiny-skia and the
+/// embedded bitmap font of `report::text`).
+fn with_hud(rgb: &[u8], width: u32, height: u32, lines: &[String]) -> Vec<u8> {
+    let rgba: Vec<u8> = rgb
+        .chunks_exact(3)
+        .flat_map(|c| [c[0], c[1], c[2], 255])
+        .collect();
+    let Some(size) = tiny_skia::IntSize::from_wh(width, height) else {
+        return rgb.to_vec();
+    };
+    let Some(mut pixmap) = tiny_skia::Pixmap::from_vec(rgba, size) else {
+        return rgb.to_vec();
+    };
+    let widest = lines
+        .iter()
+        .map(|l| crate::report::text::width(l, 1))
+        .max()
+        .unwrap_or(0);
+    if let Some(band) = tiny_skia::Rect::from_xywh(
+        0.0,
+        0.0,
+        widest as f32 + 8.0,
+        10.0 * lines.len() as f32 + 6.0,
+    ) {
+        let mut paint = tiny_skia::Paint::default();
+        paint.set_color_rgba8(0, 0, 0, 150);
+        pixmap.fill_rect(band, &paint, tiny_skia::Transform::identity(), None);
+    }
+    for (i, line) in lines.iter().enumerate() {
+        crate::report::text::draw(
+            &mut pixmap,
+            line,
+            4.0,
+            3.0 + 10.0 * i as f32,
+            1,
+            tiny_skia::Color::WHITE,
+        );
+    }
+    pixmap
+        .pixels()
+        .iter()
+        .flat_map(|p| {
+            let c = p.demultiply();
+            [c.red(), c.green(), c.blue()]
+        })
+        .collect()
 }

@@ -160,3 +160,87 @@ fn live_reload_survives_a_broken_file() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Keys switch the method and the AO-only view, `c` prints the camera as a `[camera]` table
+/// that parses back, and `--hud` puts the HUD into screenshots (only into its corner).
+#[test]
+fn keys_switch_the_method_and_print_the_camera() {
+    if !display_or_skip("viewer keys") {
+        return;
+    }
+    let dir = temp_dir("viewer-keys");
+    std::fs::write(
+        dir.join("script.txt"),
+        "0.2 key 2\n0.3 key o\n0.4 key c\n1.0 screenshot plain.png\n1.1 quit\n",
+    )
+    .unwrap();
+    let scene = "scenes/sphere_on_plane.toml";
+    let args = |hud: bool| {
+        let mut a = vec![
+            "view".to_string(),
+            scene.to_string(),
+            "--size".into(),
+            "96x72".into(),
+            "--script".into(),
+            dir.join("script.txt").to_string_lossy().to_string(),
+        ];
+        if hud {
+            a.push("--hud".into());
+        }
+        a
+    };
+    let run = |hud: bool| {
+        let a = args(hud);
+        let refs: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
+        run_cli(&refs, &[])
+    };
+    let view = run(false);
+    assert!(
+        view.status.success(),
+        "{}",
+        String::from_utf8_lossy(&view.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&view.stdout);
+    let table = &stdout[stdout.find("[camera]").expect("c prints the camera")..];
+    let pasted = format!("{table}\n[[object]]\ntype = \"sphere\"\nradius = 1.0\n");
+    let camera = sdf_vao::parse("pasted.toml", &pasted)
+        .expect("the table parses")
+        .camera;
+    let original = common::shipped("sphere_on_plane.toml").camera;
+    assert!((camera.position - original.position).length() < 1e-3);
+    let reference = dir.join("reference.png");
+    let render = run_cli(
+        &[
+            "render",
+            scene,
+            "--backend",
+            "gpu",
+            "--size",
+            "96x72",
+            "--method",
+            "containment",
+            "--ao-only",
+            "--quiet",
+            "-o",
+            reference.to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(render.status.success());
+    let plain = pixels(&dir.join("plain.png"));
+    assert!(off(&plain, &pixels(&reference)) as f64 <= 0.005 * (96.0 * 72.0));
+    std::fs::rename(dir.join("plain.png"), dir.join("no-hud.png")).unwrap();
+    assert!(run(true).status.success());
+    let with_hud = pixels(&dir.join("plain.png"));
+    let changed: Vec<(u32, u32)> = plain
+        .enumerate_pixels()
+        .filter(|(x, y, p)| with_hud.get_pixel(*x, *y) != *p)
+        .map(|(x, y, _)| (x, y))
+        .collect();
+    assert!(!changed.is_empty(), "the HUD is drawn");
+    assert!(
+        changed.iter().all(|&(_, y)| y < 30),
+        "the HUD stays in its band"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
