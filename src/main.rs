@@ -175,6 +175,9 @@ struct RenderArgs {
     /// Displaced objects' relief as its own height-field factor, on or off.
     #[arg(long, value_parser = parse_on_off)]
     relief_occlusion: Option<bool>,
+    /// Render animated scenes at this time, in seconds (default 0).
+    #[arg(long, value_parser = parse_time, allow_hyphen_values = true)]
+    time: Option<f64>,
     /// Write the AO term as grey instead of the shaded image.
     #[arg(long)]
     ao_only: bool,
@@ -316,6 +319,18 @@ fn parse_size(s: &str) -> Result<ImageSize, String> {
     ImageSize::new(side(w)?, side(h)?)
 }
 
+fn parse_time(s: &str) -> Result<f64, String> {
+    let t: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number of seconds"))?;
+    if t.is_finite() && t.abs() <= 1e9 {
+        Ok(t)
+    } else {
+        Err(format!("the time {s} must be finite and within ±1e9 s"))
+    }
+}
+
 fn parse_bit_depth(s: &str) -> Result<u8, String> {
     match s {
         "8" => Ok(8),
@@ -411,6 +426,9 @@ fn check(paths: &[PathBuf]) -> Result<(), Failure> {
 
 fn render(args: RenderArgs) -> Result<(), Failure> {
     let mut scene = load(&args.scene)?;
+    if let Some(t) = args.time {
+        scene = scene.at_time(t);
+    }
     if let Some(m) = args.method {
         scene.ao.method = m.into();
     }

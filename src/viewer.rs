@@ -35,7 +35,7 @@ pub const KEYS: [&str; 12] = [
     "[ ]  radius R /1.25 / x1.25",
     "i    interleaving and filter on/off",
     "a    pipe axis: view, normal, up",
-    "o    AO only / shaded",
+    "o    AO only / shaded      space  pause the animation",
     "left drag  orbit   right drag  pan   wheel  zoom",
     "r    reset the camera",
     "c    print the camera as a [camera] table",
@@ -198,6 +198,9 @@ struct ViewState {
     panning: bool,
     cursor: Option<(f64, f64)>,
     frame_ms: f64,
+    /// Animation time: seconds played, and whether it is paused.
+    paused_at: Option<f64>,
+    time_offset: f64,
     /// The settings overridden by keys, applied over each reloaded scene.
     method: Option<crate::ao::AoMethod>,
     samples: Option<u32>,
@@ -335,8 +338,19 @@ impl App {
     }
 
     /// The scene as shown: the file's, with the camera and knobs the user changed.
+    /// The animation time: the seconds since the viewer started, less the paused spells.
+    fn time(&self) -> f64 {
+        self.view
+            .paused_at
+            .unwrap_or_else(|| self.start.elapsed().as_secs_f64() - self.view.time_offset)
+    }
+
     fn shown_scene(&self) -> Scene {
-        let mut s = self.scene.clone();
+        let mut s = if self.scene.is_animated() {
+            self.scene.at_time(self.time())
+        } else {
+            self.scene.clone()
+        };
         let v = &self.view;
         if let Some(c) = &v.camera {
             s.camera = c.clone();
@@ -384,6 +398,13 @@ impl App {
                 })
             }
             "o" => v.ao_only = !v.ao_only,
+            " " | "space" => {
+                let now = self.start.elapsed().as_secs_f64();
+                match v.paused_at.take() {
+                    Some(t) => v.time_offset = now - t,
+                    None => v.paused_at = Some(now - v.time_offset),
+                }
+            }
             "h" => v.show_keys = !v.show_keys,
             "r" => v.camera = None,
             "c" => print!("{}", camera_toml(&shown.camera)),
@@ -459,9 +480,15 @@ impl App {
                 if s.ao.interleave { "on" } else { "off" }
             ),
             format!(
-                "{:.1} ms/frame  {:.1} FPS  (h: keys)",
+                "{:.1} ms/frame  {:.1} FPS  t={:.2} s{}  (h: keys)",
                 self.view.frame_ms,
-                1e3 / self.view.frame_ms.max(1e-3)
+                1e3 / self.view.frame_ms.max(1e-3),
+                self.time(),
+                if self.view.paused_at.is_some() {
+                    " paused"
+                } else {
+                    ""
+                }
             ),
         ];
         if self.view.show_keys {
@@ -606,6 +633,9 @@ impl ApplicationHandler for App {
                 let key = match &event.logical_key {
                     winit::keyboard::Key::Named(winit::keyboard::NamedKey::Escape) => {
                         "escape".to_string()
+                    }
+                    winit::keyboard::Key::Named(winit::keyboard::NamedKey::Space) => {
+                        "space".to_string()
                     }
                     winit::keyboard::Key::Character(c) => c.to_lowercase(),
                     _ => String::new(),

@@ -179,7 +179,38 @@ pub struct Object {
     pub shell: Option<Length>,
     /// A height map raising the surface along its normal, last of the distance modifiers.
     pub displace: Option<Displace>,
+    /// Motion over time; `transform` is the pose at time 0 (see [`Scene::at_time`]).
+    pub animation: Option<Animation>,
     pub albedo: Option<[f32; 3]>,
+}
+
+/// An object's motion: a spin about an axis through its origin, after its own rotation, and an
+/// oscillating translation `offset · sin(2π t / period)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Animation {
+    /// The static pose the motion starts from.
+    pub translate: DVec3,
+    pub rotate_degrees: DVec3,
+    pub scale: Length,
+    /// The axis and the speed in degrees per second.
+    pub spin: Option<(Direction, f64)>,
+    /// The amplitude and the period in seconds.
+    pub oscillate: Option<(DVec3, Length)>,
+}
+
+impl Animation {
+    /// The transform at time `t` seconds.
+    pub fn transform_at(&self, t: f64) -> Transform {
+        let mut translate = self.translate;
+        if let Some((offset, period)) = self.oscillate {
+            translate += offset * (2.0 * std::f64::consts::PI * t / period.get()).sin();
+        }
+        let mut r = Transform::euler(self.rotate_degrees);
+        if let Some((axis, speed)) = self.spin {
+            r = DMat3::from_axis_angle(axis.get(), (speed * t).to_radians()) * r;
+        }
+        Transform::from_rotation(translate, r, self.scale)
+    }
 }
 
 /// Displacement: the surface moves out by `amplitude · H(u, v)`, H a height map in [0, 1]
@@ -235,9 +266,18 @@ impl Default for Transform {
 impl Transform {
     /// From a translation, Euler angles in degrees (applied about x, then y, then z) and a scale.
     pub fn new(translate: DVec3, rotate_degrees: DVec3, scale: Length) -> Self {
-        let r = DMat3::from_rotation_z(rotate_degrees.z.to_radians())
+        Self::from_rotation(translate, Self::euler(rotate_degrees), scale)
+    }
+
+    /// The rotation of Euler angles in degrees, applied about x, then y, then z.
+    pub fn euler(rotate_degrees: DVec3) -> DMat3 {
+        DMat3::from_rotation_z(rotate_degrees.z.to_radians())
             * DMat3::from_rotation_y(rotate_degrees.y.to_radians())
-            * DMat3::from_rotation_x(rotate_degrees.x.to_radians());
+            * DMat3::from_rotation_x(rotate_degrees.x.to_radians())
+    }
+
+    /// From a translation, a rotation matrix and a scale.
+    pub fn from_rotation(translate: DVec3, r: DMat3, scale: Length) -> Self {
         // The inverse of a rotation is its transpose: its rows are the columns of `r`.
         Self {
             translate,
@@ -380,12 +420,37 @@ impl Object {
             round: None,
             shell: None,
             displace: None,
+            animation: None,
             albedo: None,
         }
     }
 }
 
 impl Scene {
+    /// Whether any object moves over time.
+    pub fn is_animated(&self) -> bool {
+        fn moves(o: &Object) -> bool {
+            o.animation.is_some()
+                || matches!(&o.shape, Shape::Csg { children, .. } if children.iter().any(moves))
+        }
+        self.objects.iter().any(moves)
+    }
+
+    /// The scene at time `t` seconds: each animated object in its pose then.
+    pub fn at_time(&self, t: f64) -> Scene {
+        fn pose(o: &mut Object, t: f64) {
+            if let Some(a) = &o.animation {
+                o.transform = a.transform_at(t);
+            }
+            if let Shape::Csg { children, .. } = &mut o.shape {
+                children.iter_mut().for_each(|c| pose(c, t));
+            }
+        }
+        let mut s = self.clone();
+        s.objects.iter_mut().for_each(|o| pose(o, t));
+        s
+    }
+
     /// The same scene with camera and geometry moved by `offset`, computed in f64.
     pub fn translated(&self, offset: DVec3) -> Scene {
         let mut s = self.clone();

@@ -613,7 +613,7 @@ fn lighting(t: &Table) -> Result<Lighting> {
     })
 }
 
-const COMMON_KEYS: [&str; 9] = [
+const COMMON_KEYS: [&str; 11] = [
     "type",
     "albedo",
     "translate",
@@ -623,6 +623,8 @@ const COMMON_KEYS: [&str; 9] = [
     "shell",
     "repeat",
     "displace",
+    "spin",
+    "oscillate",
 ];
 
 const TYPES: [&str; 12] = [
@@ -828,8 +830,34 @@ fn object(t: &Table, depth: usize) -> Result<Object> {
     let translate = t.point("translate")?.unwrap_or(DVec3::ZERO);
     let rotate = t.point("rotate")?.unwrap_or(DVec3::ZERO);
     let scale = t.positive("scale")?.unwrap_or(Length::ONE);
+    let spin = match t.table("spin")? {
+        None => None,
+        Some(s) => {
+            s.check_keys(&["axis", "speed"])?;
+            let speed = s.req("speed", s.finite("speed")?)?;
+            Some((s.req("axis", s.direction("axis")?)?, speed))
+        }
+    };
+    let oscillate = match t.table("oscillate")? {
+        None => None,
+        Some(o) => {
+            o.check_keys(&["offset", "period"])?;
+            Some((
+                o.req("offset", o.point("offset")?)?,
+                o.req("period", o.positive("period")?)?,
+            ))
+        }
+    };
+    let animation = (spin.is_some() || oscillate.is_some()).then(|| super::Animation {
+        translate,
+        rotate_degrees: rotate,
+        scale,
+        spin,
+        oscillate,
+    });
     Ok(Object {
         shape,
+        animation,
         transform: Transform::new(translate, rotate, scale),
         repeat,
         round: t.positive("round")?,
