@@ -848,7 +848,7 @@ fn object(t: &Table, depth: usize) -> Result<Object> {
             ))
         }
     };
-    let animation = (spin.is_some() || oscillate.is_some()).then(|| super::Animation {
+    let animation = (spin.is_some() || oscillate.is_some()).then_some(super::Animation {
         translate,
         rotate_degrees: rotate,
         scale,
