@@ -151,6 +151,15 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
         .run_app(&mut app)
         .map_err(|e| format!("the window's event loop failed: {e}"))?;
     drop(watcher);
+    let mut times = app.view.frame_times.clone();
+    if !times.is_empty() {
+        times.sort_by(f64::total_cmp);
+        eprintln!(
+            "{} frames, median {:.1} ms a frame (render and read back, as the HUD shows)",
+            times.len(),
+            times[times.len() / 2]
+        );
+    }
     app.result
 }
 
@@ -198,6 +207,8 @@ struct ViewState {
     panning: bool,
     cursor: Option<(f64, f64)>,
     frame_ms: f64,
+    /// Every frame's time, for the summary printed at exit.
+    frame_times: Vec<f64>,
     /// Animation time: seconds played, and whether it is paused.
     paused_at: Option<f64>,
     time_offset: f64,
@@ -509,6 +520,7 @@ impl App {
         let frame =
             pollster::block_on(state.renderer.render(&name, &shown)).map_err(|e| e.to_string())?;
         self.view.frame_ms = start.elapsed().as_secs_f64() * 1e3;
+        self.view.frame_times.push(self.view.frame_ms);
         let texture = match state.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
             | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
