@@ -301,11 +301,14 @@ pub fn ao_and_bent_normal_at(
 pub fn ao_at_points(scene: &Scene, params: &AoParams, points: &[crate::ao::AoPoint]) -> Vec<f32> {
     let origin = scene.camera.position;
     let local = scene.camera_relative();
+    // Split once for all the points, not once a point.
+    let occluders = Occluders::split(&local.objects, local.ao.relief_occlusion);
+    let fields = Fields::new(&local.objects, &occluders, None);
     points
         .iter()
         .map(|p| {
-            ao_at(
-                &local,
+            ao_at_with(
+                &fields,
                 params,
                 (p.position - origin).as_vec3(),
                 p.normal.as_vec3(),
