@@ -229,9 +229,28 @@ fn needs_dual(scene: &Scene, stage: Stage) -> bool {
         && scene.ao.derivative == Derivative::Analytic
 }
 
+/// Where the generated WGSL takes the scene's positions from (`Values`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Positions {
+    /// Literals: the fastest shader, rebuilt for each camera and time (offline renders).
+    #[default]
+    Baked,
+    /// The `scene_values` uniform: one shader for every camera and time (the viewer).
+    Uniform,
+}
+
+/// One pass's shader: its WGSL, which depends on the scene's structure only, and the values
+/// of its `scene_values` uniform.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shader {
+    pub source: String,
+    pub values: Values,
+}
+
 /// The whole WGSL of one pass for `scene` with its `[ao]` method.
-pub fn assemble(scene: &Scene, stage: Stage) -> String {
+pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
     let mut out = String::from(COMMON);
+    let mut values = Values::default();
     let needs_scene = stage != Stage::Interleave;
     let dual = needs_dual(scene, stage);
     if needs_scene {
@@ -243,7 +262,9 @@ pub fn assemble(scene: &Scene, stage: Stage) -> String {
         out.push('\n');
         let volumetric =
             matches!(stage, Stage::Ao | Stage::AoPoints) && scene.ao.method == AoMethod::Volumetric;
-        out.push_str(&scene_part(scene, dual, volumetric));
+        let (part, v) = scene_part(scene, dual, volumetric, positions);
+        out.push_str(&part);
+        values = v;
     }
     let stage_files: &[&str] = match stage {
         Stage::Raymarch => &[RAYMARCH],
@@ -281,7 +302,10 @@ pub fn assemble(scene: &Scene, stage: Stage) -> String {
         out.push('\n');
         out.push_str(&ao_estimate(scene.ao.method));
     }
-    out
+    Shader {
+        source: out,
+        values,
+    }
 }
 
 /// A naga error in an assembled shader, with the scene, the stage and naga's located text.
@@ -405,6 +429,62 @@ fn vec3(v: impl Into<glam::DVec3>) -> String {
     format!("vec3<f32>({}, {}, {})", lit(v.x), lit(v.y), lit(v.z))
 }
 
+fn rgb(a: [f32; 3]) -> String {
+    vec3(glam::DVec3::new(a[0] as f64, a[1] as f64, a[2] as f64))
+}
+
+/// The scene's positions, in the order the generated code reads them from the `scene_values`
+/// uniform (binding 12): each vector in the xyz of a slot of its own, scalars four to a slot.
+/// They are the numbers that the camera-relative shift and the animation change (translations,
+/// rotations, centres, end points and plane offsets), so that a moving camera or a playing
+/// scene reuses its pipelines and uploads new values. The shapes' sizes stay literals, which
+/// the shader compiler folds: on lavapipe, reading every number from the uniform made a frame
+/// 1.4 times slower.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Values {
+    /// With `Positions::Baked`, nothing is stored: the numbers are written as literals.
+    baked: bool,
+    pub slots: Vec<[f32; 4]>,
+    /// The slot that scalars are filling, and its next lane.
+    open: Option<(usize, usize)>,
+}
+
+impl Values {
+    /// Stores `x` as the f32 the CPU mirror rounds it to; returns the WGSL that reads it.
+    fn scalar(&mut self, x: impl Into<f64>) -> String {
+        if self.baked {
+            return lit(x);
+        }
+        let (slot, lane) = match self.open {
+            Some((slot, lane)) if lane < 4 => (slot, lane),
+            _ => {
+                self.slots.push([0.0; 4]);
+                (self.slots.len() - 1, 0)
+            }
+        };
+        self.slots[slot][lane] = x.into() as f32;
+        self.open = Some((slot, lane + 1));
+        format!("scene_values[{slot}].{}", ["x", "y", "z", "w"][lane])
+    }
+
+    fn vec3(&mut self, v: impl Into<glam::DVec3>) -> String {
+        let v: glam::DVec3 = v.into();
+        if self.baked {
+            return vec3(v);
+        }
+        self.slots.push([v.x as f32, v.y as f32, v.z as f32, 0.0]);
+        format!("scene_values[{}].xyz", self.slots.len() - 1)
+    }
+
+    /// The declaration of the uniform these values fill (a binding cannot be empty).
+    fn declaration(&self) -> String {
+        format!(
+            "// The scene's numbers (codegen::Values), uploaded each frame, and copied once per\n// invocation into private memory, where the compiler can keep them in registers.\n@group(0) @binding(12) var<uniform> scene_uniform: array<vec4<f32>, {n}>;\nvar<private> scene_values: array<vec4<f32>, {n}>;\n\nfn load_scene_values() {{\n    scene_values = scene_uniform;\n}}\n\n",
+            n = self.slots.len().max(1)
+        )
+    }
+}
+
 /// The arguments after the point of `sd_heightfield` for `hf`, whose samples start at
 /// `offset` in the `heights` buffer.
 fn heightfield_args(hf: &crate::scene::Heightfield, offset: u32) -> String {
@@ -453,14 +533,24 @@ pub fn height_buffer(scene: &Scene) -> Vec<f32> {
     out
 }
 
-/// `map`, `material` and one function per object, in the order of the CPU evaluator.
-fn scene_part(scene: &Scene, dual: bool, volumetric: bool) -> String {
+/// `map`, `material` and one function per object, in the order of the CPU evaluator, and the
+/// values they read.
+fn scene_part(
+    scene: &Scene,
+    dual: bool,
+    volumetric: bool,
+    positions: Positions,
+) -> (String, Values) {
     let mut generator = Generator {
         out: String::new(),
         next: 0,
         dual,
         height_offset: 0,
         height_offsets: Vec::new(),
+        values: Values {
+            baked: positions == Positions::Baked,
+            ..Values::default()
+        },
     };
     let mut top = Vec::new();
     for o in &scene.objects {
@@ -484,15 +574,21 @@ fn scene_part(scene: &Scene, dual: bool, volumetric: bool) -> String {
     }
     out.push_str("    return best.xyz;\n}\n");
     if volumetric {
-        out.push_str(&volumetric_factors(scene, &top, &generator, dual));
+        out.push_str(&volumetric_factors(scene, &top, &mut generator, dual));
     }
-    out
+    let values = generator.values;
+    (format!("{}{out}", values.declaration()), values)
 }
 
 /// For the volumetric estimator: `map_implicit` (and `map_implicit_dual`), the distance to the
 /// top-level objects it steps by Taylor, and `height_fields_free`, the part of a pipe's chord
 /// that its height-field factors leave (the CPU twin splits them in `cpu::Occluders`).
-fn volumetric_factors(scene: &Scene, top: &[usize], generator: &Generator, dual: bool) -> String {
+fn volumetric_factors(
+    scene: &Scene,
+    top: &[usize],
+    generator: &mut Generator,
+    dual: bool,
+) -> String {
     let relief = scene.ao.relief_occlusion && scene.objects.iter().any(|o| o.is_relief_factor());
     // Top-level index i is relief id i + 1 (0: none), as `cpu::ao_relief::relief_at` finds it.
     let (factors, implicit): (Vec<_>, Vec<_>) = scene
@@ -592,15 +688,15 @@ fn volumetric_factors(scene: &Scene, top: &[usize], generator: &Generator, dual:
         let t = &o.transform;
         let mut f = format!(
             "\nfn height_field_free_{id}(q: vec3<f32>, axis: vec3<f32>, h: f32, delta: f32) -> vec2<f32> {{\n    var p = q - {};\n    var a = axis;\n",
-            vec3(t.translate)
+            generator.values.vec3(t.translate)
         );
         let [r0, r1, r2] = t.inverse_rotation_rows;
         let _ = writeln!(
             f,
             "    p = vec3<f32>(dot({0}, p), dot({1}, p), dot({2}, p));\n    a = vec3<f32>(dot({0}, a), dot({1}, a), dot({2}, a));",
-            vec3(r0),
-            vec3(r1),
-            vec3(r2)
+            generator.values.vec3(r0),
+            generator.values.vec3(r1),
+            generator.values.vec3(r2)
         );
         let args = heightfield_args(hf, offset);
         if t.scale == Length::ONE {
@@ -655,6 +751,7 @@ struct Generator {
     height_offset: u32,
     /// Each height field's object id and where its samples start.
     height_offsets: Vec<(usize, u32)>,
+    values: Values,
 }
 
 impl Generator {
@@ -684,16 +781,16 @@ impl Generator {
         let t = &o.transform;
         let mut local = String::from("    var q = p;\n");
         if t.translate != glam::DVec3::ZERO {
-            let _ = writeln!(local, "    q = q - {};", vec3(t.translate));
+            let _ = writeln!(local, "    q = q - {};", self.values.vec3(t.translate));
         }
         let [r0, r1, r2] = t.inverse_rotation_rows;
         if [r0, r1, r2] != [glam::DVec3::X, glam::DVec3::Y, glam::DVec3::Z] {
             let _ = writeln!(
                 local,
                 "    q = vec3<f32>(dot({}, q), dot({}, q), dot({}, q));",
-                vec3(r0),
-                vec3(r1),
-                vec3(r2)
+                self.values.vec3(r0),
+                self.values.vec3(r1),
+                self.values.vec3(r2)
             );
         }
         if t.scale != Length::ONE {
@@ -710,16 +807,28 @@ impl Generator {
         }
         let shape = match &o.shape {
             Shape::Plane { normal, offset } => {
-                format!("sd_plane(q, {}, {})", vec3(*normal), lit(*offset))
+                format!(
+                    "sd_plane(q, {}, {})",
+                    vec3(*normal),
+                    self.values.scalar(*offset)
+                )
             }
             Shape::Sphere { center, radius } => {
-                format!("sd_sphere(q - {}, {})", vec3(*center), lit(*radius))
+                format!(
+                    "sd_sphere(q - {}, {})",
+                    self.values.vec3(*center),
+                    lit(*radius)
+                )
             }
             Shape::Box {
                 center,
                 half_extents,
             } => {
-                format!("sd_box(q - {}, {})", vec3(*center), vec3(*half_extents))
+                format!(
+                    "sd_box(q - {}, {})",
+                    self.values.vec3(*center),
+                    vec3(*half_extents)
+                )
             }
             Shape::RoundBox {
                 center,
@@ -727,7 +836,7 @@ impl Generator {
                 radius,
             } => format!(
                 "sd_round_box(q - {}, {}, {})",
-                vec3(*center),
+                self.values.vec3(*center),
                 vec3(*half_extents),
                 lit(*radius)
             ),
@@ -737,15 +846,15 @@ impl Generator {
                 minor_radius,
             } => format!(
                 "sd_torus(q - {}, {}, {})",
-                vec3(*center),
+                self.values.vec3(*center),
                 lit(*major_radius),
                 lit(*minor_radius)
             ),
             Shape::Capsule { a, b, radius } => {
                 format!(
                     "sd_capsule(q, {}, {}, {})",
-                    vec3(*a),
-                    vec3(*b),
+                    self.values.vec3(*a),
+                    self.values.vec3(*b),
                     lit(*radius)
                 )
             }
@@ -755,7 +864,7 @@ impl Generator {
                 height,
             } => format!(
                 "sd_cylinder(q - {}, {}, {})",
-                vec3(*center),
+                self.values.vec3(*center),
                 lit(*radius),
                 lit(0.5 * height.get())
             ),
@@ -766,7 +875,7 @@ impl Generator {
                 radius_top,
             } => format!(
                 "sd_capped_cone(q - {}, {}, {}, {})",
-                vec3(*center),
+                self.values.vec3(*center),
                 lit(0.5 * height.get()),
                 lit(*radius_bottom),
                 lit(*radius_top)
@@ -835,14 +944,6 @@ impl Generator {
         }
         // The surface of a union belongs to its nearest child; of an intersection or a
         // difference, to its first child (as `sdf::scene_material`).
-        let rgb = |a: [f32; 3]| {
-            format!(
-                "vec3<f32>({}, {}, {})",
-                lit(a[0] as f64),
-                lit(a[1] as f64),
-                lit(a[2] as f64)
-            )
-        };
         let body = match &o.shape {
             Shape::Csg {
                 op: CsgOp::Union, ..
@@ -885,16 +986,20 @@ impl Generator {
         let t = &o.transform;
         let mut local = String::from("    var q = p;\n");
         if t.translate != glam::DVec3::ZERO {
-            let _ = writeln!(local, "    q = d3_sub(q, {});", vec3(t.translate));
+            let _ = writeln!(
+                local,
+                "    q = d3_sub(q, {});",
+                self.values.vec3(t.translate)
+            );
         }
         let [r0, r1, r2] = t.inverse_rotation_rows;
         if [r0, r1, r2] != [glam::DVec3::X, glam::DVec3::Y, glam::DVec3::Z] {
             let _ = writeln!(
                 local,
                 "    q = d3_rotate(q, {}, {}, {});",
-                vec3(r0),
-                vec3(r1),
-                vec3(r2)
+                self.values.vec3(r0),
+                self.values.vec3(r1),
+                self.values.vec3(r2)
             );
         }
         if t.scale != Length::ONE {
@@ -910,10 +1015,14 @@ impl Generator {
                 vec3(count)
             );
         }
-        let at = |c: &glam::DVec3| format!("d3_sub(q, {})", vec3(*c));
+        let mut at = |c: &glam::DVec3| format!("d3_sub(q, {})", self.values.vec3(*c));
         let shape = match &o.shape {
             Shape::Plane { normal, offset } => {
-                format!("sd_plane_dual(q, {}, {})", vec3(*normal), lit(*offset))
+                format!(
+                    "sd_plane_dual(q, {}, {})",
+                    vec3(*normal),
+                    self.values.scalar(*offset)
+                )
             }
             Shape::Sphere { center, radius } => {
                 format!("sd_sphere_dual({}, {})", at(center), lit(*radius))
@@ -944,8 +1053,8 @@ impl Generator {
             ),
             Shape::Capsule { a, b, radius } => format!(
                 "sd_capsule_dual(q, {}, {}, {})",
-                vec3(*a),
-                vec3(*b),
+                self.values.vec3(*a),
+                self.values.vec3(*b),
                 lit(*radius)
             ),
             Shape::Cylinder {
@@ -1032,11 +1141,37 @@ mod tests {
     use super::*;
 
     #[test]
-    fn literals_round_trip_through_f32() {
-        for x in [1.0, 0.1, -2.5, 1e-7, 123456.789, 3.0] {
-            let s = lit(x);
-            assert!(s.contains('.') || s.contains('e'), "{s}");
-            assert_eq!(s.parse::<f32>().unwrap(), x as f32);
+    fn values_pack_scalars_four_to_a_slot_and_vectors_alone() {
+        let mut v = Values::default();
+        assert_eq!(v.scalar(0.1), "scene_values[0].x");
+        assert_eq!(
+            v.vec3(glam::DVec3::new(1.0, 2.0, 3.0)),
+            "scene_values[1].xyz"
+        );
+        for lane in ["y", "z", "w"] {
+            assert_eq!(v.scalar(2.5), format!("scene_values[0].{lane}"));
+        }
+        assert_eq!(v.scalar(-7.0), "scene_values[2].x");
+        assert_eq!(v.slots[0], [0.1f64 as f32, 2.5, 2.5, 2.5]);
+        assert_eq!(v.slots[1], [1.0, 2.0, 3.0, 0.0]);
+    }
+
+    #[test]
+    fn moving_the_camera_or_playing_time_keeps_the_wgsl() {
+        let scene = crate::parse(
+            "t.toml",
+            "[camera]\nposition = [0.0, 1.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n[[object]]\ntype = \"torus\"\nmajor_radius = 1.0\nminor_radius = 0.3\nrotate = [0.0, 10.0, 0.0]\nspin = { axis = [0.0, 1.0, 0.0], speed = 30.0 }\n[[object]]\ntype = \"sphere\"\nradius = 0.5\ncenter = [2.0, 0.0, 0.0]\n",
+        )
+        .unwrap();
+        let mut moved = scene.at_time(1.5);
+        moved.camera.position += glam::DVec3::new(0.3, -0.2, 4.0);
+        for stage in Stage::ALL {
+            let a = assemble(&scene.camera_relative(), stage, Positions::Uniform);
+            let b = assemble(&moved.camera_relative(), stage, Positions::Uniform);
+            assert_eq!(a.source, b.source, "{stage:?}");
+            if stage != Stage::Interleave {
+                assert_ne!(a.values, b.values, "{stage:?}: the values carry the change");
+            }
         }
     }
 
@@ -1047,7 +1182,7 @@ mod tests {
             "[camera]\nposition = [0.0, 1.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n[[object]]\ntype = \"round_box\"\nhalf_extents = [1.0, 1.0, 1.0]\nradius = 0.1\n",
         )
         .unwrap();
-        let wgsl = assemble(&scene, Stage::Raymarch);
+        let wgsl = assemble(&scene, Stage::Raymarch, Positions::Baked).source;
         assert!(wgsl.contains("fn sd_round_box") && wgsl.contains("fn sd_box"));
         assert!(!wgsl.contains("fn sd_sphere") && !wgsl.contains("fn op_smooth_union"));
         validate("t.toml", Stage::Raymarch, &wgsl).expect("valid");

@@ -288,7 +288,12 @@ impl App {
             window,
             surface,
             config,
-            renderer: GpuRenderer::new(context),
+            renderer: {
+                // One shader for every camera and time: dragging and playing upload values.
+                let mut r = GpuRenderer::new(context);
+                r.positions = crate::codegen::Positions::Uniform;
+                r
+            },
             last: None,
             last_hud: Vec::new(),
         })

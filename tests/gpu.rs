@@ -188,6 +188,48 @@ fn pipelines_are_cached_by_their_wgsl() {
     assert_eq!(r.cached_pipelines(), built + 1);
 }
 
+/// With the positions in the `scene_values` uniform (the viewer's shaders), every shipped
+/// scene renders as with them baked in as literals, to the CPU-mirror tolerance above (the
+/// same f32 numbers reach the same code, but the compiler may fold literals differently);
+/// and moving the camera or playing the time builds no new pipeline.
+#[test]
+fn uniform_positions_match_baked_and_keep_the_pipelines() {
+    let mut renderers = renderers();
+    let mut failures = Vec::new();
+    for (name, scene) in shipped_scenes() {
+        let mut s = scene.clone();
+        s.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
+        for (backend, r) in renderers.iter_mut() {
+            r.positions = sdf_vao::codegen::Positions::Baked;
+            let baked = pollster::block_on(r.render(&name, &s)).unwrap();
+            r.positions = sdf_vao::codegen::Positions::Uniform;
+            let uniform = pollster::block_on(r.render(&name, &s)).unwrap();
+            let a = agreement(&uniform, &baked);
+            if a.ao_off as f64 > 0.005 * a.same_surface as f64
+                || a.silhouette as f64 > 0.01 * baked.ao.len() as f64
+            {
+                failures.push(format!("{backend} {name}: {a:?}"));
+            }
+            let built = r.cached_pipelines();
+            let mut moved = s.at_time(0.75);
+            moved.camera.position += glam::DVec3::new(0.4, 0.3, -0.2);
+            pollster::block_on(r.render(&name, &moved)).unwrap();
+            let mut later = s.at_time(1.5);
+            later.camera.position += glam::DVec3::new(-0.3, 0.1, 0.2);
+            pollster::block_on(r.render(&name, &later)).unwrap();
+            // A spinning object's rotation appears once it leaves the identity at t = 0: at
+            // most one more set of pipelines, then none.
+            let after_first = r.cached_pipelines();
+            assert!(after_first - built <= 4, "{backend} {name}");
+            let mut third = s.at_time(2.25);
+            third.camera.position += glam::DVec3::new(0.1, -0.1, 0.3);
+            pollster::block_on(r.render(&name, &third)).unwrap();
+            assert_eq!(r.cached_pipelines(), after_first, "{backend} {name}");
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 /// `exact` is the CPU's f64 reference: the GPU says so instead of rendering something else.
 #[test]
 fn exact_is_refused_with_a_reason() {

@@ -4,7 +4,7 @@
 mod common;
 
 use sdf_vao::ao::{AoMethod, Axis, Membership, Normalization};
-use sdf_vao::codegen::{Stage, assemble, gpu_supports, validate};
+use sdf_vao::codegen::{Positions, Stage, assemble, gpu_supports, validate};
 
 fn shipped_scenes() -> Vec<(String, sdf_vao::Scene)> {
     common::shipped_scenes()
@@ -32,16 +32,18 @@ fn every_generated_shader_validates() {
                 s.ao.membership = membership;
                 s.ao.interleave = interleave;
                 for stage in Stage::ALL {
-                    let wgsl = assemble(&s, stage);
-                    if let Err(e) = validate(&name, stage, &wgsl) {
-                        panic!("{e}\n--- shader ---\n{wgsl}");
+                    for positions in [Positions::Baked, Positions::Uniform] {
+                        let wgsl = assemble(&s, stage, positions).source;
+                        if let Err(e) = validate(&name, stage, &wgsl) {
+                            panic!("{e}\n--- shader ---\n{wgsl}");
+                        }
+                        checked += 1;
                     }
-                    checked += 1;
                 }
             }
         }
     }
-    assert!(checked >= 8 * 4 * 3 * 4);
+    assert!(checked >= 8 * 4 * 3 * 4 * 2);
 }
 
 /// The volumetric AO pass with the analytic derivative evaluates each scene on dual numbers:
@@ -54,7 +56,7 @@ fn dual_number_shaders_validate() {
         s.ao.method = AoMethod::Volumetric;
         s.ao.derivative = sdf_vao::ao::Derivative::Analytic;
         for stage in [Stage::Ao, Stage::AoPoints] {
-            let wgsl = assemble(&s, stage);
+            let wgsl = assemble(&s, stage, Positions::Uniform).source;
             if let Err(e) = validate(&name, stage, &wgsl) {
                 panic!("{e}\n--- shader ---\n{wgsl}");
             }
@@ -74,9 +76,17 @@ fn dual_number_shaders_validate() {
                 );
             }
         }
-        assert!(!assemble(&s, Stage::Raymarch).contains("Dual3"));
+        assert!(
+            !assemble(&s, Stage::Raymarch, Positions::Baked)
+                .source
+                .contains("Dual3")
+        );
         s.ao.derivative = sdf_vao::ao::Derivative::Central;
-        assert!(!assemble(&s, Stage::Ao).contains("Dual3"));
+        assert!(
+            !assemble(&s, Stage::Ao, Positions::Baked)
+                .source
+                .contains("Dual3")
+        );
     }
 }
 

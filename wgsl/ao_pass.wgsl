@@ -17,6 +17,7 @@ fn rotation_at(pixel: vec2<u32>) -> vec2<f32> {
 
 @fragment
 fn fs_ao(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
+    load_scene_values();
     let pixel = vec2<u32>(frag.xy);
     // Lanes outside the target (llvmpipe shades whole 4x4 blocks) return before any estimator
     // runs: see fs_ao_points.
@@ -46,6 +47,7 @@ struct ProbePoint {
 
 @fragment
 fn fs_ao_points(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
+    load_scene_values();
     // llvmpipe shades whole 4x4 blocks and caps a loop at 65535 iterations over the whole
     // block. Lanes outside the one-row target kept the ray tracer's inner loop running to its
     // 512 steps, using up that budget, so that the real lane's later rays got no steps at all

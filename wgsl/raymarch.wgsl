@@ -105,6 +105,7 @@ struct GBuffer {
 
 @fragment
 fn fs_raymarch(@builtin(position) frag: vec4<f32>) -> GBuffer {
+    load_scene_values();
     let pixel = vec2<u32>(frag.xy);
     let origin = params.camera_position.xyz;
     let dir = camera_ray(pixel);

@@ -67,6 +67,7 @@ fn shade(albedo: vec3<f32>, normal: vec3<f32>, ao: f32, visibility: f32, bent: v
 
 @fragment
 fn fs_shade(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
+    load_scene_values();
     let pixel = vec2<u32>(frag.xy);
     let pd = gbuffer_load(gbuf_position, pixel);
     if pd.w < 0.0 {

@@ -186,7 +186,7 @@ const POINT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 fn stage_bindings(stage: Stage) -> &'static [(u32, Binding)] {
     use Binding::*;
     match stage {
-        Stage::Raymarch => &[(0, Uniform), (10, Storage)],
+        Stage::Raymarch => &[(0, Uniform), (10, Storage), (12, Uniform)],
         Stage::Ao => &[
             (0, Uniform),
             (1, Storage),
@@ -194,6 +194,7 @@ fn stage_bindings(stage: Stage) -> &'static [(u32, Binding)] {
             (3, Texture),
             (4, Storage),
             (10, Storage),
+            (12, Uniform),
         ],
         Stage::Interleave => &[(0, Uniform), (2, Texture), (5, Texture)],
         Stage::Shade => &[
@@ -204,6 +205,7 @@ fn stage_bindings(stage: Stage) -> &'static [(u32, Binding)] {
             (7, Texture),
             (10, Storage),
             (11, Storage),
+            (12, Uniform),
         ],
         Stage::AoPoints => &[
             (0, Uniform),
@@ -211,6 +213,7 @@ fn stage_bindings(stage: Stage) -> &'static [(u32, Binding)] {
             (4, Storage),
             (8, Storage),
             (10, Storage),
+            (12, Uniform),
         ],
     }
 }
@@ -236,6 +239,8 @@ pub struct GpuRenderer {
     pub context: GpuContext,
     layouts: HashMap<Stage, wgpu::BindGroupLayout>,
     pipelines: HashMap<u64, wgpu::RenderPipeline>,
+    /// Where the shaders take the scene's positions from (`Positions::Baked` unless set).
+    pub positions: codegen::Positions,
 }
 
 struct Targets {
@@ -289,6 +294,7 @@ impl GpuRenderer {
             context,
             layouts,
             pipelines: HashMap::new(),
+            positions: codegen::Positions::Baked,
         }
     }
 
@@ -297,19 +303,36 @@ impl GpuRenderer {
         self.pipelines.len()
     }
 
+    /// The pipeline of `stage` for the structure of `scene` (built on first use) and the
+    /// buffer of the scene's values that it reads.
     async fn pipeline(
         &mut self,
         scene_name: &str,
         scene: &Scene,
         stage: Stage,
-    ) -> Result<u64, GpuError> {
-        let source = codegen::assemble(scene, stage);
+    ) -> Result<(u64, wgpu::Buffer), GpuError> {
+        let codegen::Shader { source, values } = codegen::assemble(scene, stage, self.positions);
+        let slots = values.slots.len().max(1);
+        let limit = self.context.device.limits().max_uniform_buffer_binding_size as usize / 16;
+        if slots > limit {
+            return Err(GpuError::Unsupported(format!(
+                "the scene has {slots} vec4 of values, more than this adapter's uniform buffers hold ({limit})"
+            )));
+        }
+        let mut padded = values.slots;
+        padded.resize(slots, [0.0; 4]);
+        let values = buffer_init(
+            &self.context.device,
+            "scene values",
+            bytemuck::cast_slice(&padded),
+            wgpu::BufferUsages::UNIFORM,
+        );
         let mut hasher = std::collections::hash_map::DefaultHasher::new();
         source.hash(&mut hasher);
         stage.hash(&mut hasher);
         let key = hasher.finish();
         if self.pipelines.contains_key(&key) {
-            return Ok(key);
+            return Ok((key, values));
         }
         // naga has the last word before the device: its errors are located and name the scene.
         codegen::validate(scene_name, stage, &source).map_err(GpuError::Shader)?;
@@ -356,7 +379,7 @@ impl GpuRenderer {
             )));
         }
         self.pipelines.insert(key, pipeline);
-        Ok(key)
+        Ok((key, values))
     }
 
     /// Renders `scene` and reads the frame back. `scene_name` labels shader errors.
@@ -430,7 +453,7 @@ impl GpuRenderer {
         let origin = scene.camera.position;
         let mut local = scene.camera_relative();
         local.ao.method = params.method;
-        let key = self.pipeline(scene_name, &local, Stage::AoPoints).await?;
+        let (key, values) = self.pipeline(scene_name, &local, Stage::AoPoints).await?;
         let device = &self.context.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let policy = StepPolicy::for_scene(&local);
@@ -513,6 +536,10 @@ impl GpuRenderer {
                 wgpu::BindGroupEntry {
                     binding: 10,
                     resource: heights.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 12,
+                    resource: values.as_entire_binding(),
                 },
             ],
         });
@@ -651,7 +678,7 @@ impl GpuRenderer {
                 4 => rays.as_entire_binding(),
                 10 => heights.as_entire_binding(),
                 11 => environment.as_entire_binding(),
-                _ => unreachable!("textures are bound through views"),
+                _ => unreachable!("textures and values are bound per stage"),
             }
         };
         let views: HashMap<u32, wgpu::TextureView> = [
@@ -681,6 +708,7 @@ impl GpuRenderer {
                     binding,
                     resource: match kind {
                         Binding::Texture => wgpu::BindingResource::TextureView(&views[&binding]),
+                        _ if binding == 12 => keys[&stage].1.as_entire_binding(),
                         _ => resources(binding),
                     },
                 })
@@ -725,7 +753,7 @@ impl GpuRenderer {
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
-                pass.set_pipeline(&self.pipelines[&keys[&stage]]);
+                pass.set_pipeline(&self.pipelines[&keys[&stage].0]);
                 pass.set_bind_group(0, &bind_group, &[]);
                 pass.draw(0..3, 0..1);
             }
