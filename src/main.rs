@@ -175,6 +175,9 @@ struct RenderArgs {
     /// Displaced objects' relief as its own height-field factor, on or off.
     #[arg(long, value_parser = parse_on_off)]
     relief_occlusion: Option<bool>,
+    /// Chords a side of the exact reference's grid (8..=1024; the GPU's f32 twin takes at most 16).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(8..=1024))]
+    chords: Option<u32>,
     /// Render animated scenes at this time, in seconds (default 0).
     #[arg(long, value_parser = parse_time, allow_hyphen_values = true)]
     time: Option<f64>,
@@ -469,6 +472,9 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     }
     if let Some(on) = args.relief_occlusion {
         scene.ao.relief_occlusion = on;
+    }
+    if let Some(c) = args.chords {
+        scene.ao.chords = c;
     }
     if let Some(s) = args.sample_set {
         scene.ao.sample_set = match s {

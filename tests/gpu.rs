@@ -230,7 +230,48 @@ fn uniform_positions_match_baked_and_keep_the_pipelines() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// `exact` is the CPU's f64 reference: the GPU says so instead of rendering something else.
+/// The GPU's f32 twin of the exact reference (the viewer's), at 16 chords a side, against the
+/// CPU's f64 `exact` on the same grid: within 2/255 on 99.5% of the pixels (the tolerance of
+/// the estimators above), and nowhere more than 2e-3 apart (the f32 march with its fixed 16
+/// bisections against f64 to 1e-7 R gave at most 5.4e-4, on csg).
+#[test]
+fn gpu_exact_matches_the_cpu_reference() {
+    let mut renderers = renderers();
+    let mut failures = Vec::new();
+    for (name, scene) in shipped_scenes() {
+        if ![
+            "sphere_on_plane.toml",
+            "csg.toml",
+            "cornell.toml",
+            "stones.toml",
+        ]
+        .contains(&name.as_str())
+        {
+            continue;
+        }
+        let mut s = scene.clone();
+        s.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
+        s.ao.method = AoMethod::Exact;
+        s.ao.interleave = false;
+        s.ao.chords = sdf_vao::codegen::GPU_EXACT_MAX_CHORDS;
+        let cpu = sdf_vao::cpu::render(&s, &|_| {});
+        for (backend, r) in renderers.iter_mut() {
+            let gpu = pollster::block_on(r.render(&name, &s)).unwrap();
+            let a = agreement(&gpu, &cpu);
+            eprintln!("{backend:6} {name:22} exact {a:?}");
+            if a.ao_off as f64 > 0.005 * a.same_surface as f64
+                || a.silhouette as f64 > 0.01 * cpu.ao.len() as f64
+                || a.max_ao_diff > 2e-3
+            {
+                failures.push(format!("{backend} {name}: {a:?}"));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// `exact` at its default 64 chords a side is the CPU's f64 reference: the GPU says so instead of
+/// rendering something else.
 #[test]
 fn exact_is_refused_with_a_reason() {
     let Some((_, mut r)) = renderers().into_iter().next() else {

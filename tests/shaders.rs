@@ -4,7 +4,7 @@
 mod common;
 
 use sdf_vao::ao::{AoMethod, Axis, Membership, Normalization};
-use sdf_vao::codegen::{Positions, Stage, assemble, gpu_supports, validate};
+use sdf_vao::codegen::{Positions, Stage, assemble, validate};
 
 fn shipped_scenes() -> Vec<(String, sdf_vao::Scene)> {
     common::shipped_scenes()
@@ -14,7 +14,8 @@ fn shipped_scenes() -> Vec<(String, sdf_vao::Scene)> {
 fn every_generated_shader_validates() {
     let mut checked = 0;
     for (name, scene) in shipped_scenes() {
-        for method in AoMethod::ALL.into_iter().filter(|&m| gpu_supports(m)) {
+        // `exact` too: its f32 twin is the viewer's reference.
+        for method in AoMethod::ALL {
             for (normalization, axis, membership, interleave) in [
                 (Normalization::Wis, Axis::Normal, Membership::Cubic, true),
                 (

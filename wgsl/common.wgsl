@@ -23,7 +23,7 @@ struct Params {
     // x: tau, y: the membership's cut-off distance.
     membership: vec4<f32>,
     // x: the floor of the derivative step per unit of distance from the camera,
-    // y: the slope below which Newton refinement stops.
+    // y: the slope below which Newton refinement stops, z: chords a side of the exact reference.
     ao_extra: vec4<f32>,
     // x: Newton steps refining z*, y: derivative (0 central, 1 forward).
     knobs: vec4<u32>,

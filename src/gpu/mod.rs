@@ -5,6 +5,7 @@
 //! only wait is wgpu's own `Device::poll`, which is a no-op on the web.
 
 mod params;
+mod present;
 
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
@@ -18,6 +19,7 @@ use crate::frame::Frame;
 use crate::scene::Scene;
 
 pub use params::{GpuParams, ray_buffer, sample_buffer};
+pub use present::{Panels, Presenter};
 
 /// Why the GPU path could not render.
 #[derive(Debug)]
@@ -243,6 +245,17 @@ pub struct GpuRenderer {
     pub positions: codegen::Positions,
 }
 
+/// A frame left on the GPU: the shaded colour and the AO (x; the bent normal in yzw), both
+/// as f32 bits in `Rgba32Uint` textures.
+pub struct GpuFrame {
+    pub width: u32,
+    pub height: u32,
+    pub color: wgpu::Texture,
+    pub ao: wgpu::Texture,
+    /// Each pass's GPU time, when it was timed with timestamp queries.
+    pub times: Option<PassTimes>,
+}
+
 struct Targets {
     position: wgpu::Texture,
     normal: wgpu::Texture,
@@ -384,8 +397,28 @@ impl GpuRenderer {
 
     /// Renders `scene` and reads the frame back. `scene_name` labels shader errors.
     pub async fn render(&mut self, scene_name: &str, scene: &Scene) -> Result<Frame, GpuError> {
-        let (frame, _) = self.run(scene_name, scene, true, false).await?;
+        let (frame, _, _) = self.run(scene_name, scene, true, false).await?;
         frame.ok_or_else(|| GpuError::Wgpu("no frame was read back".into()))
+    }
+
+    /// Renders `scene` and leaves the frame on the GPU, for the viewer's composite
+    /// (`present`). With `timed`, and timestamp queries on the adapter, each pass is timed.
+    pub async fn render_on_gpu(
+        &mut self,
+        scene_name: &str,
+        scene: &Scene,
+        timed: bool,
+    ) -> Result<GpuFrame, GpuError> {
+        let timed = timed && self.context.timestamps;
+        let (_, times, t) = self.run(scene_name, scene, false, timed).await?;
+        let filtered = AoParams::new(&scene.ao).interleave;
+        Ok(GpuFrame {
+            width: scene.image.width(),
+            height: scene.image.height(),
+            color: t.color,
+            ao: if filtered { t.ao_final } else { t.ao_raw },
+            times: timed.then_some(times),
+        })
     }
 
     /// Renders `frames` frames and returns the median time of each pass.
@@ -436,10 +469,12 @@ impl GpuRenderer {
                 params.method.name()
             )));
         }
-        if !codegen::gpu_supports(params.method) {
+        if !codegen::gpu_supports_settings(params.method, params.chords) {
             return Err(GpuError::Unsupported(format!(
-                "the {} method is a CPU-only f64 reference",
-                params.method.name()
+                "the {} method with {} chords a side is a CPU-only f64 reference (the GPU's f32 twin takes at most {})",
+                params.method.name(),
+                params.chords,
+                codegen::GPU_EXACT_MAX_CHORDS
             )));
         }
         let n = points.len() as u32;
@@ -581,11 +616,13 @@ impl GpuRenderer {
         scene: &Scene,
         read_back: bool,
         timed: bool,
-    ) -> Result<(Option<Frame>, PassTimes), GpuError> {
-        if !codegen::gpu_supports(scene.ao.method) {
+    ) -> Result<(Option<Frame>, PassTimes, Targets), GpuError> {
+        if !codegen::gpu_supports_settings(scene.ao.method, scene.ao.chords) {
             return Err(GpuError::Unsupported(format!(
-                "the {} method is a CPU-only f64 reference; use --backend cpu",
-                scene.ao.method.name()
+                "the {} method with {} chords a side is a CPU-only f64 reference (the GPU's f32 twin takes at most {}); use --backend cpu",
+                scene.ao.method.name(),
+                scene.ao.chords,
+                codegen::GPU_EXACT_MAX_CHORDS
             )));
         }
         let (w, h) = (scene.image.width(), scene.image.height());
@@ -864,7 +901,7 @@ impl GpuRenderer {
                 })
             }
         };
-        Ok((frame, times))
+        Ok((frame, times, t))
     }
 }
 

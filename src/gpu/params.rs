@@ -116,7 +116,7 @@ impl GpuParams {
             ao_extra: [
                 ao.derivative_step_per_distance,
                 crate::ao::NEWTON_MIN_SLOPE,
-                0.0,
+                ao.chords as f32,
                 0.0,
             ],
             knobs: [

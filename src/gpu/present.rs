@@ -1,0 +1,320 @@
+//! The viewer's composite on the GPU (`wgsl/present.wgsl`; CPU twin `present::present`): it
+//! draws rendered frames, left on the GPU, straight into the window's surface with the HUD
+//! over them, and into an RGBA8 texture when a screenshot is asked for.
+
+use std::collections::HashMap;
+
+use super::{GpuContext, GpuError, GpuFrame, buffer_init, copy_texture, map_read, unpad};
+use crate::present::Composite;
+
+const SOURCE: &str = include_str!("../../wgsl/present.wgsl");
+
+/// `struct PresentParams` of `wgsl/present.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct PresentParams {
+    size: [u32; 4],
+    modes: [u32; 4],
+    heat: [f32; 4],
+}
+
+/// The composite's pipelines (one per target format), the magma table and the HUD texture.
+pub struct Presenter {
+    layout: wgpu::BindGroupLayout,
+    module: wgpu::ShaderModule,
+    pipelines: HashMap<wgpu::TextureFormat, wgpu::RenderPipeline>,
+    magma: wgpu::Buffer,
+    hud: Option<(wgpu::Texture, u32, u32)>,
+}
+
+/// The frames one composite draws.
+pub struct Panels<'a> {
+    pub left: &'a GpuFrame,
+    /// The right half's frame in compare mode (the left one's otherwise).
+    pub right: Option<&'a GpuFrame>,
+    /// The reference whose AO the heat maps compare with.
+    pub reference: Option<&'a GpuFrame>,
+}
+
+impl Presenter {
+    pub fn new(context: &GpuContext) -> Result<Self, GpuError> {
+        crate::codegen::validate_present(SOURCE).map_err(GpuError::Shader)?;
+        let device = &context.device;
+        let texture = |binding, sample_type| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let uint = wgpu::TextureSampleType::Uint;
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("present"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                texture(1, uint),
+                texture(2, uint),
+                texture(3, uint),
+                texture(4, uint),
+                texture(5, uint),
+                texture(6, wgpu::TextureSampleType::Float { filterable: false }),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 7,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: true },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("present"),
+            source: wgpu::ShaderSource::Wgsl(std::borrow::Cow::Borrowed(SOURCE)),
+        });
+        let table: Vec<[f32; 4]> = crate::present::magma()
+            .iter()
+            .map(|c| {
+                [
+                    c[0] as f32 / 255.0,
+                    c[1] as f32 / 255.0,
+                    c[2] as f32 / 255.0,
+                    1.0,
+                ]
+            })
+            .collect();
+        let magma = buffer_init(
+            device,
+            "magma",
+            bytemuck::cast_slice(&table),
+            wgpu::BufferUsages::STORAGE,
+        );
+        Ok(Self {
+            layout,
+            module,
+            pipelines: HashMap::new(),
+            magma,
+            hud: None,
+        })
+    }
+
+    /// Uploads the HUD: premultiplied RGBA8 rows of `width × height` (`present::draw_hud`).
+    pub fn set_hud(&mut self, context: &GpuContext, rgba: &[u8], width: u32, height: u32) {
+        let stale = !matches!(&self.hud, Some((_, w, h)) if (*w, *h) == (width, height));
+        if stale {
+            let texture = context.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("hud"),
+                size: extent(width, height),
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            });
+            self.hud = Some((texture, width, height));
+        }
+        if let Some((texture, _, _)) = &self.hud {
+            context.queue.write_texture(
+                texture.as_image_copy(),
+                rgba,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(4 * width),
+                    rows_per_image: Some(height),
+                },
+                extent(width, height),
+            );
+        }
+    }
+
+    fn pipeline(
+        &mut self,
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+    ) -> wgpu::RenderPipeline {
+        self.pipelines
+            .entry(format)
+            .or_insert_with(|| {
+                let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some("present"),
+                    bind_group_layouts: &[Some(&self.layout)],
+                    immediate_size: 0,
+                });
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("present"),
+                    layout: Some(&layout),
+                    vertex: wgpu::VertexState {
+                        module: &self.module,
+                        entry_point: Some("vs_fullscreen"),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    primitive: wgpu::PrimitiveState::default(),
+                    depth_stencil: None,
+                    multisample: wgpu::MultisampleState::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &self.module,
+                        entry_point: Some("fs_present"),
+                        compilation_options: Default::default(),
+                        targets: &[Some(format.into())],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            })
+            .clone()
+    }
+
+    /// Draws the composite into `target` (of `format`, the frames' size) and submits it.
+    pub async fn draw(
+        &mut self,
+        context: &GpuContext,
+        panels: &Panels<'_>,
+        layout: &Composite,
+        target: &wgpu::TextureView,
+        format: wgpu::TextureFormat,
+    ) -> Result<(), GpuError> {
+        let device = &context.device;
+        let (w, h) = (panels.left.width, panels.left.height);
+        if !matches!(&self.hud, Some((_, hw, hh)) if (*hw, *hh) == (w, h)) {
+            self.set_hud(context, &vec![0; 4 * w as usize * h as usize], w, h);
+        }
+        let pipeline = self.pipeline(device, format);
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let params = PresentParams {
+            size: [w, h, layout.split.unwrap_or(w), format.is_srgb() as u32],
+            modes: [
+                layout.left.id(),
+                layout.right.id(),
+                panels.reference.is_some() as u32,
+                0,
+            ],
+            heat: [layout.heat_scale, 0.0, 0.0, 0.0],
+        };
+        let uniform = buffer_init(
+            device,
+            "present params",
+            bytemuck::bytes_of(&params),
+            wgpu::BufferUsages::UNIFORM,
+        );
+        let right = panels.right.unwrap_or(panels.left);
+        let reference = panels.reference.unwrap_or(panels.left);
+        let Some((hud, _, _)) = &self.hud else {
+            return Err(GpuError::Wgpu("the HUD texture is missing".into()));
+        };
+        let views = [
+            panels.left.color.create_view(&Default::default()),
+            panels.left.ao.create_view(&Default::default()),
+            right.color.create_view(&Default::default()),
+            right.ao.create_view(&Default::default()),
+            reference.ao.create_view(&Default::default()),
+            hud.create_view(&Default::default()),
+        ];
+        let mut entries = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: uniform.as_entire_binding(),
+        }];
+        for (i, v) in views.iter().enumerate() {
+            entries.push(wgpu::BindGroupEntry {
+                binding: i as u32 + 1,
+                resource: wgpu::BindingResource::TextureView(v),
+            });
+        }
+        entries.push(wgpu::BindGroupEntry {
+            binding: 7,
+            resource: self.magma.as_entire_binding(),
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("present"),
+            layout: &self.layout,
+            entries: &entries,
+        });
+        let mut encoder = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("present"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        context.queue.submit([encoder.finish()]);
+        match scope.pop().await {
+            Some(e) => Err(GpuError::Wgpu(format!("drawing the composite: {e}"))),
+            None => Ok(()),
+        }
+    }
+
+    /// The composite as 8-bit RGB rows: drawn into an RGBA8 texture and read back (screenshots).
+    pub async fn read_back(
+        &mut self,
+        context: &GpuContext,
+        panels: &Panels<'_>,
+        layout: &Composite,
+    ) -> Result<Vec<u8>, GpuError> {
+        let (w, h) = (panels.left.width, panels.left.height);
+        let format = wgpu::TextureFormat::Rgba8Unorm;
+        let texture = context.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("screenshot"),
+            size: extent(w, h),
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        self.draw(
+            context,
+            panels,
+            layout,
+            &texture.create_view(&Default::default()),
+            format,
+        )
+        .await?;
+        let mut encoder = context.device.create_command_encoder(&Default::default());
+        let (buffer, row) = copy_texture(&context.device, &mut encoder, &texture, w, h, 4);
+        context.queue.submit([encoder.finish()]);
+        let rgba = unpad(&map_read(context, &buffer).await?, w, h, 4, row);
+        Ok(rgba
+            .chunks_exact(4)
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect())
+    }
+}
+
+fn extent(width: u32, height: u32) -> wgpu::Extent3d {
+    wgpu::Extent3d {
+        width,
+        height,
+        depth_or_array_layers: 1,
+    }
+}

@@ -1,0 +1,224 @@
+//! The viewer's composite, described once and drawn twice: by `wgsl/present.wgsl` into the
+//! window (`gpu::Presenter`), and by [`present`] here, its CPU twin, which the tests hold the
+//! GPU's screenshots to. A composite is one frame, or two side by side (compare mode), each
+//! half shown shaded, as AO, or as the heat map of its AO's error against a reference, with
+//! the HUD over it.
+
+use crate::frame::Frame;
+use crate::output::srgb_encode;
+
+/// What one half of the window shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Show {
+    /// The shaded colour, sRGB-encoded.
+    Color,
+    /// The AO term as grey, unencoded (as `render --ao-only` writes it).
+    Ao,
+    /// |AO − reference AO| on FLIP's magma ramp, 0 to `Composite::heat_scale`.
+    Heat,
+}
+
+impl Show {
+    /// Its id in `PresentParams.modes` of `wgsl/present.wgsl`.
+    pub fn id(self) -> u32 {
+        match self {
+            Show::Color => 0,
+            Show::Ao => 1,
+            Show::Heat => 2,
+        }
+    }
+}
+
+/// How the window is laid out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Composite {
+    /// The first column of the right half, when the window is split; a 1-pixel white line is
+    /// drawn there.
+    pub split: Option<u32>,
+    pub left: Show,
+    pub right: Show,
+    /// The error drawn as the brightest colour of the heat map.
+    pub heat_scale: f32,
+}
+
+/// FLIP's magma ramp, 256 sRGB colours, as `nv_flip` applies it to an error map (entry
+/// ⌊255 t + 0.5⌋): the one table the GPU uploads and the CPU twin reads.
+pub fn magma() -> Vec<[u8; 3]> {
+    nv_flip::magma_lut()
+        .to_vec()
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect()
+}
+
+/// The magma colour of error `e` on the scale `scale`, as 0–1 values.
+fn heat(lut: &[[u8; 3]], e: f32, scale: f32) -> [f32; 3] {
+    let t = (e / scale).clamp(0.0, 1.0);
+    let c = lut[((t * 255.0 + 0.5) as usize).min(lut.len() - 1)];
+    c.map(|v| v as f32 / 255.0)
+}
+
+/// The composite as 8-bit RGB rows, the CPU twin of `fs_present`. `right` defaults to `left`;
+/// `reference` is the reference AO per pixel (heat maps are black without one); `hud` is a
+/// premultiplied RGBA image of the window's size, drawn over everything.
+pub fn present(
+    left: &Frame,
+    right: Option<&Frame>,
+    reference: Option<&[f32]>,
+    layout: &Composite,
+    hud: Option<&[u8]>,
+) -> Vec<u8> {
+    let (w, h) = (left.width as usize, left.height as usize);
+    let right = right.unwrap_or(left);
+    let lut = magma();
+    let mut out = Vec::with_capacity(w * h * 3);
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            let on_right = layout.split.is_some_and(|s| x as u32 >= s);
+            let (frame, show) = if on_right {
+                (right, layout.right)
+            } else {
+                (left, layout.left)
+            };
+            let mut rgb = match show {
+                Show::Color => frame.color[i].map(srgb_encode),
+                Show::Ao => [frame.ao[i].clamp(0.0, 1.0); 3],
+                Show::Heat => match reference {
+                    Some(r) => heat(&lut, (frame.ao[i] - r[i]).abs(), layout.heat_scale),
+                    None => [0.0; 3],
+                },
+            };
+            if layout.split == Some(x as u32) {
+                rgb = [1.0; 3];
+            }
+            if let Some(hud) = hud {
+                let p = &hud[4 * i..4 * i + 4];
+                let a = p[3] as f32 / 255.0;
+                for c in 0..3 {
+                    rgb[c] = p[c] as f32 / 255.0 + (1.0 - a) * rgb[c];
+                }
+            }
+            out.extend(rgb.map(|v| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8));
+        }
+    }
+    out
+}
+
+/// The text the HUD shows: lines at the top left over a dark band, a label at the top of the
+/// right half in compare mode, and the reload error (in red) at the bottom.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct HudText {
+    pub lines: Vec<String>,
+    /// The right half's label and the column it starts at.
+    pub right_label: Option<(u32, String)>,
+    pub error: Vec<String>,
+}
+
+/// The HUD as a premultiplied RGBA image of `width × height` (transparent where there is no
+/// text), drawn with tiny-skia and the embedded bitmap font of `report::text`.
+pub fn draw_hud(width: u32, height: u32, text: &HudText) -> Option<Vec<u8>> {
+    let mut pixmap = tiny_skia::Pixmap::new(width, height)?;
+    let band = |pixmap: &mut tiny_skia::Pixmap, x: f32, y: f32, lines: &[String]| {
+        let widest = lines
+            .iter()
+            .map(|l| crate::report::text::width(l, 1))
+            .max()
+            .unwrap_or(0);
+        if let Some(rect) =
+            tiny_skia::Rect::from_xywh(x, y, widest as f32 + 8.0, 10.0 * lines.len() as f32 + 6.0)
+        {
+            let mut paint = tiny_skia::Paint::default();
+            paint.set_color_rgba8(0, 0, 0, 150);
+            pixmap.fill_rect(rect, &paint, tiny_skia::Transform::identity(), None);
+        }
+    };
+    let write = |pixmap: &mut tiny_skia::Pixmap, x: f32, y: f32, lines: &[String], colour| {
+        for (i, line) in lines.iter().enumerate() {
+            crate::report::text::draw(pixmap, line, x + 4.0, y + 3.0 + 10.0 * i as f32, 1, colour);
+        }
+    };
+    if !text.lines.is_empty() {
+        band(&mut pixmap, 0.0, 0.0, &text.lines);
+        write(&mut pixmap, 0.0, 0.0, &text.lines, tiny_skia::Color::WHITE);
+    }
+    if let Some((x, label)) = &text.right_label {
+        let lines = [label.clone()];
+        band(&mut pixmap, *x as f32 + 1.0, 0.0, &lines);
+        write(
+            &mut pixmap,
+            *x as f32 + 1.0,
+            0.0,
+            &lines,
+            tiny_skia::Color::WHITE,
+        );
+    }
+    if !text.error.is_empty() {
+        let y = height as f32 - 10.0 * text.error.len() as f32 - 6.0;
+        band(&mut pixmap, 0.0, y, &text.error);
+        let red = tiny_skia::Color::from_rgba8(255, 110, 100, 255);
+        write(&mut pixmap, 0.0, y, &text.error, red);
+    }
+    Some(pixmap.take())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(ao: f32, color: [f32; 3]) -> Frame {
+        Frame {
+            width: 4,
+            height: 2,
+            color: vec![color; 8],
+            ao: vec![ao; 8],
+            depth: vec![1.0; 8],
+            non_finite: Default::default(),
+            sdf_evals: None,
+        }
+    }
+
+    #[test]
+    fn halves_show_their_frames_and_the_split_is_white() {
+        let (a, b) = (frame(0.25, [0.0; 3]), frame(0.75, [1.0; 3]));
+        let layout = Composite {
+            split: Some(2),
+            left: Show::Ao,
+            right: Show::Color,
+            heat_scale: 0.25,
+        };
+        let rgb = present(&a, Some(&b), None, &layout, None);
+        assert_eq!(&rgb[0..3], &[64, 64, 64]);
+        assert_eq!(&rgb[6..9], &[255, 255, 255], "the split column");
+        assert_eq!(&rgb[9..12], &[255, 255, 255], "white, shaded");
+    }
+
+    #[test]
+    fn the_heat_map_is_magma_of_the_error() {
+        let lut = magma();
+        let a = frame(0.5, [0.0; 3]);
+        let layout = Composite {
+            split: None,
+            left: Show::Heat,
+            right: Show::Heat,
+            heat_scale: 0.25,
+        };
+        let same = present(&a, None, Some(&[0.5; 8]), &layout, None);
+        assert_eq!(&same[0..3], &lut[0]);
+        let off = present(&a, None, Some(&[0.0; 8]), &layout, None);
+        assert_eq!(&off[0..3], &lut[255], "an error past the scale saturates");
+    }
+
+    #[test]
+    fn the_hud_is_drawn_over_the_frame() {
+        let text = HudText {
+            lines: vec!["volumetric".into()],
+            right_label: None,
+            error: vec!["scene.toml:3:5: bad".into()],
+        };
+        let hud = draw_hud(120, 60, &text).unwrap();
+        assert!(hud.chunks_exact(4).any(|p| p == [255, 255, 255, 255]));
+        assert!(hud.chunks_exact(4).any(|p| p[0] == 255 && p[1] == 110));
+        assert_eq!(&hud[4 * (119 + 30 * 120)..][..4], &[0, 0, 0, 0]);
+    }
+}
