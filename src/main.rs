@@ -44,7 +44,7 @@ enum Command {
     Regress(RegressArgs),
     /// Measure error against ground truth and time per frame for every AO variant.
     Sweep(SweepArgs),
-    /// Open a live window on a scene; saving the file reloads it.
+    /// Open a live window on a scene; saving the file reloads it (h in the window: keys).
     View(ViewArgs),
 }
 
@@ -61,7 +61,7 @@ struct ViewArgs {
     #[arg(long, value_parser = parse_size)]
     size: Option<ImageSize>,
     /// Timed actions, one `SECONDS ACTION` a line: `copy FROM TO`, `screenshot PATH`, `key K`,
-    /// `quit`.
+    /// `settle` (wait for compare mode's reference), `quit`.
     #[arg(long)]
     script: Option<PathBuf>,
     /// Screenshots include the HUD.

@@ -1,7 +1,11 @@
-//! The live viewer (`sdf-vao view`): a winit window presenting the GPU renderer's frames, with
-//! the scene file watched and reloaded on save. A scene that fails to load keeps the last good
-//! one on screen and prints its error (file:line:col). `--frames N --screenshot OUT` renders N
-//! frames, writes the last and exits, so the viewer runs headless under Xvfb in the tests.
+//! The live viewer (`sdf-vao view`): a winit window into which the GPU renderer's frames are
+//! composited (`gpu::Presenter`, with the HUD), with the scene file watched and reloaded on
+//! save. A scene that fails to load keeps the last good one on screen and shows its error
+//! (file:line:col) in the window and on the terminal. Compare mode splits the window between
+//! the current method and another one or the reference, and the heat map shows the AO's error
+//! against that reference, which is rendered on the GPU a band of rows a frame and cached.
+//! `--frames N --screenshot OUT` renders N frames, writes the last and exits, so the viewer
+//! runs headless under Xvfb in the tests.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -12,8 +16,10 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, EventLoop};
 use winit::window::{Window, WindowId};
 
-use crate::gpu::{GpuContext, GpuRenderer};
+use crate::ao::AoMethod;
+use crate::gpu::{BandedFrame, GpuContext, GpuFrame, GpuRenderer, Panels, Presenter};
 use crate::output::{BitDepth, Channel, FileFormat};
+use crate::present::{Composite, HudText, Show};
 use crate::scene::Scene;
 
 /// One timed action of a `--script` file, the way a test drives the viewer without a person.
@@ -25,14 +31,19 @@ pub enum Action {
     Screenshot(PathBuf),
     /// Press a key (its character, as in the key map).
     Key(String),
+    /// Hold the later actions until the reference that compare mode needs is rendered.
+    Settle,
     Quit,
 }
 
 /// The key map, shown by `h`.
-pub const KEYS: [&str; 12] = [
+pub const KEYS: [&str; 15] = [
     "1-7  method: volumetric containment raytraced normal_march crytek zbuffer none",
     "+ -  samples n x2 / /2",
     "[ ]  radius R /1.25 / x1.25",
+    "tab  compare: split the window (right: the reference or another method)",
+    "b    the right half: reference, then each method",
+    "e    heat map of |AO - reference| (magma, 0 to 0.1)",
     "i    interleaving and filter on/off",
     "a    pipe axis: view, normal, up",
     "o    AO only / shaded      space  pause the animation",
@@ -45,15 +56,46 @@ pub const KEYS: [&str; 12] = [
 ];
 
 /// The methods keys 1 to 7 select.
-const KEY_METHODS: [crate::ao::AoMethod; 7] = [
-    crate::ao::AoMethod::Volumetric,
-    crate::ao::AoMethod::Containment,
-    crate::ao::AoMethod::Raytraced,
-    crate::ao::AoMethod::NormalMarch,
-    crate::ao::AoMethod::Crytek,
-    crate::ao::AoMethod::ZBuffer,
-    crate::ao::AoMethod::None,
+const KEY_METHODS: [AoMethod; 7] = [
+    AoMethod::Volumetric,
+    AoMethod::Containment,
+    AoMethod::Raytraced,
+    AoMethod::NormalMarch,
+    AoMethod::Crytek,
+    AoMethod::ZBuffer,
+    AoMethod::None,
 ];
+
+/// The error drawn as the brightest colour of the heat map.
+pub const HEAT_SCALE: f32 = 0.1;
+
+/// A band of the reference should take about this long, so that frames keep coming while it
+/// renders (on lavapipe the exact reference of a 1280×720 frame takes about 9 s).
+const REFERENCE_BAND_MS: f64 = 150.0;
+
+/// References kept: switching back to a recent view, R or time shows its heat map at once.
+const REFERENCES_KEPT: usize = 4;
+
+/// What the right half shows in compare mode.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RightHalf {
+    /// The reference the current method is scored against (as `sweep` scores it).
+    #[default]
+    Reference,
+    Method(AoMethod),
+}
+
+/// The reference the shown scene's AO is compared with: the sweep's (`exact` for estimates of
+/// the free volume, `raytraced` with the same membership for the containment test), on the GPU,
+/// so `exact` is its f32 twin at `codegen::GPU_EXACT_MAX_CHORDS` chords a side.
+pub fn reference_scene(shown: &Scene) -> Scene {
+    let mut r = shown.clone();
+    r.ao = crate::sweep::reference_settings(&shown.ao);
+    if r.ao.method == AoMethod::Exact {
+        r.ao.chords = crate::codegen::GPU_EXACT_MAX_CHORDS;
+    }
+    r
+}
 
 /// The camera as a `[camera]` table that can be pasted into a scene file.
 pub fn camera_toml(c: &crate::scene::Camera) -> String {
@@ -68,7 +110,8 @@ pub fn camera_toml(c: &crate::scene::Camera) -> String {
 }
 
 /// Parses a script: one `SECONDS ACTION ARGS` a line (`copy FROM TO`, `screenshot PATH`,
-/// `key K`, `quit`), `#` comments and blank lines ignored; paths relative to the script's folder.
+/// `key K`, `settle`, `quit`), `#` comments and blank lines ignored; paths relative to the
+/// script's folder.
 pub fn parse_script(text: &str, folder: &Path) -> Result<Vec<(f64, Action)>, String> {
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
@@ -87,10 +130,11 @@ pub fn parse_script(text: &str, folder: &Path) -> Result<Vec<(f64, Action)>, Str
             ["copy", from, to] => Action::Copy(folder.join(from), folder.join(to)),
             ["screenshot", path] => Action::Screenshot(folder.join(path)),
             ["key", k] => Action::Key(k.to_string()),
+            ["settle"] => Action::Settle,
             ["quit"] => Action::Quit,
             _ => {
                 return Err(bad(
-                    "expected `copy FROM TO`, `screenshot PATH`, `key K` or `quit`",
+                    "expected `copy FROM TO`, `screenshot PATH`, `key K`, `settle` or `quit`",
                 ));
             }
         };
@@ -176,9 +220,65 @@ struct State {
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
     renderer: GpuRenderer,
-    last: Option<crate::Frame>,
-    /// The HUD drawn over `last`.
-    last_hud: Vec<String>,
+    presenter: Presenter,
+    /// What the last frame drew, for screenshots.
+    last: Option<Drawn>,
+    /// Finished references, newest last.
+    references: Vec<(Scene, GpuFrame)>,
+    /// The reference being rendered, a band a frame, and the band's height.
+    pending: Option<BandedFrame>,
+    band_rows: u32,
+}
+
+/// One composite: its frames, layout and HUD, and the scene shown.
+struct Drawn {
+    scene: Scene,
+    left: GpuFrame,
+    right: Option<GpuFrame>,
+    reference: Option<GpuFrame>,
+    layout: Composite,
+    hud: HudText,
+}
+
+impl State {
+    fn reference(&self, scene: &Scene) -> Option<&GpuFrame> {
+        self.references
+            .iter()
+            .rev()
+            .find(|(s, _)| s == scene)
+            .map(|(_, f)| f)
+    }
+
+    /// Renders the next band of the reference for `scene` unless it is cached; returns the
+    /// fraction rendered.
+    fn advance_reference(&mut self, name: &str, scene: &Scene) -> Result<f64, String> {
+        if self.reference(scene).is_some() {
+            return Ok(1.0);
+        }
+        let mut pending = match self.pending.take() {
+            Some(p) if &p.scene == scene => p,
+            _ => self.renderer.begin_banded(name, scene),
+        };
+        let start = std::time::Instant::now();
+        let done = pollster::block_on(self.renderer.advance(&mut pending, self.band_rows))
+            .map_err(|e| e.to_string())?;
+        // Aim each band at REFERENCE_BAND_MS.
+        let ms = start.elapsed().as_secs_f64() * 1e3;
+        let scaled = self.band_rows as f64 * REFERENCE_BAND_MS / ms.max(1.0);
+        self.band_rows = (scaled.round() as u32).clamp(1, scene.image.height());
+        if !done {
+            let progress = pending.progress();
+            self.pending = Some(pending);
+            return Ok(progress);
+        }
+        if let Some(frame) = pending.into_frame() {
+            self.references.push((scene.clone(), frame));
+            if self.references.len() > REFERENCES_KEPT {
+                self.references.remove(0);
+            }
+        }
+        Ok(1.0)
+    }
 }
 
 struct App {
@@ -212,8 +312,18 @@ struct ViewState {
     /// Animation time: seconds played, and whether it is paused.
     paused_at: Option<f64>,
     time_offset: f64,
+    /// Compare mode: the window split, what its right half shows, and the heat map.
+    split: bool,
+    right: RightHalf,
+    heat: bool,
+    /// The last reload's error, shown until a good file is saved.
+    reload_error: Option<String>,
+    /// The GPU's milliseconds per pass of the last frame (timestamp queries), if it has them.
+    pass_ms: Option<crate::gpu::PassTimes>,
+    /// The reference's state, for the HUD: rendered fraction, or why there is none.
+    reference_status: Option<String>,
     /// The settings overridden by keys, applied over each reloaded scene.
-    method: Option<crate::ao::AoMethod>,
+    method: Option<AoMethod>,
     samples: Option<u32>,
     radius: Option<f64>,
     interleave: Option<bool>,
@@ -255,25 +365,19 @@ impl App {
         let context = pollster::block_on(GpuContext::from_adapter(adapter.clone()))
             .map_err(|e| e.to_string())?;
         let caps = surface.get_capabilities(&adapter);
-        let format = caps
-            .formats
-            .iter()
-            .copied()
-            .find(|f| {
-                matches!(
-                    f,
-                    wgpu::TextureFormat::Bgra8UnormSrgb
-                        | wgpu::TextureFormat::Rgba8UnormSrgb
-                        | wgpu::TextureFormat::Bgra8Unorm
-                        | wgpu::TextureFormat::Rgba8Unorm
-                )
-            })
-            .ok_or("the window offers no 8-bit RGBA format")?;
-        if !caps.usages.contains(wgpu::TextureUsages::COPY_DST) {
-            return Err("the window's surface cannot be copied into".into());
-        }
+        // An 8-bit format; present.wgsl encodes sRGB itself, or hands an sRGB format the
+        // linear value of the same code.
+        let format = [
+            wgpu::TextureFormat::Bgra8Unorm,
+            wgpu::TextureFormat::Rgba8Unorm,
+            wgpu::TextureFormat::Bgra8UnormSrgb,
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+        ]
+        .into_iter()
+        .find(|f| caps.formats.contains(f))
+        .ok_or("the window offers no 8-bit RGBA format")?;
         let config = wgpu::SurfaceConfiguration {
-            usage: wgpu::TextureUsages::COPY_DST,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
             format,
             width: w,
             height: h,
@@ -284,18 +388,20 @@ impl App {
             color_space: wgpu::SurfaceColorSpace::Auto,
         };
         surface.configure(&context.device, &config);
+        let presenter = Presenter::new(&context).map_err(|e| e.to_string())?;
+        // One shader for every camera and time: dragging and playing upload values.
+        let mut renderer = GpuRenderer::new(context);
+        renderer.positions = crate::codegen::Positions::Uniform;
         Ok(State {
             window,
             surface,
             config,
-            renderer: {
-                // One shader for every camera and time: dragging and playing upload values.
-                let mut r = GpuRenderer::new(context);
-                r.positions = crate::codegen::Positions::Uniform;
-                r
-            },
+            renderer,
+            presenter,
             last: None,
-            last_hud: Vec::new(),
+            references: Vec::new(),
+            pending: None,
+            band_rows: 8,
         })
     }
 
@@ -316,13 +422,17 @@ impl App {
                 scene.image = self.scene.image;
                 let same = scene == self.scene;
                 self.scene = scene;
+                self.view.reload_error = None;
                 if !same {
                     self.reloaded_at = std::fs::metadata(&self.options.scene)
                         .and_then(|m| m.modified())
                         .ok();
                 }
             }
-            Err(e) => eprintln!("{e}\n(keeping the last good scene)"),
+            Err(e) => {
+                eprintln!("{e}\n(keeping the last good scene)");
+                self.view.reload_error = Some(e);
+            }
         }
     }
 
@@ -331,6 +441,9 @@ impl App {
         let elapsed = self.start.elapsed().as_secs_f64();
         while let Some((at, action)) = self.options.script.get(self.next_action).cloned() {
             if at > elapsed {
+                break;
+            }
+            if action == Action::Settle && self.view.reference_status.is_some() {
                 break;
             }
             self.next_action += 1;
@@ -347,6 +460,7 @@ impl App {
                         return Ok(false);
                     }
                 }
+                Action::Settle => {}
                 Action::Quit => return Ok(false),
             }
         }
@@ -414,6 +528,21 @@ impl App {
                 })
             }
             "o" => v.ao_only = !v.ao_only,
+            "tab" => v.split = !v.split,
+            "b" => {
+                // Reference, then each method in the order of keys 1-7.
+                let next = match v.right {
+                    RightHalf::Reference => 0,
+                    RightHalf::Method(m) => KEY_METHODS
+                        .iter()
+                        .position(|&k| k == m)
+                        .map_or(0, |i| i + 1),
+                };
+                v.right = KEY_METHODS
+                    .get(next)
+                    .map_or(RightHalf::Reference, |&m| RightHalf::Method(m));
+            }
+            "e" => v.heat = !v.heat,
             " " | "space" => {
                 let now = self.start.elapsed().as_secs_f64();
                 match v.paused_at.take() {
@@ -484,8 +613,10 @@ impl App {
         self.view.camera = Some(c);
     }
 
-    /// The HUD's lines: method, n, R, frame time and FPS.
-    fn hud_lines(&self, s: &Scene) -> Vec<String> {
+    /// The HUD: method, n, R, the GPU's ms per pass, frame time and FPS, compare mode, the key
+    /// map (`h`) and the last reload error.
+    fn hud_text(&self, s: &Scene, right_label: Option<(u32, String)>) -> HudText {
+        let v = &self.view;
         let mut lines = vec![
             format!(
                 "{}  n={}  R={}  axis={}  interleave={}",
@@ -495,137 +626,250 @@ impl App {
                 s.ao.axis.name(),
                 if s.ao.interleave { "on" } else { "off" }
             ),
+            match &v.pass_ms {
+                Some(t) => format!(
+                    "GPU ms: raymarch {:.1}  ao {:.1}  filter {:.1}  shade {:.1}  (timestamps)",
+                    t.raymarch, t.ao, t.interleave, t.shade
+                ),
+                None => "GPU ms per pass: this adapter has no timestamp queries".to_string(),
+            },
             format!(
-                "{:.1} ms/frame  {:.1} FPS  t={:.2} s{}  (h: keys)",
-                self.view.frame_ms,
-                1e3 / self.view.frame_ms.max(1e-3),
-                self.time(),
-                if self.view.paused_at.is_some() {
-                    " paused"
+                "{}  t={:.2} s{}  (h: keys)",
+                if v.frame_times.is_empty() {
+                    "first frame".to_string()
                 } else {
-                    ""
-                }
+                    format!(
+                        "{:.1} ms/frame  {:.1} FPS",
+                        v.frame_ms,
+                        1e3 / v.frame_ms.max(1e-3)
+                    )
+                },
+                self.time(),
+                if v.paused_at.is_some() { " paused" } else { "" }
             ),
         ];
-        if self.view.show_keys {
+        if v.split || v.heat {
+            let mut line = String::from("compare:");
+            if v.split {
+                line.push_str(" split (tab, b: right half)");
+            }
+            if v.heat {
+                let _ = std::fmt::Write::write_fmt(
+                    &mut line,
+                    format_args!(" heat |AO - reference| 0..{HEAT_SCALE} (e)"),
+                );
+            }
+            lines.push(line);
+            if let Some(status) = &v.reference_status {
+                lines.push(status.clone());
+            }
+        }
+        if v.show_keys {
             lines.extend(KEYS.iter().map(|k| k.to_string()));
         }
-        lines
+        let error = match &v.reload_error {
+            Some(e) => {
+                let mut e: Vec<String> = e.lines().map(str::to_string).collect();
+                e.push("(showing the last good scene)".into());
+                e
+            }
+            None => Vec::new(),
+        };
+        HudText {
+            lines,
+            right_label,
+            error,
+        }
     }
 
     fn draw(&mut self) -> Result<(), String> {
         let name = self.options.scene.display().to_string();
         let shown = self.shown_scene();
-        let hud = self.hud_lines(&shown);
-        let ao_only = self.view.ao_only;
+        let start = std::time::Instant::now();
         let Some(state) = self.state.as_mut() else {
             return Ok(());
         };
-        let start = std::time::Instant::now();
-        let frame =
-            pollster::block_on(state.renderer.render(&name, &shown)).map_err(|e| e.to_string())?;
-        self.view.frame_ms = start.elapsed().as_secs_f64() * 1e3;
-        self.view.frame_times.push(self.view.frame_ms);
+        let gpu = |e: crate::gpu::GpuError| e.to_string();
+        let left =
+            pollster::block_on(state.renderer.render_on_gpu(&name, &shown, true)).map_err(gpu)?;
+        let v = &self.view;
+        // The reference: rendered a band a frame while the view holds still, then cached.
+        let reference_scene = reference_scene(&shown);
+        let playing = shown.is_animated() && v.paused_at.is_none();
+        let wants_reference = v.heat || (v.split && v.right == RightHalf::Reference);
+        let mut status = None;
+        if wants_reference {
+            if state.reference(&reference_scene).is_none() && playing {
+                status = Some("reference: pause the animation (space) to render it".to_string());
+            } else {
+                let done = state.advance_reference(&name, &reference_scene)?;
+                if done < 1.0 {
+                    status = Some(format!(
+                        "reference: {} rendering on the GPU, {:.0}%",
+                        reference_scene.ao.method.name(),
+                        100.0 * done
+                    ));
+                }
+            }
+        }
+        let reference = state.reference(&reference_scene).cloned();
+        let (w, h) = (left.width, left.height);
+        let own = |method: AoMethod| {
+            if v.heat && reference.is_some() && method != reference_scene.ao.method {
+                Show::Heat
+            } else if v.ao_only {
+                Show::Ao
+            } else {
+                Show::Color
+            }
+        };
+        let (right, right_show, label) = if v.split {
+            match v.right {
+                RightHalf::Reference => (
+                    reference.clone(),
+                    if v.ao_only { Show::Ao } else { Show::Color },
+                    match &reference {
+                        Some(_) => format!(
+                            "reference: {}{}",
+                            reference_scene.ao.method.name(),
+                            if reference_scene.ao.method == AoMethod::Exact {
+                                format!(" ({0}x{0} chords, f32)", reference_scene.ao.chords)
+                            } else {
+                                format!(" ({} rays)", reference_scene.ao.rays)
+                            }
+                        ),
+                        None => "reference: not ready (the left frame meanwhile)".to_string(),
+                    },
+                ),
+                RightHalf::Method(m) => {
+                    let mut other = shown.clone();
+                    other.ao.method = m;
+                    let frame =
+                        pollster::block_on(state.renderer.render_on_gpu(&name, &other, false))
+                            .map_err(gpu)?;
+                    (
+                        Some(frame),
+                        own(m),
+                        format!("{}  n={}", m.name(), other.ao.samples.get()),
+                    )
+                }
+            }
+        } else {
+            (None, Show::Color, String::new())
+        };
+        let layout = Composite {
+            split: v.split.then_some(w / 2),
+            left: own(shown.ao.method),
+            right: right_show,
+            heat_scale: HEAT_SCALE,
+        };
+        self.view.reference_status = status;
+        self.view.pass_ms = left.times;
+        let hud = self.hud_text(&shown, self.view.split.then_some((w / 2, label)));
+        let Some(state) = self.state.as_mut() else {
+            return Ok(());
+        };
+        let drawn = Drawn {
+            scene: shown,
+            left,
+            right,
+            reference,
+            layout,
+            hud,
+        };
         let texture = match state.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
-            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => Some(t),
             _ => {
                 state
                     .surface
                     .configure(&state.renderer.context.device, &state.config);
-                state.last = Some(frame);
-                return Ok(());
+                None
             }
         };
-        let bgra = matches!(
-            state.config.format,
-            wgpu::TextureFormat::Bgra8UnormSrgb | wgpu::TextureFormat::Bgra8Unorm
-        );
-        let channel = if ao_only {
-            Channel::AoOnly
-        } else {
-            Channel::Color
-        };
-        let rgb = with_hud(
-            &crate::output::rgb8(&frame, channel),
-            frame.width,
-            frame.height,
-            &hud,
-        );
-        let pixels: Vec<u8> = rgb
-            .chunks_exact(3)
-            .flat_map(|c| {
-                if bgra {
-                    [c[2], c[1], c[0], 255]
-                } else {
-                    [c[0], c[1], c[2], 255]
-                }
-            })
-            .collect();
-        let (w, h) = (
-            frame.width.min(state.config.width),
-            frame.height.min(state.config.height),
-        );
-        state.renderer.context.queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture: &texture.texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            &pixels,
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(4 * frame.width),
-                rows_per_image: Some(frame.height),
-            },
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-        );
-        state.window.pre_present_notify();
-        state.renderer.context.queue.present(texture);
-        state.last = Some(frame);
-        state.last_hud = hud;
+        if let Some(texture) = texture {
+            let pixels = crate::present::draw_hud(w, h, &drawn.hud).ok_or("the HUD has no size")?;
+            let context = &state.renderer.context;
+            state.presenter.set_hud(context, &pixels, w, h);
+            let target = texture.texture.create_view(&Default::default());
+            pollster::block_on(state.presenter.draw(
+                context,
+                &panels(&drawn),
+                &drawn.layout,
+                &target,
+                state.config.format,
+            ))
+            .map_err(gpu)?;
+            state.window.pre_present_notify();
+            context.queue.present(texture);
+        }
+        state.last = Some(drawn);
+        self.view.frame_ms = start.elapsed().as_secs_f64() * 1e3;
+        self.view.frame_times.push(self.view.frame_ms);
         Ok(())
     }
 
-    fn write_screenshot(&self) -> Result<(), String> {
-        match &self.options.screenshot {
-            Some(path) => self.write_frame(path),
+    fn write_screenshot(&mut self) -> Result<(), String> {
+        match self.options.screenshot.clone() {
+            Some(path) => self.write_frame(&path),
             None => Ok(()),
         }
     }
 
-    fn write_frame(&self, path: &Path) -> Result<(), String> {
-        let state = self.state.as_ref().ok_or("no window")?;
-        let frame = state.last.as_ref().ok_or("no frame was rendered")?;
+    /// Writes what the window shows: the composite (with the HUD under `--hud`) as PNG, or the
+    /// left frame's linear colour as EXR.
+    fn write_frame(&mut self, path: &Path) -> Result<(), String> {
+        let name = self.options.scene.display().to_string();
+        let hud = self.options.hud;
+        let ao_only = self.view.ao_only;
+        let state = self.state.as_mut().ok_or("no window")?;
+        let drawn = state.last.as_ref().ok_or("no frame was rendered")?;
         let format = FileFormat::from_path(path)?;
-        let channel = if self.view.ao_only {
-            Channel::AoOnly
-        } else {
-            Channel::Color
-        };
-        let bytes = if self.options.hud && format == FileFormat::Png {
-            let rgb = with_hud(
-                &crate::output::rgb8(frame, channel),
-                frame.width,
-                frame.height,
-                &state.last_hud,
-            );
-            let img = image::RgbImage::from_raw(frame.width, frame.height, rgb)
-                .ok_or("frame size mismatch")?;
-            let mut out = std::io::Cursor::new(Vec::new());
-            img.write_to(&mut out, image::ImageFormat::Png)
-                .map_err(|e| format!("cannot encode the screenshot: {e}"))?;
-            out.into_inner()
-        } else {
-            crate::output::encode(frame, channel, format, BitDepth::Eight)?
+        let bytes = match format {
+            FileFormat::Png => {
+                let (w, h) = (drawn.left.width, drawn.left.height);
+                let text = if hud {
+                    drawn.hud.clone()
+                } else {
+                    HudText::default()
+                };
+                let pixels = crate::present::draw_hud(w, h, &text).ok_or("the HUD has no size")?;
+                let context = &state.renderer.context;
+                state.presenter.set_hud(context, &pixels, w, h);
+                let rgb = pollster::block_on(state.presenter.read_back(
+                    context,
+                    &panels(drawn),
+                    &drawn.layout,
+                ))
+                .map_err(|e| e.to_string())?;
+                let img = image::RgbImage::from_raw(w, h, rgb).ok_or("frame size mismatch")?;
+                let mut out = std::io::Cursor::new(Vec::new());
+                img.write_to(&mut out, image::ImageFormat::Png)
+                    .map_err(|e| format!("cannot encode the screenshot: {e}"))?;
+                out.into_inner()
+            }
+            FileFormat::Exr => {
+                let scene = drawn.scene.clone();
+                let frame = pollster::block_on(state.renderer.render(&name, &scene))
+                    .map_err(|e| e.to_string())?;
+                let channel = if ao_only {
+                    Channel::AoOnly
+                } else {
+                    Channel::Color
+                };
+                crate::output::encode(&frame, channel, format, BitDepth::Eight)?
+            }
         };
         crate::output::write_atomic(path, &bytes)
             .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    }
+}
+
+fn panels(drawn: &Drawn) -> Panels<'_> {
+    Panels {
+        left: &drawn.left,
+        right: drawn.right.as_ref(),
+        reference: drawn.reference.as_ref(),
     }
 }
 
@@ -653,6 +897,9 @@ impl ApplicationHandler for App {
                     }
                     winit::keyboard::Key::Named(winit::keyboard::NamedKey::Space) => {
                         "space".to_string()
+                    }
+                    winit::keyboard::Key::Named(winit::keyboard::NamedKey::Tab) => {
+                        "tab".to_string()
                     }
                     winit::keyboard::Key::Character(c) => c.to_lowercase(),
                     _ => String::new(),
@@ -724,52 +971,4 @@ impl ApplicationHandler for App {
             s.window.request_redraw();
         }
     }
-}
-
-/// `rgb` with `lines` of HUD text drawn at the top left over a dark band (tiny-skia and the
-/// embedded bitmap font of `report::text`).
-fn with_hud(rgb: &[u8], width: u32, height: u32, lines: &[String]) -> Vec<u8> {
-    let rgba: Vec<u8> = rgb
-        .chunks_exact(3)
-        .flat_map(|c| [c[0], c[1], c[2], 255])
-        .collect();
-    let Some(size) = tiny_skia::IntSize::from_wh(width, height) else {
-        return rgb.to_vec();
-    };
-    let Some(mut pixmap) = tiny_skia::Pixmap::from_vec(rgba, size) else {
-        return rgb.to_vec();
-    };
-    let widest = lines
-        .iter()
-        .map(|l| crate::report::text::width(l, 1))
-        .max()
-        .unwrap_or(0);
-    if let Some(band) = tiny_skia::Rect::from_xywh(
-        0.0,
-        0.0,
-        widest as f32 + 8.0,
-        10.0 * lines.len() as f32 + 6.0,
-    ) {
-        let mut paint = tiny_skia::Paint::default();
-        paint.set_color_rgba8(0, 0, 0, 150);
-        pixmap.fill_rect(band, &paint, tiny_skia::Transform::identity(), None);
-    }
-    for (i, line) in lines.iter().enumerate() {
-        crate::report::text::draw(
-            &mut pixmap,
-            line,
-            4.0,
-            3.0 + 10.0 * i as f32,
-            1,
-            tiny_skia::Color::WHITE,
-        );
-    }
-    pixmap
-        .pixels()
-        .iter()
-        .flat_map(|p| {
-            let c = p.demultiply();
-            [c.red(), c.green(), c.blue()]
-        })
-        .collect()
 }

@@ -238,9 +238,128 @@ fn keys_switch_the_method_and_print_the_camera() {
         .map(|(x, y, _)| (x, y))
         .collect();
     assert!(!changed.is_empty(), "the HUD is drawn");
+    // Three lines of 10 pixels and the band's 6 (present::draw_hud).
     assert!(
-        changed.iter().all(|&(_, y)| y < 30),
+        changed.iter().all(|&(_, y)| y < 3 * 10 + 6),
         "the HUD stays in its band"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Compare mode: Tab splits the window (left: the scene's method, right: its reference) and E
+/// shows the heat map of the left half's AO error against the reference. The screenshot is the
+/// CPU twin's composite (`present::present`) of the same two frames rendered by the library's
+/// GPU renderer, within the GPU tolerance (0.5% of the pixels past 2/255).
+#[test]
+fn compare_mode_splits_the_window_and_shows_the_error() {
+    if !display_or_skip("compare mode") {
+        return;
+    }
+    let Some((_, mut renderer)) = common::gpu_renderers("compare mode").into_iter().next() else {
+        return;
+    };
+    let dir = temp_dir("viewer-compare");
+    std::fs::write(
+        dir.join("script.txt"),
+        "0.2 key tab\n0.3 key e\n0.4 settle\n0.5 screenshot split.png\n0.6 quit\n",
+    )
+    .unwrap();
+    let name = "sphere_on_plane.toml";
+    let view = run_cli(
+        &[
+            "view",
+            &format!("scenes/{name}"),
+            "--size",
+            "160x120",
+            "--script",
+            dir.join("script.txt").to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(
+        view.status.success(),
+        "{}",
+        String::from_utf8_lossy(&view.stderr)
+    );
+    let mut scene = common::shipped(name);
+    scene.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
+    renderer.positions = sdf_vao::codegen::Positions::Uniform;
+    let left = pollster::block_on(renderer.render(name, &scene)).unwrap();
+    let reference_scene = sdf_vao::viewer::reference_scene(&scene);
+    assert_eq!(reference_scene.ao.method, sdf_vao::ao::AoMethod::Exact);
+    let reference = pollster::block_on(renderer.render(name, &reference_scene)).unwrap();
+    let layout = sdf_vao::present::Composite {
+        split: Some(80),
+        left: sdf_vao::present::Show::Heat,
+        right: sdf_vao::present::Show::Color,
+        heat_scale: sdf_vao::viewer::HEAT_SCALE,
+    };
+    let expected =
+        sdf_vao::present::present(&left, Some(&reference), Some(&reference.ao), &layout, None);
+    let expected = image::RgbImage::from_raw(160, 120, expected).unwrap();
+    let shot = pixels(&dir.join("split.png"));
+    assert!(
+        off(&shot, &expected) as f64 <= 0.005 * (160.0 * 120.0),
+        "{} pixels differ",
+        off(&shot, &expected)
+    );
+    // The heat map shows some error, and the split line is drawn.
+    let lut = sdf_vao::present::magma();
+    assert!(
+        shot.enumerate_pixels()
+            .any(|(x, _, p)| x < 80 && p.0 != lut[0] && p.0 != [255; 3])
+    );
+    assert!((0..120).all(|y| shot.get_pixel(80, y).0 == [255; 3]));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A broken file's error is shown in the window, in red at the bottom, as well as on the
+/// terminal.
+#[test]
+fn the_reload_error_is_shown_in_the_window() {
+    if !display_or_skip("the reload error overlay") {
+        return;
+    }
+    let dir = temp_dir("viewer-overlay");
+    let original = std::fs::read_to_string("scenes/sphere_on_plane.toml").unwrap();
+    std::fs::write(dir.join("scene.toml"), &original).unwrap();
+    std::fs::write(
+        dir.join("broken.toml"),
+        original.replace("radius = 0.5", "radius = -0.5"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("script.txt"),
+        "0.3 screenshot before.png\n0.4 copy broken.toml scene.toml\n1.4 screenshot after.png\n1.5 quit\n",
+    )
+    .unwrap();
+    let view = run_cli(
+        &[
+            "view",
+            dir.join("scene.toml").to_str().unwrap(),
+            "--size",
+            "320x120",
+            "--hud",
+            "--script",
+            dir.join("script.txt").to_str().unwrap(),
+        ],
+        &[],
+    );
+    assert!(
+        view.status.success(),
+        "{}",
+        String::from_utf8_lossy(&view.stderr)
+    );
+    // present::draw_hud writes the error in (255, 110, 100).
+    let red = |img: &image::RgbImage| {
+        img.enumerate_pixels()
+            .filter(|(_, _, p)| p.0 == [255, 110, 100])
+            .map(|(_, y, _)| y)
+            .collect::<Vec<u32>>()
+    };
+    assert!(red(&pixels(&dir.join("before.png"))).is_empty());
+    let rows = red(&pixels(&dir.join("after.png")));
+    assert!(!rows.is_empty(), "the error is drawn");
+    assert!(rows.iter().all(|&y| y >= 60), "at the bottom");
     let _ = std::fs::remove_dir_all(&dir);
 }

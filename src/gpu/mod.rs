@@ -245,8 +245,36 @@ pub struct GpuRenderer {
     pub positions: codegen::Positions,
 }
 
+/// A frame being rendered a band of rows at a time (`GpuRenderer::begin_banded`).
+pub struct BandedFrame {
+    name: String,
+    pub scene: Scene,
+    targets: Option<Targets>,
+    next_row: u32,
+}
+
+impl BandedFrame {
+    /// The fraction of the rows rendered.
+    pub fn progress(&self) -> f64 {
+        self.next_row as f64 / self.scene.image.height() as f64
+    }
+
+    /// The finished frame (`None` before the first band).
+    pub fn into_frame(self) -> Option<GpuFrame> {
+        let t = self.targets?;
+        Some(GpuFrame {
+            width: self.scene.image.width(),
+            height: self.scene.image.height(),
+            color: t.color,
+            ao: t.ao_raw,
+            times: None,
+        })
+    }
+}
+
 /// A frame left on the GPU: the shaded colour and the AO (x; the bent normal in yzw), both
-/// as f32 bits in `Rgba32Uint` textures.
+/// as f32 bits in `Rgba32Uint` textures (handles: cloning shares them).
+#[derive(Clone)]
 pub struct GpuFrame {
     pub width: u32,
     pub height: u32,
@@ -610,12 +638,74 @@ impl GpuRenderer {
         Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
 
+    /// The AO of a frame left on the GPU, read back (tests and screenshots).
+    pub async fn read_ao(&self, frame: &GpuFrame) -> Result<Vec<f32>, GpuError> {
+        let (w, h) = (frame.width, frame.height);
+        let device = &self.context.device;
+        let mut encoder = device.create_command_encoder(&Default::default());
+        let (buffer, row) = copy_texture(device, &mut encoder, &frame.ao, w, h, 16);
+        self.context.queue.submit([encoder.finish()]);
+        let bytes = unpad(&map_read(&self.context, &buffer).await?, w, h, 16, row);
+        let texels: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes);
+        Ok(texels.iter().map(|t| t[0]).collect())
+    }
+
+    /// Starts `scene` as a frame rendered a band of rows at a time ([`Self::advance`]), without
+    /// the interleaving filter, whose taps would cross the bands. On a software GPU the exact
+    /// reference takes seconds, and the queue runs one submission at a time: the viewer
+    /// renders its reference a band a frame, and keeps drawing meanwhile.
+    pub fn begin_banded(&self, scene_name: &str, scene: &Scene) -> BandedFrame {
+        let mut scene = scene.clone();
+        scene.ao.interleave = false;
+        BandedFrame {
+            name: scene_name.to_string(),
+            targets: None,
+            next_row: 0,
+            scene,
+        }
+    }
+
+    /// Renders the next `rows` rows of `banded`; true once every row is done.
+    pub async fn advance(&mut self, banded: &mut BandedFrame, rows: u32) -> Result<bool, GpuError> {
+        let h = banded.scene.image.height();
+        let band = banded.next_row..(banded.next_row + rows.max(1)).min(h);
+        let targets = banded.targets.take();
+        let (_, _, t) = self
+            .run_into(
+                &banded.name,
+                &banded.scene,
+                false,
+                false,
+                targets,
+                Some(band.clone()),
+            )
+            .await?;
+        banded.targets = Some(t);
+        banded.next_row = band.end;
+        Ok(banded.next_row >= h)
+    }
+
     async fn run(
         &mut self,
         scene_name: &str,
         scene: &Scene,
         read_back: bool,
         timed: bool,
+    ) -> Result<(Option<Frame>, PassTimes, Targets), GpuError> {
+        self.run_into(scene_name, scene, read_back, timed, None, None)
+            .await
+    }
+
+    /// One frame's passes; into `targets` when given (else new ones), and only over `rows`
+    /// when given (the rest of the targets is kept).
+    async fn run_into(
+        &mut self,
+        scene_name: &str,
+        scene: &Scene,
+        read_back: bool,
+        timed: bool,
+        targets: Option<Targets>,
+        rows: Option<std::ops::Range<u32>>,
     ) -> Result<(Option<Frame>, PassTimes, Targets), GpuError> {
         if !codegen::gpu_supports_settings(scene.ao.method, scene.ao.chords) {
             return Err(GpuError::Unsupported(format!(
@@ -686,14 +776,14 @@ impl GpuRenderer {
                 view_formats: &[],
             })
         };
-        let t = Targets {
+        let t = targets.unwrap_or_else(|| Targets {
             position: texture("gbuffer position", GBUFFER_FORMAT),
             normal: texture("gbuffer normal", GBUFFER_FORMAT),
             albedo: texture("gbuffer albedo", GBUFFER_FORMAT),
             ao_raw: texture("ao raw", AO_FORMAT),
             ao_final: texture("ao filtered", AO_FORMAT),
             color: texture("color", GBUFFER_FORMAT),
-        };
+        });
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
         let ao_for_shade = if filtered { &t.ao_final } else { &t.ao_raw };
         let heights = buffer_init(
@@ -770,7 +860,10 @@ impl GpuRenderer {
                         depth_slice: None,
                         resolve_target: None,
                         ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                            load: match rows {
+                                Some(_) => wgpu::LoadOp::Load,
+                                None => wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                            },
                             store: wgpu::StoreOp::Store,
                         },
                     })
@@ -790,6 +883,9 @@ impl GpuRenderer {
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
+                if let Some(r) = &rows {
+                    pass.set_scissor_rect(0, r.start, w, r.end - r.start);
+                }
                 pass.set_pipeline(&self.pipelines[&keys[&stage].0]);
                 pass.set_bind_group(0, &bind_group, &[]);
                 pass.draw(0..3, 0..1);
