@@ -456,15 +456,11 @@ fn vec3(v: impl Into<glam::DVec3>) -> String {
     format!("vec3<f32>({}, {}, {})", lit(v.x), lit(v.y), lit(v.z))
 }
 
-fn rgb(a: [f32; 3]) -> String {
-    vec3(glam::DVec3::new(a[0] as f64, a[1] as f64, a[2] as f64))
-}
-
 /// The scene's positions, in the order the generated code reads them from the `scene_values`
 /// uniform (binding 12): each vector in the xyz of a slot of its own, scalars four to a slot.
 /// They are the numbers that the camera-relative shift and the animation change (translations,
 /// rotations, centres, end points and plane offsets), so that a moving camera or a playing
-/// scene reuses its pipelines and uploads new values. The shapes' sizes stay literals, which
+/// scene reuses its pipelines and uploads new values, and the albedos. The shapes' sizes stay literals, which
 /// the shader compiler folds: on lavapipe, reading every number from the uniform made a frame
 /// 1.4 times slower.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -501,6 +497,12 @@ impl Values {
         }
         self.slots.push([v.x as f32, v.y as f32, v.z as f32, 0.0]);
         format!("scene_values[{}].xyz", self.slots.len() - 1)
+    }
+
+    /// An albedo: read once per pixel, so a value costs nothing and a colour edit rebuilds no
+    /// pipeline.
+    fn rgb(&mut self, a: [f32; 3]) -> String {
+        self.vec3(glam::DVec3::new(a[0] as f64, a[1] as f64, a[2] as f64))
     }
 
     /// The declaration of the uniform these values fill (a binding cannot be empty).
@@ -988,9 +990,15 @@ impl Generator {
             }
             Shape::Csg { children: kids, .. } => {
                 let first = kids.first().and_then(|c| c.albedo).unwrap_or(albedo);
-                format!("    return vec4<f32>({}, obj_{id}(p));\n", rgb(first))
+                format!(
+                    "    return vec4<f32>({}, obj_{id}(p));\n",
+                    self.values.rgb(first)
+                )
             }
-            _ => format!("    return vec4<f32>({}, obj_{id}(p));\n", rgb(albedo)),
+            _ => format!(
+                "    return vec4<f32>({}, obj_{id}(p));\n",
+                self.values.rgb(albedo)
+            ),
         };
         let _ = write!(
             self.out,

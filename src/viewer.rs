@@ -189,19 +189,35 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
         start: std::time::Instant::now(),
         next_action: 0,
         reloaded_at: None,
+        preparing: None,
+        reload_started_at_frame: 0,
         view: ViewState::default(),
     };
     event_loop
         .run_app(&mut app)
         .map_err(|e| format!("the window's event loop failed: {e}"))?;
     drop(watcher);
-    let mut times = app.view.frame_times.clone();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let times = &app.view.frame_times;
     if !times.is_empty() {
-        times.sort_by(f64::total_cmp);
         eprintln!(
-            "{} frames, median {:.1} ms a frame (render and read back, as the HUD shows)",
+            "{} frames, median {:.1} ms a frame (render and composite, as the HUD shows)",
             times.len(),
-            times[times.len() / 2]
+            median(times.clone())
+        );
+    }
+    let passes = &app.view.pass_history;
+    if !passes.is_empty() {
+        let of = |f: fn(&crate::gpu::PassTimes) -> f64| median(passes.iter().map(f).collect());
+        eprintln!(
+            "median GPU ms per pass (timestamps): raymarch {:.1}, ao {:.1}, filter {:.1}, shade {:.1}",
+            of(|t| t.raymarch),
+            of(|t| t.ao),
+            of(|t| t.interleave),
+            of(|t| t.shade)
         );
     }
     app.result
@@ -213,6 +229,13 @@ fn load(path: &Path, size: Option<crate::scene::ImageSize>) -> Result<Scene, Str
         scene.image = s;
     }
     Ok(scene)
+}
+
+/// A reloaded scene, once its pipelines are built (or failed to build).
+struct Prepared {
+    scene: Scene,
+    result: Result<(), String>,
+    written: Option<std::time::SystemTime>,
 }
 
 struct State {
@@ -293,6 +316,9 @@ struct App {
     next_action: usize,
     /// When the scene file that was just reloaded was written.
     reloaded_at: Option<std::time::SystemTime>,
+    /// A reloaded scene whose pipelines are being built, and the frame count when it began.
+    preparing: Option<Receiver<Prepared>>,
+    reload_started_at_frame: u32,
     view: ViewState,
 }
 
@@ -309,6 +335,8 @@ struct ViewState {
     frame_ms: f64,
     /// Every frame's time, for the summary printed at exit.
     frame_times: Vec<f64>,
+    /// Every timed frame's GPU ms per pass, for the same summary.
+    pass_history: Vec<crate::gpu::PassTimes>,
     /// Animation time: seconds played, and whether it is paused.
     paused_at: Option<f64>,
     time_offset: f64,
@@ -406,7 +434,23 @@ impl App {
     }
 
     /// Reloads the scene if its file changed; a bad file keeps the last good scene.
+    /// The new scene's pipelines are built on another thread while the last scene keeps
+    /// being drawn; the swap happens at the first frame after they are ready.
     fn reload(&mut self) {
+        if let Some(Ok(ready)) = self.preparing.as_ref().map(|r| r.try_recv()) {
+            self.preparing = None;
+            match ready.result {
+                Ok(()) => {
+                    self.scene = ready.scene;
+                    self.reloaded_at = ready.written;
+                    self.view.reload_error = None;
+                }
+                Err(e) => {
+                    eprintln!("{e}\n(keeping the last good scene)");
+                    self.view.reload_error = Some(e);
+                }
+            }
+        }
         let mut changed = false;
         while let Ok(paths) = self.changes.try_recv() {
             changed |= paths
@@ -420,14 +464,40 @@ impl App {
             Ok(mut scene) => {
                 // The window keeps its size.
                 scene.image = self.scene.image;
-                let same = scene == self.scene;
-                self.scene = scene;
                 self.view.reload_error = None;
-                if !same {
-                    self.reloaded_at = std::fs::metadata(&self.options.scene)
-                        .and_then(|m| m.modified())
-                        .ok();
+                if scene == self.scene {
+                    return;
                 }
+                let written = std::fs::metadata(&self.options.scene)
+                    .and_then(|m| m.modified())
+                    .ok();
+                let Some(state) = &self.state else {
+                    self.scene = scene;
+                    return;
+                };
+                self.reload_started_at_frame = self.shown;
+                let preparer = state.renderer.preparer();
+                let shown = self.shown(&scene);
+                if !preparer.needs_building(&shown) {
+                    // Only values changed (or shaders seen before): swap at once.
+                    self.preparing = None;
+                    self.scene = scene;
+                    self.reloaded_at = written;
+                    return;
+                }
+                let name = self.options.scene.display().to_string();
+                let (tx, rx) = channel();
+                // A later save replaces the receiver: the earlier build's result is dropped.
+                self.preparing = Some(rx);
+                std::thread::spawn(move || {
+                    let result = pollster::block_on(preparer.prepare(&name, &shown))
+                        .map_err(|e| e.to_string());
+                    let _ = tx.send(Prepared {
+                        scene,
+                        result,
+                        written,
+                    });
+                });
             }
             Err(e) => {
                 eprintln!("{e}\n(keeping the last good scene)");
@@ -476,10 +546,15 @@ impl App {
     }
 
     fn shown_scene(&self) -> Scene {
-        let mut s = if self.scene.is_animated() {
-            self.scene.at_time(self.time())
+        self.shown(&self.scene)
+    }
+
+    /// `base` at the current time, with the camera and knobs the user changed.
+    fn shown(&self, base: &Scene) -> Scene {
+        let mut s = if base.is_animated() {
+            base.at_time(self.time())
         } else {
-            self.scene.clone()
+            base.clone()
         };
         let v = &self.view;
         if let Some(c) = &v.camera {
@@ -765,6 +840,7 @@ impl App {
         };
         self.view.reference_status = status;
         self.view.pass_ms = left.times;
+        self.view.pass_history.extend(left.times);
         let hud = self.hud_text(&shown, self.view.split.then_some((w / 2, label)));
         let Some(state) = self.state.as_mut() else {
             return Ok(());
@@ -945,8 +1021,9 @@ impl ApplicationHandler for App {
                 if let Some(written) = self.reloaded_at.take() {
                     let ms = written.elapsed().map_or(0.0, |d| d.as_secs_f64() * 1e3);
                     eprintln!(
-                        "reloaded {} ({ms:.0} ms from the file write to the new frame)",
-                        self.options.scene.display()
+                        "reloaded {} ({ms:.0} ms from the file write to the new frame; {} frames of the last scene drawn meanwhile)",
+                        self.options.scene.display(),
+                        self.shown.saturating_sub(self.reload_started_at_frame)
                     );
                 }
                 match self.run_script() {

@@ -102,7 +102,11 @@ fn live_reload_survives_a_broken_file() {
         original.replace("radius = 0.5", "radius = -0.5"),
     )
     .unwrap();
-    let fixed = original.replace("albedo = [0.85, 0.35, 0.3]", "albedo = [0.2, 0.4, 0.9]");
+    // A new colour (a value) and a new radius (a literal of the shaders: their pipelines are
+    // built on another thread while the last scene is drawn).
+    let fixed = original
+        .replace("albedo = [0.85, 0.35, 0.3]", "albedo = [0.2, 0.4, 0.9]")
+        .replace("radius = 0.5", "radius = 0.55");
     assert_ne!(fixed, original);
     std::fs::write(dir.join("fixed.toml"), &fixed).unwrap();
     std::fs::write(

@@ -236,13 +236,141 @@ fn stage_targets(stage: Stage) -> &'static [wgpu::TextureFormat] {
     }
 }
 
-/// The renderer: a device and the pipelines it has built, cached by the hash of their WGSL.
+/// The renderer: a device and the pipelines it has built.
 pub struct GpuRenderer {
     pub context: GpuContext,
-    layouts: HashMap<Stage, wgpu::BindGroupLayout>,
-    pipelines: HashMap<u64, wgpu::RenderPipeline>,
+    layouts: Arc<HashMap<Stage, wgpu::BindGroupLayout>>,
+    pipelines: Pipelines,
     /// Where the shaders take the scene's positions from (`Positions::Baked` unless set).
     pub positions: codegen::Positions,
+}
+
+/// The pipelines built so far, by the hash of their WGSL and stage; shared with the
+/// renderer's [`Preparer`]s.
+#[derive(Clone)]
+struct Pipelines {
+    device: wgpu::Device,
+    layouts: Arc<HashMap<Stage, wgpu::BindGroupLayout>>,
+    built: Arc<Mutex<HashMap<u64, wgpu::RenderPipeline>>>,
+}
+
+impl Pipelines {
+    fn key(source: &str, stage: Stage) -> u64 {
+        let mut hasher = std::collections::hash_map::DefaultHasher::new();
+        source.hash(&mut hasher);
+        stage.hash(&mut hasher);
+        hasher.finish()
+    }
+
+    fn get(&self, key: u64) -> Option<wgpu::RenderPipeline> {
+        self.built.lock().ok()?.get(&key).cloned()
+    }
+
+    fn len(&self) -> usize {
+        self.built.lock().map_or(0, |b| b.len())
+    }
+
+    /// The pipeline of `stage` running `source`, built (after naga's validation) unless cached.
+    async fn get_or_build(
+        &self,
+        scene_name: &str,
+        stage: Stage,
+        source: &str,
+    ) -> Result<wgpu::RenderPipeline, GpuError> {
+        let key = Self::key(source, stage);
+        if let Some(p) = self.get(key) {
+            return Ok(p);
+        }
+        // naga has the last word before the device: its errors are located and name the scene.
+        codegen::validate(scene_name, stage, source).map_err(GpuError::Shader)?;
+        let device = &self.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(stage.name()),
+            source: wgpu::ShaderSource::Wgsl(std::borrow::Cow::Borrowed(source)),
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(stage.name()),
+            bind_group_layouts: &[Some(&self.layouts[&stage])],
+            immediate_size: 0,
+        });
+        let targets: Vec<Option<wgpu::ColorTargetState>> = stage_targets(stage)
+            .iter()
+            .map(|&format| Some(format.into()))
+            .collect();
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(stage.name()),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_fullscreen"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some(stage.entry_point()),
+                compilation_options: Default::default(),
+                targets: &targets,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        if let Some(e) = scope.pop().await {
+            return Err(GpuError::Wgpu(format!(
+                "building the {} pipeline: {e}",
+                stage.name()
+            )));
+        }
+        if let Ok(mut built) = self.built.lock() {
+            built.insert(key, pipeline.clone());
+        }
+        Ok(pipeline)
+    }
+}
+
+/// Builds a scene's pipelines into its renderer's cache from another thread: the viewer
+/// compiles a reloaded scene's shaders while it keeps drawing the last one, and swaps when
+/// they are ready.
+#[derive(Clone)]
+pub struct Preparer {
+    pipelines: Pipelines,
+    positions: codegen::Positions,
+}
+
+impl Preparer {
+    /// Whether a frame of `scene` needs a pipeline that is not cached yet.
+    pub fn needs_building(&self, scene: &Scene) -> bool {
+        let scene = scene.camera_relative();
+        frame_stages(&scene).into_iter().any(|stage| {
+            let source = codegen::assemble(&scene, stage, self.positions).source;
+            self.pipelines.get(Pipelines::key(&source, stage)).is_none()
+        })
+    }
+
+    /// Builds every pipeline a frame of `scene` needs that is not cached yet.
+    pub async fn prepare(&self, scene_name: &str, scene: &Scene) -> Result<(), GpuError> {
+        let scene = scene.camera_relative();
+        for stage in frame_stages(&scene) {
+            let source = codegen::assemble(&scene, stage, self.positions).source;
+            self.pipelines
+                .get_or_build(scene_name, stage, &source)
+                .await?;
+        }
+        Ok(())
+    }
+}
+
+/// The passes of a frame of `scene`: the interleaving filter only where it interleaves.
+fn frame_stages(scene: &Scene) -> Vec<Stage> {
+    let filtered = AoParams::new(&scene.ao).interleave;
+    Stage::FRAME
+        .into_iter()
+        .filter(|&s| s != Stage::Interleave || filtered)
+        .collect()
 }
 
 /// A frame being rendered a band of rows at a time (`GpuRenderer::begin_banded`).
@@ -331,10 +459,15 @@ impl GpuRenderer {
                     });
             layouts.insert(stage, layout);
         }
+        let layouts = Arc::new(layouts);
         Self {
+            pipelines: Pipelines {
+                device: context.device.clone(),
+                layouts: layouts.clone(),
+                built: Arc::new(Mutex::new(HashMap::new())),
+            },
             context,
             layouts,
-            pipelines: HashMap::new(),
             positions: codegen::Positions::Baked,
         }
     }
@@ -344,6 +477,14 @@ impl GpuRenderer {
         self.pipelines.len()
     }
 
+    /// A handle that builds pipelines into this renderer's cache, from any thread.
+    pub fn preparer(&self) -> Preparer {
+        Preparer {
+            pipelines: self.pipelines.clone(),
+            positions: self.positions,
+        }
+    }
+
     /// The pipeline of `stage` for the structure of `scene` (built on first use) and the
     /// buffer of the scene's values that it reads.
     async fn pipeline(
@@ -351,7 +492,7 @@ impl GpuRenderer {
         scene_name: &str,
         scene: &Scene,
         stage: Stage,
-    ) -> Result<(u64, wgpu::Buffer), GpuError> {
+    ) -> Result<(wgpu::RenderPipeline, wgpu::Buffer), GpuError> {
         let codegen::Shader { source, values } = codegen::assemble(scene, stage, self.positions);
         let slots = values.slots.len().max(1);
         let limit = self.context.device.limits().max_uniform_buffer_binding_size as usize / 16;
@@ -368,59 +509,11 @@ impl GpuRenderer {
             bytemuck::cast_slice(&padded),
             wgpu::BufferUsages::UNIFORM,
         );
-        let mut hasher = std::collections::hash_map::DefaultHasher::new();
-        source.hash(&mut hasher);
-        stage.hash(&mut hasher);
-        let key = hasher.finish();
-        if self.pipelines.contains_key(&key) {
-            return Ok((key, values));
-        }
-        // naga has the last word before the device: its errors are located and name the scene.
-        codegen::validate(scene_name, stage, &source).map_err(GpuError::Shader)?;
-        let device = &self.context.device;
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(stage.name()),
-            source: wgpu::ShaderSource::Wgsl(std::borrow::Cow::Borrowed(&source)),
-        });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some(stage.name()),
-            bind_group_layouts: &[Some(&self.layouts[&stage])],
-            immediate_size: 0,
-        });
-        let targets: Vec<Option<wgpu::ColorTargetState>> = stage_targets(stage)
-            .iter()
-            .map(|&format| Some(format.into()))
-            .collect();
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(stage.name()),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_fullscreen"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some(stage.entry_point()),
-                compilation_options: Default::default(),
-                targets: &targets,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        if let Some(e) = scope.pop().await {
-            return Err(GpuError::Wgpu(format!(
-                "building the {} pipeline: {e}",
-                stage.name()
-            )));
-        }
-        self.pipelines.insert(key, pipeline);
-        Ok((key, values))
+        let pipeline = self
+            .pipelines
+            .get_or_build(scene_name, stage, &source)
+            .await?;
+        Ok((pipeline, values))
     }
 
     /// Renders `scene` and reads the frame back. `scene_name` labels shader errors.
@@ -516,7 +609,7 @@ impl GpuRenderer {
         let origin = scene.camera.position;
         let mut local = scene.camera_relative();
         local.ao.method = params.method;
-        let (key, values) = self.pipeline(scene_name, &local, Stage::AoPoints).await?;
+        let (pipeline, values) = self.pipeline(scene_name, &local, Stage::AoPoints).await?;
         let device = &self.context.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let policy = StepPolicy::for_scene(&local);
@@ -625,7 +718,7 @@ impl GpuRenderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.pipelines[&key]);
+            pass.set_pipeline(&pipeline);
             pass.set_bind_group(0, &bind_group, &[]);
             pass.draw(0..3, 0..1);
         }
@@ -728,10 +821,7 @@ impl GpuRenderer {
         let ao = AoParams::new(&scene.ao);
         let policy = StepPolicy::for_scene(scene);
         let filtered = ao.interleave;
-        let stages: Vec<Stage> = Stage::FRAME
-            .into_iter()
-            .filter(|&s| s != Stage::Interleave || filtered)
-            .collect();
+        let stages = frame_stages(scene);
         let mut keys = HashMap::new();
         for &stage in &stages {
             keys.insert(stage, self.pipeline(scene_name, scene, stage).await?);
@@ -886,7 +976,7 @@ impl GpuRenderer {
                 if let Some(r) = &rows {
                     pass.set_scissor_rect(0, r.start, w, r.end - r.start);
                 }
-                pass.set_pipeline(&self.pipelines[&keys[&stage].0]);
+                pass.set_pipeline(&keys[&stage].0);
                 pass.set_bind_group(0, &bind_group, &[]);
                 pass.draw(0..3, 0..1);
             }
