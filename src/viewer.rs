@@ -69,9 +69,11 @@ const KEY_METHODS: [AoMethod; 7] = [
 /// The error drawn as the brightest colour of the heat map.
 pub const HEAT_SCALE: f32 = 0.1;
 
-/// A band of the reference should take about this long, so that frames keep coming while it
-/// renders (on lavapipe the exact reference of a 1280×720 frame takes about 9 s).
-const REFERENCE_BAND_MS: f64 = 150.0;
+/// A band of the reference takes about this fraction of a frame's time (at least
+/// `MIN_BAND_MS`): frames keep coming at two thirds of their rate while it renders (on
+/// lavapipe the exact reference of a 1280×720 frame takes about 9 s).
+const REFERENCE_BAND_SHARE: f64 = 0.5;
+const MIN_BAND_MS: f64 = 10.0;
 
 /// References kept: switching back to a recent view, R or time shows its heat map at once.
 const REFERENCES_KEPT: usize = 4;
@@ -251,6 +253,8 @@ struct State {
     /// The reference being rendered, a band a frame, and the band's height.
     pending: Option<BandedFrame>,
     band_rows: u32,
+    /// How long the last band took (0 once the reference is done).
+    band_ms: f64,
 }
 
 /// One composite: its frames, layout and HUD, and the scene shown.
@@ -274,8 +278,14 @@ impl State {
 
     /// Renders the next band of the reference for `scene` unless it is cached; returns the
     /// fraction rendered.
-    fn advance_reference(&mut self, name: &str, scene: &Scene) -> Result<f64, String> {
+    fn advance_reference(
+        &mut self,
+        name: &str,
+        scene: &Scene,
+        frame_ms: f64,
+    ) -> Result<f64, String> {
         if self.reference(scene).is_some() {
+            self.band_ms = 0.0;
             return Ok(1.0);
         }
         let mut pending = match self.pending.take() {
@@ -285,9 +295,14 @@ impl State {
         let start = std::time::Instant::now();
         let done = pollster::block_on(self.renderer.advance(&mut pending, self.band_rows))
             .map_err(|e| e.to_string())?;
-        // Aim each band at REFERENCE_BAND_MS.
         let ms = start.elapsed().as_secs_f64() * 1e3;
-        let scaled = self.band_rows as f64 * REFERENCE_BAND_MS / ms.max(1.0);
+        // The share of the frame's own time, without the last band.
+        let budget = (REFERENCE_BAND_SHARE * (frame_ms - self.band_ms)).max(MIN_BAND_MS);
+        self.band_ms = ms;
+        // At most twice as many rows as the last band: rows of sky cost nothing, rows of
+        // surface a lot.
+        let scaled =
+            (self.band_rows as f64 * budget / ms.max(1.0)).min(2.0 * self.band_rows as f64);
         self.band_rows = (scaled.round() as u32).clamp(1, scene.image.height());
         if !done {
             let progress = pending.progress();
@@ -430,6 +445,7 @@ impl App {
             references: Vec::new(),
             pending: None,
             band_rows: 8,
+            band_ms: 0.0,
         })
     }
 
@@ -506,6 +522,21 @@ impl App {
         }
     }
 
+    /// Whether compare mode waits for a reference that is being rendered (one that cannot
+    /// come, while the animation plays, is not waited for).
+    fn reference_pending(&self) -> bool {
+        let v = &self.view;
+        let shown = self.shown_scene();
+        let wants = v.heat || (v.split && v.right == RightHalf::Reference);
+        let playing = shown.is_animated() && v.paused_at.is_none();
+        wants
+            && !playing
+            && self
+                .state
+                .as_ref()
+                .is_some_and(|s| s.reference(&reference_scene(&shown)).is_none())
+    }
+
     /// Runs the script's actions that are due; false once it says quit.
     fn run_script(&mut self) -> Result<bool, String> {
         let elapsed = self.start.elapsed().as_secs_f64();
@@ -513,7 +544,7 @@ impl App {
             if at > elapsed {
                 break;
             }
-            if action == Action::Settle && self.view.reference_status.is_some() {
+            if action == Action::Settle && self.reference_pending() {
                 break;
             }
             self.next_action += 1;
@@ -529,6 +560,8 @@ impl App {
                     if !self.key(&k)? {
                         return Ok(false);
                     }
+                    // The key shows in the next frame: later actions (a screenshot) wait for it.
+                    break;
                 }
                 Action::Settle => {}
                 Action::Quit => return Ok(false),
@@ -777,7 +810,7 @@ impl App {
             if state.reference(&reference_scene).is_none() && playing {
                 status = Some("reference: pause the animation (space) to render it".to_string());
             } else {
-                let done = state.advance_reference(&name, &reference_scene)?;
+                let done = state.advance_reference(&name, &reference_scene, v.frame_ms)?;
                 if done < 1.0 {
                     status = Some(format!(
                         "reference: {} rendering on the GPU, {:.0}%",
@@ -786,6 +819,8 @@ impl App {
                     ));
                 }
             }
+        } else {
+            state.band_ms = 0.0;
         }
         let reference = state.reference(&reference_scene).cloned();
         let (w, h) = (left.width, left.height);

@@ -758,7 +758,7 @@ impl GpuRenderer {
         }
     }
 
-    /// Renders the next `rows` rows of `banded`; true once every row is done.
+    /// Renders the next `rows` rows of `banded` and waits for them; true once every row is done.
     pub async fn advance(&mut self, banded: &mut BandedFrame, rows: u32) -> Result<bool, GpuError> {
         let h = banded.scene.image.height();
         let band = banded.next_row..(banded.next_row + rows.max(1)).min(h);
@@ -775,6 +775,8 @@ impl GpuRenderer {
             .await?;
         banded.targets = Some(t);
         banded.next_row = band.end;
+        // Wait for the band, so that the caller can time it and size the next one.
+        self.context.wait()?;
         Ok(banded.next_row >= h)
     }
 
