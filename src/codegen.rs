@@ -150,7 +150,9 @@ const LIBRARY: &[LibraryFile] = &[
     },
 ];
 
+const FULLSCREEN: &str = include_str!("../wgsl/fullscreen.wgsl");
 const COMMON: &str = include_str!("../wgsl/common.wgsl");
+const PRESENT: &str = include_str!("../wgsl/present.wgsl");
 const RAYMARCH: &str = include_str!("../wgsl/raymarch.wgsl");
 const AO_PASS: &str = include_str!("../wgsl/ao_pass.wgsl");
 const AO_VOLUMETRIC: &str = include_str!("../wgsl/ao_volumetric.wgsl");
@@ -262,7 +264,7 @@ pub struct Shader {
 
 /// The whole WGSL of one pass for `scene` with its `[ao]` method.
 pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
-    let mut out = String::from(COMMON);
+    let mut out = format!("{FULLSCREEN}\n{COMMON}");
     let mut values = Values::default();
     let needs_scene = stage != Stage::Interleave;
     let dual = needs_dual(scene, stage);
@@ -347,7 +349,13 @@ pub fn validate(scene_name: &str, stage: Stage, source: &str) -> Result<naga::Mo
     validate_named(scene_name, stage.name(), source)
 }
 
-/// Validates the viewer's composite shader (`wgsl/present.wgsl`, which no scene changes).
+/// The viewer's composite shader, which no scene changes: `wgsl/present.wgsl` after the
+/// shared vertex stage.
+pub fn present_shader() -> String {
+    format!("{FULLSCREEN}\n{PRESENT}")
+}
+
+/// Validates the viewer's composite shader.
 pub fn validate_present(source: &str) -> Result<naga::Module, ShaderError> {
     validate_named("the viewer", "present", source)
 }

@@ -91,6 +91,15 @@ fn dual_number_shaders_validate() {
     }
 }
 
+/// The viewer's composite validates too.
+#[test]
+fn the_present_shader_validates() {
+    let source = sdf_vao::codegen::present_shader();
+    if let Err(e) = sdf_vao::codegen::validate_present(&source) {
+        panic!("{e}");
+    }
+}
+
 /// A naga error names the scene and the stage and carries naga's located message.
 #[test]
 fn naga_errors_are_located() {

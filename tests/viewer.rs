@@ -18,6 +18,31 @@ fn display_or_skip(what: &str) -> bool {
     has
 }
 
+/// Runs `sdf-vao` with `args` (a `view` command line) and checks that it succeeded.
+fn view_ok(args: &[&str]) -> std::process::Output {
+    let out = run_cli(args, &[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// A temporary folder holding `scene.toml` (the sphere on a plane) and `broken.toml` (the same
+/// with a negative radius); returns the folder and the scene's text.
+fn scene_and_broken_copy(name: &str) -> (std::path::PathBuf, String) {
+    let dir = temp_dir(name);
+    let original = std::fs::read_to_string("scenes/sphere_on_plane.toml").unwrap();
+    std::fs::write(dir.join("scene.toml"), &original).unwrap();
+    std::fs::write(
+        dir.join("broken.toml"),
+        original.replace("radius = 0.5", "radius = -0.5"),
+    )
+    .unwrap();
+    (dir, original)
+}
+
 fn pixels(path: &std::path::Path) -> image::RgbImage {
     image::open(path).unwrap().to_rgb8()
 }
@@ -41,24 +66,16 @@ fn screenshot_matches_an_offscreen_render() {
     let dir = temp_dir("viewer-shot");
     let (shot, offscreen) = (dir.join("shot.png"), dir.join("render.png"));
     let scene = "scenes/sphere_on_plane.toml";
-    let view = run_cli(
-        &[
-            "view",
-            scene,
-            "--size",
-            "160x120",
-            "--frames",
-            "5",
-            "--screenshot",
-            shot.to_str().unwrap(),
-        ],
-        &[],
-    );
-    assert!(
-        view.status.success(),
-        "{}",
-        String::from_utf8_lossy(&view.stderr)
-    );
+    view_ok(&[
+        "view",
+        scene,
+        "--size",
+        "160x120",
+        "--frames",
+        "5",
+        "--screenshot",
+        shot.to_str().unwrap(),
+    ]);
     let render = run_cli(
         &[
             "render",
@@ -94,14 +111,7 @@ fn live_reload_survives_a_broken_file() {
     if !display_or_skip("live reload") {
         return;
     }
-    let dir = temp_dir("viewer-reload");
-    let original = std::fs::read_to_string("scenes/sphere_on_plane.toml").unwrap();
-    std::fs::write(dir.join("scene.toml"), &original).unwrap();
-    std::fs::write(
-        dir.join("broken.toml"),
-        original.replace("radius = 0.5", "radius = -0.5"),
-    )
-    .unwrap();
+    let (dir, original) = scene_and_broken_copy("viewer-reload");
     // A new colour (a value) and a new radius (a literal of the shaders: their pipelines are
     // built on another thread while the last scene is drawn).
     let fixed = original
@@ -269,22 +279,14 @@ fn compare_mode_splits_the_window_and_shows_the_error() {
     )
     .unwrap();
     let name = "sphere_on_plane.toml";
-    let view = run_cli(
-        &[
-            "view",
-            &format!("scenes/{name}"),
-            "--size",
-            "160x120",
-            "--script",
-            dir.join("script.txt").to_str().unwrap(),
-        ],
-        &[],
-    );
-    assert!(
-        view.status.success(),
-        "{}",
-        String::from_utf8_lossy(&view.stderr)
-    );
+    view_ok(&[
+        "view",
+        &format!("scenes/{name}"),
+        "--size",
+        "160x120",
+        "--script",
+        dir.join("script.txt").to_str().unwrap(),
+    ]);
     let mut scene = common::shipped(name);
     scene.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
     renderer.positions = sdf_vao::codegen::Positions::Uniform;
@@ -324,36 +326,21 @@ fn the_reload_error_is_shown_in_the_window() {
     if !display_or_skip("the reload error overlay") {
         return;
     }
-    let dir = temp_dir("viewer-overlay");
-    let original = std::fs::read_to_string("scenes/sphere_on_plane.toml").unwrap();
-    std::fs::write(dir.join("scene.toml"), &original).unwrap();
-    std::fs::write(
-        dir.join("broken.toml"),
-        original.replace("radius = 0.5", "radius = -0.5"),
-    )
-    .unwrap();
+    let (dir, _) = scene_and_broken_copy("viewer-overlay");
     std::fs::write(
         dir.join("script.txt"),
         "0.3 screenshot before.png\n0.4 copy broken.toml scene.toml\n1.4 screenshot after.png\n1.5 quit\n",
     )
     .unwrap();
-    let view = run_cli(
-        &[
-            "view",
-            dir.join("scene.toml").to_str().unwrap(),
-            "--size",
-            "320x120",
-            "--hud",
-            "--script",
-            dir.join("script.txt").to_str().unwrap(),
-        ],
-        &[],
-    );
-    assert!(
-        view.status.success(),
-        "{}",
-        String::from_utf8_lossy(&view.stderr)
-    );
+    view_ok(&[
+        "view",
+        dir.join("scene.toml").to_str().unwrap(),
+        "--size",
+        "320x120",
+        "--hud",
+        "--script",
+        dir.join("script.txt").to_str().unwrap(),
+    ]);
     // present::draw_hud writes the error in (255, 110, 100).
     let red = |img: &image::RgbImage| {
         img.enumerate_pixels()

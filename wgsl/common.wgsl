@@ -42,19 +42,6 @@ struct Params {
 
 @group(0) @binding(0) var<uniform> params: Params;
 
-struct FullscreenOut {
-    @builtin(position) position: vec4<f32>,
-}
-
-// One triangle covering the viewport; fragments then read their pixel from `position`.
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) index: u32) -> FullscreenOut {
-    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
-    var out: FullscreenOut;
-    out.position = vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
-    return out;
-}
-
 // A right-handed orthonormal frame completing the unit vector n, without branches on
 // near-zero components (Duff et al. 2017). CPU twin: `cpu::tangent_frame`.
 fn tangent_frame(n: vec3<f32>) -> array<vec3<f32>, 2> {

@@ -1,6 +1,7 @@
 // The viewer's composite (CPU twin: `present::present`): one frame, or two side by side, each
 // half shaded, as AO or as the heat map of its AO's error against the reference, and the HUD
 // over them. Written into the window's surface, or into an RGBA8 texture for screenshots.
+// Assembled after fullscreen.wgsl (codegen::present_shader).
 
 struct PresentParams {
     // width, height, the first column of the right half (width when not split), 1 when the
@@ -21,18 +22,6 @@ struct PresentParams {
 @group(0) @binding(6) var hud: texture_2d<f32>;
 // FLIP's magma ramp (present::magma), 256 sRGB colours.
 @group(0) @binding(7) var<storage, read> magma: array<vec4<f32>, 256>;
-
-struct FullscreenOut {
-    @builtin(position) position: vec4<f32>,
-}
-
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) index: u32) -> FullscreenOut {
-    let uv = vec2<f32>(f32((index << 1u) & 2u), f32(index & 2u));
-    var out: FullscreenOut;
-    out.position = vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
-    return out;
-}
 
 // CPU twin: `output::srgb_encode`.
 fn srgb_encode(linear: f32) -> f32 {

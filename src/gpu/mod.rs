@@ -289,36 +289,14 @@ impl Pipelines {
             label: Some(stage.name()),
             source: wgpu::ShaderSource::Wgsl(std::borrow::Cow::Borrowed(source)),
         });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some(stage.name()),
-            bind_group_layouts: &[Some(&self.layouts[&stage])],
-            immediate_size: 0,
-        });
-        let targets: Vec<Option<wgpu::ColorTargetState>> = stage_targets(stage)
-            .iter()
-            .map(|&format| Some(format.into()))
-            .collect();
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(stage.name()),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_fullscreen"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some(stage.entry_point()),
-                compilation_options: Default::default(),
-                targets: &targets,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pipeline = fullscreen_pipeline(
+            device,
+            stage.name(),
+            &self.layouts[&stage],
+            &shader,
+            stage.entry_point(),
+            stage_targets(stage),
+        );
         if let Some(e) = scope.pop().await {
             return Err(GpuError::Wgpu(format!(
                 "building the {} pipeline: {e}",
@@ -701,27 +679,15 @@ impl GpuRenderer {
         });
         let view = target.create_view(&Default::default());
         let mut encoder = device.create_command_encoder(&Default::default());
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("ao_points"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.draw(0..3, 0..1);
-        }
+        draw_fullscreen(
+            &mut encoder,
+            "ao_points",
+            &[&view],
+            &pipeline,
+            &bind_group,
+            None,
+            None,
+        );
         let (buffer, row) = copy_texture(device, &mut encoder, &target, n, 1, 4);
         self.context.queue.submit([encoder.finish()]);
         if let Some(e) = scope.pop().await {
@@ -944,44 +910,21 @@ impl GpuRenderer {
                 Stage::Shade => vec![view(&t.color)],
                 Stage::AoPoints => unreachable!("not a pass of a frame"),
             };
-            let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = outputs
-                .iter()
-                .map(|v| {
-                    Some(wgpu::RenderPassColorAttachment {
-                        view: v,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: match rows {
-                                Some(_) => wgpu::LoadOp::Load,
-                                None => wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                            },
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })
-                })
-                .collect();
             let timestamp_writes = query_set.as_ref().map(|q| wgpu::RenderPassTimestampWrites {
                 query_set: q,
                 beginning_of_pass_write_index: Some(2 * i as u32),
                 end_of_pass_write_index: Some(2 * i as u32 + 1),
             });
-            {
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some(stage.name()),
-                    color_attachments: &attachments,
-                    depth_stencil_attachment: None,
-                    timestamp_writes,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
-                if let Some(r) = &rows {
-                    pass.set_scissor_rect(0, r.start, w, r.end - r.start);
-                }
-                pass.set_pipeline(&keys[&stage].0);
-                pass.set_bind_group(0, &bind_group, &[]);
-                pass.draw(0..3, 0..1);
-            }
+            let outputs: Vec<&wgpu::TextureView> = outputs.iter().collect();
+            draw_fullscreen(
+                &mut encoder,
+                stage.name(),
+                &outputs,
+                &keys[&stage].0,
+                &bind_group,
+                timestamp_writes,
+                rows.clone().map(|r| (w, r)),
+            );
             if timed && query_set.is_none() {
                 let start = Instant::now();
                 let done = std::mem::replace(
@@ -1091,6 +1034,90 @@ impl GpuRenderer {
         };
         Ok((frame, times, t))
     }
+}
+
+/// A pipeline that draws one triangle over the viewport (`wgsl/fullscreen.wgsl`) and runs
+/// `entry_point` of `module` for every pixel of `targets`.
+fn fullscreen_pipeline(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    module: &wgpu::ShaderModule,
+    entry_point: &str,
+    targets: &[wgpu::TextureFormat],
+) -> wgpu::RenderPipeline {
+    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(layout)],
+        immediate_size: 0,
+    });
+    let targets: Vec<Option<wgpu::ColorTargetState>> =
+        targets.iter().map(|&format| Some(format.into())).collect();
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(label),
+        layout: Some(&layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some("vs_fullscreen"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(entry_point),
+            compilation_options: Default::default(),
+            targets: &targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// Records one full-viewport pass of `pipeline` into `views`: cleared first, or, over `rows`
+/// only, kept elsewhere.
+fn draw_fullscreen(
+    encoder: &mut wgpu::CommandEncoder,
+    label: &str,
+    views: &[&wgpu::TextureView],
+    pipeline: &wgpu::RenderPipeline,
+    bind_group: &wgpu::BindGroup,
+    timestamp_writes: Option<wgpu::RenderPassTimestampWrites>,
+    rows: Option<(u32, std::ops::Range<u32>)>,
+) {
+    let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = views
+        .iter()
+        .map(|view| {
+            Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: match rows {
+                        Some(_) => wgpu::LoadOp::Load,
+                        None => wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    },
+                    store: wgpu::StoreOp::Store,
+                },
+            })
+        })
+        .collect();
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &attachments,
+        depth_stencil_attachment: None,
+        timestamp_writes,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    if let Some((width, r)) = rows {
+        pass.set_scissor_rect(0, r.start, width, r.end - r.start);
+    }
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, bind_group, &[]);
+    pass.draw(0..3, 0..1);
 }
 
 fn set_time(times: &mut PassTimes, stage: Stage, ms: f64) {

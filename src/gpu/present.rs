@@ -4,10 +4,11 @@
 
 use std::collections::HashMap;
 
-use super::{GpuContext, GpuError, GpuFrame, buffer_init, copy_texture, map_read, unpad};
+use super::{
+    GpuContext, GpuError, GpuFrame, buffer_init, copy_texture, draw_fullscreen,
+    fullscreen_pipeline, map_read, unpad,
+};
 use crate::present::Composite;
-
-const SOURCE: &str = include_str!("../../wgsl/present.wgsl");
 
 /// `struct PresentParams` of `wgsl/present.wgsl`.
 #[repr(C)]
@@ -38,7 +39,8 @@ pub struct Panels<'a> {
 
 impl Presenter {
     pub fn new(context: &GpuContext) -> Result<Self, GpuError> {
-        crate::codegen::validate_present(SOURCE).map_err(GpuError::Shader)?;
+        let source = crate::codegen::present_shader();
+        crate::codegen::validate_present(&source).map_err(GpuError::Shader)?;
         let device = &context.device;
         let texture = |binding, sample_type| wgpu::BindGroupLayoutEntry {
             binding,
@@ -84,7 +86,7 @@ impl Presenter {
         });
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("present"),
-            source: wgpu::ShaderSource::Wgsl(std::borrow::Cow::Borrowed(SOURCE)),
+            source: wgpu::ShaderSource::Wgsl(std::borrow::Cow::Owned(source)),
         });
         let table: Vec<[f32; 4]> = crate::present::magma()
             .iter()
@@ -150,32 +152,14 @@ impl Presenter {
         self.pipelines
             .entry(format)
             .or_insert_with(|| {
-                let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                    label: Some("present"),
-                    bind_group_layouts: &[Some(&self.layout)],
-                    immediate_size: 0,
-                });
-                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("present"),
-                    layout: Some(&layout),
-                    vertex: wgpu::VertexState {
-                        module: &self.module,
-                        entry_point: Some("vs_fullscreen"),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
-                    primitive: wgpu::PrimitiveState::default(),
-                    depth_stencil: None,
-                    multisample: wgpu::MultisampleState::default(),
-                    fragment: Some(wgpu::FragmentState {
-                        module: &self.module,
-                        entry_point: Some("fs_present"),
-                        compilation_options: Default::default(),
-                        targets: &[Some(format.into())],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                })
+                fullscreen_pipeline(
+                    device,
+                    "present",
+                    &self.layout,
+                    &self.module,
+                    "fs_present",
+                    &[format],
+                )
             })
             .clone()
     }
@@ -245,27 +229,15 @@ impl Presenter {
             entries: &entries,
         });
         let mut encoder = device.create_command_encoder(&Default::default());
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("present"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: target,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.draw(0..3, 0..1);
-        }
+        draw_fullscreen(
+            &mut encoder,
+            "present",
+            &[target],
+            &pipeline,
+            &bind_group,
+            None,
+            None,
+        );
         context.queue.submit([encoder.finish()]);
         match scope.pop().await {
             Some(e) => Err(GpuError::Wgpu(format!("drawing the composite: {e}"))),
