@@ -516,7 +516,7 @@ impl Values {
     /// The declaration of the uniform these values fill (a binding cannot be empty).
     fn declaration(&self) -> String {
         format!(
-            "// The scene's numbers (codegen::Values), uploaded each frame, and copied once per\n// invocation into private memory, where the compiler can keep them in registers.\n@group(0) @binding(12) var<uniform> scene_uniform: array<vec4<f32>, {n}>;\nvar<private> scene_values: array<vec4<f32>, {n}>;\n\nfn load_scene_values() {{\n    scene_values = scene_uniform;\n}}\n\n",
+            "// The scene's numbers (codegen::Values), uploaded each frame, and copied once per\n// invocation into private memory, where the compiler can keep a small scene's in registers.\n@group(0) @binding(12) var<uniform> scene_uniform: array<vec4<f32>, {n}>;\nvar<private> scene_values: array<vec4<f32>, {n}>;\n\nfn load_scene_values() {{\n    scene_values = scene_uniform;\n}}\n\n",
             n = self.slots.len().max(1)
         )
     }

@@ -332,7 +332,7 @@ struct App {
     /// When the scene file that was just reloaded was written.
     reloaded_at: Option<std::time::SystemTime>,
     /// A reloaded scene whose pipelines are being built, and the frame count when it began.
-    preparing: Option<Receiver<Prepared>>,
+    preparing: Option<(Scene, Receiver<Prepared>)>,
     reload_started_at_frame: u32,
     view: ViewState,
 }
@@ -453,18 +453,22 @@ impl App {
     /// The new scene's pipelines are built on another thread while the last scene keeps
     /// being drawn; the swap happens at the first frame after they are ready.
     fn reload(&mut self) {
-        if let Some(Ok(ready)) = self.preparing.as_ref().map(|r| r.try_recv()) {
+        let finished = match self.preparing.as_ref().map(|(_, r)| r.try_recv()) {
+            Some(Ok(ready)) => Some(ready.result.map(|()| (ready.scene, ready.written))),
+            Some(Err(std::sync::mpsc::TryRecvError::Disconnected)) => {
+                Some(Err("building the new scene's shaders failed".to_string()))
+            }
+            _ => None,
+        };
+        if let Some(result) = finished {
             self.preparing = None;
-            match ready.result {
-                Ok(()) => {
-                    self.scene = ready.scene;
-                    self.reloaded_at = ready.written;
+            match result {
+                Ok((scene, written)) => {
+                    self.scene = scene;
+                    self.reloaded_at = written;
                     self.view.reload_error = None;
                 }
-                Err(e) => {
-                    eprintln!("{e}\n(keeping the last good scene)");
-                    self.view.reload_error = Some(e);
-                }
+                Err(e) => self.reload_failed(e),
             }
         }
         let mut changed = false;
@@ -476,50 +480,86 @@ impl App {
         if !changed {
             return;
         }
-        match load(&self.options.scene, self.options.size) {
-            Ok(mut scene) => {
-                // The window keeps its size.
-                scene.image = self.scene.image;
-                self.view.reload_error = None;
-                if scene == self.scene {
-                    return;
-                }
-                let written = std::fs::metadata(&self.options.scene)
-                    .and_then(|m| m.modified())
-                    .ok();
-                let Some(state) = &self.state else {
-                    self.scene = scene;
-                    return;
-                };
-                self.reload_started_at_frame = self.shown;
-                let preparer = state.renderer.preparer();
-                let shown = self.shown(&scene);
-                if !preparer.needs_building(&shown) {
-                    // Only values changed (or shaders seen before): swap at once.
-                    self.preparing = None;
-                    self.scene = scene;
-                    self.reloaded_at = written;
-                    return;
-                }
-                let name = self.options.scene.display().to_string();
-                let (tx, rx) = channel();
-                // A later save replaces the receiver: the earlier build's result is dropped.
-                self.preparing = Some(rx);
-                std::thread::spawn(move || {
-                    let result = pollster::block_on(preparer.prepare(&name, &shown))
-                        .map_err(|e| e.to_string());
-                    let _ = tx.send(Prepared {
-                        scene,
-                        result,
-                        written,
-                    });
-                });
-            }
+        let mut scene = match load(&self.options.scene, self.options.size) {
+            Ok(scene) => scene,
             Err(e) => {
-                eprintln!("{e}\n(keeping the last good scene)");
-                self.view.reload_error = Some(e);
+                // The file now on disk is broken: a build of an earlier save is stale.
+                self.preparing = None;
+                return self.reload_failed(e);
             }
+        };
+        // The window keeps its size.
+        scene.image = self.scene.image;
+        let shown = self.shown(&scene);
+        if !crate::codegen::gpu_supports_settings(shown.ao.method, shown.ao.chords) {
+            self.preparing = None;
+            return self.reload_failed(format!(
+                "{}: the viewer renders on the GPU, whose {} takes at most {} chords a side",
+                self.options.scene.display(),
+                shown.ao.method.name(),
+                crate::codegen::GPU_EXACT_MAX_CHORDS
+            ));
         }
+        self.view.reload_error = None;
+        if scene == self.scene {
+            // Saved back to what is shown: a build in flight is for a file that is gone.
+            self.preparing = None;
+            return;
+        }
+        if self.preparing.as_ref().is_some_and(|(s, _)| *s == scene) {
+            return;
+        }
+        let written = std::fs::metadata(&self.options.scene)
+            .and_then(|m| m.modified())
+            .ok();
+        let Some(state) = &self.state else {
+            self.scene = scene;
+            return;
+        };
+        self.reload_started_at_frame = self.shown;
+        let preparer = state.renderer.preparer();
+        let drawn = self.drawn_scenes(&shown);
+        if !preparer.needs_building(&drawn) {
+            // Only values changed (or shaders seen before): swap at once.
+            self.preparing = None;
+            self.scene = scene;
+            self.reloaded_at = written;
+            return;
+        }
+        let name = self.options.scene.display().to_string();
+        let (tx, rx) = channel();
+        // A later save replaces the receiver: the earlier build's result is dropped.
+        self.preparing = Some((scene.clone(), rx));
+        std::thread::spawn(move || {
+            let result =
+                pollster::block_on(preparer.prepare(&name, &drawn)).map_err(|e| e.to_string());
+            let _ = tx.send(Prepared {
+                scene,
+                result,
+                written,
+            });
+        });
+    }
+
+    fn reload_failed(&mut self, e: String) {
+        eprintln!("{e}\n(keeping the last good scene)");
+        self.view.reload_error = Some(e);
+    }
+
+    /// The scenes a frame of `shown` draws: it, the right half's method in compare mode, and
+    /// the reference the HUD's compare mode needs.
+    fn drawn_scenes(&self, shown: &Scene) -> Vec<Scene> {
+        let v = &self.view;
+        let mut scenes = vec![shown.clone()];
+        if let (true, RightHalf::Method(m)) = (v.split, v.right) {
+            let mut other = shown.clone();
+            other.ao.method = m;
+            scenes.push(other);
+        }
+        if v.heat || (v.split && v.right == RightHalf::Reference) {
+            scenes.push(reference_scene(shown));
+        }
+        scenes
     }
 
     /// Whether compare mode waits for a reference that is being rendered (one that cannot
@@ -824,8 +864,13 @@ impl App {
         }
         let reference = state.reference(&reference_scene).cloned();
         let (w, h) = (left.width, left.height);
-        let own = |method: AoMethod| {
-            if v.heat && reference.is_some() && method != reference_scene.ao.method {
+        // A half shows its heat map against the reference when that is its own reference
+        // (containment's is `raytraced`, the other methods' `exact`).
+        let own = |half: &Scene| {
+            if v.heat
+                && reference.is_some()
+                && crate::viewer::reference_scene(half) == reference_scene
+            {
                 Show::Heat
             } else if v.ao_only {
                 Show::Ao
@@ -859,7 +904,7 @@ impl App {
                             .map_err(gpu)?;
                     (
                         Some(frame),
-                        own(m),
+                        own(&other),
                         format!("{}  n={}", m.name(), other.ao.samples.get()),
                     )
                 }
@@ -869,7 +914,7 @@ impl App {
         };
         let layout = Composite {
             split: v.split.then_some(w / 2),
-            left: own(shown.ao.method),
+            left: own(&shown),
             right: right_show,
             heat_scale: HEAT_SCALE,
         };

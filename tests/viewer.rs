@@ -354,3 +354,39 @@ fn the_reload_error_is_shown_in_the_window() {
     assert!(rows.iter().all(|&y| y >= 60), "at the bottom");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A valid scene that the GPU cannot render (`exact` at its default 64 chords a side) is a
+/// reload error like a broken file: the viewer keeps the last scene and keeps running.
+#[test]
+fn a_scene_the_gpu_refuses_is_a_reload_error() {
+    if !display_or_skip("a refused reload") {
+        return;
+    }
+    let (dir, original) = scene_and_broken_copy("viewer-refused");
+    std::fs::write(
+        dir.join("exact.toml"),
+        original.replace("method = \"volumetric\"", "method = \"exact\""),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("script.txt"),
+        "0.3 copy exact.toml scene.toml\n1.3 screenshot shot.png\n1.4 quit\n",
+    )
+    .unwrap();
+    let view = view_ok(&[
+        "view",
+        dir.join("scene.toml").to_str().unwrap(),
+        "--size",
+        "96x72",
+        "--script",
+        dir.join("script.txt").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&view.stderr);
+    assert!(
+        stderr.contains("the viewer renders on the GPU")
+            && stderr.contains("keeping the last good scene"),
+        "{stderr}"
+    );
+    assert!(dir.join("shot.png").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -6,7 +6,9 @@
 // Where it differs from the twin, and why: llvmpipe caps a loop at 65535 iterations over a
 // 4x4 block (docs/numerics.md), so the grid is at most GPU_EXACT_MAX_CHORDS² (codegen) chords,
 // a chord at most EXACT_MAX_STEPS steps, and a bisection a fixed EXACT_BISECTIONS halvings (the
-// twin's tolerance of 1e-7 R is below f32's resolution of z).
+// twin's tolerance of 1e-7 R is below f32's resolution of z). A chord also steps at least a
+// 32nd of its length, where the twin steps at least 1e-4 R: a sheet thinner than that step,
+// within that distance of the chord, can be stepped over (docs/numerics.md).
 
 const EXACT_MAX_STEPS: u32 = 64u;
 const EXACT_BISECTIONS: u32 = 16u;

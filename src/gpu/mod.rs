@@ -320,23 +320,27 @@ pub struct Preparer {
 }
 
 impl Preparer {
-    /// Whether a frame of `scene` needs a pipeline that is not cached yet.
-    pub fn needs_building(&self, scene: &Scene) -> bool {
-        let scene = scene.camera_relative();
-        frame_stages(&scene).into_iter().any(|stage| {
-            let source = codegen::assemble(&scene, stage, self.positions).source;
-            self.pipelines.get(Pipelines::key(&source, stage)).is_none()
+    /// Whether a frame of any of `scenes` needs a pipeline that is not cached yet.
+    pub fn needs_building(&self, scenes: &[Scene]) -> bool {
+        scenes.iter().any(|scene| {
+            let scene = scene.camera_relative();
+            frame_stages(&scene).into_iter().any(|stage| {
+                let source = codegen::assemble(&scene, stage, self.positions).source;
+                self.pipelines.get(Pipelines::key(&source, stage)).is_none()
+            })
         })
     }
 
-    /// Builds every pipeline a frame of `scene` needs that is not cached yet.
-    pub async fn prepare(&self, scene_name: &str, scene: &Scene) -> Result<(), GpuError> {
-        let scene = scene.camera_relative();
-        for stage in frame_stages(&scene) {
-            let source = codegen::assemble(&scene, stage, self.positions).source;
-            self.pipelines
-                .get_or_build(scene_name, stage, &source)
-                .await?;
+    /// Builds every pipeline a frame of each of `scenes` needs that is not cached yet.
+    pub async fn prepare(&self, scene_name: &str, scenes: &[Scene]) -> Result<(), GpuError> {
+        for scene in scenes {
+            let scene = scene.camera_relative();
+            for stage in frame_stages(&scene) {
+                let source = codegen::assemble(&scene, stage, self.positions).source;
+                self.pipelines
+                    .get_or_build(scene_name, stage, &source)
+                    .await?;
+            }
         }
         Ok(())
     }
@@ -354,7 +358,9 @@ fn frame_stages(scene: &Scene) -> Vec<Stage> {
 /// A frame being rendered a band of rows at a time (`GpuRenderer::begin_banded`).
 pub struct BandedFrame {
     name: String,
+    /// The scene asked for, and the one rendered (without the interleaving filter).
     pub scene: Scene,
+    rendered: Scene,
     targets: Option<Targets>,
     next_row: u32,
 }
@@ -714,13 +720,14 @@ impl GpuRenderer {
     /// reference takes seconds, and the queue runs one submission at a time: the viewer
     /// renders its reference a band a frame, and keeps drawing meanwhile.
     pub fn begin_banded(&self, scene_name: &str, scene: &Scene) -> BandedFrame {
-        let mut scene = scene.clone();
-        scene.ao.interleave = false;
+        let mut rendered = scene.clone();
+        rendered.ao.interleave = false;
         BandedFrame {
             name: scene_name.to_string(),
             targets: None,
             next_row: 0,
-            scene,
+            scene: scene.clone(),
+            rendered,
         }
     }
 
@@ -732,7 +739,7 @@ impl GpuRenderer {
         let (_, _, t) = self
             .run_into(
                 &banded.name,
-                &banded.scene,
+                &banded.rendered,
                 false,
                 false,
                 targets,
