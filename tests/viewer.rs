@@ -47,6 +47,42 @@ fn pixels(path: &std::path::Path) -> image::RgbImage {
     image::open(path).unwrap().to_rgb8()
 }
 
+/// `render SCENE --backend gpu --size SIZE EXTRA… -o OUT`, which must succeed; its pixels.
+fn offscreen_render(
+    scene: &str,
+    size: &str,
+    extra: &[&str],
+    out: &std::path::Path,
+) -> image::RgbImage {
+    let mut args = vec![
+        "render",
+        scene,
+        "--backend",
+        "gpu",
+        "--size",
+        size,
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    args.extend(["-o", out.to_str().unwrap()]);
+    let render = run_cli(&args, &[]);
+    assert!(
+        render.status.success(),
+        "{}",
+        String::from_utf8_lossy(&render.stderr)
+    );
+    pixels(out)
+}
+
+/// The GPU tolerance: at most 0.5% of the pixels differ by more than 2/255 in some channel.
+fn assert_within_gpu_tolerance(a: &image::RgbImage, b: &image::RgbImage) {
+    let n = off(a, b);
+    assert!(
+        n as f64 <= 0.005 * (a.width() * a.height()) as f64,
+        "{n} pixels differ"
+    );
+}
+
 /// Pixels differing by more than 2/255 in some channel (the GPU tolerance).
 fn off(a: &image::RgbImage, b: &image::RgbImage) -> usize {
     assert_eq!(a.dimensions(), b.dimensions());
@@ -76,31 +112,8 @@ fn screenshot_matches_an_offscreen_render() {
         "--screenshot",
         shot.to_str().unwrap(),
     ]);
-    let render = run_cli(
-        &[
-            "render",
-            scene,
-            "--backend",
-            "gpu",
-            "--size",
-            "160x120",
-            "--quiet",
-            "-o",
-            offscreen.to_str().unwrap(),
-        ],
-        &[],
-    );
-    assert!(
-        render.status.success(),
-        "{}",
-        String::from_utf8_lossy(&render.stderr)
-    );
-    let (a, b) = (pixels(&shot), pixels(&offscreen));
-    assert!(
-        off(&a, &b) as f64 <= 0.005 * (160.0 * 120.0),
-        "{} pixels differ",
-        off(&a, &b)
-    );
+    let b = offscreen_render(scene, "160x120", &[], &offscreen);
+    assert_within_gpu_tolerance(&pixels(&shot), &b);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -151,27 +164,13 @@ fn live_reload_survives_a_broken_file() {
     assert!(reloaded_at > error_at, "{stderr}");
     // The screenshot shows the fixed scene.
     let reference = dir.join("reference.png");
-    let render = run_cli(
-        &[
-            "render",
-            dir.join("fixed.toml").to_str().unwrap(),
-            "--backend",
-            "gpu",
-            "--size",
-            "96x72",
-            "--quiet",
-            "-o",
-            reference.to_str().unwrap(),
-        ],
+    let b = offscreen_render(
+        dir.join("fixed.toml").to_str().unwrap(),
+        "96x72",
         &[],
+        &reference,
     );
-    assert!(render.status.success());
-    let (a, b) = (pixels(&dir.join("shot.png")), pixels(&reference));
-    assert!(
-        off(&a, &b) as f64 <= 0.005 * (96.0 * 72.0),
-        "{} pixels differ",
-        off(&a, &b)
-    );
+    assert_within_gpu_tolerance(&pixels(&dir.join("shot.png")), &b);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -223,26 +222,14 @@ fn keys_switch_the_method_and_print_the_camera() {
     let original = common::shipped("sphere_on_plane.toml").camera;
     assert!((camera.position - original.position).length() < 1e-3);
     let reference = dir.join("reference.png");
-    let render = run_cli(
-        &[
-            "render",
-            scene,
-            "--backend",
-            "gpu",
-            "--size",
-            "96x72",
-            "--method",
-            "containment",
-            "--ao-only",
-            "--quiet",
-            "-o",
-            reference.to_str().unwrap(),
-        ],
-        &[],
+    let b = offscreen_render(
+        scene,
+        "96x72",
+        &["--method", "containment", "--ao-only"],
+        &reference,
     );
-    assert!(render.status.success());
     let plain = pixels(&dir.join("plain.png"));
-    assert!(off(&plain, &pixels(&reference)) as f64 <= 0.005 * (96.0 * 72.0));
+    assert_within_gpu_tolerance(&plain, &b);
     std::fs::rename(dir.join("plain.png"), dir.join("no-hud.png")).unwrap();
     assert!(run(true).status.success());
     let with_hud = pixels(&dir.join("plain.png"));
@@ -304,11 +291,7 @@ fn compare_mode_splits_the_window_and_shows_the_error() {
         sdf_vao::present::present(&left, Some(&reference), Some(&reference.ao), &layout, None);
     let expected = image::RgbImage::from_raw(160, 120, expected).unwrap();
     let shot = pixels(&dir.join("split.png"));
-    assert!(
-        off(&shot, &expected) as f64 <= 0.005 * (160.0 * 120.0),
-        "{} pixels differ",
-        off(&shot, &expected)
-    );
+    assert_within_gpu_tolerance(&shot, &expected);
     // The heat map shows some error, and the split line is drawn.
     let lut = sdf_vao::present::magma();
     assert!(
