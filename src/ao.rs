@@ -207,6 +207,98 @@ impl SampleSetKind {
     }
 }
 
+/// Which part of a pipe's chord counts as open: the two definitions of a pipe's free length.
+/// They agree wherever a chord crosses the surface at most once (docs/thin-occluders.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PipeDefinition {
+    /// Eq. 6: every free part of the chord counts, also the space hidden behind an occluder.
+    Volume,
+    /// The chord is open from its end on the tangent-plane side along its first free run, up to
+    /// its first solid point after it, and hidden beyond: the visible part of the tangent sphere,
+    /// seen along the pipe. Under horizontal occluders it equals ray-traced obscurance with the
+    /// cubic membership. A chord whose end lies in a solid (a concave surface within S) starts
+    /// its run where it leaves that solid, so a single crossing counts as in Eq. 6.
+    FirstHit,
+}
+
+impl PipeDefinition {
+    pub const ALL: [PipeDefinition; 2] = [PipeDefinition::Volume, PipeDefinition::FirstHit];
+    pub const NAMES: [&'static str; 2] = ["volume", "first_hit"];
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
+/// How the volumetric estimator finds the free part of a pipe's chord.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PipeModel {
+    /// The paper's estimator (Eq. 7): one Taylor step at the chord's centre, everything on one
+    /// side of z* solid; optionally refined by `newton_steps`.
+    Taylor,
+    /// The chord cut into `pipe_steps` equal segments, each with its own Taylor step.
+    Segments,
+    /// Certified subdivision: a segment whose centre is at least half its length from every
+    /// surface (|f| ≥ L/2, f being 1-Lipschitz) is wholly free or wholly solid; other segments are
+    /// halved, down to depth `pipe_steps`, where a Taylor step decides.
+    Certified,
+    /// Sphere tracing along the chord from its tangent-plane end, `pipe_steps` evaluations at
+    /// most, each crossing found by the secant between the samples around it; a Taylor step from
+    /// the last sample covers what the budget leaves.
+    March,
+}
+
+impl PipeModel {
+    pub const ALL: [PipeModel; 4] = [
+        PipeModel::Taylor,
+        PipeModel::Segments,
+        PipeModel::Certified,
+        PipeModel::March,
+    ];
+    pub const NAMES: [&'static str; 4] = ["taylor", "segments", "certified", "march"];
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// The range `pipe_steps` takes for the model (segments, subdivision depth, evaluations),
+    /// and its default. Taylor has no steps (`newton_steps` is its knob).
+    pub fn steps_range(self) -> (u32, u32, u32) {
+        match self {
+            PipeModel::Taylor => (0, 0, 0),
+            PipeModel::Segments => (1, MAX_PIPE_SEGMENTS, 4),
+            PipeModel::Certified => (0, MAX_PIPE_DEPTH, 2),
+            PipeModel::March => (2, MAX_PIPE_MARCH, 6),
+        }
+    }
+}
+
+/// The most segments a pipe is cut into by [`PipeModel::Segments`].
+pub const MAX_PIPE_SEGMENTS: u32 = 8;
+/// The deepest subdivision of [`PipeModel::Certified`]: at most 2^(D+1) − 1 segments a pipe.
+pub const MAX_PIPE_DEPTH: u32 = 4;
+/// The largest evaluation budget of [`PipeModel::March`].
+pub const MAX_PIPE_MARCH: u32 = 32;
+
+/// The names of `Display` for the option enums, and `FromStr` from them (scene files, flags).
+macro_rules! named_option {
+    ($($t:ty),*) => {$(
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+        impl std::str::FromStr for $t {
+            type Err = String;
+            fn from_str(s: &str) -> Result<Self, String> {
+                Self::ALL
+                    .into_iter()
+                    .find(|v| v.name() == s)
+                    .ok_or_else(|| format!("`{s}` is not one of: {}", Self::NAMES.join(", ")))
+            }
+        }
+    )*};
+}
+named_option!(PipeDefinition, PipeModel);
+
 /// Newton refinement stops where |∂f/∂z| falls below this: a step divides by the slope, so a
 /// flatter one would amplify rounding (and the CPU and GPU would part ways), and a surface met
 /// at such a grazing angle is where the one-crossing model is least to be trusted anyway.
@@ -292,6 +384,11 @@ pub struct AoParams {
     pub parallel_eps: f32,
     /// The interleaving filter skips neighbours whose view depth differs by more than this.
     pub filter_depth_limit: f32,
+    /// Which part of a chord counts as open, for the volumetric estimator and `exact`.
+    pub pipes: PipeDefinition,
+    pub pipe_model: PipeModel,
+    /// The model's budget: segments, subdivision depth or evaluations (0 for Taylor).
+    pub pipe_steps: u32,
 }
 
 /// ∂f/∂z is taken by central differences with a step of this fraction of R: small against the
@@ -336,6 +433,9 @@ impl AoParams {
             derivative_step_per_distance: DERIVATIVE_STEP_PER_DISTANCE,
             parallel_eps: PARALLEL_EPS,
             filter_depth_limit: (s.radius.get() * FILTER_DEPTH_LIMIT_PER_RADIUS) as f32,
+            pipes: s.pipes,
+            pipe_model: s.pipe_model,
+            pipe_steps: s.pipe_steps(),
         }
     }
 

@@ -5,7 +5,7 @@
 
 use std::fmt::Write as _;
 
-use crate::ao::{AoMethod, Derivative};
+use crate::ao::{AoMethod, Axis, Derivative, PipeDefinition, PipeModel};
 use crate::scene::{CsgOp, DEFAULT_ALBEDO, Length, Object, Scene, Shape};
 
 /// One library file: its name, its text, and the library files it calls.
@@ -162,8 +162,17 @@ const AO_EXACT: &str = include_str!("../wgsl/ao_exact.wgsl");
 const AO_NORMAL_MARCH: &str = include_str!("../wgsl/ao_normal_march.wgsl");
 const AO_CRYTEK: &str = include_str!("../wgsl/ao_crytek.wgsl");
 const AO_ZBUFFER: &str = include_str!("../wgsl/ao_zbuffer.wgsl");
-const SLOPE_DIFFERENCE: &str = include_str!("../wgsl/slope_difference.wgsl");
+const SLOPE_CENTRAL: &str = include_str!("../wgsl/slope_central.wgsl");
+const SLOPE_FORWARD: &str = include_str!("../wgsl/slope_forward.wgsl");
 const SLOPE_DUAL: &str = include_str!("../wgsl/slope_dual.wgsl");
+const CHORD: &str = include_str!("../wgsl/chord.wgsl");
+const CHORD_VOLUME: &str = include_str!("../wgsl/chord_volume.wgsl");
+const CHORD_FIRST_HIT: &str = include_str!("../wgsl/chord_first_hit.wgsl");
+const PIPE_TAYLOR: &str = include_str!("../wgsl/pipe_taylor.wgsl");
+const PIPE_NEWTON: &str = include_str!("../wgsl/pipe_newton.wgsl");
+const PIPE_SEGMENTS: &str = include_str!("../wgsl/pipe_segments.wgsl");
+const PIPE_CERTIFIED: &str = include_str!("../wgsl/pipe_certified.wgsl");
+const PIPE_MARCH: &str = include_str!("../wgsl/pipe_march.wgsl");
 const AO_RELIEF: &str = include_str!("../wgsl/ao_relief.wgsl");
 const AO_HEIGHTFIELD: &str = include_str!("../wgsl/ao_heightfield.wgsl");
 const PIPES: &str = include_str!("../wgsl/pipes.wgsl");
@@ -281,34 +290,11 @@ pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
         out.push_str(&part);
         values = v;
     }
-    let stage_files: &[&str] = match stage {
-        Stage::Raymarch => &[RAYMARCH],
-        Stage::Ao | Stage::AoPoints => match scene.ao.method {
-            AoMethod::Volumetric => {
-                let slope = if dual { SLOPE_DUAL } else { SLOPE_DIFFERENCE };
-                if scene.objects.iter().any(|o| o.is_height_field_factor()) {
-                    &[
-                        slope,
-                        PIPES,
-                        AO_HEIGHTFIELD,
-                        AO_RELIEF,
-                        AO_VOLUMETRIC,
-                        AO_PASS,
-                    ]
-                } else {
-                    &[slope, PIPES, AO_RELIEF, AO_VOLUMETRIC, AO_PASS]
-                }
-            }
-            AoMethod::Containment => &[AO_CONTAINMENT, AO_PASS],
-            AoMethod::Raytraced => &[AO_RAYTRACED, AO_PASS],
-            AoMethod::NormalMarch => &[AO_NORMAL_MARCH, AO_PASS],
-            AoMethod::Crytek => &[DEPTH_BUFFER, AO_CRYTEK, AO_PASS],
-            AoMethod::ZBuffer => &[DEPTH_BUFFER, PIPES, AO_ZBUFFER, AO_PASS],
-            AoMethod::Exact => &[AO_EXACT, AO_PASS],
-            AoMethod::None => &[AO_PASS],
-        },
-        Stage::Interleave => &[INTERLEAVE],
-        Stage::Shade => &[RAYMARCH, SHADE],
+    let stage_files: Vec<&str> = match stage {
+        Stage::Raymarch => vec![RAYMARCH],
+        Stage::Ao | Stage::AoPoints => ao_files(scene, dual),
+        Stage::Interleave => vec![INTERLEAVE],
+        Stage::Shade => vec![RAYMARCH, SHADE],
     };
     for s in stage_files {
         out.push('\n');
@@ -316,12 +302,59 @@ pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
     }
     if matches!(stage, Stage::Ao | Stage::AoPoints) {
         out.push('\n');
-        out.push_str(&ao_estimate(scene.ao.method));
+        out.push_str(&ao_estimate(scene));
     }
     Shader {
         source: out,
         values,
     }
+}
+
+/// The stage files of the AO pass for the scene's method and settings: only the derivative,
+/// pipe model, definition and factors they use.
+fn ao_files(scene: &Scene, dual: bool) -> Vec<&'static str> {
+    let ao = &scene.ao;
+    let definition = match ao.pipes {
+        PipeDefinition::Volume => CHORD_VOLUME,
+        PipeDefinition::FirstHit => CHORD_FIRST_HIT,
+    };
+    match ao.method {
+        AoMethod::Volumetric => {
+            let slope = match (dual, ao.derivative) {
+                (true, _) => SLOPE_DUAL,
+                (false, Derivative::Forward) => SLOPE_FORWARD,
+                (false, _) => SLOPE_CENTRAL,
+            };
+            let mut files = vec![slope, PIPES];
+            if scene.objects.iter().any(|o| o.is_height_field_factor()) {
+                files.push(AO_HEIGHTFIELD);
+            }
+            if relief_is_a_factor(scene) {
+                files.push(AO_RELIEF);
+            }
+            let model = match ao.pipe_model {
+                PipeModel::Taylor if ao.newton_steps > 0 => PIPE_NEWTON,
+                PipeModel::Taylor => PIPE_TAYLOR,
+                PipeModel::Segments => PIPE_SEGMENTS,
+                PipeModel::Certified => PIPE_CERTIFIED,
+                PipeModel::March => PIPE_MARCH,
+            };
+            files.extend([CHORD, definition, model, AO_VOLUMETRIC, AO_PASS]);
+            files
+        }
+        AoMethod::Containment => vec![AO_CONTAINMENT, AO_PASS],
+        AoMethod::Raytraced => vec![AO_RAYTRACED, AO_PASS],
+        AoMethod::NormalMarch => vec![AO_NORMAL_MARCH, AO_PASS],
+        AoMethod::Crytek => vec![DEPTH_BUFFER, AO_CRYTEK, AO_PASS],
+        AoMethod::ZBuffer => vec![DEPTH_BUFFER, PIPES, AO_ZBUFFER, AO_PASS],
+        AoMethod::Exact => vec![CHORD, definition, AO_EXACT, AO_PASS],
+        AoMethod::None => vec![AO_PASS],
+    }
+}
+
+/// Whether displaced objects carry their own relief factor in the volumetric estimator.
+fn relief_is_a_factor(scene: &Scene) -> bool {
+    scene.ao.relief_occlusion && scene.objects.iter().any(|o| o.is_relief_factor())
 }
 
 /// A naga error in an assembled shader, with the scene, the stage and naga's located text.
@@ -626,7 +659,7 @@ fn volumetric_factors(
     generator: &mut Generator,
     dual: bool,
 ) -> String {
-    let relief = scene.ao.relief_occlusion && scene.objects.iter().any(|o| o.is_relief_factor());
+    let relief = relief_is_a_factor(scene);
     // Top-level index i is relief id i + 1 (0: none), as `cpu::ao_relief::relief_at` finds it.
     let (factors, implicit): (Vec<_>, Vec<_>) = scene
         .objects
@@ -671,47 +704,9 @@ fn volumetric_factors(
             out.push_str("    return d;\n}\n");
         }
     }
-    // The relief dispatch of ao_relief.wgsl.
-    let mut object = String::from(
-        "\n// The relief id at x: the nearest top-level object's, 0 unless it is displaced.\nfn relief_object(x: vec3<f32>) -> u32 {\n",
-    );
-    let mut base = String::from(
-        "\nfn relief_base_distance(id: u32, p: vec3<f32>) -> f32 {\n    switch id {\n",
-    );
-    let mut height =
-        String::from("\nfn relief_height_at(id: u32, p: vec3<f32>) -> f32 {\n    switch id {\n");
     if relief {
-        for (i, (o, id)) in scene.objects.iter().zip(top).enumerate() {
-            let rid = if o.is_relief_factor() { i + 1 } else { 0 };
-            if i == 0 {
-                let _ = writeln!(object, "    var best = obj_{id}(x);\n    var id = {rid}u;");
-            } else {
-                let _ = writeln!(
-                    object,
-                    "    let d_{i} = obj_{id}(x);\n    if d_{i} < best {{\n        best = d_{i};\n        id = {rid}u;\n    }}"
-                );
-            }
-            if o.is_relief_factor() {
-                let _ = writeln!(
-                    base,
-                    "        case {rid}u: {{\n            return obj_{id}_base(p);\n        }}"
-                );
-                let _ = writeln!(
-                    height,
-                    "        case {rid}u: {{\n            return relief_height_{id}(p);\n        }}"
-                );
-            }
-        }
-        object.push_str("    return id;\n}\n");
-    } else {
-        object.push_str("    return 0u;\n}\n");
+        out.push_str(&relief_dispatch(scene, top));
     }
-    for f in [&mut base, &mut height] {
-        f.push_str("        default: {\n            return 0.0;\n        }\n    }\n}\n");
-    }
-    out.push_str(&object);
-    out.push_str(&base);
-    out.push_str(&height);
     let mut body = String::new();
     for (o, id) in &factors {
         let Shape::Heightfield(hf) = &o.shape else {
@@ -755,17 +750,104 @@ fn volumetric_factors(
             "    let f_{id} = height_field_free_{id}(q, axis, h, delta);\n    free = vec2<f32>(max(free.x, f_{id}.x), min(free.y, f_{id}.y));"
         );
     }
-    let _ = write!(
-        out,
-        "\n// The part of a pipe's chord [-h, h] that the height-field factors leave (ao_heightfield.wgsl).\nfn height_fields_free(q: vec3<f32>, axis: vec3<f32>, h: f32, delta: f32) -> vec2<f32> {{\n    var free = vec2<f32>(-h, h);\n{body}    return free;\n}}\n"
-    );
+    if !factors.is_empty() {
+        let _ = write!(
+            out,
+            "\n// The part of a pipe's chord [-h, h] that the height-field factors leave (ao_heightfield.wgsl).\nfn height_fields_free(q: vec3<f32>, axis: vec3<f32>, h: f32, delta: f32) -> vec2<f32> {{\n    var free = vec2<f32>(-h, h);\n{body}    return free;\n}}\n"
+        );
+    }
+    out.push_str(&chord_factors(!factors.is_empty(), relief));
     out
 }
 
-fn ao_estimate(method: AoMethod) -> String {
-    let call = match method {
+/// `chord_factors_at(x)`, the per-point set-up of the other factors (the shaded point's
+/// relief), and `chord_clip`, the free interval they leave of a chord: whole when the scene has
+/// neither height fields nor reliefs.
+fn chord_factors(height_fields: bool, relief: bool) -> String {
+    let mut out = String::from(
+        "\n// The other factors of the product of characteristic functions (cpu::Occluders).\n",
+    );
+    if relief {
+        out.push_str("var<private> shaded_relief: Relief;\n\nfn chord_factors_at(x: vec3<f32>) {\n    shaded_relief = relief_at(x, difference_step(x));\n    relief_own = shaded_relief.id;\n}\n");
+    } else {
+        out.push_str("fn chord_factors_at(x: vec3<f32>) {}\n");
+    }
+    out.push_str("\nfn chord_clip(q: vec3<f32>, axis: vec3<f32>, h: f32) -> vec2<f32> {\n");
+    match (height_fields, relief) {
+        (false, false) => out.push_str("    return vec2<f32>(-h, h);\n}\n"),
+        _ => {
+            out.push_str("    let delta = difference_step(q);\n    var clip = vec2<f32>(-h, h);\n");
+            if height_fields {
+                out.push_str("    clip = height_fields_free(q, axis, h, delta);\n");
+            }
+            if relief {
+                out.push_str("    let own = relief_free(shaded_relief, q, axis, h, delta);\n    clip = vec2<f32>(max(clip.x, own.x), min(clip.y, own.y));\n");
+            }
+            out.push_str("    return clip;\n}\n");
+        }
+    }
+    out
+}
+
+/// The relief dispatch of ao_relief.wgsl: which displaced object is nearest, and its base
+/// distance and relief height by id.
+fn relief_dispatch(scene: &Scene, top: &[usize]) -> String {
+    let mut object = String::from(
+        "\n// The relief id at x: the nearest top-level object's, 0 unless it is displaced.\nfn relief_object(x: vec3<f32>) -> u32 {\n",
+    );
+    let mut base = String::from(
+        "\nfn relief_base_distance(id: u32, p: vec3<f32>) -> f32 {\n    switch id {\n",
+    );
+    let mut height =
+        String::from("\nfn relief_height_at(id: u32, p: vec3<f32>) -> f32 {\n    switch id {\n");
+    for (i, (o, id)) in scene.objects.iter().zip(top).enumerate() {
+        let rid = if o.is_relief_factor() { i + 1 } else { 0 };
+        if i == 0 {
+            let _ = writeln!(object, "    var best = obj_{id}(x);\n    var id = {rid}u;");
+        } else {
+            let _ = writeln!(
+                object,
+                "    let d_{i} = obj_{id}(x);\n    if d_{i} < best {{\n        best = d_{i};\n        id = {rid}u;\n    }}"
+            );
+        }
+        if o.is_relief_factor() {
+            let _ = writeln!(
+                base,
+                "        case {rid}u: {{\n            return obj_{id}_base(p);\n        }}"
+            );
+            let _ = writeln!(
+                height,
+                "        case {rid}u: {{\n            return relief_height_{id}(p);\n        }}"
+            );
+        }
+    }
+    object.push_str("    return id;\n}\n");
+    for f in [&mut base, &mut height] {
+        f.push_str("        default: {\n            return 0.0;\n        }\n    }\n}\n");
+    }
+    object + &base + &height
+}
+
+/// `ao_estimate`, which calls the scene's AO method, and the constants of its knobs.
+fn ao_estimate(scene: &Scene) -> String {
+    let ao = &scene.ao;
+    let mut constants = String::new();
+    let call = match ao.method {
         AoMethod::Volumetric => {
-            "var axis = select(view, normal, params.modes.y == 1u);\n    if params.modes.y == 2u {\n        axis = vec3<f32>(0.0, 1.0, 0.0);\n    }\n    return ao_volumetric(x, normal, axis, rotation);"
+            let (name, steps) = match ao.pipe_model {
+                PipeModel::Taylor => ("NEWTON_STEPS", ao.newton_steps),
+                PipeModel::Segments => ("PIPE_SEGMENTS", ao.pipe_steps()),
+                PipeModel::Certified => ("PIPE_DEPTH", ao.pipe_steps()),
+                PipeModel::March => ("PIPE_MARCH", ao.pipe_steps()),
+            };
+            if ao.pipe_model != PipeModel::Taylor || ao.newton_steps > 0 {
+                let _ = writeln!(constants, "const {name}: u32 = {steps}u;\n");
+            }
+            match ao.axis {
+                Axis::View => "return ao_volumetric(x, normal, view, rotation);",
+                Axis::Normal => "return ao_volumetric(x, normal, normal, rotation);",
+                Axis::Up => "return ao_volumetric(x, normal, vec3<f32>(0.0, 1.0, 0.0), rotation);",
+            }
         }
         AoMethod::Containment => "return vec4<f32>(ao_containment(x, normal, rotation), normal);",
         AoMethod::Raytraced => "return vec4<f32>(ao_raytraced(x, normal), normal);",
@@ -776,7 +858,7 @@ fn ao_estimate(method: AoMethod) -> String {
         AoMethod::None => "return vec4<f32>(1.0, normal);",
     };
     format!(
-        "// Generated by src/codegen.rs: the scene's AO method, and the bent normal (the normal where\n// the method gives none).\nfn ao_estimate(x: vec3<f32>, normal: vec3<f32>, view: vec3<f32>, rotation: vec2<f32>) -> vec4<f32> {{\n    {call}\n}}\n"
+        "// Generated by src/codegen.rs: the knobs of the scene's AO method, the method, and the bent\n// normal (the normal where the method gives none).\n{constants}fn ao_estimate(x: vec3<f32>, normal: vec3<f32>, view: vec3<f32>, rotation: vec2<f32>) -> vec4<f32> {{\n    {call}\n}}\n"
     )
 }
 

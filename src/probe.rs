@@ -56,7 +56,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         scene.ao.membership,
         scene.ao.rays,
     );
-    let exact = crate::cpu::ao_exact(&f, point, normal, radius, scene.ao.chords);
+    let exact = crate::cpu::ao_exact(&f, point, normal, radius, scene.ao.chords, scene.ao.pipes);
     ProbeReport {
         f: f(point),
         gradient: gradient(f, point, h),

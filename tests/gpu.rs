@@ -166,6 +166,76 @@ fn volumetric_knobs_match_cpu_mirror() {
     }
 }
 
+/// Every pipe model with each definition of a chord's free length agrees with the CPU mirror to
+/// the same tolerance as the defaults, on the thin-occluder scenes and two shipped ones.
+#[test]
+fn pipe_models_match_cpu_mirror() {
+    let mut renderers = renderers();
+    if renderers.is_empty() {
+        return;
+    }
+    use sdf_vao::ao::{Derivative, PipeDefinition, PipeModel};
+    for name in [
+        "table.toml",
+        "shelves.toml",
+        "floating.toml",
+        "thin_wall.toml",
+        "showcase.toml",
+        "terrain.toml",
+    ] {
+        let mut scene = common::shipped(name);
+        scene.image = sdf_vao::scene::ImageSize::new(80, 60).unwrap();
+        for (model, steps, definition, derivative) in [
+            (
+                PipeModel::Taylor,
+                None,
+                PipeDefinition::FirstHit,
+                Derivative::Analytic,
+            ),
+            (
+                PipeModel::Segments,
+                Some(3),
+                PipeDefinition::Volume,
+                Derivative::Analytic,
+            ),
+            (
+                PipeModel::Certified,
+                Some(2),
+                PipeDefinition::FirstHit,
+                Derivative::Analytic,
+            ),
+            (
+                PipeModel::Certified,
+                Some(1),
+                PipeDefinition::Volume,
+                Derivative::Central,
+            ),
+            (
+                PipeModel::March,
+                Some(6),
+                PipeDefinition::FirstHit,
+                Derivative::Forward,
+            ),
+        ] {
+            scene.ao.pipe_model = model;
+            scene.ao.pipe_steps = steps;
+            scene.ao.pipes = definition;
+            scene.ao.derivative = derivative;
+            let cpu = sdf_vao::cpu::render(&scene, &|_| {});
+            for (backend, r) in renderers.iter_mut() {
+                let gpu = pollster::block_on(r.render(name, &scene)).expect("renders");
+                let a = agreement(&gpu, &cpu);
+                eprintln!("{backend:6} {name:16} {model:?} {steps:?} {definition:?} {a:?}");
+                assert!(
+                    a.ao_off as f64 <= 0.005 * a.same_surface as f64
+                        && a.silhouette as f64 <= 0.01 * cpu.ao.len() as f64,
+                    "{backend} {name} {model:?} {steps:?} {definition:?}: {a:?}"
+                );
+            }
+        }
+    }
+}
+
 /// Rendering the same scene twice builds no new pipeline; another method builds only its AO
 /// pass.
 #[test]

@@ -6,7 +6,7 @@ mod common;
 use glam::DVec3;
 use proptest::prelude::*;
 use sdf_vao::Scene;
-use sdf_vao::ao::{AoMethod, AoParams, AoPoint, Axis};
+use sdf_vao::ao::{AoMethod, AoParams, AoPoint, Axis, PipeDefinition};
 use sdf_vao::samples::SplitMix64;
 use sdf_vao::scene::{ImageSize, Length, SampleCount};
 
@@ -155,8 +155,8 @@ proptest! {
         let x = DVec3::new(rng.next_f64() * 2.0 - 1.0, 0.0, rng.next_f64() * 2.0 - 1.0);
         let f0 = |p: DVec3| sdf_vao::sdf::scene_distance(&base.objects, p);
         let f1 = |p: DVec3| sdf_vao::sdf::scene_distance(&more.objects, p);
-        let v0 = sdf_vao::cpu::ao_exact(&f0, x, DVec3::Y, radius, 16);
-        let v1 = sdf_vao::cpu::ao_exact(&f1, x, DVec3::Y, radius, 16);
+        let v0 = sdf_vao::cpu::ao_exact(&f0, x, DVec3::Y, radius, 16, PipeDefinition::Volume);
+        let v1 = sdf_vao::cpu::ao_exact(&f1, x, DVec3::Y, radius, 16, PipeDefinition::Volume);
         prop_assert!(v1 <= v0 + 1e-6, "{v1} > {v0}");
     }
 }

@@ -1,7 +1,8 @@
-// The ground truth of volumetric AO (Eq. 6) in f32: the viewer's reference. CPU twin (f64):
-// `src/cpu/ao_exact.rs`. V(x) = vol(S ∩ {f ≥ 0}) / vol(S) for the tangent sphere S, by chords
-// parallel to N through the cells of an equal-area polar grid of the disk across S, each
-// chord's free length found by marching |f| and bisecting each sign change. Needs: map(p).
+// The ground truth of volumetric AO in f32, for the scene's definition of a chord's free length:
+// the viewer's reference. CPU twin (f64): `src/cpu/ao_exact.rs`. V(x) = vol(S ∩ {f ≥ 0}) / vol(S)
+// (Eq. 6) or the first-hit fraction for the tangent sphere S, by chords parallel to N through the
+// cells of an equal-area polar grid of the disk across S, each walked up from the tangent plane,
+// marching |f| and bisecting each sign change. Needs: map(p), chord.wgsl and chord_*.wgsl.
 //
 // Where it differs from the twin, and why: llvmpipe caps a loop at 65535 iterations over a
 // 4x4 block (docs/numerics.md), so the grid is at most GPU_EXACT_MAX_CHORDS² (codegen) chords,
@@ -31,28 +32,32 @@ fn exact_bisect(q: vec3<f32>, a: vec3<f32>, lo_in: f32, hi_in: f32, open_at_lo: 
     return 0.5 * (lo + hi);
 }
 
-// The length of {z in [-h, h] : f(q + a z) >= 0}.
+// The length of {z in [-h, h] : f(q + a z) >= 0}, or of its first run (first hit).
 fn chord_free_length(q: vec3<f32>, a: vec3<f32>, h: f32, min_step: f32) -> f32 {
+    var chord = chord_new(vec2<f32>(-h, h), h);
     var z = -h;
     var fz = map(q + a * z);
-    var free = 0.0;
     for (var i = 0u; i < EXACT_MAX_STEPS; i++) {
-        if z >= h {
+        if z >= h || chord.done {
             break;
         }
         let z1 = min(z + max(abs(fz), min_step), h);
         let f1 = map(q + a * z1);
         let open_before = fz >= 0.0;
-        if open_before && f1 >= 0.0 {
-            free += z1 - z;
-        } else if open_before != (f1 >= 0.0) {
+        if open_before == (f1 >= 0.0) {
+            chord_piece(&chord, z1, select(z1, z, open_before), z1);
+        } else {
             let root = exact_bisect(q, a, z, z1, open_before);
-            free += select(z1 - root, root - z, open_before);
+            if open_before {
+                chord_piece(&chord, z1, z, root);
+            } else {
+                chord_piece(&chord, z1, root, z1);
+            }
         }
         z = z1;
         fz = f1;
     }
-    return free;
+    return chord.free;
 }
 
 fn ao_exact(x: vec3<f32>, normal: vec3<f32>) -> f32 {

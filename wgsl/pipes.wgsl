@@ -57,3 +57,15 @@ fn pipe_openness(free: f32, chords: f32, n: u32) -> f32 {
     }
     return clamp(v, 0.0, 1.0);
 }
+
+// The free part of the piece [lo, hi] under the linear model f + g (t - m) of Eq. 7 around its
+// centre m: up to z* = m - f/g where the walk enters the solid (g < 0), from it where it leaves
+// (g > 0), all or nothing by the sign of f where the piece runs parallel.
+// CPU twin: `pipes::linear_piece`.
+fn linear_piece(f: f32, g: f32, m: f32, lo: f32, hi: f32) -> vec2<f32> {
+    if abs(g) < params.ao.z {
+        return select(vec2<f32>(hi, hi), vec2<f32>(lo, hi), f >= 0.0);
+    }
+    let z = clamp(m - f / g, lo, hi);
+    return select(vec2<f32>(z, hi), vec2<f32>(lo, z), g < 0.0);
+}

@@ -3,10 +3,10 @@
 
 use glam::Vec3;
 
-use crate::ao::{Derivative, Normalization};
-use crate::cpu::pipes::{
-    free_length_beyond, interval_beyond, pipe_at, pipe_free_interval, pipe_openness,
-};
+use crate::ao::{Derivative, Normalization, PipeDefinition};
+use crate::cpu::chord::Chord;
+use crate::cpu::pipe_models::{ModelChoice, PipeField, pipe_free};
+use crate::cpu::pipes::{free_length_beyond, pipe_at, pipe_openness};
 use crate::cpu::tangent_frame;
 
 /// The free length Δz of one pipe's chord `z ∈ [-h, h]` under the linear model
@@ -46,8 +46,10 @@ pub struct Pipes<'a> {
     pub derivative_step_per_distance: f32,
     pub parallel_eps: f32,
     pub derivative: Derivative,
-    /// Newton steps refining the Taylor z* along the pipe (0: the paper's single step).
-    pub newton_steps: u32,
+    /// Which part of a chord counts as open.
+    pub definition: PipeDefinition,
+    /// The pipe model, its budget and (for Taylor) its Newton steps.
+    pub model: ModelChoice,
     /// The scene on dual numbers, for [`Derivative::Analytic`]; without it the analytic
     /// derivative falls back to the central difference.
     pub analytic: Option<ValueAndSlope<'a>>,
@@ -68,7 +70,12 @@ impl<'a> Pipes<'a> {
             derivative_step_per_distance: params.derivative_step_per_distance,
             parallel_eps: params.parallel_eps,
             derivative: params.derivative,
-            newton_steps: params.newton_steps,
+            definition: params.pipes,
+            model: ModelChoice {
+                model: params.pipe_model,
+                steps: params.pipe_steps,
+                newton_steps: params.newton_steps,
+            },
             analytic: None,
             other_factors: None,
         }
@@ -76,9 +83,9 @@ impl<'a> Pipes<'a> {
 }
 
 /// Volumetric AO V(x) ≈ free fraction of the tangent sphere S, centre `x + N R/2`, radius
-/// `R/2` (Eq. 6), estimated with n pipes parallel to `axis` (Eqs. 7–8). Each pipe's crossing
-/// is the Taylor step z* = -f/(∂f/∂z), with ∂f/∂z as `pipes.derivative` says.
-/// The result is normalised by [`Normalization`] and clamped to [0, 1].
+/// `R/2` (Eq. 6), estimated with n pipes parallel to `axis` (Eqs. 7–8). Each pipe's free part is
+/// found by `pipes.model` (the paper's: one Taylor step z* = -f/(∂f/∂z)) and counted by
+/// `pipes.definition`. The result is normalised by [`Normalization`] and clamped to [0, 1].
 pub fn ao_volumetric(
     f: &impl Fn(Vec3) -> f32,
     x: Vec3,
@@ -104,31 +111,31 @@ pub fn ao_volumetric_bent(
     let r = 0.5 * radius;
     let tangent_sphere_centre = x + normal * r;
     let (u, v) = tangent_frame(axis);
+    // The chords are walked from their end on the tangent-plane side (the first hit's start).
+    let walk = if axis.dot(normal) >= 0.0 { axis } else { -axis };
+    let value_and_slope = |p: Vec3, a: Vec3| value_and_slope(f, p, a, pipes);
+    let field = PipeField {
+        value: f,
+        value_and_slope: &value_and_slope,
+        parallel_eps: pipes.parallel_eps,
+    };
     let mut free = 0.0f32;
     let mut chords = 0.0f32;
     let mut free_moment = Vec3::ZERO;
     let mut chord_moment = Vec3::ZERO;
     for &d in pipes.disk {
         let (q, h) = pipe_at(d, pipes.rotation, tangent_sphere_centre, (u, v), r);
-        let (fq, g) = value_and_slope(f, q, axis, pipes);
-        // Refinement starts only from a well-conditioned slope: from a near-flat one the Taylor
-        // step lands far outside the chord and Newton wanders back to any root.
-        let (mut lo, mut hi) = if g.abs() < crate::ao::NEWTON_MIN_SLOPE || pipes.newton_steps == 0 {
-            pipe_free_interval(fq, g, h, pipes.parallel_eps)
-        } else {
-            interval_beyond(newton_crossing(f, q, fq, g, axis, pipes), g, h)
+        // The free set is the intersection of every factor's: the other factors leave `clip`.
+        let clip = match pipes.other_factors {
+            Some(others) => others(q, walk, h, difference_step(q, pipes)),
+            None => (-h, h),
         };
-        // The free set is the intersection of every factor's: so is its part of the chord.
-        if let Some(others) = pipes.other_factors {
-            let (l, u) = others(q, axis, h, difference_step(q, pipes));
-            lo = lo.max(l);
-            hi = hi.min(u);
-        }
-        let free_part = (hi - lo).max(0.0);
-        free += free_part;
+        let mut chord = Chord::new(pipes.definition, clip, h);
+        pipe_free(pipes.model, &field, q, walk, h, &mut chord);
+        free += chord.free();
         chords += 2.0 * h;
         let offset = q - tangent_sphere_centre;
-        free_moment += (offset + axis * (0.5 * (lo + hi))) * free_part;
+        free_moment += offset * chord.free() + walk * chord.moment();
         chord_moment += offset * (2.0 * h);
     }
     let mut bent = normal * r;
@@ -163,30 +170,6 @@ fn value_and_slope(f: &impl Fn(Vec3) -> f32, p: Vec3, axis: Vec3, pipes: &Pipes)
         _ => (f(p + axis * delta) - f(p - axis * delta)) / (2.0 * delta),
     };
     (fp, g)
-}
-
-/// The pipe's crossing refined by Newton steps from the Taylor estimate -f/g: each step moves
-/// to z - f(q + z a) / (∂f/∂z there). A step that meets a slope flatter than
-/// `NEWTON_MIN_SLOPE` or leaves the finite numbers stops the refinement at the last good z.
-fn newton_crossing(
-    f: &impl Fn(Vec3) -> f32,
-    q: Vec3,
-    fq: f32,
-    g: f32,
-    axis: Vec3,
-    pipes: &Pipes,
-) -> f32 {
-    let mut z = -fq / g;
-    for _ in 0..pipes.newton_steps {
-        let p = q + axis * z;
-        let (fp, gp) = value_and_slope(f, p, axis, pipes);
-        let next = z - fp / gp;
-        if gp.abs() < crate::ao::NEWTON_MIN_SLOPE || !next.is_finite() {
-            break;
-        }
-        z = next;
-    }
-    z
 }
 
 #[cfg(test)]

@@ -13,8 +13,10 @@ pub mod ao_raytraced;
 pub mod ao_relief;
 pub mod ao_volumetric;
 pub mod ao_zbuffer;
+pub mod chord;
 pub mod depth_buffer;
 pub mod interleave;
+pub mod pipe_models;
 pub mod pipes;
 pub mod raymarch;
 pub mod shade;
@@ -287,6 +289,7 @@ pub fn ao_and_bent_normal_at(
             normal.to_dvec3().normalize(),
             params.radius as f64,
             params.chords,
+            params.pipes,
         ) as f32,
         AoMethod::NormalMarch => ao_normal_march(&f32_field, x, normal, params.radius),
         // A screen-space method reads a whole frame's depth buffer and has no value at an

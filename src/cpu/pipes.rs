@@ -45,6 +45,18 @@ pub fn pipe_free_interval(f: f32, g: f32, h: f32, parallel_eps: f32) -> (f32, f3
     interval_beyond(-f / g, g, h)
 }
 
+/// The free part of the piece `[lo, hi]` under the linear model `f + g (t − m)` of Eq. 7
+/// around its centre m: up to z* = m − f/g where the walk enters the solid (g < 0), from it
+/// where it leaves (g > 0), all or nothing by the sign of f where the piece runs parallel.
+/// GPU twin: `linear_piece` in `wgsl/pipes.wgsl`.
+pub fn linear_piece(f: f32, g: f32, m: f32, lo: f32, hi: f32, parallel_eps: f32) -> (f32, f32) {
+    if g.abs() < parallel_eps {
+        return if f >= 0.0 { (lo, hi) } else { (hi, hi) };
+    }
+    let z = (m - f / g).clamp(lo, hi);
+    if g < 0.0 { (lo, z) } else { (z, hi) }
+}
+
 /// V from the summed free lengths and chord lengths of `n` pipes of a tangent sphere of
 /// diameter `radius` (R): WIS `Σ Δz / Σ 2h` (1 when no pipe has a chord) or Eq. 8
 /// `3 Σ Δz / (2 R n)`, clamped to [0, 1].

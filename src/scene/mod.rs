@@ -112,6 +112,35 @@ pub struct AoSettings {
     /// scene sees their base surface and their relief is a height field in tangent space.
     /// `false` steps the displaced surface by Taylor like any other.
     pub relief_occlusion: bool,
+    /// Which part of each pipe's chord counts as open.
+    pub pipes: crate::ao::PipeDefinition,
+    /// How each pipe's free part is found.
+    pub pipe_model: crate::ao::PipeModel,
+    /// The model's budget (segments, subdivision depth or evaluations); `None`: its default.
+    pub pipe_steps: Option<u32>,
+}
+
+impl AoSettings {
+    /// `pipe_steps` for the chosen model: the value given, or the model's default.
+    pub fn pipe_steps(&self) -> u32 {
+        let (_, _, default) = self.pipe_model.steps_range();
+        self.pipe_steps.unwrap_or(default)
+    }
+
+    /// Why `pipe_steps` does not suit the chosen model, if it does not.
+    pub fn check_pipe_steps(&self) -> Result<(), String> {
+        let (lo, hi, _) = self.pipe_model.steps_range();
+        match self.pipe_steps {
+            Some(k) if self.pipe_model == crate::ao::PipeModel::Taylor => Err(format!(
+                "pipe_steps = {k} has no meaning for pipe_model = \"taylor\" (its knob is newton_steps)"
+            )),
+            Some(k) if !(lo..=hi).contains(&k) => Err(format!(
+                "pipe_steps = {k} is out of range for pipe_model = \"{}\": it must be in {lo}..={hi}",
+                self.pipe_model
+            )),
+            _ => Ok(()),
+        }
+    }
 }
 
 impl Default for AoSettings {
@@ -131,6 +160,9 @@ impl Default for AoSettings {
             derivative: crate::ao::Derivative::Central,
             sample_set: crate::ao::SampleSetKind::Poisson,
             relief_occlusion: true,
+            pipes: crate::ao::PipeDefinition::Volume,
+            pipe_model: crate::ao::PipeModel::Taylor,
+            pipe_steps: None,
         }
     }
 }

@@ -490,6 +490,9 @@ fn ao(t: &Table) -> Result<AoSettings> {
         "derivative",
         "sample_set",
         "relief_occlusion",
+        "pipes",
+        "pipe_model",
+        "pipe_steps",
     ])?;
     let d = AoSettings::default();
     let methods = AoMethod::ALL.map(AoMethod::name);
@@ -511,7 +514,7 @@ fn ao(t: &Table) -> Result<AoSettings> {
         let span = t.key_span("tau").unwrap_or(0..0);
         return Err(t.err(span, "`tau` is only used with membership = \"exponential\""));
     }
-    Ok(AoSettings {
+    let settings = AoSettings {
         method,
         radius: t.positive("radius")?.unwrap_or(d.radius),
         samples: match t.u32_in("samples", 1, MAX_SAMPLES)? {
@@ -557,7 +560,19 @@ fn ao(t: &Table) -> Result<AoSettings> {
             Some(_) => crate::ao::SampleSetKind::Spiral,
         },
         relief_occlusion: t.bool("relief_occlusion")?.unwrap_or(d.relief_occlusion),
-    })
+        pipes: t
+            .choice("pipes", &crate::ao::PipeDefinition::NAMES)?
+            .map_or(d.pipes, |i| crate::ao::PipeDefinition::ALL[i]),
+        pipe_model: t
+            .choice("pipe_model", &crate::ao::PipeModel::NAMES)?
+            .map_or(d.pipe_model, |i| crate::ao::PipeModel::ALL[i]),
+        pipe_steps: t.u32_in("pipe_steps", 0, crate::ao::MAX_PIPE_MARCH)?,
+    };
+    if let Err(message) = settings.check_pipe_steps() {
+        let span = t.key_span("pipe_steps").unwrap_or(0..0);
+        return Err(t.err(span, message));
+    }
+    Ok(settings)
 }
 
 fn lighting(t: &Table) -> Result<Lighting> {

@@ -204,3 +204,140 @@ pub fn temp_dir(name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir
 }
+
+/// The known answers for thin and floating occluders (docs/thin-occluders.md), derived here
+/// independently of the renderer: analytic occluders, each column of the tangent sphere
+/// parallel to N cut by them in closed form, and the columns summed over the disk.
+pub mod columns {
+    use std::f64::consts::PI;
+
+    /// An occluder over the floor y = 0, in the frame of the shaded point: x at the origin,
+    /// N = +y. Each gives, in closed form, the solid part of the vertical line at (X, Z).
+    #[derive(Clone, Copy, Debug)]
+    pub enum Occluder {
+        /// A ball.
+        Ball { center: [f64; 3], radius: f64 },
+        /// A horizontal slab, solid for `y` in `[bottom, top]`, unbounded across.
+        Slab { bottom: f64, top: f64 },
+        /// A wall solid where the coordinate `axis` (0: x, 2: z) is below `at`.
+        Wall { axis: usize, at: f64 },
+    }
+
+    impl Occluder {
+        /// The solid interval of the vertical line through (X, Z), if it meets the occluder.
+        fn solid(&self, x: f64, z: f64) -> Option<(f64, f64)> {
+            match *self {
+                Occluder::Ball { center: c, radius } => {
+                    let d2 = (x - c[0]).powi(2) + (z - c[2]).powi(2);
+                    (d2 < radius * radius).then(|| {
+                        let half = (radius * radius - d2).sqrt();
+                        (c[1] - half, c[1] + half)
+                    })
+                }
+                Occluder::Slab { bottom, top } => Some((bottom, top)),
+                Occluder::Wall { axis, at } => (if axis == 0 { x } else { z } < at)
+                    .then_some((f64::NEG_INFINITY, f64::INFINITY)),
+            }
+        }
+    }
+
+    /// The free and first-hit length of the chord `[lo, hi]` of the line through (X, Z).
+    fn column(occluders: &[Occluder], x: f64, z: f64, lo: f64, hi: f64) -> (f64, f64) {
+        let mut solid: Vec<(f64, f64)> = occluders
+            .iter()
+            .filter_map(|o| o.solid(x, z))
+            .map(|(a, b)| (a.max(lo), b.min(hi)))
+            .filter(|(a, b)| b > a)
+            .collect();
+        solid.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // The free runs between the merged solid intervals.
+        let mut runs = Vec::new();
+        let mut at = lo;
+        for (a, b) in solid {
+            if a > at {
+                runs.push(a - at);
+            }
+            at = at.max(b);
+        }
+        if hi > at {
+            runs.push(hi - at);
+        }
+        (runs.iter().sum(), runs.first().copied().unwrap_or(0.0))
+    }
+
+    /// (volume V of Eq. 6, first-hit V) at the origin on the floor, normal up, for radius R:
+    /// the chords of an `m × m` equal-area polar grid of S's disk (m² columns).
+    pub fn known_answers(occluders: &[Occluder], radius: f64, m: usize) -> (f64, f64) {
+        let r = radius / 2.0;
+        let (mut volume, mut first, mut total) = (0.0, 0.0, 0.0);
+        for j in 0..m {
+            let rho = r * ((j as f64 + 0.5) / m as f64).sqrt();
+            let h = (r * r - rho * rho).sqrt();
+            for k in 0..m {
+                let phi = 2.0 * PI * (k as f64 + 0.5) / m as f64;
+                let (v, f) = column(occluders, rho * phi.cos(), rho * phi.sin(), r - h, r + h);
+                volume += v;
+                first += f;
+                total += 2.0 * h;
+            }
+        }
+        (volume / total, first / total)
+    }
+
+    /// vol(S) for the tangent sphere of radius r.
+    pub fn ball_volume(r: f64) -> f64 {
+        4.0 / 3.0 * PI * r.powi(3)
+    }
+
+    /// The cap of a ball of radius r beyond a plane at signed distance s from its centre: all
+    /// of it for s ≤ −r, none for s ≥ r.
+    pub fn cap(r: f64, s: f64) -> f64 {
+        let s = s.clamp(-r, r);
+        PI * (r - s).powi(2) * (2.0 * r + s) / 3.0
+    }
+
+    /// Eq. 6 under a slab solid for y in [a, b] (0 ≤ a < b): the part of S in it is the
+    /// difference of two caps.
+    pub fn slab_volume(radius: f64, a: f64, b: f64) -> f64 {
+        let r = radius / 2.0;
+        1.0 - (cap(r, a - r) - cap(r, b - r)) / ball_volume(r)
+    }
+
+    /// First hit under a slab whose lower face is at height a ≥ R/2 (so that every chord starts
+    /// below it): everything above it is hidden, one cap. In k = a / R this is 3k² − 2k³.
+    pub fn slab_first_hit(radius: f64, a: f64) -> f64 {
+        let r = radius / 2.0;
+        1.0 - cap(r, a - r) / ball_volume(r)
+    }
+
+    /// Ray-traced obscurance with the cubic membership under a horizontal plane at height a,
+    /// O = (1/π) ∫ min(1, (a / (R cos θ))³) cos θ dω, in closed form: with k = a / R ≤ 1 and
+    /// u = cos θ, O = 2 ∫₀¹ min(1, k³/u³) u du = k² + 2k²(1 − k) = 3k² − 2k³.
+    pub fn slab_obscurance_cubic(radius: f64, a: f64) -> f64 {
+        let k = (a / radius).min(1.0);
+        3.0 * k * k - 2.0 * k * k * k
+    }
+
+    /// First hit under a ball of radius ρ floating on S's axis at height c, above S's centre
+    /// (c > r): hidden is the part of S in the columns the ball covers, above the ball's lower
+    /// face z_b(w) = c − √(ρ² − w²), up to S's upper face z_t(w) = r + √(r² − w²). The columns
+    /// reach out to w*: the circle where the spheres cross when it lies on the ball's lower half
+    /// (at height y0 above S's centre, below the ball's centre), else the ball's silhouette ρ:
+    /// hidden = ∫₀^w* 2πw (z_t − z_b) dw
+    ///        = π w*² (r − c) + (2π/3)(r³ − (r² − w*²)^{3/2}) + (2π/3)(ρ³ − (ρ² − w*²)^{3/2}).
+    pub fn floating_ball_first_hit(radius: f64, rho: f64, c: f64) -> f64 {
+        let r = radius / 2.0;
+        let d = c - r;
+        // The spheres' circle of intersection: at height r + y0 above S's centre, radius w.
+        let y0 = (d * d + r * r - rho * rho) / (2.0 * d);
+        let w_star = if y0 < d && y0 < r {
+            (r * r - y0 * y0).sqrt()
+        } else {
+            rho
+        };
+        let hidden = PI * w_star * w_star * (r - c)
+            + 2.0 * PI / 3.0 * (r.powi(3) - (r * r - w_star * w_star).powf(1.5))
+            + 2.0 * PI / 3.0 * (rho.powi(3) - (rho * rho - w_star * w_star).max(0.0).powf(1.5));
+        1.0 - hidden / ball_volume(r)
+    }
+}

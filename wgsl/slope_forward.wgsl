@@ -4,13 +4,9 @@ fn difference_step(p: vec3<f32>) -> f32 {
 }
 
 // f and df/dz of the scene's implicit part (map_implicit, generated) at p along the pipe axis,
-// by a central (knobs.y = 0) or forward (1) difference.
-// CPU twin: `cpu::ao_volumetric`'s value_and_slope.
+// by a forward difference. CPU twin: `cpu::ao_volumetric`'s value_and_slope.
 fn value_and_slope(p: vec3<f32>, axis: vec3<f32>) -> vec2<f32> {
     let fp = map_implicit(p);
     let delta = difference_step(p);
-    if params.knobs.y == 1u {
-        return vec2<f32>(fp, (map_implicit(p + axis * delta) - fp) / delta);
-    }
-    return vec2<f32>(fp, (map_implicit(p + axis * delta) - map_implicit(p - axis * delta)) / (2.0 * delta));
+    return vec2<f32>(fp, (map_implicit(p + axis * delta) - fp) / delta);
 }

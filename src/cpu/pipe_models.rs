@@ -1,0 +1,230 @@
+//! How the volumetric estimator finds the free part of one pipe's chord: the CPU twins of
+//! `wgsl/pipe_taylor.wgsl`, `pipe_newton.wgsl`, `pipe_segments.wgsl`, `pipe_certified.wgsl` and
+//! `pipe_march.wgsl` ([`PipeModel`]).
+//!
+//! Every model walks the chord `t ∈ [-h, h]` through q along the unit axis a, from the end on
+//! the tangent-plane side (the caller orients a so), and hands each resolved piece to a
+//! [`Chord`], which counts it by the chosen definition and may end the walk early.
+
+use glam::Vec3;
+
+use crate::ao::{NEWTON_MIN_SLOPE, PipeModel};
+use crate::cpu::chord::Chord;
+use crate::cpu::pipes::{interval_beyond, linear_piece, pipe_free_interval};
+
+/// The scene's implicit part along a pipe, as the models evaluate it.
+pub struct PipeField<'a> {
+    /// f(p): one evaluation.
+    pub value: &'a dyn Fn(Vec3) -> f32,
+    /// f(p) and ∂f/∂a there by the chosen derivative (`ao::Derivative`).
+    pub value_and_slope: &'a dyn Fn(Vec3, Vec3) -> (f32, f32),
+    /// Below this |∂f/∂z| a piece counts as parallel to the surface (no division).
+    pub parallel_eps: f32,
+}
+
+/// The model and its budget.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ModelChoice {
+    pub model: PipeModel,
+    /// Segments, subdivision depth or evaluations (`ao::PipeModel::steps_range`).
+    pub steps: u32,
+    /// Newton steps refining the Taylor z* (the Taylor model only).
+    pub newton_steps: u32,
+}
+
+/// Walks the chord of half length `h` through `q` along `a` with the chosen model.
+pub fn pipe_free(
+    choice: ModelChoice,
+    field: &PipeField,
+    q: Vec3,
+    a: Vec3,
+    h: f32,
+    chord: &mut Chord<f32>,
+) {
+    match choice.model {
+        PipeModel::Taylor if choice.newton_steps > 0 => {
+            pipe_newton(field, q, a, h, choice.newton_steps, chord)
+        }
+        PipeModel::Taylor => pipe_taylor(field, q, a, h, chord),
+        PipeModel::Segments => pipe_segments(field, q, a, h, choice.steps, chord),
+        PipeModel::Certified => pipe_certified(field, q, a, h, choice.steps, chord),
+        PipeModel::March => pipe_march(field, q, a, h, choice.steps, chord),
+    }
+}
+
+/// The paper's estimator: one Taylor step at the centre decides the whole chord.
+/// GPU twin: `wgsl/pipe_taylor.wgsl`.
+fn pipe_taylor(field: &PipeField, q: Vec3, a: Vec3, h: f32, chord: &mut Chord<f32>) {
+    let (f, g) = (field.value_and_slope)(q, a);
+    let (lo, hi) = pipe_free_interval(f, g, h, field.parallel_eps);
+    chord.piece(h, lo, hi);
+}
+
+/// The Taylor crossing refined by Newton steps, each moving to z − f(q + z a) / (∂f/∂z there).
+/// Refinement starts only from a slope of at least `NEWTON_MIN_SLOPE`: from a flatter one the
+/// Taylor step lands far outside the chord and Newton wanders to any root; a step meeting such a
+/// slope, or leaving the finite numbers, stops at the last good z.
+/// GPU twin: `wgsl/pipe_newton.wgsl`.
+fn pipe_newton(field: &PipeField, q: Vec3, a: Vec3, h: f32, steps: u32, chord: &mut Chord<f32>) {
+    let (f, g) = (field.value_and_slope)(q, a);
+    let (lo, hi) = if g.abs() < NEWTON_MIN_SLOPE {
+        pipe_free_interval(f, g, h, field.parallel_eps)
+    } else {
+        let mut z = -f / g;
+        for _ in 0..steps {
+            let (fp, gp) = (field.value_and_slope)(q + a * z, a);
+            let next = z - fp / gp;
+            if gp.abs() < NEWTON_MIN_SLOPE || !next.is_finite() {
+                break;
+            }
+            z = next;
+        }
+        interval_beyond(z, g, h)
+    };
+    chord.piece(h, lo, hi);
+}
+
+/// `k` equal segments, each decided by its own Taylor step at its centre (k = 1 is the paper's
+/// estimator). GPU twin: `wgsl/pipe_segments.wgsl`.
+fn pipe_segments(field: &PipeField, q: Vec3, a: Vec3, h: f32, k: u32, chord: &mut Chord<f32>) {
+    let length = 2.0 * h / k as f32;
+    let mut lo = -h;
+    for j in 0..k {
+        let hi = if j + 1 == k { h } else { lo + length };
+        let m = 0.5 * (lo + hi);
+        let (f, g) = (field.value_and_slope)(q + a * m, a);
+        let (l, u) = linear_piece(f, g, m, lo, hi, field.parallel_eps);
+        chord.piece(hi, l, u);
+        if chord.done() {
+            return;
+        }
+        lo = hi;
+    }
+}
+
+/// Certified subdivision, in walk order: the segment of node (depth d, index i) is
+/// `[-h + 2h i / 2^d, -h + 2h (i + 1) / 2^d]`. A node whose centre is at least half its length
+/// from every surface (|f| ≥ L/2, f 1-Lipschitz) is wholly free or wholly solid; any other node
+/// is halved, down to depth `depth`, where a Taylor step at the centre decides. An open chord
+/// costs one evaluation; a chord crossed by the surface at most 2^(depth+1) − 1.
+/// GPU twin: `wgsl/pipe_certified.wgsl`.
+fn pipe_certified(field: &PipeField, q: Vec3, a: Vec3, h: f32, depth: u32, chord: &mut Chord<f32>) {
+    let (mut d, mut i) = (0u32, 0u32);
+    loop {
+        let scale = 1.0 / (1u32 << d) as f32;
+        let lo = -h + 2.0 * h * (i as f32 * scale);
+        let hi = -h + 2.0 * h * ((i + 1) as f32 * scale);
+        let m = 0.5 * (lo + hi);
+        let half = 0.5 * (hi - lo);
+        let p = q + a * m;
+        let leaf = d == depth;
+        let (f, g) = if leaf {
+            (field.value_and_slope)(p, a)
+        } else {
+            ((field.value)(p), 0.0)
+        };
+        if f.abs() >= half {
+            if f >= 0.0 {
+                chord.piece(hi, lo, hi);
+            } else {
+                chord.piece(hi, hi, hi);
+            }
+        } else if leaf {
+            let (l, u) = linear_piece(f, g, m, lo, hi, field.parallel_eps);
+            chord.piece(hi, l, u);
+        } else {
+            d += 1;
+            i *= 2;
+            continue;
+        }
+        // The next node in walk order: the right sibling, or the nearest ancestor's.
+        i += 1;
+        while d > 0 && i % 2 == 0 {
+            d -= 1;
+            i /= 2;
+        }
+        if d == 0 || chord.done() {
+            return;
+        }
+    }
+}
+
+/// Sphere tracing from the chord's tangent-plane end with at most `budget` evaluations: each
+/// step is |f| (no surface is nearer) but at least 2h / (budget − 1), so that the budget always
+/// reaches the far end. Between samples of opposite sign the crossing is the secant's root;
+/// samples of one sign are taken to enclose no surface. GPU twin: `wgsl/pipe_march.wgsl`.
+fn pipe_march(field: &PipeField, q: Vec3, a: Vec3, h: f32, budget: u32, chord: &mut Chord<f32>) {
+    let min_step = 2.0 * h / (budget - 1) as f32;
+    let mut t = -h;
+    let mut ft = (field.value)(q + a * t);
+    for _ in 1..budget {
+        if t >= h {
+            return;
+        }
+        let t1 = (t + ft.abs().max(min_step)).min(h);
+        let f1 = (field.value)(q + a * t1);
+        match (ft >= 0.0, f1 >= 0.0) {
+            (true, true) => chord.piece(t1, t, t1),
+            (false, false) => chord.piece(t1, t1, t1),
+            (open_before, _) => {
+                let root = t + (t1 - t) * (ft / (ft - f1));
+                if open_before {
+                    chord.piece(t1, t, root);
+                } else {
+                    chord.piece(t1, root, t1);
+                }
+            }
+        }
+        if chord.done() {
+            return;
+        }
+        t = t1;
+        ft = f1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ao::PipeDefinition;
+
+    /// A slab solid for |t − 0.2| < 0.1 across the chord [-1, 1], planar: every model that cuts
+    /// the chord finely enough (a piece no longer than the slab's distance to its
+    /// neighbours' faces, here 1/4) finds both faces, and the first hit ends at the lower face.
+    #[test]
+    fn models_find_both_faces_of_a_slab() {
+        let value = |p: Vec3| (p.z - 0.2).abs() - 0.1;
+        let value_and_slope = |p: Vec3, a: Vec3| {
+            let d = 1e-3;
+            (value(p), (value(p + a * d) - value(p - a * d)) / (2.0 * d))
+        };
+        let field = PipeField {
+            value: &value,
+            value_and_slope: &value_and_slope,
+            parallel_eps: 1e-3,
+        };
+        for (model, steps) in [
+            (PipeModel::Segments, 8),
+            (PipeModel::Certified, 3),
+            (PipeModel::March, 12),
+        ] {
+            let choice = ModelChoice {
+                model,
+                steps,
+                newton_steps: 0,
+            };
+            for (definition, want) in [
+                (PipeDefinition::Volume, 1.8),
+                (PipeDefinition::FirstHit, 1.1),
+            ] {
+                let mut chord = Chord::new(definition, (-1.0, 1.0), 1.0);
+                pipe_free(choice, &field, Vec3::ZERO, Vec3::Z, 1.0, &mut chord);
+                assert!(
+                    (chord.free() - want).abs() < 1e-4,
+                    "{model:?} {definition:?}: {}",
+                    chord.free()
+                );
+            }
+        }
+    }
+}

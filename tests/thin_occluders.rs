@@ -1,0 +1,316 @@
+//! Thin and floating occluders, where a pipe crosses the surface more than once: the known
+//! answers of docs/thin-occluders.md for both definitions of a pipe's free length, `exact` and
+//! `raytraced` against them, and every pipe model held to its definition.
+
+mod common;
+
+use common::columns::{self, Occluder};
+use common::*;
+use glam::DVec3;
+use sdf_vao::Scene;
+use sdf_vao::ao::{AoMethod, PipeDefinition, PipeModel};
+
+/// One analytic case: occluders over the floor y = 0, shaded at the origin with N = +y.
+struct Case {
+    name: &'static str,
+    occluders: Vec<Occluder>,
+    radius: f64,
+}
+
+fn ball(center: [f64; 3], radius: f64) -> Occluder {
+    Occluder::Ball { center, radius }
+}
+
+/// The analytic cases of the issue: resting balls (the lens), floating balls wholly and partly
+/// inside S, thin slabs with S's centre inside and outside them, the wedge, a room corner and
+/// the open plane.
+fn cases() -> Vec<Case> {
+    let case = |name, occluders, radius| Case {
+        name,
+        occluders,
+        radius,
+    };
+    vec![
+        case(
+            "resting ball ρ=0.5 s=0.3",
+            vec![ball([-0.3, 0.5, 0.0], 0.5)],
+            1.0,
+        ),
+        case(
+            "resting ball ρ=1 s=0.8",
+            vec![ball([-0.8, 1.0, 0.0], 1.0)],
+            1.0,
+        ),
+        case(
+            "resting ball ρ=0.25 s=0.2",
+            vec![ball([-0.2, 0.25, 0.0], 0.25)],
+            1.0,
+        ),
+        case(
+            "floating ball inside S",
+            vec![ball([0.0, 0.55, 0.0], 0.15)],
+            1.0,
+        ),
+        case(
+            "floating ball partly in S",
+            vec![ball([0.0, 0.85, 0.0], 0.3)],
+            1.0,
+        ),
+        case(
+            "floating ball off axis",
+            vec![ball([0.2, 0.6, 0.1], 0.2)],
+            1.0,
+        ),
+        case(
+            "slab round S's centre",
+            vec![Occluder::Slab {
+                bottom: 0.45,
+                top: 0.55,
+            }],
+            1.0,
+        ),
+        case(
+            "slab above S's centre",
+            vec![Occluder::Slab {
+                bottom: 0.7,
+                top: 0.8,
+            }],
+            1.0,
+        ),
+        case(
+            "slab below S's centre, R=1.5",
+            vec![Occluder::Slab {
+                bottom: 0.45,
+                top: 0.55,
+            }],
+            1.5,
+        ),
+        case(
+            "wedge s=0.25",
+            vec![Occluder::Wall { axis: 0, at: -0.25 }],
+            1.0,
+        ),
+        case(
+            "room corner",
+            vec![
+                Occluder::Wall { axis: 0, at: -0.2 },
+                Occluder::Wall { axis: 2, at: -0.3 },
+            ],
+            1.0,
+        ),
+        case("open plane", vec![], 1.0),
+    ]
+}
+
+impl Case {
+    /// The case in the scene language, the shaded point moved to the origin.
+    fn scene(&self) -> Scene {
+        let mut objects = String::from(FLOOR);
+        for o in &self.occluders {
+            objects.push_str(&match *o {
+                Occluder::Ball { center: c, radius } => format!(
+                    "[[object]]\ntype = \"sphere\"\ncenter = [{}, {}, {}]\nradius = {radius}\n",
+                    c[0], c[1], c[2]
+                ),
+                Occluder::Slab { bottom, top } => format!(
+                    "[[object]]\ntype = \"box\"\ncenter = [0.0, {}, 0.0]\nhalf_extents = [50.0, {}, 50.0]\n",
+                    0.5 * (bottom + top),
+                    0.5 * (top - bottom)
+                ),
+                Occluder::Wall { axis, at } => {
+                    let mut n = [0.0; 3];
+                    n[axis] = 1.0;
+                    format!(
+                        "[[object]]\ntype = \"plane\"\nnormal = [{}, {}, {}]\noffset = {at}\n",
+                        n[0], n[1], n[2]
+                    )
+                }
+            });
+        }
+        scene(&objects, self.radius)
+    }
+
+    /// (volume, first hit), by the column integral.
+    fn known(&self) -> (f64, f64) {
+        columns::known_answers(&self.occluders, self.radius, 600)
+    }
+}
+
+/// The column integral against the closed forms it must reproduce: the lens (notes), the caps
+/// of a slab, the cubic obscurance under it, and a floating ball's hidden columns. The
+/// integral's error with 1000² columns is below 2e-4 on all of them (measured: at most 6e-5).
+#[test]
+fn column_integral_reproduces_the_closed_forms() {
+    let tol = 2e-4;
+    let close = |what: &str, got: f64, want: f64| {
+        assert!(
+            (got - want).abs() <= tol,
+            "{what}: {got} vs closed form {want}"
+        )
+    };
+    // Lens: a resting ball (notes' example, V = 0.4365) and floating balls.
+    let (v, _) = columns::known_answers(&[ball([-0.3, 0.5, 0.0], 0.5)], 1.0, 1000);
+    close("resting ball", v, ball_exact(1.0, 0.5, 0.3));
+    for (rho, c) in [(0.15, 0.55), (0.3, 0.85), (0.3, 1.05)] {
+        let (v, f) = columns::known_answers(&[ball([0.0, c, 0.0], rho)], 1.0, 1000);
+        close(
+            "floating ball, volume",
+            v,
+            1.0 - lens_volume(0.5, rho, c - 0.5) / columns::ball_volume(0.5),
+        );
+        close(
+            "floating ball, first hit",
+            f,
+            columns::floating_ball_first_hit(1.0, rho, c),
+        );
+    }
+    for (a, b, radius) in [(0.5, 0.6, 1.0), (0.7, 0.8, 1.0), (1.1, 1.2, 2.0)] {
+        let (v, f) = columns::known_answers(&[Occluder::Slab { bottom: a, top: b }], radius, 1000);
+        close("slab, volume", v, columns::slab_volume(radius, a, b));
+        close("slab, first hit", f, columns::slab_first_hit(radius, a));
+        // The first hit under a slab is the cubic obscurance, in closed form both.
+        close(
+            "slab, obscurance",
+            columns::slab_obscurance_cubic(radius, a),
+            f,
+        );
+    }
+    let (v, _) = columns::known_answers(&[Occluder::Wall { axis: 0, at: -0.25 }], 1.0, 1000);
+    close("wedge", v, wedge_exact(1.0, 0.25));
+}
+
+/// `exact` (f64, 64×64 chords) for each definition against the column integral, on every case,
+/// to the chord grid's own accuracy.
+#[test]
+fn exact_matches_the_known_answers_for_both_definitions() {
+    let mut report = String::new();
+    let mut worst = [0.0f64; 2];
+    for case in cases() {
+        let (volume, first_hit) = case.known();
+        for (k, (definition, want)) in [
+            (PipeDefinition::Volume, volume),
+            (PipeDefinition::FirstHit, first_hit),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let mut scene = case.scene();
+            scene.ao.pipes = definition;
+            let v = ao(&scene, AoMethod::Exact, DVec3::ZERO, DVec3::Y, 8);
+            worst[k] = worst[k].max((v - want).abs());
+            report.push_str(&format!(
+                "{} {definition:?}: exact {v:.5}, known {want:.5}\n",
+                case.name
+            ));
+        }
+    }
+    // Volume: the notes' accuracy, 0.002 (measured here: at most 4e-4). First hit: the hidden
+    // length jumps at an occluder's silhouette, so the grid errs by O(1/64) more: measured at
+    // most 0.0025 (the floating ball inside S), held at 0.003.
+    assert!(
+        worst[0] <= 0.002 && worst[1] <= 0.003,
+        "worst {worst:?}\n{report}"
+    );
+}
+
+/// Under a horizontal slab whose lower face is at or above S's centre (so that every chord
+/// starts below it) the first-hit volume is ray-traced obscurance with the cubic membership,
+/// exactly (the closed forms agree, above). `raytraced` with its 256 rays lands
+/// within 0.003 of it (measured: at most 0.0011), and the first-hit `exact` within 0.002.
+#[test]
+fn first_hit_equals_raytraced_obscurance_under_a_slab() {
+    for (a, b, radius) in [
+        (0.5, 0.6, 1.0),
+        (0.7, 0.8, 1.0),
+        (1.1, 1.2, 2.0),
+        (0.6, 0.9, 1.0),
+    ] {
+        let case = Case {
+            name: "slab",
+            occluders: vec![Occluder::Slab { bottom: a, top: b }],
+            radius,
+        };
+        let mut scene = case.scene();
+        scene.ao.pipes = PipeDefinition::FirstHit;
+        let want = columns::slab_first_hit(radius, a);
+        let traced = ao(&scene, AoMethod::Raytraced, DVec3::ZERO, DVec3::Y, 8);
+        let exact = ao(&scene, AoMethod::Exact, DVec3::ZERO, DVec3::Y, 8);
+        assert!(
+            (traced - want).abs() <= 0.003,
+            "a={a} R={radius}: raytraced {traced} vs {want}"
+        );
+        assert!(
+            (exact - want).abs() <= 0.002,
+            "a={a} R={radius}: first-hit exact {exact} vs {want}"
+        );
+    }
+}
+
+/// The volumetric estimator with the scene's settings through a dense 60×60 grid of the disk:
+/// its bias, without the sampling error of n points.
+fn dense_volumetric(scene: &Scene) -> f64 {
+    let params = sdf_vao::ao::AoParams::new(&scene.ao);
+    let occluders = sdf_vao::cpu::Occluders::split(&scene.objects, false);
+    let fields = sdf_vao::cpu::Fields::new(&scene.objects, &occluders, None);
+    let f = |p: glam::Vec3| fields.implicit_f32(p, None);
+    let dual = |p: glam::Vec3, a: glam::Vec3| fields.implicit_dual(p, a, None);
+    let disk = dense_disk(60);
+    let mut pipes = sdf_vao::cpu::Pipes::new(&params, &disk, [1.0, 0.0]);
+    pipes.analytic = Some(&dual);
+    let y = glam::Vec3::Y;
+    sdf_vao::cpu::ao_volumetric(
+        &f,
+        glam::Vec3::ZERO,
+        y,
+        y,
+        scene.ao.radius.get() as f32,
+        &pipes,
+    ) as f64
+}
+
+/// Every pipe model's `probe` value (n = 32, normal axis, WIS, no rotation) on every case for
+/// both definitions, with its error against the known answer and `raytraced`: the table of the
+/// closing note. `cargo test --release --test thin_occluders -- --ignored --nocapture`.
+#[test]
+#[ignore = "a report, not a check"]
+fn designs_table() {
+    let designs: Vec<(PipeModel, Option<u32>)> = vec![
+        (PipeModel::Taylor, None),
+        (PipeModel::Segments, Some(2)),
+        (PipeModel::Segments, Some(4)),
+        (PipeModel::Certified, Some(1)),
+        (PipeModel::Certified, Some(2)),
+        (PipeModel::Certified, Some(3)),
+        (PipeModel::March, Some(4)),
+        (PipeModel::March, Some(6)),
+        (PipeModel::March, Some(8)),
+    ];
+    for definition in PipeDefinition::ALL {
+        println!("\n{definition:?}: V − known (V − raytraced)");
+        for case in cases() {
+            let (volume, first_hit) = case.known();
+            let want = if definition == PipeDefinition::Volume {
+                volume
+            } else {
+                first_hit
+            };
+            let mut scene = case.scene();
+            scene.ao.pipes = definition;
+            let traced = ao(&scene, AoMethod::Raytraced, DVec3::ZERO, DVec3::Y, 8);
+            let mut row = format!("{:<30} {want:.3} {traced:.3} |", case.name);
+            for &(model, steps) in &designs {
+                scene.ao.pipe_model = model;
+                scene.ao.pipe_steps = steps;
+                let v = ao(&scene, AoMethod::Volumetric, DVec3::ZERO, DVec3::Y, 32);
+                let dense = dense_volumetric(&scene);
+                row.push_str(&format!(
+                    " {:+.3} {:+.3} ({:+.3})",
+                    dense - want,
+                    v - want,
+                    v - traced
+                ));
+            }
+            println!("{row}");
+        }
+    }
+}

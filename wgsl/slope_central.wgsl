@@ -1,0 +1,11 @@
+// The difference step at p: at least params.ao_extra.x times the distance from the camera.
+fn difference_step(p: vec3<f32>) -> f32 {
+    return max(params.ao.y, params.ao_extra.x * length(p));
+}
+
+// f and df/dz of the scene's implicit part (map_implicit, generated) at p along the pipe axis,
+// by a central difference. CPU twin: `cpu::ao_volumetric`'s value_and_slope.
+fn value_and_slope(p: vec3<f32>, axis: vec3<f32>) -> vec2<f32> {
+    let delta = difference_step(p);
+    return vec2<f32>(map_implicit(p), (map_implicit(p + axis * delta) - map_implicit(p - axis * delta)) / (2.0 * delta));
+}
