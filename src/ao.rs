@@ -153,6 +153,7 @@ pub enum Normalization {
 }
 
 impl Normalization {
+    pub const ALL: [Normalization; 2] = [Normalization::Wis, Normalization::Analytic];
     pub const NAMES: [&'static str; 2] = ["wis", "analytic"];
     pub fn name(self) -> &'static str {
         match self {
@@ -175,6 +176,11 @@ pub enum Derivative {
 }
 
 impl Derivative {
+    pub const ALL: [Derivative; 3] = [
+        Derivative::Central,
+        Derivative::Forward,
+        Derivative::Analytic,
+    ];
     pub const NAMES: [&'static str; 3] = ["central", "forward", "analytic"];
     pub fn name(self) -> &'static str {
         match self {
@@ -197,6 +203,11 @@ pub enum SampleSetKind {
 }
 
 impl SampleSetKind {
+    pub const ALL: [SampleSetKind; 3] = [
+        SampleSetKind::Poisson,
+        SampleSetKind::Random,
+        SampleSetKind::Spiral,
+    ];
     pub const NAMES: [&'static str; 3] = ["poisson", "random", "spiral"];
     pub fn name(self) -> &'static str {
         match self {
@@ -241,6 +252,10 @@ pub enum PipeModel {
     /// surface (|f| ≥ L/2, f being 1-Lipschitz) is wholly free or wholly solid; other segments are
     /// halved, down to depth `pipe_steps`, where a Taylor step decides.
     Certified,
+    /// The paper's Taylor step where it is consistent (the centre free, a steep slope, z* inside
+    /// the chord) or certified (|f| ≥ h); certified subdivision of both halves, down to depth
+    /// `pipe_steps`, where it is not.
+    Adaptive,
     /// Sphere tracing along the chord from its tangent-plane end, `pipe_steps` evaluations at
     /// most, each crossing found by the secant between the samples around it; a Taylor step from
     /// the last sample covers what the budget leaves.
@@ -248,13 +263,14 @@ pub enum PipeModel {
 }
 
 impl PipeModel {
-    pub const ALL: [PipeModel; 4] = [
+    pub const ALL: [PipeModel; 5] = [
         PipeModel::Taylor,
         PipeModel::Segments,
         PipeModel::Certified,
+        PipeModel::Adaptive,
         PipeModel::March,
     ];
-    pub const NAMES: [&'static str; 4] = ["taylor", "segments", "certified", "march"];
+    pub const NAMES: [&'static str; 5] = ["taylor", "segments", "certified", "adaptive", "march"];
     pub fn name(self) -> &'static str {
         Self::NAMES[self as usize]
     }
@@ -266,6 +282,7 @@ impl PipeModel {
             PipeModel::Taylor => (0, 0, 0),
             PipeModel::Segments => (1, MAX_PIPE_SEGMENTS, 4),
             PipeModel::Certified => (0, MAX_PIPE_DEPTH, 2),
+            PipeModel::Adaptive => (1, MAX_PIPE_DEPTH, 2),
             PipeModel::March => (2, MAX_PIPE_MARCH, 6),
         }
     }
@@ -297,7 +314,14 @@ macro_rules! named_option {
         }
     )*};
 }
-named_option!(PipeDefinition, PipeModel);
+named_option!(
+    PipeDefinition,
+    PipeModel,
+    Normalization,
+    Derivative,
+    SampleSetKind,
+    Axis
+);
 
 /// Newton refinement stops where |∂f/∂z| falls below this: a step divides by the slope, so a
 /// flatter one would amplify rounding (and the CPU and GPU would part ways), and a surface met
@@ -320,6 +344,7 @@ pub enum Axis {
 }
 
 impl Axis {
+    pub const ALL: [Axis; 3] = [Axis::View, Axis::Normal, Axis::Up];
     pub const NAMES: [&'static str; 3] = ["view", "normal", "up"];
     pub fn name(self) -> &'static str {
         match self {

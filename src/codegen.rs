@@ -172,6 +172,8 @@ const PIPE_TAYLOR: &str = include_str!("../wgsl/pipe_taylor.wgsl");
 const PIPE_NEWTON: &str = include_str!("../wgsl/pipe_newton.wgsl");
 const PIPE_SEGMENTS: &str = include_str!("../wgsl/pipe_segments.wgsl");
 const PIPE_CERTIFIED: &str = include_str!("../wgsl/pipe_certified.wgsl");
+const PIPE_ADAPTIVE: &str = include_str!("../wgsl/pipe_adaptive.wgsl");
+const SUBDIVIDE: &str = include_str!("../wgsl/subdivide.wgsl");
 const PIPE_MARCH: &str = include_str!("../wgsl/pipe_march.wgsl");
 const AO_RELIEF: &str = include_str!("../wgsl/ao_relief.wgsl");
 const AO_HEIGHTFIELD: &str = include_str!("../wgsl/ao_heightfield.wgsl");
@@ -332,14 +334,16 @@ fn ao_files(scene: &Scene, dual: bool) -> Vec<&'static str> {
             if relief_is_a_factor(scene) {
                 files.push(AO_RELIEF);
             }
-            let model = match ao.pipe_model {
-                PipeModel::Taylor if ao.newton_steps > 0 => PIPE_NEWTON,
-                PipeModel::Taylor => PIPE_TAYLOR,
-                PipeModel::Segments => PIPE_SEGMENTS,
-                PipeModel::Certified => PIPE_CERTIFIED,
-                PipeModel::March => PIPE_MARCH,
-            };
-            files.extend([CHORD, definition, model, AO_VOLUMETRIC, AO_PASS]);
+            files.extend([CHORD, definition]);
+            files.extend(match ao.pipe_model {
+                PipeModel::Taylor if ao.newton_steps > 0 => vec![PIPE_NEWTON],
+                PipeModel::Taylor => vec![PIPE_TAYLOR],
+                PipeModel::Segments => vec![PIPE_SEGMENTS],
+                PipeModel::Certified => vec![SUBDIVIDE, PIPE_CERTIFIED],
+                PipeModel::Adaptive => vec![SUBDIVIDE, PIPE_ADAPTIVE],
+                PipeModel::March => vec![PIPE_MARCH],
+            });
+            files.extend([AO_VOLUMETRIC, AO_PASS]);
             files
         }
         AoMethod::Containment => vec![AO_CONTAINMENT, AO_PASS],
@@ -837,11 +841,18 @@ fn ao_estimate(scene: &Scene) -> String {
             let (name, steps) = match ao.pipe_model {
                 PipeModel::Taylor => ("NEWTON_STEPS", ao.newton_steps),
                 PipeModel::Segments => ("PIPE_SEGMENTS", ao.pipe_steps()),
-                PipeModel::Certified => ("PIPE_DEPTH", ao.pipe_steps()),
+                PipeModel::Certified | PipeModel::Adaptive => ("PIPE_DEPTH", ao.pipe_steps()),
                 PipeModel::March => ("PIPE_MARCH", ao.pipe_steps()),
             };
             if ao.pipe_model != PipeModel::Taylor || ao.newton_steps > 0 {
-                let _ = writeln!(constants, "const {name}: u32 = {steps}u;\n");
+                let _ = writeln!(constants, "const {name}: u32 = {steps}u;");
+            }
+            if ao.pipe_model == PipeModel::Adaptive {
+                let _ = writeln!(
+                    constants,
+                    "const ADAPTIVE_MIN_SLOPE: f32 = {};",
+                    lit(crate::cpu::pipe_models::ADAPTIVE_MIN_SLOPE)
+                );
             }
             match ao.axis {
                 Axis::View => "return ao_volumetric(x, normal, view, rotation);",

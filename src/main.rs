@@ -98,6 +98,10 @@ struct SweepArgs {
     /// No progress bars.
     #[arg(short, long)]
     quiet: bool,
+    /// Sweep only the volumetric families of this definition of a pipe's free length (volume
+    /// or first_hit); default: both.
+    #[arg(long)]
+    pipes: Option<sdf_vao::ao::PipeDefinition>,
 }
 
 #[derive(clap::Args)]
@@ -199,6 +203,45 @@ struct RenderArgs {
     /// Frames to time with --timings.
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
     frames: u32,
+    #[command(flatten)]
+    pipes: PipeArgs,
+}
+
+/// The pipe definition and model, for render, probe and sweep.
+#[derive(clap::Args, Clone)]
+struct PipeArgs {
+    /// Which part of each pipe's chord counts as open: volume (Eq. 6) or first_hit.
+    #[arg(long)]
+    pipes: Option<sdf_vao::ao::PipeDefinition>,
+    /// How the volumetric estimator finds each pipe's free part: taylor (the paper's one step),
+    /// segments, certified, adaptive or march.
+    #[arg(long)]
+    pipe_model: Option<sdf_vao::ao::PipeModel>,
+    /// The pipe model's budget: segments (1..=8), subdivision depth (certified 0..=4, adaptive
+    /// 1..=4) or evaluations (march, 2..=32); default: the model's own.
+    #[arg(long)]
+    pipe_steps: Option<u32>,
+}
+
+impl PipeArgs {
+    /// Overrides the scene's settings; a budget the model does not take is an input error.
+    fn apply(&self, ao: &mut sdf_vao::scene::AoSettings) -> Result<(), Failure> {
+        if let Some(p) = self.pipes {
+            ao.pipes = p;
+        }
+        if let Some(m) = self.pipe_model {
+            if ao.pipe_model != m {
+                // The scene's budget was the other model's.
+                ao.pipe_steps = None;
+            }
+            ao.pipe_model = m;
+        }
+        if let Some(k) = self.pipe_steps {
+            ao.pipe_steps = Some(k);
+        }
+        ao.check_pipe_steps()
+            .map_err(|m| Failure::input(format!("--pipe-steps: {m}")))
+    }
 }
 
 #[derive(clap::Args)]
@@ -217,6 +260,8 @@ struct ProbeArgs {
     /// One JSON object instead of text.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    pipes: PipeArgs,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -483,6 +528,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             SampleSetArg::Spiral => sdf_vao::ao::SampleSetKind::Spiral,
         };
     }
+    args.pipes.apply(&mut scene.ao)?;
     let out = match args.output.clone() {
         Some(p) => p,
         None => PathBuf::from(format!(
@@ -734,6 +780,7 @@ fn probe(args: ProbeArgs) -> Result<(), Failure> {
     if let Some(n) = args.samples {
         scene.ao.samples = n;
     }
+    args.pipes.apply(&mut scene.ao)?;
     let normal = args
         .normal
         .try_normalize()
@@ -752,10 +799,13 @@ fn probe(args: ProbeArgs) -> Result<(), Failure> {
             g.length()
         );
         println!(
-            "R = {}, n = {}, membership = {}",
+            "R = {}, n = {}, membership = {}, pipes = {}, pipe model = {} (steps {})",
             scene.ao.radius,
             scene.ao.samples,
-            scene.ao.membership.name()
+            scene.ao.membership.name(),
+            scene.ao.pipes,
+            scene.ao.pipe_model,
+            scene.ao.pipe_steps()
         );
         for (name, v) in [
             ("volumetric (wis, normal axis)", report.volumetric),
@@ -823,7 +873,7 @@ fn default_cache_dir() -> PathBuf {
 }
 
 fn sweep(args: SweepArgs) -> Result<(), Failure> {
-    use sdf_vao::sweep::{self, FAMILIES};
+    use sdf_vao::sweep;
     let mut scene = load(&args.scene)?;
     scene.image = args.size;
     let known = sweep::method_names();
@@ -835,10 +885,9 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
             )));
         }
     }
-    let families: Vec<sweep::Family> = FAMILIES
-        .iter()
+    let families: Vec<sweep::Family> = sweep::families(args.pipes)
+        .into_iter()
         .filter(|f| args.methods.is_empty() || args.methods.iter().any(|m| m == f.method.name()))
-        .copied()
         .collect();
     let radii = if args.radius.is_empty() {
         vec![scene.ao.radius]

@@ -37,7 +37,7 @@ pub enum Action {
 }
 
 /// The key map, shown by `h`.
-pub const KEYS: [&str; 15] = [
+pub const KEYS: [&str; 17] = [
     "1-7  method: volumetric containment raytraced normal_march crytek zbuffer none",
     "+ -  samples n x2 / /2",
     "[ ]  radius R /1.25 / x1.25",
@@ -46,6 +46,8 @@ pub const KEYS: [&str; 15] = [
     "e    heat map of |AO - reference| (magma, 0 to 0.1)",
     "i    interleaving and filter on/off",
     "a    pipe axis: view, normal, up",
+    "p    pipe definition: volume (Eq. 6) / first_hit",
+    "m    pipe model: taylor segments certified adaptive march",
     "o    AO only / shaded      space  pause the animation",
     "left drag  orbit   right drag  pan   wheel  zoom",
     "r    reset the camera",
@@ -371,6 +373,8 @@ struct ViewState {
     radius: Option<f64>,
     interleave: Option<bool>,
     axis: Option<crate::ao::Axis>,
+    pipes: Option<crate::ao::PipeDefinition>,
+    pipe_model: Option<crate::ao::PipeModel>,
 }
 
 impl App {
@@ -651,6 +655,14 @@ impl App {
         if let Some(a) = v.axis {
             s.ao.axis = a;
         }
+        if let Some(p) = v.pipes {
+            s.ao.pipes = p;
+        }
+        if let Some(m) = v.pipe_model.filter(|&m| m != s.ao.pipe_model) {
+            // The scene's budget belongs to its own model.
+            s.ao.pipe_model = m;
+            s.ao.pipe_steps = None;
+        }
         s
     }
 
@@ -674,6 +686,20 @@ impl App {
                     crate::ao::Axis::Normal => crate::ao::Axis::Up,
                     crate::ao::Axis::Up => crate::ao::Axis::View,
                 })
+            }
+            "p" => {
+                v.pipes = Some(match shown.ao.pipes {
+                    crate::ao::PipeDefinition::Volume => crate::ao::PipeDefinition::FirstHit,
+                    crate::ao::PipeDefinition::FirstHit => crate::ao::PipeDefinition::Volume,
+                })
+            }
+            "m" => {
+                let all = crate::ao::PipeModel::ALL;
+                let i = all
+                    .iter()
+                    .position(|&m| m == shown.ao.pipe_model)
+                    .unwrap_or(0);
+                v.pipe_model = Some(all[(i + 1) % all.len()]);
             }
             "o" => v.ao_only = !v.ao_only,
             "tab" => v.split = !v.split,
@@ -767,12 +793,14 @@ impl App {
         let v = &self.view;
         let mut lines = vec![
             format!(
-                "{}  n={}  R={}  axis={}  interleave={}",
+                "{}  n={}  R={}  axis={}  interleave={}  pipes={}  model={}",
                 s.ao.method.name(),
                 s.ao.samples.get(),
                 s.ao.radius.get(),
                 s.ao.axis.name(),
-                if s.ao.interleave { "on" } else { "off" }
+                if s.ao.interleave { "on" } else { "off" },
+                s.ao.pipes,
+                s.ao.pipe_model
             ),
             match &v.pass_ms {
                 Some(t) => format!(

@@ -10,6 +10,15 @@ use sdf_vao::cpu::{Pipes, ao_volumetric};
 use sdf_vao::samples::rotation_table;
 use sdf_vao::sdf::scene_distance;
 
+/// The scene with the paper's estimator: Eq. 6 (the notes' exact values), one Taylor step a
+/// pipe, the central difference.
+fn paper(mut scene: sdf_vao::Scene) -> sdf_vao::Scene {
+    scene.ao.pipes = sdf_vao::ao::PipeDefinition::Volume;
+    scene.ao.pipe_model = sdf_vao::ao::PipeModel::Taylor;
+    scene.ao.derivative = sdf_vao::ao::Derivative::Central;
+    scene
+}
+
 /// `exact` against the closed forms: the notes checked those by Monte Carlo to ±0.002, and the
 /// 64×64 polar chord grid lands within 0.0007 of them on these cases (measured), so 0.002 is
 /// the notes' own accuracy.
@@ -29,7 +38,7 @@ fn exact_matches_the_ball_lens_volume() {
         "closed form as in the notes"
     );
     for (radius, rho, s) in cases {
-        let scene = ball_on_floor(rho, radius);
+        let scene = paper(ball_on_floor(rho, radius));
         let v = ao(
             &scene,
             AoMethod::Exact,
@@ -49,7 +58,7 @@ fn exact_matches_the_ball_lens_volume() {
 fn exact_matches_the_cavity() {
     // (R, rho): r <= rho gives 1, beyond it (rho / r)^3.
     for (radius, rho) in [(1.5, 1.0), (2.5, 1.0), (4.0, 1.0), (3.0, 0.5)] {
-        let scene = cavity(rho, radius);
+        let scene = paper(cavity(rho, radius));
         let v = ao(
             &scene,
             AoMethod::Exact,
@@ -72,7 +81,7 @@ fn exact_matches_the_wedge() {
         "closed form as in the notes"
     );
     for (radius, s) in [(1.0, 0.25), (1.0, 0.1), (1.0, 0.4), (2.0, 0.5)] {
-        let scene = wedge(radius);
+        let scene = paper(wedge(radius));
         let v = ao(
             &scene,
             AoMethod::Exact,
@@ -229,7 +238,7 @@ fn volumetric_bias_on_the_ball_is_the_methods_own() {
         (0.5, 0.3, 0.316, 0.11, 0.13),
         (1.0, 0.8, 0.487, 0.015, 0.035),
     ] {
-        let scene = ball_on_floor(rho, 1.0);
+        let scene = paper(ball_on_floor(rho, 1.0));
         let f = |p: Vec3| scene_distance(&scene.objects, p);
         let disk = dense_disk(60);
         let params = AoParams::new(&scene.ao);
@@ -305,7 +314,7 @@ fn ao_in_unit_interval() {
 fn newton_refinement_changes_the_lens_bias() {
     use sdf_vao::ao::Derivative;
     let run = |rho: f64, s: f64, derivative: Derivative, k: u32| {
-        let scene = ball_on_floor(rho, 1.0);
+        let scene = paper(ball_on_floor(rho, 1.0));
         let f = |p: Vec3| scene_distance(&scene.objects, p);
         let disk = dense_disk(60);
         let mut settings = scene.ao.clone();

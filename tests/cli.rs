@@ -179,6 +179,8 @@ fn probe_json_on_the_lens_case() {
         "--normal",
         "0,1,0",
         "--json",
+        "--pipes",
+        "volume",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
@@ -194,7 +196,7 @@ fn probe_json_on_the_lens_case() {
         let x = v["ao"][key].as_f64().unwrap_or_else(|| panic!("ao.{key}"));
         assert!((0.0..=1.0).contains(&x), "{key}: {x}");
     }
-    // The notes' value 0.4365, to the exact reference's 0.002.
+    // Eq. 6 (`--pipes volume`): the notes' value 0.4365, to the exact reference's 0.002.
     assert!((v["ao"]["exact"].as_f64().unwrap() - 0.4365).abs() <= 0.002);
 }
 

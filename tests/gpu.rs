@@ -250,7 +250,8 @@ fn pipelines_are_cached_by_their_wgsl() {
     scene.image = sdf_vao::scene::ImageSize::new(32, 24).unwrap();
     pollster::block_on(r.render(&name, &scene)).unwrap();
     let built = r.cached_pipelines();
-    assert_eq!(built, 4, "raymarch, ao, interleave, shade");
+    // Interleaving is off by default: no filter pass.
+    assert_eq!(built, 3, "raymarch, ao, shade");
     pollster::block_on(r.render(&name, &scene)).unwrap();
     assert_eq!(r.cached_pipelines(), built);
     scene.ao.method = AoMethod::Containment;
@@ -301,9 +302,12 @@ fn uniform_positions_match_baked_and_keep_the_pipelines() {
 }
 
 /// The GPU's f32 twin of the exact reference (the viewer's), at 16 chords a side, against the
-/// CPU's f64 `exact` on the same grid: within 2/255 on 99.5% of the pixels (the tolerance of
-/// the estimators above), and nowhere more than 2e-3 apart (the f32 march with its fixed 16
-/// bisections against f64 to 1e-7 R gave at most 5.4e-4, on csg).
+/// CPU's f64 `exact` on the same grid, for both definitions: within 2/255 on 99.5% of the pixels
+/// (the tolerance of the estimators above). Eq. 6 is nowhere more than 2e-3 apart (the f32 march
+/// with its fixed 16 bisections against f64 to 1e-7 R gave at most 5.4e-4, on csg). The first
+/// hit is nowhere more than 0.02 apart: a chord that grazes an occluder, which the f32 march
+/// (steps of at least a 32nd of the chord) meets a step later or not at all, changes by the rest
+/// of its length, not by a sliver (measured: at most 0.012, on csg).
 #[test]
 fn gpu_exact_matches_the_cpu_reference() {
     let mut renderers = renderers();
@@ -319,21 +323,27 @@ fn gpu_exact_matches_the_cpu_reference() {
         {
             continue;
         }
-        let mut s = scene.clone();
-        s.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
-        s.ao.method = AoMethod::Exact;
-        s.ao.interleave = false;
-        s.ao.chords = sdf_vao::codegen::GPU_EXACT_MAX_CHORDS;
-        let cpu = sdf_vao::cpu::render(&s, &|_| {});
-        for (backend, r) in renderers.iter_mut() {
-            let gpu = pollster::block_on(r.render(&name, &s)).unwrap();
-            let a = agreement(&gpu, &cpu);
-            eprintln!("{backend:6} {name:22} exact {a:?}");
-            if a.ao_off as f64 > 0.005 * a.same_surface as f64
-                || a.silhouette as f64 > 0.01 * cpu.ao.len() as f64
-                || a.max_ao_diff > 2e-3
-            {
-                failures.push(format!("{backend} {name}: {a:?}"));
+        for (definition, max_diff) in [
+            (sdf_vao::ao::PipeDefinition::Volume, 2e-3),
+            (sdf_vao::ao::PipeDefinition::FirstHit, 0.02),
+        ] {
+            let mut s = scene.clone();
+            s.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
+            s.ao.method = AoMethod::Exact;
+            s.ao.interleave = false;
+            s.ao.chords = sdf_vao::codegen::GPU_EXACT_MAX_CHORDS;
+            s.ao.pipes = definition;
+            let cpu = sdf_vao::cpu::render(&s, &|_| {});
+            for (backend, r) in renderers.iter_mut() {
+                let gpu = pollster::block_on(r.render(&name, &s)).unwrap();
+                let a = agreement(&gpu, &cpu);
+                eprintln!("{backend:6} {name:22} exact {definition:?} {a:?}");
+                if a.ao_off as f64 > 0.005 * a.same_surface as f64
+                    || a.silhouette as f64 > 0.01 * cpu.ao.len() as f64
+                    || a.max_ao_diff > max_diff
+                {
+                    failures.push(format!("{backend} {name} {definition:?}: {a:?}"));
+                }
             }
         }
     }

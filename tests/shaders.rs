@@ -111,3 +111,101 @@ fn naga_errors_are_located() {
     );
     assert!(text.contains("shade.wgsl:1:"), "naga's location: {text}");
 }
+
+/// Every pipe model with each definition and derivative, Newton steps on the Taylor model, and
+/// `exact` with each definition: the shaders validate on the thin-occluder scenes and the ones
+/// with height fields and displacement.
+#[test]
+fn every_pipe_model_validates() {
+    use sdf_vao::ao::{Derivative, PipeDefinition, PipeModel};
+    for name in ["table.toml", "terrain.toml", "stones.toml"] {
+        let scene = common::shipped(name);
+        for definition in PipeDefinition::ALL {
+            let mut s = scene.clone();
+            s.ao.pipes = definition;
+            s.ao.method = AoMethod::Exact;
+            let wgsl = assemble(&s, Stage::AoPoints, Positions::Baked).source;
+            validate(name, Stage::AoPoints, &wgsl).unwrap_or_else(|e| panic!("{e}"));
+            s.ao.method = AoMethod::Volumetric;
+            for model in PipeModel::ALL {
+                for derivative in Derivative::ALL {
+                    for newton in [0, 2] {
+                        if newton > 0 && model != PipeModel::Taylor {
+                            continue;
+                        }
+                        s.ao.pipe_model = model;
+                        s.ao.derivative = derivative;
+                        s.ao.newton_steps = newton;
+                        let wgsl = assemble(&s, Stage::Ao, Positions::Uniform).source;
+                        if let Err(e) = validate(name, Stage::Ao, &wgsl) {
+                            panic!("{model:?} {derivative:?} {definition:?}: {e}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Code for a feature that is switched off is not generated: the default volumetric shader of a
+/// scene without height fields or displacement holds only the certified model, the first-hit
+/// count and the dual-number derivative, and the shader of each other choice holds only its own.
+#[test]
+fn only_the_chosen_knobs_are_generated() {
+    use sdf_vao::ao::{Derivative, PipeDefinition, PipeModel};
+    let scene = common::shipped("showcase.toml");
+    let wgsl = |f: &dyn Fn(&mut sdf_vao::scene::AoSettings)| {
+        let mut s = scene.clone();
+        s.ao = sdf_vao::scene::AoSettings {
+            radius: scene.ao.radius,
+            ..Default::default()
+        };
+        f(&mut s.ao);
+        assemble(&s, Stage::Ao, Positions::Baked).source
+    };
+    let default = wgsl(&|_| {});
+    for absent in [
+        "NEWTON_STEPS",
+        "PIPE_SEGMENTS",
+        "PIPE_MARCH",
+        "ADAPTIVE_MIN_SLOPE",
+        "fn relief_at",
+        "fn height_fields_free",
+        "map_implicit(p + axis * delta)",
+        "modes.y",
+    ] {
+        assert!(
+            !default.contains(absent),
+            "the default shader holds `{absent}`"
+        );
+    }
+    assert!(default.contains("fn subdivide") && default.contains("const PIPE_DEPTH: u32 = 2u;"));
+    assert!(default.contains("(*c).started") && default.contains("fn map_implicit_dual"));
+    let taylor = wgsl(&|a| {
+        a.pipe_model = PipeModel::Taylor;
+        a.pipes = PipeDefinition::Volume;
+        a.derivative = Derivative::Forward;
+    });
+    assert!(!taylor.contains("fn subdivide") && !taylor.contains("(*c).started"));
+    assert!(!taylor.contains("Dual3") && !taylor.contains("NEWTON_STEPS"));
+    let newton = wgsl(&|a| {
+        a.pipe_model = PipeModel::Taylor;
+        a.newton_steps = 3;
+    });
+    assert!(newton.contains("const NEWTON_STEPS: u32 = 3u;"));
+    // Height fields and reliefs bring their factors, and only then.
+    let stones = common::shipped("stones.toml");
+    let mut s = stones.clone();
+    s.ao.method = AoMethod::Volumetric;
+    assert!(
+        assemble(&s, Stage::Ao, Positions::Baked)
+            .source
+            .contains("fn relief_at")
+    );
+    s.ao.relief_occlusion = false;
+    assert!(
+        !assemble(&s, Stage::Ao, Positions::Baked)
+            .source
+            .contains("fn relief_at")
+    );
+}

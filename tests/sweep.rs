@@ -56,6 +56,8 @@ fn sweep_writes_every_file_with_every_method() {
         "psnr",
         "ms_per_frame",
         "sdf_evals_per_pixel",
+        "raytraced_mae",
+        "raytraced_p99",
     ] {
         assert!(
             header.contains(&column),
@@ -81,8 +83,10 @@ fn sweep_writes_every_file_with_every_method() {
             "{r:?}"
         );
     }
-    // Counted evaluations: the volumetric estimator with central differences takes 3 per
-    // pipe, so 2 and 8 pipes give exactly 6 and 24 per shaded pixel.
+    // Counted evaluations. The default derivative (dual numbers) gives f and ∂f/∂z from one
+    // evaluation: the paper's Taylor model takes 1 a pipe, 4 segments 4, so 2 and 8 pipes give
+    // exactly 2 and 8, 8 and 32 per shaded pixel; the certified subdivision to depth 2 takes
+    // from 1 (an open chord) to 7 a pipe.
     let evals_of = |options: &str, n: &str| {
         rows.iter()
             .find(|r| {
@@ -93,10 +97,23 @@ fn sweep_writes_every_file_with_every_method() {
             .map(|r| r[col("sdf_evals_per_pixel")].parse::<f64>().unwrap())
             .unwrap()
     };
-    assert_eq!((evals_of("", "2"), evals_of("", "8")), (6.0, 24.0));
-    // The dual-number derivative gives f and ∂f/∂z from one evaluation a pipe; the screen-space
-    // baselines evaluate no distance at all.
-    assert_eq!(evals_of("derivative=analytic", "8"), 8.0);
+    for pipes in ["volume", "first_hit"] {
+        let taylor = format!("pipes={pipes};model=taylor");
+        assert_eq!((evals_of(&taylor, "2"), evals_of(&taylor, "8")), (2.0, 8.0));
+    }
+    let segments = "pipes=volume;model=segments;steps=4";
+    assert_eq!(
+        (evals_of(segments, "2"), evals_of(segments, "8")),
+        (8.0, 32.0)
+    );
+    let certified = evals_of("pipes=first_hit;model=certified;steps=2", "8");
+    assert!((8.0..=56.0).contains(&certified), "{certified}");
+    // Every variant is also scored against ray-traced AO.
+    for r in &rows {
+        let physical: f64 = r[col("raytraced_mae")].parse().unwrap();
+        assert!((0.0..=1.0).contains(&physical), "{r:?}");
+    }
+    // The screen-space baselines evaluate no distance at all.
     for r in rows
         .iter()
         .filter(|r| r[col("method")] == "crytek" || r[col("method")] == "zbuffer")
@@ -106,14 +123,16 @@ fn sweep_writes_every_file_with_every_method() {
 
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("pareto.png") && report.contains("| volumetric |"));
-    let pareto = image::open(out.join("pareto.png")).unwrap().to_rgba8();
-    assert_eq!(pareto.width(), 1200);
-    assert!(pareto.height() >= 640);
-    assert!(distinct_colours(&pareto) > 12, "the plot is blank");
+    for plot in ["pareto.png", "pareto_raytraced.png"] {
+        let pareto = image::open(out.join(plot)).unwrap().to_rgba8();
+        assert_eq!(pareto.width(), 1200);
+        assert!(pareto.height() >= 640);
+        assert!(distinct_colours(&pareto) > 12, "{plot} is blank");
+    }
     let grid = image::open(out.join("grid.png")).unwrap().to_rgba8();
     // Two columns of 80-pixel-wide cells (the caption is wider than the 40-pixel image) and
     // one row of two 30-pixel images per family.
-    let families = sdf_vao::sweep::FAMILIES.len() as u32;
+    let families = sdf_vao::sweep::families(None).len() as u32;
     assert!(
         grid.width() > 2 * 80 && grid.height() > families * 60,
         "{}x{}",

@@ -276,12 +276,13 @@ fn dense_volumetric(scene: &Scene) -> f64 {
 fn designs_table() {
     let designs: Vec<(PipeModel, Option<u32>)> = vec![
         (PipeModel::Taylor, None),
-        (PipeModel::Segments, Some(2)),
         (PipeModel::Segments, Some(4)),
         (PipeModel::Certified, Some(1)),
         (PipeModel::Certified, Some(2)),
         (PipeModel::Certified, Some(3)),
-        (PipeModel::March, Some(4)),
+        (PipeModel::Adaptive, Some(1)),
+        (PipeModel::Adaptive, Some(2)),
+        (PipeModel::Adaptive, Some(3)),
         (PipeModel::March, Some(6)),
         (PipeModel::March, Some(8)),
     ];
@@ -312,5 +313,96 @@ fn designs_table() {
             }
             println!("{row}");
         }
+    }
+}
+
+/// The volumetric estimator with the scene's settings at n = 32 (WIS, normal axis), averaged over
+/// the 16 interleaving rotations of its sample set: its value with the sampling error of one
+/// set of 32 points averaged out.
+fn rotation_averaged(scene: &Scene) -> f64 {
+    let mut settings = scene.ao.clone();
+    settings.method = AoMethod::Volumetric;
+    settings.samples = sdf_vao::scene::SampleCount::new(32).expect("in range");
+    settings.axis = sdf_vao::ao::Axis::Normal;
+    let params = sdf_vao::ao::AoParams::new(&settings);
+    let y = glam::Vec3::Y;
+    let view = (-scene.camera.position).normalize().as_vec3();
+    let rotations = sdf_vao::samples::rotation_table();
+    rotations
+        .iter()
+        .map(|&r| sdf_vao::cpu::ao_at(scene, &params, glam::Vec3::ZERO, y, view, r) as f64)
+        .sum::<f64>()
+        / rotations.len() as f64
+}
+
+/// The fidelity target: with either definition, at n = 32 and otherwise default
+/// settings (the certified model at depth 2), `probe`'s volumetric (WIS, normal axis, no
+/// rotation) is within 0.03 of that definition's known answer, on every case but two, where 32
+/// points miss it by their sampling error, not by the model's: the room corner (measured
+/// −0.033, both definitions) and the first hit under the slab below S's centre at R = 1.5
+/// (−0.070: the chords beyond 0.96 of S's radius start above the slab and are open, and the 32
+/// Lloyd-relaxed points, which keep half a cell from the disk's edge, under-sample that ring,
+/// whatever their rotation). On every case the model's own error is within 0.03 through a
+/// dense 60×60 disk (measured at most 0.0300, the first hit under the floating ball inside S,
+/// a curved occluder that the depth-2 leaves see by their Taylor steps), and, but for the slab's
+/// radial case, averaged over the 16 rotations of the 32 points. Today's paper estimator is off
+/// by up to 0.85 here (`designs_table`).
+#[test]
+fn the_default_pipes_hold_each_definition_within_003() {
+    let sampling_limited = ["room corner", "slab below S's centre, R=1.5"];
+    let mut failures = Vec::new();
+    for definition in PipeDefinition::ALL {
+        for case in cases() {
+            let (volume, first_hit) = case.known();
+            let want = match definition {
+                PipeDefinition::Volume => volume,
+                PipeDefinition::FirstHit => first_hit,
+            };
+            let mut scene = case.scene();
+            scene.ao.pipes = definition;
+            let probe = ao(&scene, AoMethod::Volumetric, DVec3::ZERO, DVec3::Y, 32) - want;
+            let dense = dense_volumetric(&scene) - want;
+            let averaged = rotation_averaged(&scene) - want;
+            let limited = sampling_limited.contains(&case.name)
+                && (case.name == "room corner" || definition == PipeDefinition::FirstHit);
+            let radial = limited && case.name != "room corner";
+            if (!limited && probe.abs() > 0.03)
+                || dense.abs() > 0.03
+                || (!radial && averaged.abs() > 0.03)
+            {
+                failures.push(format!(
+                    "{definition:?} {}: probe {probe:+.4}, dense {dense:+.4}, averaged {averaged:+.4}",
+                    case.name
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The physics target: under horizontal overhangs (the slabs whose lower face is at or above
+/// S's centre) the default first-hit estimator at n = 32 is within 0.02 of `raytraced`, the
+/// ray-traced obscurance with the cubic membership (measured: at most 0.0092).
+#[test]
+fn first_hit_pipes_match_raytraced_under_overhangs() {
+    for (a, b, radius) in [
+        (0.5, 0.6, 1.0),
+        (0.7, 0.8, 1.0),
+        (1.1, 1.2, 2.0),
+        (0.55, 0.58, 1.0),
+    ] {
+        let case = Case {
+            name: "overhang",
+            occluders: vec![Occluder::Slab { bottom: a, top: b }],
+            radius,
+        };
+        let scene = case.scene();
+        assert_eq!(scene.ao.pipes, PipeDefinition::FirstHit, "the default");
+        let v = ao(&scene, AoMethod::Volumetric, DVec3::ZERO, DVec3::Y, 32);
+        let traced = ao(&scene, AoMethod::Raytraced, DVec3::ZERO, DVec3::Y, 32);
+        assert!(
+            (v - traced).abs() <= 0.02,
+            "a={a} R={radius}: {v} vs raytraced {traced}"
+        );
     }
 }

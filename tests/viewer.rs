@@ -247,6 +247,43 @@ fn keys_switch_the_method_and_print_the_camera() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `m` steps the pipe model (certified → adaptive) and `p` the definition (first hit → volume):
+/// the screenshot is the offscreen render with those flags, within the GPU tolerance, and not
+/// the default's (on the floating balls the two differ in most pixels under the balls).
+#[test]
+fn keys_switch_the_pipe_model_and_definition() {
+    if !display_or_skip("viewer pipe keys") {
+        return;
+    }
+    let dir = temp_dir("viewer-pipes");
+    std::fs::write(
+        dir.join("script.txt"),
+        "0.2 key m\n0.3 key p\n0.4 key o\n1.0 screenshot pipes.png\n1.1 quit\n",
+    )
+    .unwrap();
+    let scene = "scenes/floating.toml";
+    let script = dir.join("script.txt");
+    view_ok(&[
+        "view",
+        scene,
+        "--size",
+        "96x72",
+        "--script",
+        script.to_str().unwrap(),
+    ]);
+    let shot = pixels(&dir.join("pipes.png"));
+    let keyed = offscreen_render(
+        scene,
+        "96x72",
+        &["--ao-only", "--pipe-model", "adaptive", "--pipes", "volume"],
+        &dir.join("keyed.png"),
+    );
+    assert_within_gpu_tolerance(&shot, &keyed);
+    let default = offscreen_render(scene, "96x72", &["--ao-only"], &dir.join("default.png"));
+    assert!(off(&shot, &default) > 50, "the keys changed the estimator");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Compare mode: Tab splits the window (left: the scene's method, right: its reference) and E
 /// shows the heat map of the left half's AO error against the reference. The screenshot is the
 /// CPU twin's composite (`present::present`) of the same two frames rendered by the library's

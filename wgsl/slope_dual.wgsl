@@ -10,3 +10,10 @@ fn value_and_slope(p: vec3<f32>, axis: vec3<f32>) -> vec2<f32> {
 fn difference_step(p: vec3<f32>) -> f32 {
     return max(params.ao.y, params.ao_extra.x * length(p));
 }
+
+// f and df/dz at a node of the certified subdivision (subdivide.wgsl): the dual numbers give
+// the slope with the value, so every node takes both, and lanes that differ in depth run one
+// evaluation.
+fn node_value(p: vec3<f32>, axis: vec3<f32>, leaf: bool) -> vec2<f32> {
+    return map_implicit_dual(p, axis);
+}

@@ -10,3 +10,11 @@ fn value_and_slope(p: vec3<f32>, axis: vec3<f32>) -> vec2<f32> {
     let delta = difference_step(p);
     return vec2<f32>(fp, (map_implicit(p + axis * delta) - fp) / delta);
 }
+
+// f at a node of the certified subdivision, and df/dz where it is a leaf (subdivide.wgsl).
+fn node_value(p: vec3<f32>, axis: vec3<f32>, leaf: bool) -> vec2<f32> {
+    if leaf {
+        return value_and_slope(p, axis);
+    }
+    return vec2<f32>(map_implicit(p), 0.0);
+}

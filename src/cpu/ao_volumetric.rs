@@ -118,6 +118,7 @@ pub fn ao_volumetric_bent(
         value: f,
         value_and_slope: &value_and_slope,
         parallel_eps: pipes.parallel_eps,
+        slope_with_value: pipes.derivative == Derivative::Analytic && pipes.analytic.is_some(),
     };
     let mut free = 0.0f32;
     let mut chords = 0.0f32;

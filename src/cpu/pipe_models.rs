@@ -20,6 +20,9 @@ pub struct PipeField<'a> {
     pub value_and_slope: &'a dyn Fn(Vec3, Vec3) -> (f32, f32),
     /// Below this |∂f/∂z| a piece counts as parallel to the surface (no division).
     pub parallel_eps: f32,
+    /// Whether the slope comes with the value (dual numbers), so that every node of a
+    /// subdivision takes both, as the GPU's `node_value` does.
+    pub slope_with_value: bool,
 }
 
 /// The model and its budget.
@@ -47,7 +50,8 @@ pub fn pipe_free(
         }
         PipeModel::Taylor => pipe_taylor(field, q, a, h, chord),
         PipeModel::Segments => pipe_segments(field, q, a, h, choice.steps, chord),
-        PipeModel::Certified => pipe_certified(field, q, a, h, choice.steps, chord),
+        PipeModel::Certified => subdivide(field, q, a, h, (0, 0), choice.steps, chord),
+        PipeModel::Adaptive => pipe_adaptive(field, q, a, h, choice.steps, chord),
         PipeModel::March => pipe_march(field, q, a, h, choice.steps, chord),
     }
 }
@@ -102,14 +106,25 @@ fn pipe_segments(field: &PipeField, q: Vec3, a: Vec3, h: f32, k: u32, chord: &mu
     }
 }
 
-/// Certified subdivision, in walk order: the segment of node (depth d, index i) is
+/// Certified subdivision (the `certified` model from the root node, `adaptive` from the first
+/// half), in walk order: the segment of node (depth d, index i) is
 /// `[-h + 2h i / 2^d, -h + 2h (i + 1) / 2^d]`. A node whose centre is at least half its length
 /// from every surface (|f| ≥ L/2, f 1-Lipschitz) is wholly free or wholly solid; any other node
-/// is halved, down to depth `depth`, where a Taylor step at the centre decides. An open chord
-/// costs one evaluation; a chord crossed by the surface at most 2^(depth+1) − 1.
-/// GPU twin: `wgsl/pipe_certified.wgsl`.
-fn pipe_certified(field: &PipeField, q: Vec3, a: Vec3, h: f32, depth: u32, chord: &mut Chord<f32>) {
-    let (mut d, mut i) = (0u32, 0u32);
+/// is halved, down to depth `depth`, where a Taylor step at the centre decides. From the root an
+/// open chord costs one evaluation; a chord crossed by the surface at most 2^(depth+1) − 1.
+/// GPU twin: `wgsl/subdivide.wgsl`.
+fn subdivide(
+    field: &PipeField,
+    q: Vec3,
+    a: Vec3,
+    h: f32,
+    (mut d, mut i): (u32, u32),
+    depth: u32,
+    chord: &mut Chord<f32>,
+) {
+    // The walk is certified free from -h up to `free_to`: the union of the free balls
+    // [m − f, m + f] met so far that reach back to it.
+    let mut free_to = -h;
     loop {
         let scale = 1.0 / (1u32 << d) as f32;
         let lo = -h + 2.0 * h * (i as f32 * scale);
@@ -118,11 +133,14 @@ fn pipe_certified(field: &PipeField, q: Vec3, a: Vec3, h: f32, depth: u32, chord
         let half = 0.5 * (hi - lo);
         let p = q + a * m;
         let leaf = d == depth;
-        let (f, g) = if leaf {
+        let (f, g) = if leaf || field.slope_with_value {
             (field.value_and_slope)(p, a)
         } else {
             ((field.value)(p), 0.0)
         };
+        if f > 0.0 && m - f <= free_to {
+            free_to = free_to.max(m + f);
+        }
         if f.abs() >= half {
             if f >= 0.0 {
                 chord.piece(hi, lo, hi);
@@ -130,8 +148,8 @@ fn pipe_certified(field: &PipeField, q: Vec3, a: Vec3, h: f32, depth: u32, chord
                 chord.piece(hi, hi, hi);
             }
         } else if leaf {
-            let (l, u) = linear_piece(f, g, m, lo, hi, field.parallel_eps);
-            chord.piece(hi, l, u);
+            let free = linear_piece(f, g, m, lo, hi, field.parallel_eps);
+            leaf_piece(chord, lo, hi, free, free_to.min(hi));
         } else {
             d += 1;
             i *= 2;
@@ -148,6 +166,42 @@ fn pipe_certified(field: &PipeField, q: Vec3, a: Vec3, h: f32, depth: u32, chord
         }
     }
 }
+
+/// A leaf `[lo, hi]` whose linear model leaves `(l, u)` free, where the walk is certified free
+/// up to `reach` (a ball met earlier, as the one beside a thin occluder's near face, which the
+/// leaf's centre beyond its far face cannot see): free on the union of the two.
+/// GPU twin: `leaf_piece` in `wgsl/subdivide.wgsl`.
+fn leaf_piece(chord: &mut Chord<f32>, lo: f32, hi: f32, (l, u): (f32, f32), reach: f32) {
+    if reach <= lo {
+        chord.piece(hi, l, u);
+    } else if u <= l || l <= reach {
+        chord.piece(hi, lo, if u <= l { reach } else { u.max(reach) });
+    } else {
+        chord.piece(l, lo, reach);
+        chord.piece(hi, l, u);
+    }
+}
+
+/// The paper's Taylor step where it is consistent, certified subdivision where it is not: the
+/// centre's (f, ∂f/∂z) decide the chord when it is certified (|f| ≥ h) or when the centre is
+/// free, the slope at least `ADAPTIVE_MIN_SLOPE` and z* = −f/g inside the chord; otherwise (the
+/// centre in a solid, a flat slope, a crossing predicted beyond the chord though a surface is
+/// near) both halves are subdivided down to depth `depth` as [`subdivide`] does.
+/// GPU twin: `wgsl/pipe_adaptive.wgsl`.
+fn pipe_adaptive(field: &PipeField, q: Vec3, a: Vec3, h: f32, depth: u32, chord: &mut Chord<f32>) {
+    let (f, g) = (field.value_and_slope)(q, a);
+    if f.abs() >= h {
+        chord.piece(h, if f >= 0.0 { -h } else { h }, h);
+    } else if f >= 0.0 && g.abs() >= ADAPTIVE_MIN_SLOPE && f <= h * g.abs() {
+        let (lo, hi) = linear_piece(f, g, 0.0, -h, h, field.parallel_eps);
+        chord.piece(h, lo, hi);
+    } else {
+        subdivide(field, q, a, h, (1, 0), depth, chord);
+    }
+}
+
+/// The least |∂f/∂z| at which the adaptive model trusts the centre's Taylor step.
+pub const ADAPTIVE_MIN_SLOPE: f32 = 0.5;
 
 /// Sphere tracing from the chord's tangent-plane end with at most `budget` evaluations: each
 /// step is |f| (no surface is nearer) but at least 2h / (budget − 1), so that the budget always
@@ -202,6 +256,7 @@ mod tests {
             value: &value,
             value_and_slope: &value_and_slope,
             parallel_eps: 1e-3,
+            slope_with_value: false,
         };
         for (model, steps) in [
             (PipeModel::Segments, 8),

@@ -592,7 +592,15 @@ impl GpuRenderer {
         self.context.check_lost()?;
         let origin = scene.camera.position;
         let mut local = scene.camera_relative();
+        // The shader is generated for the knobs it bakes in: the points' params, not the scene's.
         local.ao.method = params.method;
+        local.ao.axis = params.axis;
+        local.ao.derivative = params.derivative;
+        local.ao.newton_steps = params.newton_steps;
+        local.ao.pipes = params.pipes;
+        local.ao.pipe_model = params.pipe_model;
+        local.ao.pipe_steps =
+            (params.pipe_model != crate::ao::PipeModel::Taylor).then_some(params.pipe_steps);
         let (pipeline, values) = self.pipeline(scene_name, &local, Stage::AoPoints).await?;
         let device = &self.context.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);

@@ -127,6 +127,9 @@ struct CaseToml {
     size: Option<[u32; 2]>,
     rays: Option<u32>,
     chords: Option<u32>,
+    pipes: Option<String>,
+    pipe_model: Option<String>,
+    pipe_steps: Option<u32>,
     ao_only: Option<bool>,
     backends: Option<Vec<String>>,
     tolerance: Option<Tolerances>,
@@ -247,6 +250,17 @@ impl Suite {
                 }
                 scene.ao.chords = k;
             }
+            if let Some(p) = &c.pipes {
+                scene.ao.pipes = p.parse().map_err(|m| bad(format!("pipes: {m}")))?;
+            }
+            if let Some(m) = &c.pipe_model {
+                scene.ao.pipe_model = m.parse().map_err(|m| bad(format!("pipe_model: {m}")))?;
+                scene.ao.pipe_steps = None;
+            }
+            if let Some(k) = c.pipe_steps {
+                scene.ao.pipe_steps = Some(k);
+            }
+            scene.ao.check_pipe_steps().map_err(bad)?;
             let backends = c
                 .backends
                 .clone()

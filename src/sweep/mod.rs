@@ -2,259 +2,27 @@
 //! radius, scored against its ground truth, timed, and summarised as a CSV table, a Markdown
 //! report, a Pareto plot and a contact sheet.
 //!
-//! Volumetric variants (and the baselines that estimate the same free volume) are scored
-//! against `exact` (Eq. 6); the containment test against `raytraced` with the same membership
-//! (Eq. 2). References are cached on disk under a hash of the scene and reference settings.
+//! Every variant is scored twice: against its own definition (`exact` with the variant's
+//! `pipes` for the volumetric estimator and the baselines that estimate the same volume,
+//! `raytraced` with the same membership for the containment test, Eq. 2), and against the
+//! physical target, ray-traced obscurance with the cubic membership. References are cached on
+//! disk under a hash of the scene and reference settings.
 
+pub mod families;
 pub mod metrics;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::ao::{AoMethod, Axis, Derivative, Membership, Normalization, SampleSetKind};
 use crate::frame::Frame;
 use crate::report::{self, grid, plot};
 use crate::scene::{AoSettings, Length, SampleCount, Scene};
 
+pub use families::{
+    Family, families, method_names, physical_reference_settings, reference_settings,
+};
 pub use metrics::{AoError, abs_errors, ao_error};
-
-/// A family of variants: one method with fixed options, swept over n and R.
-#[derive(Clone, Copy, Debug)]
-pub struct Family {
-    pub method: AoMethod,
-    /// The options that differ from the method's defaults, as `key=value` pairs.
-    pub options: &'static str,
-    configure: fn(&mut AoSettings),
-    /// Whether n means anything to the method (the 5-tap normal march has fixed taps).
-    pub uses_samples: bool,
-}
-
-impl Family {
-    /// `method` or `method (options)`.
-    pub fn label(&self) -> String {
-        if self.options.is_empty() {
-            self.method.name().to_string()
-        } else {
-            format!("{} ({})", self.method.name(), self.options)
-        }
-    }
-}
-
-/// The volumetric estimator's defaults in the sweep: the paper's choices (WIS, view axis, one
-/// Taylor step, central differences, Poisson disk), no interleaving.
-fn volumetric_defaults(s: &mut AoSettings) {
-    s.method = AoMethod::Volumetric;
-    s.relief_occlusion = true;
-    s.normalization = Normalization::Wis;
-    s.axis = Axis::View;
-    s.newton_steps = 0;
-    s.derivative = Derivative::Central;
-    s.sample_set = SampleSetKind::Poisson;
-    s.interleave = false;
-}
-
-fn containment(s: &mut AoSettings, m: Membership) {
-    s.method = AoMethod::Containment;
-    s.membership = m;
-    s.sample_set = SampleSetKind::Poisson;
-    s.interleave = false;
-}
-
-/// Every family the sweep knows, in report order.
-pub const FAMILIES: &[Family] = &[
-    Family {
-        method: AoMethod::Volumetric,
-        options: "",
-        configure: volumetric_defaults,
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Volumetric,
-        options: "normalization=analytic",
-        configure: |s| {
-            volumetric_defaults(s);
-            s.normalization = Normalization::Analytic;
-        },
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Volumetric,
-        options: "axis=normal",
-        configure: |s| {
-            volumetric_defaults(s);
-            s.axis = Axis::Normal;
-        },
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Volumetric,
-        options: "axis=up",
-        configure: |s| {
-            volumetric_defaults(s);
-            s.axis = Axis::Up;
-        },
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Volumetric,
-        options: "relief_occlusion=off",
-        configure: |s| {
-            volumetric_defaults(s);
-            s.relief_occlusion = false;
-        },
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Volumetric,
-        options: "newton=2",
-        configure: |s| {
-            volumetric_defaults(s);
-            s.newton_steps = 2;
-        },
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Volumetric,
-        options: "derivative=forward",
-        configure: |s| {
-            volumetric_defaults(s);
-            s.derivative = Derivative::Forward;
-        },
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Volumetric,
-        options: "derivative=analytic",
-        configure: |s| {
-            volumetric_defaults(s);
-            s.derivative = Derivative::Analytic;
-        },
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Volumetric,
-        options: "sample_set=random",
-        configure: |s| {
-            volumetric_defaults(s);
-            s.sample_set = SampleSetKind::Random;
-        },
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Volumetric,
-        options: "sample_set=spiral",
-        configure: |s| {
-            volumetric_defaults(s);
-            s.sample_set = SampleSetKind::Spiral;
-        },
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Volumetric,
-        options: "interleave=on",
-        configure: |s| {
-            volumetric_defaults(s);
-            s.interleave = true;
-        },
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Containment,
-        options: "membership=step",
-        configure: |s| containment(s, Membership::Step),
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Containment,
-        options: "membership=linear",
-        configure: |s| containment(s, Membership::Linear),
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Containment,
-        options: "membership=sqrt",
-        configure: |s| containment(s, Membership::Sqrt),
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Containment,
-        options: "membership=cubic",
-        configure: |s| containment(s, Membership::Cubic),
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::Containment,
-        options: "membership=exponential",
-        configure: |s| {
-            let tau = match s.membership {
-                Membership::Exponential { tau } => tau,
-                _ => 4.0 / s.radius.get(),
-            };
-            containment(s, Membership::Exponential { tau });
-        },
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::NormalMarch,
-        options: "",
-        configure: |s| {
-            s.method = AoMethod::NormalMarch;
-            s.interleave = false;
-        },
-        uses_samples: false,
-    },
-    Family {
-        method: AoMethod::Crytek,
-        options: "",
-        configure: |s| s.method = AoMethod::Crytek,
-        uses_samples: true,
-    },
-    Family {
-        method: AoMethod::ZBuffer,
-        options: "",
-        configure: |s| {
-            s.method = AoMethod::ZBuffer;
-            s.normalization = Normalization::Wis;
-            s.sample_set = SampleSetKind::Poisson;
-            s.interleave = false;
-        },
-        uses_samples: true,
-    },
-];
-
-/// The methods a sweep can be asked for by name.
-pub fn method_names() -> Vec<&'static str> {
-    let mut names: Vec<&'static str> = FAMILIES.iter().map(|f| f.method.name()).collect();
-    names.dedup();
-    names
-}
-
-/// The reference a variant is scored against: `exact` for estimates of the free volume,
-/// `raytraced` with the variant's membership for the containment test.
-pub fn reference_settings(variant: &AoSettings) -> AoSettings {
-    let mut r = variant.clone();
-    r.interleave = false;
-    r.method = match variant.method {
-        AoMethod::Containment => AoMethod::Raytraced,
-        _ => AoMethod::Exact,
-    };
-    if r.method == AoMethod::Exact {
-        // The exact reference does not depend on μ: one cache entry serves every variant.
-        r.membership = Membership::Cubic;
-    }
-    // Nor on the estimators' knobs.
-    let d = AoSettings::default();
-    r.samples = d.samples;
-    r.normalization = d.normalization;
-    r.axis = d.axis;
-    r.newton_steps = d.newton_steps;
-    r.derivative = d.derivative;
-    r.sample_set = d.sample_set;
-    r.seed = d.seed;
-    r.relief_occlusion = d.relief_occlusion;
-    r
-}
 
 /// Where the sweep renders its variants.
 pub enum Renderer<'a> {
@@ -307,6 +75,8 @@ pub struct Outcome {
     pub samples: u32,
     pub radius: f64,
     pub error: AoError,
+    /// The error against ray-traced obscurance with the cubic membership.
+    pub physical_error: AoError,
     pub ms_per_frame: f64,
     pub sdf_evals_per_pixel: f64,
     pub reference: &'static str,
@@ -407,8 +177,8 @@ pub fn run(
                 let mut s = scene.ao.clone();
                 s.radius = radius;
                 s.samples = n;
-                (family.configure)(&mut s);
-                variants.push((*family, s));
+                family.configure(&mut s);
+                variants.push((family.clone(), s));
             }
         }
     }
@@ -417,18 +187,22 @@ pub fn run(
     let mut references: Vec<(String, Vec<f32>, Vec<f32>)> = Vec::new();
     let mut missing: Vec<(String, Scene)> = Vec::new();
     for (_, s) in &variants {
-        let ref_scene = with_ao(scene, reference_settings(s));
-        let key = reference_key(&ref_scene);
-        if references.iter().any(|r| r.0 == key) || missing.iter().any(|m| m.0 == key) {
-            continue;
-        }
-        let path = options.cache_dir.join(format!("{key}.ref"));
-        match std::fs::read(&path)
-            .ok()
-            .and_then(|b| decode_reference(&b, w, h))
-        {
-            Some((ao, depth)) => references.push((key, ao, depth)),
-            None => missing.push((key, ref_scene)),
+        for ref_scene in [
+            with_ao(scene, reference_settings(s)),
+            with_ao(scene, physical_reference_settings(s)),
+        ] {
+            let key = reference_key(&ref_scene);
+            if references.iter().any(|r| r.0 == key) || missing.iter().any(|m| m.0 == key) {
+                continue;
+            }
+            let path = options.cache_dir.join(format!("{key}.ref"));
+            match std::fs::read(&path)
+                .ok()
+                .and_then(|b| decode_reference(&b, w, h))
+            {
+                Some((ao, depth)) => references.push((key, ao, depth)),
+                None => missing.push((key, ref_scene)),
+            }
         }
     }
     let references_computed = missing.len();
@@ -487,16 +261,21 @@ pub fn run(
             }
         };
         let ref_scene = with_ao(scene, reference_settings(&settings));
-        let key = reference_key(&ref_scene);
-        let Some((_, ref_ao, ref_depth)) = references.iter().find(|r| r.0 == key) else {
-            return Err("internal error: a reference went missing".into());
+        let score = |reference: &Scene| -> Result<(Vec<Option<f32>>, AoError), String> {
+            let key = reference_key(reference);
+            let Some((_, ref_ao, ref_depth)) = references.iter().find(|r| r.0 == key) else {
+                return Err("internal error: a reference went missing".into());
+            };
+            let errors = abs_errors(&frame.ao, &frame.depth, ref_ao, ref_depth);
+            match ao_error(&errors) {
+                Some(error) => Ok((errors, error)),
+                None => Err(format!(
+                    "{scene_name}: no pixel hits a surface, so there is nothing to score"
+                )),
+            }
         };
-        let errors = abs_errors(&frame.ao, &frame.depth, ref_ao, ref_depth);
-        let Some(error) = ao_error(&errors) else {
-            return Err(format!(
-                "{scene_name}: no pixel hits a surface, so there is nothing to score"
-            ));
-        };
+        let (errors, error) = score(&ref_scene)?;
+        let (_, physical_error) = score(&with_ao(scene, physical_reference_settings(&settings)))?;
         let hits = cpu_frame
             .depth
             .iter()
@@ -508,6 +287,7 @@ pub fn run(
             samples: settings.samples.get(),
             radius: settings.radius.get(),
             error,
+            physical_error,
             ms_per_frame: ms,
             sdf_evals_per_pixel: cpu_frame.sdf_evals.unwrap_or(0) as f64 / hits as f64,
             reference: ref_scene.ao.method.name(),
@@ -530,7 +310,7 @@ pub fn run(
 }
 
 /// The columns of `results.csv`, in order.
-pub const CSV_COLUMNS: [&str; 13] = [
+pub const CSV_COLUMNS: [&str; 16] = [
     "method",
     "samples",
     "radius",
@@ -544,6 +324,9 @@ pub const CSV_COLUMNS: [&str; 13] = [
     "sdf_evals_per_pixel",
     "reference",
     "pixels",
+    "raytraced_mae",
+    "raytraced_rmse",
+    "raytraced_p99",
 ];
 
 impl Sweep {
@@ -555,11 +338,11 @@ impl Sweep {
             let samples = if o.family.uses_samples { o.samples } else { 5 };
             let _ = writeln!(
                 s,
-                "{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.4},{:.2},{},{}",
+                "{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.4},{:.2},{},{},{:.6},{:.6},{:.6}",
                 o.family.method.name(),
                 samples,
                 o.radius,
-                o.family.options.replace(',', ";"),
+                o.family.options_text().replace(", ", ";"),
                 o.error.mae,
                 o.error.rmse,
                 o.error.max_error,
@@ -568,7 +351,10 @@ impl Sweep {
                 o.ms_per_frame,
                 o.sdf_evals_per_pixel,
                 o.reference,
-                o.error.pixels
+                o.error.pixels,
+                o.physical_error.mae,
+                o.physical_error.rmse,
+                o.physical_error.p99_error
             );
         }
         s
@@ -579,6 +365,8 @@ impl Sweep {
         let mut s = format!(
             "# Sweep of `{}`\n\n{}x{} pixels, {} variants on {}; time is the median of {} frame(s).\n\
              Errors are in AO units over the pixels the variant and its reference hit on the same surface.\n\
+             Each variant is scored against its own reference (`exact` of its definition, or `raytraced` with its membership)\n\
+             and against the physical target, ray-traced obscurance with the cubic membership (the `raytraced` columns).\n\
              `sdf_evals_per_pixel` counts the AO pass's distance evaluations per shaded pixel (on the CPU mirror).\n\n",
             self.scene_name,
             self.width,
@@ -587,18 +375,18 @@ impl Sweep {
             self.renderer,
             self.frames
         );
-        s.push_str("![Pareto plot](pareto.png)\n\n![Contact sheet](grid.png)\n\n");
-        s.push_str("| method | options | n | R | MAE | RMSE | max | p99 | PSNR dB | ms/frame | SDF evals/px | reference |\n");
-        s.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+        s.push_str("![Pareto plot against each variant's own reference](pareto.png)\n\n![Pareto plot against ray-traced AO](pareto_raytraced.png)\n\n![Contact sheet](grid.png)\n\n");
+        s.push_str("| method | options | n | R | MAE | RMSE | max | p99 | PSNR dB | ms/frame | SDF evals/px | reference | MAE vs raytraced | p99 vs raytraced |\n");
+        s.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|\n");
         for o in &self.outcomes {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {:.4} | {:.4} | {:.3} | {:.3} | {:.1} | {:.2} | {:.1} | {} |",
+                "| {} | {} | {} | {} | {:.4} | {:.4} | {:.3} | {:.3} | {:.1} | {:.2} | {:.1} | {} | {:.4} | {:.3} |",
                 o.family.method.name(),
                 if o.family.options.is_empty() {
-                    "–"
+                    "–".to_string()
                 } else {
-                    o.family.options
+                    o.family.options_text()
                 },
                 if o.family.uses_samples {
                     o.samples.to_string()
@@ -613,7 +401,9 @@ impl Sweep {
                 o.error.psnr,
                 o.ms_per_frame,
                 o.sdf_evals_per_pixel,
-                o.reference
+                o.reference,
+                o.physical_error.mae,
+                o.physical_error.p99_error
             );
         }
         s
@@ -634,17 +424,23 @@ impl Sweep {
         }
     }
 
-    /// MAE against time per frame, one line per family (and radius), points labelled with n.
-    pub fn pareto(&self) -> Result<tiny_skia::Pixmap, String> {
+    /// MAE against time per frame, one line per family (and radius), points labelled with n:
+    /// against each variant's own reference, or (`physical`) against ray-traced AO.
+    pub fn pareto(&self, physical: bool) -> Result<tiny_skia::Pixmap, String> {
         let mut series: Vec<plot::Series> = Vec::new();
         for o in &self.outcomes {
+            let mae = if physical {
+                o.physical_error.mae
+            } else {
+                o.error.mae
+            };
             let name = self.series_label(o);
             let label = if o.family.uses_samples {
                 o.samples.to_string()
             } else {
                 "5 taps".to_string()
             };
-            let point = (o.ms_per_frame, o.error.mae, label);
+            let point = (o.ms_per_frame, mae, label);
             match series.iter_mut().find(|s| s.name == name) {
                 Some(s) => s.points.push(point),
                 None => series.push(plot::Series {
@@ -656,12 +452,23 @@ impl Sweep {
         let height = (480 + 14 * series.len() as u32).max(640);
         plot::draw(
             &plot::Plot {
-                title: format!("{}: error against time", self.scene_name),
+                title: if physical {
+                    format!(
+                        "{}: error against ray-traced AO (cubic) and time",
+                        self.scene_name
+                    )
+                } else {
+                    format!("{}: error against each reference and time", self.scene_name)
+                },
                 x_label: format!(
                     "ms per frame ({}x{}, {})",
                     self.width, self.height, self.renderer
                 ),
-                y_label: "MAE vs reference".into(),
+                y_label: if physical {
+                    "MAE vs raytraced (cubic)".into()
+                } else {
+                    "MAE vs reference".into()
+                },
                 series,
                 y_floor: 1e-5,
             },
@@ -713,7 +520,11 @@ impl Sweep {
         let files: Vec<(&str, Vec<u8>)> = vec![
             ("results.csv", self.csv().into_bytes()),
             ("report.md", self.markdown().into_bytes()),
-            ("pareto.png", report::png_bytes(&self.pareto()?)?),
+            ("pareto.png", report::png_bytes(&self.pareto(false)?)?),
+            (
+                "pareto_raytraced.png",
+                report::png_bytes(&self.pareto(true)?)?,
+            ),
             ("grid.png", report::png_bytes(&self.grid()?)?),
         ];
         let mut written = Vec::new();
@@ -756,21 +567,5 @@ mod tests {
         assert_eq!((ao, depth), (frame.ao.clone(), frame.depth.clone()));
         assert!(decode_reference(&bytes, 1, 2).is_none());
         assert!(decode_reference(&bytes[..bytes.len() - 1], 2, 1).is_none());
-    }
-
-    /// The references ignore the estimators' knobs, so variants share them.
-    #[test]
-    fn variants_share_references() {
-        let base = AoSettings::default();
-        let mut a = base.clone();
-        (FAMILIES[0].configure)(&mut a);
-        let mut b = base.clone();
-        (FAMILIES[1].configure)(&mut b);
-        b.samples = SampleCount::new(3).unwrap();
-        assert_eq!(reference_settings(&a), reference_settings(&b));
-        let mut c = base;
-        containment(&mut c, Membership::Linear);
-        assert_eq!(reference_settings(&c).method, AoMethod::Raytraced);
-        assert_eq!(reference_settings(&c).membership, Membership::Linear);
     }
 }

@@ -1,0 +1,281 @@
+//! The variants a sweep renders: families of one method with fixed options, swept over n and R,
+//! and the references each is scored against.
+
+use crate::ao::{
+    AoMethod, Axis, Derivative, Membership, Normalization, PipeDefinition, PipeModel, SampleSetKind,
+};
+use crate::scene::AoSettings;
+
+/// A family of variants: one method with fixed options, swept over n and R.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Family {
+    pub method: AoMethod,
+    /// The options that differ from the method's defaults, as `key=value` pairs.
+    pub options: Vec<(&'static str, String)>,
+    /// Whether n means anything to the method (the 5-tap normal march has fixed taps).
+    pub uses_samples: bool,
+}
+
+impl Family {
+    fn new(method: AoMethod, options: &[(&'static str, &str)]) -> Self {
+        Self {
+            method,
+            options: options.iter().map(|(k, v)| (*k, v.to_string())).collect(),
+            uses_samples: method != AoMethod::NormalMarch,
+        }
+    }
+
+    /// `key=value` pairs joined by `, `; empty for the method's defaults.
+    pub fn options_text(&self) -> String {
+        self.options
+            .iter()
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// `method` or `method (options)`.
+    pub fn label(&self) -> String {
+        if self.options.is_empty() {
+            self.method.name().to_string()
+        } else {
+            format!("{} ({})", self.method.name(), self.options_text())
+        }
+    }
+
+    /// Sets the family's method and options on `s`, whose radius and n the sweep has set.
+    pub fn configure(&self, s: &mut AoSettings) {
+        let d = AoSettings::default();
+        s.method = self.method;
+        s.interleave = false;
+        s.sample_set = SampleSetKind::Poisson;
+        s.normalization = Normalization::Wis;
+        if self.method == AoMethod::Volumetric {
+            // The renderer's own defaults, without interleaving (a family of its own).
+            s.relief_occlusion = d.relief_occlusion;
+            s.normalization = d.normalization;
+            s.axis = d.axis;
+            s.newton_steps = d.newton_steps;
+            s.derivative = d.derivative;
+            s.sample_set = d.sample_set;
+            s.pipes = d.pipes;
+            s.pipe_model = d.pipe_model;
+            s.pipe_steps = d.pipe_steps;
+        }
+        if self.method == AoMethod::Crytek {
+            // Its definition includes the rotation and the blur.
+            s.interleave = true;
+        }
+        for (key, value) in &self.options {
+            set_option(s, key, value);
+        }
+    }
+}
+
+/// One option of a family. The values are this module's own, so they always parse.
+fn set_option(s: &mut AoSettings, key: &str, value: &str) {
+    let on = value == "on";
+    match key {
+        "pipes" => s.pipes = value.parse().unwrap_or(s.pipes),
+        "model" => {
+            s.pipe_model = value.parse().unwrap_or(s.pipe_model);
+            s.pipe_steps = None;
+        }
+        "steps" => s.pipe_steps = value.parse().ok(),
+        "normalization" => s.normalization = value.parse().unwrap_or(s.normalization),
+        "axis" => s.axis = value.parse().unwrap_or(s.axis),
+        "derivative" => s.derivative = value.parse().unwrap_or(s.derivative),
+        "sample_set" => s.sample_set = value.parse().unwrap_or(s.sample_set),
+        "newton" => s.newton_steps = value.parse().unwrap_or(s.newton_steps),
+        "interleave" => s.interleave = on,
+        "relief_occlusion" => s.relief_occlusion = on,
+        "membership" => {
+            s.membership = match value {
+                "step" => Membership::Step,
+                "linear" => Membership::Linear,
+                "sqrt" => Membership::Sqrt,
+                "cubic" => Membership::Cubic,
+                _ => Membership::Exponential {
+                    tau: match s.membership {
+                        Membership::Exponential { tau } => tau,
+                        _ => 4.0 / s.radius.get(),
+                    },
+                },
+            }
+        }
+        _ => {}
+    }
+}
+
+/// The pipe models the sweep compares, with their budgets.
+pub const MODELS: [(PipeModel, Option<u32>); 7] = [
+    (PipeModel::Taylor, None),
+    (PipeModel::Segments, Some(4)),
+    (PipeModel::Certified, Some(1)),
+    (PipeModel::Certified, Some(2)),
+    (PipeModel::Certified, Some(3)),
+    (PipeModel::Adaptive, Some(2)),
+    (PipeModel::March, Some(6)),
+];
+
+/// Every family, in report order: each pipe model for each definition (only `pipes` when
+/// given), the other volumetric knobs on the default model, the containment test with each
+/// membership, and the baselines.
+pub fn families(pipes: Option<PipeDefinition>) -> Vec<Family> {
+    use AoMethod::{Containment, Crytek, NormalMarch, Volumetric, ZBuffer};
+    let definitions: Vec<PipeDefinition> = match pipes {
+        Some(p) => vec![p],
+        None => PipeDefinition::ALL.to_vec(),
+    };
+    let mut out = Vec::new();
+    for &definition in &definitions {
+        for (model, steps) in MODELS {
+            let mut options = vec![("pipes", definition.name()), ("model", model.name())];
+            let steps = steps.map(|k| k.to_string());
+            if let Some(k) = &steps {
+                options.push(("steps", k));
+            }
+            out.push(Family::new(Volumetric, &options));
+        }
+    }
+    let default = pipes.unwrap_or(AoSettings::default().pipes).name();
+    for knob in [
+        [("normalization", Normalization::Analytic.name())],
+        [("axis", Axis::View.name())],
+        [("axis", Axis::Up.name())],
+        [("relief_occlusion", "off")],
+        [("derivative", Derivative::Central.name())],
+        [("derivative", Derivative::Forward.name())],
+        [("sample_set", SampleSetKind::Random.name())],
+        [("sample_set", SampleSetKind::Spiral.name())],
+        [("interleave", "on")],
+    ] {
+        let mut options = vec![("pipes", default)];
+        options.extend(knob);
+        out.push(Family::new(Volumetric, &options));
+    }
+    out.push(Family::new(
+        Volumetric,
+        &[("pipes", default), ("model", "taylor"), ("newton", "2")],
+    ));
+    for m in Membership::NAMES {
+        out.push(Family::new(Containment, &[("membership", m)]));
+    }
+    out.push(Family::new(NormalMarch, &[]));
+    out.push(Family::new(Crytek, &[]));
+    out.push(Family::new(ZBuffer, &[]));
+    out
+}
+
+/// The methods a sweep can be asked for by name.
+pub fn method_names() -> Vec<&'static str> {
+    let mut names: Vec<&'static str> = families(None).iter().map(|f| f.method.name()).collect();
+    names.dedup();
+    names
+}
+
+/// The reference a variant is scored against, its own definition: `exact` with the variant's
+/// `pipes` for estimates of the tangent sphere's volume, `raytraced` with the variant's
+/// membership for the containment test.
+pub fn reference_settings(variant: &AoSettings) -> AoSettings {
+    let mut r = neutral(variant);
+    r.method = match variant.method {
+        AoMethod::Containment => AoMethod::Raytraced,
+        _ => AoMethod::Exact,
+    };
+    if r.method == AoMethod::Exact {
+        // The exact reference does not depend on μ: one cache entry serves every variant.
+        r.membership = Membership::Cubic;
+    } else {
+        r.pipes = AoSettings::default().pipes;
+    }
+    r
+}
+
+/// The physical target every variant is also scored against: ray-traced obscurance with the
+/// cubic membership, which VAO derives from (docs/thin-occluders.md).
+pub fn physical_reference_settings(variant: &AoSettings) -> AoSettings {
+    let mut r = neutral(variant);
+    r.method = AoMethod::Raytraced;
+    r.membership = Membership::Cubic;
+    r.pipes = AoSettings::default().pipes;
+    r
+}
+
+/// The variant's settings with the estimators' knobs at their defaults, which no reference
+/// reads, so that variants share references.
+fn neutral(variant: &AoSettings) -> AoSettings {
+    let d = AoSettings::default();
+    let mut r = variant.clone();
+    r.interleave = false;
+    r.samples = d.samples;
+    r.normalization = d.normalization;
+    r.axis = d.axis;
+    r.newton_steps = d.newton_steps;
+    r.derivative = d.derivative;
+    r.sample_set = d.sample_set;
+    r.seed = d.seed;
+    r.relief_occlusion = d.relief_occlusion;
+    r.pipe_model = d.pipe_model;
+    r.pipe_steps = d.pipe_steps;
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The references ignore the estimators' knobs, so variants share them; the exact one
+    /// follows the definition, the physical one nothing but the radius.
+    #[test]
+    fn variants_share_references() {
+        let all = families(None);
+        let configured = |f: &Family, n: u32| {
+            let mut s = AoSettings {
+                samples: crate::scene::SampleCount::new(n).expect("in range"),
+                ..Default::default()
+            };
+            f.configure(&mut s);
+            s
+        };
+        let volumetric: Vec<AoSettings> = all
+            .iter()
+            .filter(|f| f.method == AoMethod::Volumetric)
+            .map(|f| configured(f, 3))
+            .collect();
+        for a in &volumetric {
+            for b in &volumetric {
+                assert_eq!(
+                    reference_settings(a) == reference_settings(b),
+                    a.pipes == b.pipes
+                );
+                assert_eq!(
+                    physical_reference_settings(a),
+                    physical_reference_settings(b)
+                );
+            }
+        }
+        let c = configured(&all[all.len() - 5], 8);
+        assert_eq!(c.method, AoMethod::Containment);
+        assert_eq!(reference_settings(&c).method, AoMethod::Raytraced);
+        assert_eq!(reference_settings(&c).membership, c.membership);
+        assert_eq!(
+            physical_reference_settings(&c),
+            physical_reference_settings(&volumetric[0])
+        );
+    }
+
+    /// `--pipes` keeps only the families of that definition.
+    #[test]
+    fn a_definition_narrows_the_families() {
+        for p in PipeDefinition::ALL {
+            for f in families(Some(p)) {
+                let mut s = AoSettings::default();
+                f.configure(&mut s);
+                if f.method == AoMethod::Volumetric {
+                    assert_eq!(s.pipes, p, "{}", f.label());
+                }
+            }
+        }
+    }
+}
