@@ -274,21 +274,24 @@ fn dense_volumetric(scene: &Scene) -> f64 {
 #[test]
 #[ignore = "a report, not a check"]
 fn designs_table() {
-    let designs: Vec<(PipeModel, Option<u32>)> = vec![
-        (PipeModel::Taylor, None),
-        (PipeModel::Segments, Some(4)),
-        (PipeModel::Certified, Some(1)),
-        (PipeModel::Certified, Some(2)),
-        (PipeModel::Certified, Some(3)),
-        (PipeModel::Adaptive, Some(1)),
-        (PipeModel::Adaptive, Some(2)),
-        (PipeModel::Adaptive, Some(3)),
-        (PipeModel::March, Some(6)),
-        (PipeModel::March, Some(8)),
-    ];
+    let designs = sdf_vao::sweep::families::MODELS;
     for definition in PipeDefinition::ALL {
-        println!("\n{definition:?}: V − known (V − raytraced)");
-        for case in cases() {
+        println!("\n{definition:?} at n = 32: V − known (V − raytraced); known, raytraced\n");
+        let names: Vec<String> = designs
+            .iter()
+            .map(|(m, k)| {
+                format!(
+                    "{}{}",
+                    m.name(),
+                    k.map_or(String::new(), |k| format!(" {k}"))
+                )
+            })
+            .collect();
+        println!("| case | known | raytraced | {} |", names.join(" | "));
+        println!("| --- | --- | --- |{}", " --- |".repeat(names.len()));
+        let mut sums = vec![(0.0, 0.0); designs.len()];
+        let all = cases();
+        for case in &all {
             let (volume, first_hit) = case.known();
             let want = if definition == PipeDefinition::Volume {
                 volume
@@ -298,21 +301,23 @@ fn designs_table() {
             let mut scene = case.scene();
             scene.ao.pipes = definition;
             let traced = ao(&scene, AoMethod::Raytraced, DVec3::ZERO, DVec3::Y, 8);
-            let mut row = format!("{:<30} {want:.3} {traced:.3} |", case.name);
-            for &(model, steps) in &designs {
+            let mut row = format!("| {} | {want:.3} | {traced:.3} |", case.name);
+            for (k, &(model, steps)) in designs.iter().enumerate() {
                 scene.ao.pipe_model = model;
                 scene.ao.pipe_steps = steps;
                 let v = ao(&scene, AoMethod::Volumetric, DVec3::ZERO, DVec3::Y, 32);
-                let dense = dense_volumetric(&scene);
-                row.push_str(&format!(
-                    " {:+.3} {:+.3} ({:+.3})",
-                    dense - want,
-                    v - want,
-                    v - traced
-                ));
+                sums[k].0 += (v - want).abs();
+                sums[k].1 += (v - traced).abs();
+                row.push_str(&format!(" {:+.3} ({:+.3}) |", v - want, v - traced));
             }
             println!("{row}");
         }
+        let n = all.len() as f64;
+        let means: Vec<String> = sums
+            .iter()
+            .map(|(a, b)| format!("{:.3} ({:.3})", a / n, b / n))
+            .collect();
+        println!("| mean \\|error\\| | | | {} |", means.join(" | "));
     }
 }
 
