@@ -8,7 +8,7 @@ use common::columns::{self, Occluder};
 use common::*;
 use glam::DVec3;
 use sdf_vao::Scene;
-use sdf_vao::ao::{AoMethod, PipeDefinition, PipeModel};
+use sdf_vao::ao::{AoMethod, PipeDefinition};
 
 /// One analytic case: occluders over the floor y = 0, shaded at the origin with N = +y.
 struct Case {
