@@ -23,6 +23,10 @@ pub struct ProbeReport {
     pub exact: f64,
     /// Quilez's 5-tap normal march (a baseline).
     pub normal_march: f64,
+    /// The definition `volumetric*` and `exact` follow, and the pipe model and its budget.
+    pub pipes: crate::ao::PipeDefinition,
+    pub pipe_model: crate::ao::PipeModel,
+    pub pipe_steps: u32,
 }
 
 /// Evaluates every method at `point` with unit `normal`, using the scene's `[ao]` settings
@@ -67,6 +71,9 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         raytraced,
         exact,
         normal_march: run(NormalMarch, Normalization::Wis, Axis::Normal),
+        pipes: scene.ao.pipes,
+        pipe_model: scene.ao.pipe_model,
+        pipe_steps: scene.ao.pipe_steps(),
     }
 }
 
@@ -76,6 +83,9 @@ impl ProbeReport {
         serde_json::json!({
             "f": self.f,
             "gradient": [self.gradient.x, self.gradient.y, self.gradient.z],
+            "pipes": self.pipes.name(),
+            "pipe_model": self.pipe_model.name(),
+            "pipe_steps": self.pipe_steps,
             "ao": {
                 "volumetric": self.volumetric,
                 "volumetric_analytic": self.volumetric_analytic,

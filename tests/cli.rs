@@ -196,6 +196,8 @@ fn probe_json_on_the_lens_case() {
         let x = v["ao"][key].as_f64().unwrap_or_else(|| panic!("ao.{key}"));
         assert!((0.0..=1.0).contains(&x), "{key}: {x}");
     }
+    assert_eq!(v["pipes"], "volume");
+    assert_eq!(v["pipe_model"], "certified");
     // Eq. 6 (`--pipes volume`): the notes' value 0.4365, to the exact reference's 0.002.
     assert!((v["ao"]["exact"].as_f64().unwrap() - 0.4365).abs() <= 0.002);
 }
