@@ -328,6 +328,11 @@ named_option!(
 /// at such a grazing angle is where the one-crossing model is least to be trusted anyway.
 pub const NEWTON_MIN_SLOPE: f32 = 0.1;
 
+/// The least |∂f/∂z| at which the adaptive pipe model trusts the centre's Taylor step: below
+/// it a crossing predicted inside the chord rests on a surface met at more than 60° from the
+/// pipe, where the linear model's extrapolation is the least to be trusted.
+pub const ADAPTIVE_MIN_SLOPE: f32 = 0.5;
+
 /// Largest number of Newton steps refining z*.
 pub const MAX_NEWTON_STEPS: u32 = 8;
 

@@ -851,7 +851,7 @@ fn ao_estimate(scene: &Scene) -> String {
                 let _ = writeln!(
                     constants,
                     "const ADAPTIVE_MIN_SLOPE: f32 = {};",
-                    lit(crate::cpu::pipe_models::ADAPTIVE_MIN_SLOPE)
+                    lit(crate::ao::ADAPTIVE_MIN_SLOPE)
                 );
             }
             match ao.axis {

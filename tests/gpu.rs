@@ -121,6 +121,21 @@ fn gpu_matches_cpu_mirror_on_every_scene() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+/// The GPU frame of `scene` on every backend agrees with the CPU mirror to the tolerance of
+/// `gpu_matches_cpu_mirror_on_every_scene`.
+fn assert_mirrors(renderers: &mut [(&str, GpuRenderer)], name: &str, scene: &Scene, what: &str) {
+    let cpu = sdf_vao::cpu::render(scene, &|_| {});
+    for (backend, r) in renderers.iter_mut() {
+        let gpu = pollster::block_on(r.render(name, scene)).expect("renders");
+        let a = agreement(&gpu, &cpu);
+        assert!(
+            a.ao_off as f64 <= 0.005 * a.same_surface as f64
+                && a.silhouette as f64 <= 0.01 * cpu.ao.len() as f64,
+            "{backend} {name} {what}: {a:?}"
+        );
+    }
+}
+
 /// The volumetric knobs (Newton steps, forward differences, the dual-number derivative, other
 /// sample sets) agree with the CPU mirror to the same tolerance as the defaults.
 #[test]
@@ -152,16 +167,12 @@ fn volumetric_knobs_match_cpu_mirror() {
             scene.ao.newton_steps = k;
             scene.ao.derivative = derivative;
             scene.ao.sample_set = set;
-            let cpu = sdf_vao::cpu::render(&scene, &|_| {});
-            for (backend, r) in renderers.iter_mut() {
-                let gpu = pollster::block_on(r.render(name, &scene)).expect("renders");
-                let a = agreement(&gpu, &cpu);
-                assert!(
-                    a.ao_off as f64 <= 0.005 * a.same_surface as f64
-                        && a.silhouette as f64 <= 0.01 * cpu.ao.len() as f64,
-                    "{backend} {name} k={k} {derivative:?} {set:?}: {a:?}"
-                );
-            }
+            assert_mirrors(
+                &mut renderers,
+                name,
+                &scene,
+                &format!("k={k} {derivative:?} {set:?}"),
+            );
         }
     }
 }
@@ -221,17 +232,12 @@ fn pipe_models_match_cpu_mirror() {
             scene.ao.pipe_steps = steps;
             scene.ao.pipes = definition;
             scene.ao.derivative = derivative;
-            let cpu = sdf_vao::cpu::render(&scene, &|_| {});
-            for (backend, r) in renderers.iter_mut() {
-                let gpu = pollster::block_on(r.render(name, &scene)).expect("renders");
-                let a = agreement(&gpu, &cpu);
-                eprintln!("{backend:6} {name:16} {model:?} {steps:?} {definition:?} {a:?}");
-                assert!(
-                    a.ao_off as f64 <= 0.005 * a.same_surface as f64
-                        && a.silhouette as f64 <= 0.01 * cpu.ao.len() as f64,
-                    "{backend} {name} {model:?} {steps:?} {definition:?}: {a:?}"
-                );
-            }
+            assert_mirrors(
+                &mut renderers,
+                name,
+                &scene,
+                &format!("{model:?} {steps:?} {definition:?}"),
+            );
         }
     }
 }

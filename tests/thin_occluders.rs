@@ -136,6 +136,16 @@ impl Case {
     }
 }
 
+/// The floor under an unbounded slab solid for y in [a, b], with AO radius R.
+fn slab_scene(a: f64, b: f64, radius: f64) -> Scene {
+    Case {
+        name: "slab",
+        occluders: vec![Occluder::Slab { bottom: a, top: b }],
+        radius,
+    }
+    .scene()
+}
+
 /// The column integral against the closed forms it must reproduce: the lens (notes), the caps
 /// of a slab, the cubic obscurance under it, and a floating ball's hidden columns. The
 /// integral's error with 1000² columns is below 2e-4 on all of them (measured: at most 6e-5).
@@ -225,12 +235,7 @@ fn first_hit_equals_raytraced_obscurance_under_a_slab() {
         (1.1, 1.2, 2.0),
         (0.6, 0.9, 1.0),
     ] {
-        let case = Case {
-            name: "slab",
-            occluders: vec![Occluder::Slab { bottom: a, top: b }],
-            radius,
-        };
-        let mut scene = case.scene();
+        let mut scene = slab_scene(a, b, radius);
         scene.ao.pipes = PipeDefinition::FirstHit;
         let want = columns::slab_first_hit(radius, a);
         let traced = ao(&scene, AoMethod::Raytraced, DVec3::ZERO, DVec3::Y, 8);
@@ -396,12 +401,7 @@ fn first_hit_pipes_match_raytraced_under_overhangs() {
         (1.1, 1.2, 2.0),
         (0.55, 0.58, 1.0),
     ] {
-        let case = Case {
-            name: "overhang",
-            occluders: vec![Occluder::Slab { bottom: a, top: b }],
-            radius,
-        };
-        let scene = case.scene();
+        let scene = slab_scene(a, b, radius);
         assert_eq!(scene.ao.pipes, PipeDefinition::FirstHit, "the default");
         let v = ao(&scene, AoMethod::Volumetric, DVec3::ZERO, DVec3::Y, 32);
         let traced = ao(&scene, AoMethod::Raytraced, DVec3::ZERO, DVec3::Y, 32);

@@ -1,6 +1,6 @@
 // The paper's Taylor step where it is consistent or certified, certified subdivision of both
 // halves (subdivide.wgsl) where it is not: the centre free, |df/dz| at least ADAPTIVE_MIN_SLOPE
-// (a constant codegen emits from the CPU twin's) and z* = -f/g inside the chord.
+// (a constant codegen emits from `ao::ADAPTIVE_MIN_SLOPE`) and z* = -f/g inside the chord.
 // CPU twin: `pipe_models::pipe_adaptive`.
 
 fn pipe_free(q: vec3<f32>, a: vec3<f32>, h: f32, c: ptr<function, Chord>) {

@@ -8,7 +8,7 @@
 
 use glam::Vec3;
 
-use crate::ao::{NEWTON_MIN_SLOPE, PipeModel};
+use crate::ao::{ADAPTIVE_MIN_SLOPE, NEWTON_MIN_SLOPE, PipeModel};
 use crate::cpu::chord::Chord;
 use crate::cpu::pipes::{interval_beyond, linear_piece, pipe_free_interval};
 
@@ -199,9 +199,6 @@ fn pipe_adaptive(field: &PipeField, q: Vec3, a: Vec3, h: f32, depth: u32, chord:
         subdivide(field, q, a, h, (1, 0), depth, chord);
     }
 }
-
-/// The least |∂f/∂z| at which the adaptive model trusts the centre's Taylor step.
-pub const ADAPTIVE_MIN_SLOPE: f32 = 0.5;
 
 /// Sphere tracing from the chord's tangent-plane end with at most `budget` evaluations: each
 /// step is |f| (no surface is nearer) but at least 2h / (budget − 1), so that the budget always
