@@ -226,8 +226,9 @@ pub enum PipeDefinition {
     Volume,
     /// The chord is open from its end on the tangent-plane side along its first free run, up to
     /// its first solid point after it, and hidden beyond: the visible part of the tangent sphere,
-    /// seen along the pipe. Under horizontal occluders it equals ray-traced obscurance with the
-    /// cubic membership. A chord whose end lies in a solid (a concave surface within S) starts
+    /// seen along the pipe. Under a horizontal occluder above the tangent sphere's centre (so
+    /// that every chord starts below it) it equals ray-traced obscurance with the cubic
+    /// membership. A chord whose end lies in a solid (a concave surface within S) starts
     /// its run where it leaves that solid, so a single crossing counts as in Eq. 6.
     FirstHit,
 }
@@ -257,8 +258,8 @@ pub enum PipeModel {
     /// `pipe_steps`, where it is not.
     Adaptive,
     /// Sphere tracing along the chord from its tangent-plane end, `pipe_steps` evaluations at
-    /// most, each crossing found by the secant between the samples around it; a Taylor step from
-    /// the last sample covers what the budget leaves.
+    /// most: steps of |f|, but at least the chord over `pipe_steps − 1`, so that the budget
+    /// reaches the far end; each crossing is the secant's root between the samples around it.
     March,
 }
 

@@ -248,11 +248,12 @@ pub fn gpu_supports_settings(method: AoMethod, chords: u32) -> bool {
 }
 
 /// Whether the pass evaluates the scene on dual numbers: the volumetric AO pass with the
-/// analytic derivative.
+/// analytic derivative, for a pipe model that takes slopes (`march` takes values only).
 fn needs_dual(scene: &Scene, stage: Stage) -> bool {
     matches!(stage, Stage::Ao | Stage::AoPoints)
         && scene.ao.method == AoMethod::Volumetric
         && scene.ao.derivative == Derivative::Analytic
+        && scene.ao.pipe_model != PipeModel::March
 }
 
 /// Where the generated WGSL takes the scene's positions from (`Values`).

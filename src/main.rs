@@ -207,7 +207,7 @@ struct RenderArgs {
     pipes: PipeArgs,
 }
 
-/// The pipe definition and model, for render, probe and sweep.
+/// The pipe definition and model, for render and probe (sweep narrows by `--pipes` alone).
 #[derive(clap::Args, Clone)]
 struct PipeArgs {
     /// Which part of each pipe's chord counts as open: volume (Eq. 6) or first_hit.

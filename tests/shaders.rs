@@ -188,6 +188,9 @@ fn only_the_chosen_knobs_are_generated() {
     });
     assert!(!taylor.contains("fn subdivide") && !taylor.contains("(*c).started"));
     assert!(!taylor.contains("Dual3") && !taylor.contains("NEWTON_STEPS"));
+    // The march takes values only: no dual-number scene even with the default derivative.
+    let march = wgsl(&|a| a.pipe_model = PipeModel::March);
+    assert!(!march.contains("Dual3") && march.contains("const PIPE_MARCH: u32 = 6u;"));
     let newton = wgsl(&|a| {
         a.pipe_model = PipeModel::Taylor;
         a.newton_steps = 3;

@@ -17,7 +17,8 @@ fn chord_piece(c: ptr<function, Chord>, hi: f32, free_lo: f32, free_hi: f32) {
         }
         (*c).run_end = free_hi;
     }
-    if (*c).started && (!nonempty || free_hi < hi) {
+    // The run ends at a solid point, or where the other factors' clip does.
+    if (*c).started && (!nonempty || free_hi < hi || free_hi >= (*c).clip.y) {
         (*c).done = true;
     }
 }

@@ -17,7 +17,7 @@ struct Params {
     ao: vec4<f32>,
     // x: max raymarch steps, y: n samples, z: rays, w: interleave (0 or 1).
     counts: vec4<u32>,
-    // x: normalization (0 wis, 1 analytic), y: axis (0 view, 1 normal),
+    // x: normalization (0 wis, 1 analytic), y: unused (the pipes' axis is baked in by codegen),
     // z: membership (0 step, 1 linear, 2 sqrt, 3 cubic, 4 exponential).
     modes: vec4<u32>,
     // x: tau, y: the membership's cut-off distance.
@@ -25,7 +25,8 @@ struct Params {
     // x: the floor of the derivative step per unit of distance from the camera,
     // y: the slope below which Newton refinement stops, z: chords a side of the exact reference.
     ao_extra: vec4<f32>,
-    // x: Newton steps refining z*, y: derivative (0 central, 1 forward).
+    // Unused: Newton steps and the derivative are baked in by codegen (a constant, the slope
+    // file), so that code for a knob that is off is not generated.
     knobs: vec4<u32>,
     sky: vec4<f32>,
     // xyz: unit vector towards the sun; w: 1 if there is a sun.

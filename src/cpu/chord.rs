@@ -65,7 +65,8 @@ impl<S: Real> Chord<S> {
                     }
                     self.run_end = free_hi;
                 }
-                if self.started && (!nonempty || free_hi < hi) {
+                // The run ends at a solid point, or where the other factors' clip does.
+                if self.started && (!nonempty || free_hi < hi || free_hi >= self.clip.1) {
                     self.done = true;
                 }
             }

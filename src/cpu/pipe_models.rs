@@ -1,6 +1,6 @@
 //! How the volumetric estimator finds the free part of one pipe's chord: the CPU twins of
-//! `wgsl/pipe_taylor.wgsl`, `pipe_newton.wgsl`, `pipe_segments.wgsl`, `pipe_certified.wgsl` and
-//! `pipe_march.wgsl` ([`PipeModel`]).
+//! `wgsl/pipe_taylor.wgsl`, `pipe_newton.wgsl`, `pipe_segments.wgsl`, `pipe_certified.wgsl`,
+//! `pipe_adaptive.wgsl`, `subdivide.wgsl` and `pipe_march.wgsl` ([`PipeModel`]).
 //!
 //! Every model walks the chord `t ∈ [-h, h]` through q along the unit axis a, from the end on
 //! the tangent-plane side (the caller orients a so), and hands each resolved piece to a
@@ -44,6 +44,13 @@ pub fn pipe_free(
     h: f32,
     chord: &mut Chord<f32>,
 ) {
+    let (lo, hi, _) = choice.model.steps_range();
+    debug_assert!(
+        (lo..=hi).contains(&choice.steps),
+        "{:?} with {} steps (AoSettings::pipe_steps keeps them in range)",
+        choice.model,
+        choice.steps
+    );
     match choice.model {
         PipeModel::Taylor if choice.newton_steps > 0 => {
             pipe_newton(field, q, a, h, choice.newton_steps, chord)
@@ -111,7 +118,8 @@ fn pipe_segments(field: &PipeField, q: Vec3, a: Vec3, h: f32, k: u32, chord: &mu
 /// `[-h + 2h i / 2^d, -h + 2h (i + 1) / 2^d]`. A node whose centre is at least half its length
 /// from every surface (|f| ≥ L/2, f 1-Lipschitz) is wholly free or wholly solid; any other node
 /// is halved, down to depth `depth`, where a Taylor step at the centre decides. From the root an
-/// open chord costs one evaluation; a chord crossed by the surface at most 2^(depth+1) − 1.
+/// open chord costs one node; a chord crossed by the surface at most 2^(depth+1) − 1 nodes, each
+/// one evaluation with dual numbers (a leaf's slope by differences adds one or two).
 /// GPU twin: `wgsl/subdivide.wgsl`.
 fn subdivide(
     field: &PipeField,

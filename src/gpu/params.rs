@@ -3,7 +3,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::ao::{AoParams, Axis, Membership, Normalization};
+use crate::ao::{AoParams, Membership, Normalization};
 use crate::cpu::StepPolicy;
 use crate::samples::fibonacci_disk;
 use crate::scene::Scene;
@@ -99,11 +99,8 @@ impl GpuParams {
                     Normalization::Wis => 0,
                     Normalization::Analytic => 1,
                 },
-                match ao.axis {
-                    Axis::View => 0,
-                    Axis::Normal => 1,
-                    Axis::Up => 2,
-                },
+                // The axis is baked into the shader by codegen.
+                0,
                 membership_id,
                 0,
             ],
@@ -119,16 +116,8 @@ impl GpuParams {
                 ao.chords as f32,
                 0.0,
             ],
-            knobs: [
-                ao.newton_steps,
-                match ao.derivative {
-                    crate::ao::Derivative::Central => 0,
-                    crate::ao::Derivative::Forward => 1,
-                    crate::ao::Derivative::Analytic => 2,
-                },
-                0,
-                0,
-            ],
+            // Newton steps and the derivative are baked into the shader by codegen.
+            knobs: [0; 4],
             sky: [sky[0], sky[1], sky[2], 0.0],
             sun_direction,
             sun_color,

@@ -254,8 +254,12 @@ impl Suite {
                 scene.ao.pipes = p.parse().map_err(|m| bad(format!("pipes: {m}")))?;
             }
             if let Some(m) = &c.pipe_model {
-                scene.ao.pipe_model = m.parse().map_err(|m| bad(format!("pipe_model: {m}")))?;
-                scene.ao.pipe_steps = None;
+                let model = m.parse().map_err(|m| bad(format!("pipe_model: {m}")))?;
+                if model != scene.ao.pipe_model {
+                    // The scene's budget was the other model's.
+                    scene.ao.pipe_steps = None;
+                }
+                scene.ao.pipe_model = model;
             }
             if let Some(k) = c.pipe_steps {
                 scene.ao.pipe_steps = Some(k);

@@ -121,10 +121,12 @@ pub struct AoSettings {
 }
 
 impl AoSettings {
-    /// `pipe_steps` for the chosen model: the value given, or the model's default.
+    /// `pipe_steps` for the chosen model: the value given, or the model's default, within the
+    /// model's range (the parser and the flags refuse others with `check_pipe_steps`; this
+    /// keeps a value set in code from reaching a renderer out of range).
     pub fn pipe_steps(&self) -> u32 {
-        let (_, _, default) = self.pipe_model.steps_range();
-        self.pipe_steps.unwrap_or(default)
+        let (lo, hi, default) = self.pipe_model.steps_range();
+        self.pipe_steps.unwrap_or(default).clamp(lo, hi)
     }
 
     /// Why `pipe_steps` does not suit the chosen model, if it does not.
