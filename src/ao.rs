@@ -200,20 +200,25 @@ pub enum SampleSetKind {
     Random,
     /// A Fibonacci spiral: one point per equal-area ring.
     Spiral,
+    /// Roberts' R2 sequence on the concentric map: every prefix is well spread, so that pipes
+    /// can be added a batch at a time (the target-error mode).
+    Progressive,
 }
 
 impl SampleSetKind {
-    pub const ALL: [SampleSetKind; 3] = [
+    pub const ALL: [SampleSetKind; 4] = [
         SampleSetKind::Poisson,
         SampleSetKind::Random,
         SampleSetKind::Spiral,
+        SampleSetKind::Progressive,
     ];
-    pub const NAMES: [&'static str; 3] = ["poisson", "random", "spiral"];
+    pub const NAMES: [&'static str; 4] = ["poisson", "random", "spiral", "progressive"];
     pub fn name(self) -> &'static str {
         match self {
             SampleSetKind::Poisson => "poisson",
             SampleSetKind::Random => "random",
             SampleSetKind::Spiral => "spiral",
+            SampleSetKind::Progressive => "progressive",
         }
     }
 }
@@ -334,6 +339,9 @@ pub const NEWTON_MIN_SLOPE: f32 = 0.1;
 /// pipe, where the linear model's extrapolation is the least to be trusted.
 pub const ADAPTIVE_MIN_SLOPE: f32 = 0.5;
 
+/// Pipes added at a time in the target-error mode, between its checks of the error estimate.
+pub const TARGET_BATCH: usize = 4;
+
 /// Largest number of Newton steps refining z*.
 pub const MAX_NEWTON_STEPS: u32 = 8;
 
@@ -420,6 +428,11 @@ pub struct AoParams {
     pub pipe_model: PipeModel,
     /// The model's budget: segments, subdivision depth or evaluations (0 for Taylor).
     pub pipe_steps: u32,
+    /// The target-error mode's E: pipes are added a batch at a time from a progressive set,
+    /// at most `samples`, until the estimate's standard error is at most E.
+    pub target_error: Option<f32>,
+    /// Write the share of the pipes the target-error mode took, k / n, instead of V.
+    pub debug_pipes: bool,
 }
 
 /// ∂f/∂z is taken by central differences with a step of this fraction of R: small against the
@@ -440,7 +453,13 @@ pub const FILTER_DEPTH_LIMIT_PER_RADIUS: f64 = 0.5;
 
 impl AoParams {
     pub fn new(s: &crate::scene::AoSettings) -> Self {
-        let samples = SampleSet::of_kind(s.sample_set, s.samples.get() as usize, s.seed);
+        // The target-error mode adds pipes from the start of the set: only a progressive set's
+        // prefixes are well spread.
+        let kind = match (s.target_error, s.method) {
+            (Some(_), AoMethod::Volumetric) => SampleSetKind::Progressive,
+            _ => s.sample_set,
+        };
+        let samples = SampleSet::of_kind(kind, s.samples.get() as usize, s.seed);
         let containment_radii = samples
             .radius_xi
             .iter()
@@ -467,6 +486,8 @@ impl AoParams {
             pipes: s.pipes,
             pipe_model: s.pipe_model,
             pipe_steps: s.pipe_steps(),
+            target_error: s.target_error.map(|e| e as f32),
+            debug_pipes: s.debug_pipes,
         }
     }
 

@@ -174,6 +174,8 @@ const PIPE_SEGMENTS: &str = include_str!("../wgsl/pipe_segments.wgsl");
 const PIPE_CERTIFIED: &str = include_str!("../wgsl/pipe_certified.wgsl");
 const PIPE_ADAPTIVE: &str = include_str!("../wgsl/pipe_adaptive.wgsl");
 const SUBDIVIDE: &str = include_str!("../wgsl/subdivide.wgsl");
+const PIPES_FIXED: &str = include_str!("../wgsl/pipes_fixed.wgsl");
+const PIPES_TARGET: &str = include_str!("../wgsl/pipes_target.wgsl");
 const PIPE_MARCH: &str = include_str!("../wgsl/pipe_march.wgsl");
 const AO_RELIEF: &str = include_str!("../wgsl/ao_relief.wgsl");
 const AO_HEIGHTFIELD: &str = include_str!("../wgsl/ao_heightfield.wgsl");
@@ -343,6 +345,11 @@ fn ao_files(scene: &Scene, dual: bool) -> Vec<&'static str> {
                 PipeModel::Certified => vec![SUBDIVIDE, PIPE_CERTIFIED],
                 PipeModel::Adaptive => vec![SUBDIVIDE, PIPE_ADAPTIVE],
                 PipeModel::March => vec![PIPE_MARCH],
+            });
+            files.push(if ao.target_error.is_some() {
+                PIPES_TARGET
+            } else {
+                PIPES_FIXED
             });
             files.extend([AO_VOLUMETRIC, AO_PASS]);
             files
@@ -837,7 +844,8 @@ fn relief_dispatch(scene: &Scene, top: &[usize]) -> String {
 fn ao_estimate(scene: &Scene) -> String {
     let ao = &scene.ao;
     let mut constants = String::new();
-    let call = match ao.method {
+    let debug_call: String;
+    let call: &str = match ao.method {
         AoMethod::Volumetric => {
             let (name, steps) = match ao.pipe_model {
                 PipeModel::Taylor => ("NEWTON_STEPS", ao.newton_steps),
@@ -848,6 +856,14 @@ fn ao_estimate(scene: &Scene) -> String {
             if ao.pipe_model != PipeModel::Taylor || ao.newton_steps > 0 {
                 let _ = writeln!(constants, "const {name}: u32 = {steps}u;");
             }
+            if let Some(e) = ao.target_error {
+                let _ = writeln!(
+                    constants,
+                    "const TARGET_ERROR: f32 = {};\nconst TARGET_BATCH: u32 = {}u;",
+                    lit(e),
+                    crate::ao::TARGET_BATCH
+                );
+            }
             if ao.pipe_model == PipeModel::Adaptive {
                 let _ = writeln!(
                     constants,
@@ -855,11 +871,19 @@ fn ao_estimate(scene: &Scene) -> String {
                     lit(crate::ao::ADAPTIVE_MIN_SLOPE)
                 );
             }
-            match ao.axis {
-                Axis::View => "return ao_volumetric(x, normal, view, rotation);",
-                Axis::Normal => "return ao_volumetric(x, normal, normal, rotation);",
-                Axis::Up => "return ao_volumetric(x, normal, vec3<f32>(0.0, 1.0, 0.0), rotation);",
-            }
+            let axis = match ao.axis {
+                Axis::View => "view",
+                Axis::Normal => "normal",
+                Axis::Up => "vec3<f32>(0.0, 1.0, 0.0)",
+            };
+            debug_call = if ao.debug_pipes {
+                format!(
+                    "_ = ao_volumetric(x, normal, {axis}, rotation);\n    return vec4<f32>(f32(pipes_taken) / f32(params.counts.y), normal);"
+                )
+            } else {
+                format!("return ao_volumetric(x, normal, {axis}, rotation);")
+            };
+            &debug_call
         }
         AoMethod::Containment => "return vec4<f32>(ao_containment(x, normal, rotation), normal);",
         AoMethod::Raytraced => "return vec4<f32>(ao_raytraced(x, normal), normal);",

@@ -205,6 +205,16 @@ struct RenderArgs {
     frames: u32,
     #[command(flatten)]
     pipes: PipeArgs,
+    /// `n-map`: write a heat map of the pipes the target-error mode took per pixel (magma, 0
+    /// to --samples) instead of the image.
+    #[arg(long, value_enum)]
+    debug: Option<DebugArg>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum DebugArg {
+    /// The pipes each pixel took, as a share of the cap.
+    NMap,
 }
 
 /// The pipe definition and model, for render and probe (sweep narrows by `--pipes` alone).
@@ -221,6 +231,10 @@ struct PipeArgs {
     /// 1..=4) or evaluations (march, 2..=32); default: the model's own.
     #[arg(long)]
     pipe_steps: Option<u32>,
+    /// The target-error mode: pipes are added from a progressive set, 4 at a time and --samples
+    /// at most, until the volumetric estimate's standard error is at most E, in (0, 1).
+    #[arg(long, value_parser = parse_target_error)]
+    target_error: Option<f64>,
 }
 
 impl PipeArgs {
@@ -238,6 +252,9 @@ impl PipeArgs {
         }
         if let Some(k) = self.pipe_steps {
             ao.pipe_steps = Some(k);
+        }
+        if let Some(e) = self.target_error {
+            ao.target_error = Some(e);
         }
         ao.check_pipe_steps()
             .map_err(|m| Failure::input(format!("--pipe-steps: {m}")))
@@ -306,6 +323,7 @@ enum SampleSetArg {
     Poisson,
     Random,
     Spiral,
+    Progressive,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -336,6 +354,13 @@ impl From<Method> for AoMethod {
             Method::Zbuffer => AoMethod::ZBuffer,
             Method::None => AoMethod::None,
         }
+    }
+}
+
+fn parse_target_error(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(e) if e > 0.0 && e < 1.0 => Ok(e),
+        _ => Err(format!("`{s}` is not a number strictly between 0 and 1")),
     }
 }
 
@@ -526,9 +551,21 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             SampleSetArg::Poisson => sdf_vao::ao::SampleSetKind::Poisson,
             SampleSetArg::Random => sdf_vao::ao::SampleSetKind::Random,
             SampleSetArg::Spiral => sdf_vao::ao::SampleSetKind::Spiral,
+            SampleSetArg::Progressive => sdf_vao::ao::SampleSetKind::Progressive,
         };
     }
     args.pipes.apply(&mut scene.ao)?;
+    if args.debug.is_some() {
+        if scene.ao.method != AoMethod::Volumetric {
+            return Err(Failure::input(format!(
+                "--debug n-map maps the volumetric estimator's pipes; the method is {}",
+                scene.ao.method.name()
+            )));
+        }
+        scene.ao.debug_pipes = true;
+        // The map shows each pixel's own count, not the filter's blend of its neighbours'.
+        scene.ao.interleave = false;
+    }
     let out = match args.output.clone() {
         Some(p) => p,
         None => PathBuf::from(format!(
@@ -699,6 +736,11 @@ fn write_frame(
     format: FileFormat,
     out: &Path,
 ) -> Result<(), Failure> {
+    if args.debug.is_some() {
+        let bytes = pipes_heat_map(frame).map_err(Failure::runtime)?;
+        return output::write_atomic(out, &bytes)
+            .map_err(|e| Failure::runtime(format!("cannot write `{}`: {e}", out.display())));
+    }
     let channel = if args.ao_only {
         Channel::AoOnly
     } else {
@@ -712,6 +754,27 @@ fn write_frame(
     let bytes = output::encode(frame, channel, format, depth).map_err(Failure::runtime)?;
     output::write_atomic(out, &bytes)
         .map_err(|e| Failure::runtime(format!("cannot write `{}`: {e}", out.display())))
+}
+
+/// The PNG of `--debug n-map`: each hit pixel's share of the pipes (the AO channel of a
+/// `debug_pipes` frame) on FLIP's magma ramp, 0 black to all of them white-yellow; misses black.
+fn pipes_heat_map(frame: &sdf_vao::Frame) -> Result<Vec<u8>, String> {
+    let lut = sdf_vao::present::magma();
+    let px: Vec<u8> = (0..frame.ao.len())
+        .flat_map(|i| {
+            if frame.hit(i) {
+                let t = frame.ao[i].clamp(0.0, 1.0);
+                lut[((t * 255.0 + 0.5) as usize).min(lut.len() - 1)]
+            } else {
+                [0, 0, 0]
+            }
+        })
+        .collect();
+    let img = image::RgbImage::from_raw(frame.width, frame.height, px).ok_or("frame size")?;
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut bytes, image::ImageFormat::Png)
+        .map_err(|e| format!("cannot encode the map: {e}"))?;
+    Ok(bytes.into_inner())
 }
 
 fn regress(args: RegressArgs) -> Result<(), Failure> {
@@ -807,6 +870,12 @@ fn probe(args: ProbeArgs) -> Result<(), Failure> {
             scene.ao.pipe_model,
             scene.ao.pipe_steps()
         );
+        if let Some((e, n, se)) = report.target {
+            println!(
+                "target error {e}: volumetric (wis, normal axis) took {n} of {} pipes, standard error {se:.4}",
+                scene.ao.samples
+            );
+        }
         for (name, v) in [
             ("volumetric (wis, normal axis)", report.volumetric),
             (

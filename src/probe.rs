@@ -27,6 +27,8 @@ pub struct ProbeReport {
     pub pipes: crate::ao::PipeDefinition,
     pub pipe_model: crate::ao::PipeModel,
     pub pipe_steps: u32,
+    /// In the target-error mode: E, the pipes `volumetric` took and its standard error.
+    pub target: Option<(f64, usize, f64)>,
 }
 
 /// Evaluates every method at `point` with unit `normal`, using the scene's `[ao]` settings
@@ -74,6 +76,14 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         pipes: scene.ao.pipes,
         pipe_model: scene.ao.pipe_model,
         pipe_steps: scene.ao.pipe_steps(),
+        target: scene.ao.target_error.map(|e| {
+            let mut settings = scene.ao.clone();
+            settings.method = Volumetric;
+            settings.normalization = Normalization::Wis;
+            settings.axis = Axis::Normal;
+            let v = crate::cpu::volumetric_at_point(scene, &AoParams::new(&settings), &at);
+            (e, v.pipes, v.standard_error as f64)
+        }),
     }
 }
 
@@ -86,6 +96,9 @@ impl ProbeReport {
             "pipes": self.pipes.name(),
             "pipe_model": self.pipe_model.name(),
             "pipe_steps": self.pipe_steps,
+            "target_error": self.target.map(|(e, n, se)| serde_json::json!({
+                "target": e, "pipes": n, "standard_error": se,
+            })),
             "ao": {
                 "volumetric": self.volumetric,
                 "volumetric_analytic": self.volumetric_analytic,

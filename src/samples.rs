@@ -101,6 +101,14 @@ impl SampleSet {
                     *p = [x as f32, y as f32];
                 }
             }
+            SampleSetKind::Progressive => {
+                let mut rng = SplitMix64(seed ^ 0x9e0_9e55);
+                let offset = [rng.next_f64(), rng.next_f64()];
+                for (i, p) in set.disk.iter_mut().enumerate() {
+                    let [x, y] = progressive_disk(i, offset);
+                    *p = [x as f32, y as f32];
+                }
+            }
         }
         set
     }
@@ -195,6 +203,34 @@ pub fn fibonacci_disk(i: usize, n: usize) -> [f64; 2] {
     [r * a.cos(), r * a.sin()]
 }
 
+/// The `i`-th point of the progressive disk sequence: Roberts' R2 sequence (the Kronecker
+/// sequence of the plastic number, whose every prefix is evenly spread over the unit square)
+/// moved by `offset` and mapped onto the disk by Shirley and Chiu's concentric map, which keeps
+/// area and adjacency. Every prefix of k points is a well-spread set of k: what the target-error
+/// mode adds pipes from.
+pub fn progressive_disk(i: usize, offset: [f64; 2]) -> [f64; 2] {
+    // The plastic number, the real root of x³ = x + 1.
+    const G: f64 = 1.324_717_957_244_746;
+    let k = (i + 1) as f64;
+    let u = (offset[0] + k / G).fract();
+    let v = (offset[1] + k / (G * G)).fract();
+    concentric_disk(u, v)
+}
+
+/// Shirley and Chiu's concentric map from the unit square onto the unit disk.
+pub fn concentric_disk(u: f64, v: f64) -> [f64; 2] {
+    let (a, b) = (2.0 * u - 1.0, 2.0 * v - 1.0);
+    if a == 0.0 && b == 0.0 {
+        return [0.0, 0.0];
+    }
+    let (r, phi) = if a.abs() > b.abs() {
+        (a, PI / 4.0 * (b / a))
+    } else {
+        (b, PI / 2.0 - PI / 4.0 * (a / b))
+    };
+    [r * phi.cos(), r * phi.sin()]
+}
+
 /// A small, fast, seedable generator (Steele et al.'s SplitMix64).
 #[derive(Clone, Debug)]
 pub struct SplitMix64(pub u64);
@@ -248,11 +284,7 @@ mod tests {
     #[test]
     fn every_kind_is_deterministic_and_inside_the_disk() {
         use crate::ao::SampleSetKind;
-        for kind in [
-            SampleSetKind::Poisson,
-            SampleSetKind::Random,
-            SampleSetKind::Spiral,
-        ] {
+        for kind in SampleSetKind::ALL {
             let a = SampleSet::of_kind(kind, 32, 3);
             assert_eq!(a, SampleSet::of_kind(kind, 32, 3), "{kind:?}");
             assert!(
@@ -264,6 +296,32 @@ mod tests {
         let spiral = SampleSet::of_kind(SampleSetKind::Spiral, 8, 1);
         let [x, y] = fibonacci_disk(5, 8);
         assert_eq!(spiral.disk[5], [x as f32, y as f32]);
+    }
+
+    /// The progressive set's prefixes are sets of their own: the first k points of 64 are the
+    /// k-point set, and every prefix of 16 to 64 points (the target-error mode's batches) keeps
+    /// a minimum spacing of 0.4 times the hexagonal packing distance (measured: at least 0.43),
+    /// where 99% of sets of as many random points fall below 0.38 (at k = 16; 0.18 at 64).
+    #[test]
+    fn progressive_prefixes_are_spread() {
+        use crate::ao::SampleSetKind;
+        let all = SampleSet::of_kind(SampleSetKind::Progressive, 64, 1);
+        for k in (4..=64).step_by(4) {
+            let prefix = SampleSet::of_kind(SampleSetKind::Progressive, k, 1);
+            assert_eq!(prefix.disk[..], all.disk[..k], "k = {k}");
+        }
+        for k in (16..=64).step_by(4) {
+            let p = &all.disk[..k];
+            let mut min_d = f64::INFINITY;
+            for (i, a) in p.iter().enumerate() {
+                for b in &p[i + 1..] {
+                    let d = (((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)) as f64).sqrt();
+                    min_d = min_d.min(d);
+                }
+            }
+            let hex = (2.0 * PI / (3f64.sqrt() * k as f64)).sqrt();
+            assert!(min_d >= 0.4 * hex, "k = {k}: {min_d} against {hex}");
+        }
     }
 
     #[test]

@@ -37,9 +37,10 @@ pub enum Action {
 }
 
 /// The key map, shown by `h`.
-pub const KEYS: [&str; 17] = [
+pub const KEYS: [&str; 18] = [
     "1-7  method: volumetric containment raytraced normal_march crytek zbuffer none",
-    "+ -  samples n x2 / /2",
+    "+ -  samples n x2 / /2 (in the target-error mode: E x2 / /2)",
+    "t    target-error mode on/off (E = 0.01, n the cap)",
     "[ ]  radius R /1.25 / x1.25",
     "tab  compare: split the window (right: the reference or another method)",
     "b    the right half: reference, then each method",
@@ -67,6 +68,9 @@ const KEY_METHODS: [AoMethod; 7] = [
     AoMethod::ZBuffer,
     AoMethod::None,
 ];
+
+/// The target error `t` switches on.
+const DEFAULT_TARGET_ERROR: f64 = 0.01;
 
 /// The error drawn as the brightest colour of the heat map.
 pub const HEAT_SCALE: f32 = 0.1;
@@ -375,6 +379,8 @@ struct ViewState {
     axis: Option<crate::ao::Axis>,
     pipes: Option<crate::ao::PipeDefinition>,
     pipe_model: Option<crate::ao::PipeModel>,
+    /// The target-error mode's E set by keys: `Some(None)` switches a scene's mode off.
+    target_error: Option<Option<f64>>,
 }
 
 impl App {
@@ -658,6 +664,9 @@ impl App {
         if let Some(p) = v.pipes {
             s.ao.pipes = p;
         }
+        if let Some(e) = v.target_error {
+            s.ao.target_error = e;
+        }
         if let Some(m) = v.pipe_model.filter(|&m| m != s.ao.pipe_model) {
             // The scene's budget belongs to its own model.
             s.ao.pipe_model = m;
@@ -675,8 +684,20 @@ impl App {
                 let i = key.parse::<usize>().unwrap_or(1) - 1;
                 v.method = KEY_METHODS.get(i).copied();
             }
-            "+" | "=" => v.samples = Some((shown.ao.samples.get() * 2).min(1024)),
-            "-" => v.samples = Some((shown.ao.samples.get() / 2).max(1)),
+            "+" | "=" => match shown.ao.target_error {
+                Some(e) => v.target_error = Some(Some((e * 2.0).min(0.5))),
+                None => v.samples = Some((shown.ao.samples.get() * 2).min(1024)),
+            },
+            "-" => match shown.ao.target_error {
+                Some(e) => v.target_error = Some(Some((e / 2.0).max(1e-4))),
+                None => v.samples = Some((shown.ao.samples.get() / 2).max(1)),
+            },
+            "t" => {
+                v.target_error = Some(match shown.ao.target_error {
+                    Some(_) => None,
+                    None => Some(DEFAULT_TARGET_ERROR),
+                })
+            }
             "[" => v.radius = Some(shown.ao.radius.get() / 1.25),
             "]" => v.radius = Some(shown.ao.radius.get() * 1.25),
             "i" => v.interleave = Some(!shown.ao.interleave),
@@ -793,9 +814,11 @@ impl App {
         let v = &self.view;
         let mut lines = vec![
             format!(
-                "{}  n={}  R={}  axis={}  interleave={}  pipes={}  model={}",
+                "{}  n={}{}  R={}  axis={}  interleave={}  pipes={}  model={}",
                 s.ao.method.name(),
                 s.ao.samples.get(),
+                s.ao.target_error
+                    .map_or(String::new(), |e| format!(" (cap; target error {e})")),
                 s.ao.radius.get(),
                 s.ao.axis.name(),
                 if s.ao.interleave { "on" } else { "off" },

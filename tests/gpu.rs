@@ -242,6 +242,40 @@ fn pipe_models_match_cpu_mirror() {
     }
 }
 
+/// The target-error mode takes the same number of pipes on the GPU as on the CPU mirror in at
+/// least 99% of the pixels (the bound), and its AO agrees to the usual tolerance.
+#[test]
+fn target_error_takes_the_same_pipes_on_both_backends() {
+    let mut renderers = renderers();
+    if renderers.is_empty() {
+        return;
+    }
+    for name in ["showcase.toml", "table.toml", "cornell.toml"] {
+        let mut scene = common::shipped(name);
+        scene.image = sdf_vao::scene::ImageSize::new(80, 60).unwrap();
+        scene.ao.samples = sdf_vao::scene::SampleCount::new(32).unwrap();
+        scene.ao.target_error = Some(0.01);
+        assert_mirrors(&mut renderers, name, &scene, "target error 0.01");
+        scene.ao.debug_pipes = true;
+        let cpu = sdf_vao::cpu::render(&scene, &|_| {});
+        for (backend, r) in renderers.iter_mut() {
+            let gpu = pollster::block_on(r.render(name, &scene)).expect("renders");
+            let hits: Vec<usize> = (0..cpu.ao.len())
+                .filter(|&i| cpu.hit(i) && gpu.hit(i))
+                .collect();
+            let differ = hits
+                .iter()
+                .filter(|&&i| (cpu.ao[i] * 32.0).round() != (gpu.ao[i] * 32.0).round())
+                .count();
+            assert!(
+                differ as f64 <= 0.01 * hits.len() as f64,
+                "{backend} {name}: {differ} of {} pixels took other pipes",
+                hits.len()
+            );
+        }
+    }
+}
+
 /// Rendering the same scene twice builds no new pipeline; another method builds only its AO
 /// pass.
 #[test]

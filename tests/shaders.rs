@@ -171,6 +171,8 @@ fn only_the_chosen_knobs_are_generated() {
         "ADAPTIVE_MIN_SLOPE",
         "fn relief_at",
         "fn height_fields_free",
+        "TARGET_ERROR",
+        "pipe_standard_error",
         "map_implicit(p + axis * delta)",
         "modes.y",
     ] {
@@ -188,6 +190,13 @@ fn only_the_chosen_knobs_are_generated() {
     });
     assert!(!taylor.contains("fn subdivide") && !taylor.contains("(*c).started"));
     assert!(!taylor.contains("Dual3") && !taylor.contains("NEWTON_STEPS"));
+    let target = wgsl(&|a| a.target_error = Some(0.02));
+    assert!(
+        target.contains("const TARGET_ERROR: f32 = 0.02;")
+            && target.contains("fn pipe_standard_error")
+    );
+    let name = "showcase.toml";
+    validate(name, Stage::Ao, &target).unwrap_or_else(|e| panic!("{e}"));
     // The march takes values only: no dual-number scene even with the default derivative.
     let march = wgsl(&|a| a.pipe_model = PipeModel::March);
     assert!(!march.contains("Dual3") && march.contains("const PIPE_MARCH: u32 = 6u;"));

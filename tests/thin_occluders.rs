@@ -411,3 +411,49 @@ fn first_hit_pipes_match_raytraced_under_overhangs() {
         );
     }
 }
+
+/// The target-error mode takes two batches of 4 pipes where the estimate has no spread (an
+/// open plane: every chord free, V = 1), every pipe where it cannot reach E, and never fewer
+/// pipes for a smaller E (the same progressive pipes, a later stop).
+#[test]
+fn target_error_takes_pipes_by_the_estimate() {
+    let pipes_at = |scene: &Scene, e: f64| {
+        let mut settings = scene.ao.clone();
+        settings.samples = sdf_vao::scene::SampleCount::new(32).expect("in range");
+        settings.target_error = Some(e);
+        let params = sdf_vao::ao::AoParams::new(&settings);
+        let at = sdf_vao::ao::AoPoint {
+            position: DVec3::ZERO,
+            normal: DVec3::Y,
+            view: -DVec3::Y,
+            rotation: [1.0, 0.0],
+        };
+        sdf_vao::cpu::volumetric_at_point(scene, &params, &at)
+    };
+    let open = Case {
+        name: "open plane",
+        occluders: vec![],
+        radius: 1.0,
+    };
+    let v = pipes_at(&open.scene(), 0.001);
+    assert_eq!((v.pipes, v.openness, v.standard_error), (8, 1.0, 0.0));
+    for case in cases() {
+        let scene = case.scene();
+        let taken: Vec<usize> = [0.05, 0.02, 0.01, 0.005, 1e-4]
+            .iter()
+            .map(|&e| pipes_at(&scene, e).pipes)
+            .collect();
+        assert!(
+            taken.windows(2).all(|w| w[0] <= w[1]),
+            "{}: {taken:?}",
+            case.name
+        );
+        assert!(taken.iter().all(|&k| (8..=32).contains(&k) && k % 4 == 0));
+        let last = pipes_at(&scene, 1e-4);
+        assert!(
+            last.pipes == 32 || last.standard_error <= 1e-4,
+            "{}",
+            case.name
+        );
+    }
+}

@@ -3,10 +3,11 @@
 
 use glam::Vec3;
 
+use crate::ao::TARGET_BATCH;
 use crate::ao::{Derivative, Normalization, PipeDefinition};
 use crate::cpu::chord::Chord;
 use crate::cpu::pipe_models::{ModelChoice, PipeField, pipe_free};
-use crate::cpu::pipes::{free_length_beyond, pipe_at, pipe_openness};
+use crate::cpu::pipes::{free_length_beyond, pipe_at, pipe_openness, pipe_standard_error};
 use crate::cpu::tangent_frame;
 
 /// The free length Δz of one pipe's chord `z ∈ [-h, h]` under the linear model
@@ -56,6 +57,9 @@ pub struct Pipes<'a> {
     /// The other factors of the product of characteristic functions; `f` is then the distance
     /// to the rest of the scene.
     pub other_factors: Option<OtherFactors<'a>>,
+    /// The target-error mode: pipes are taken a batch at a time from `disk` (a progressive
+    /// set) until the estimate's standard error is at most this.
+    pub target_error: Option<f32>,
 }
 
 impl<'a> Pipes<'a> {
@@ -78,6 +82,7 @@ impl<'a> Pipes<'a> {
             },
             analytic: None,
             other_factors: None,
+            target_error: params.target_error,
         }
     }
 }
@@ -108,6 +113,35 @@ pub fn ao_volumetric_bent(
     radius: f32,
     pipes: &Pipes,
 ) -> (f32, Vec3) {
+    let v = ao_volumetric_pipes(f, x, normal, axis, radius, pipes);
+    (v.openness, v.bent)
+}
+
+/// What the volumetric estimator found at one point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VolumetricAo {
+    /// V, clamped to [0, 1].
+    pub openness: f32,
+    pub bent: Vec3,
+    /// The pipes it took: all of them, or in the target-error mode those up to the batch where
+    /// the standard error fell to the target.
+    pub pipes: usize,
+    /// The standard error of V estimated from the pipes (`pipe_standard_error`).
+    pub standard_error: f32,
+}
+
+/// [`ao_volumetric_bent`] with the pipes it took and its error estimate. In the target-error
+/// mode pipes are added `TARGET_BATCH` at a time, at least two batches, until the standard
+/// error of V is at most the target or the disk's points run out. GPU twin: `ao_volumetric`
+/// with `volumetric_pipes` from `wgsl/pipes_fixed.wgsl` or `wgsl/pipes_target.wgsl`.
+pub fn ao_volumetric_pipes(
+    f: &impl Fn(Vec3) -> f32,
+    x: Vec3,
+    normal: Vec3,
+    axis: Vec3,
+    radius: f32,
+    pipes: &Pipes,
+) -> VolumetricAo {
     let r = 0.5 * radius;
     let tangent_sphere_centre = x + normal * r;
     let (u, v) = tangent_frame(axis);
@@ -124,6 +158,9 @@ pub fn ao_volumetric_bent(
     let mut chords = 0.0f32;
     let mut free_moment = Vec3::ZERO;
     let mut chord_moment = Vec3::ZERO;
+    // Σ Δ², Σ Δ w, Σ w² for the standard error (target-error mode).
+    let (mut dd, mut dw, mut ww) = (0.0f32, 0.0f32, 0.0f32);
+    let mut taken = 0;
     for &d in pipes.disk {
         let (q, h) = pipe_at(d, pipes.rotation, tangent_sphere_centre, (u, v), r);
         // The free set is the intersection of every factor's: the other factors leave `clip`.
@@ -133,20 +170,35 @@ pub fn ao_volumetric_bent(
         };
         let mut chord = Chord::new(pipes.definition, clip, h);
         pipe_free(pipes.model, &field, q, walk, h, &mut chord);
-        free += chord.free();
-        chords += 2.0 * h;
+        let (delta, w) = (chord.free(), 2.0 * h);
+        free += delta;
+        chords += w;
         let offset = q - tangent_sphere_centre;
-        free_moment += offset * chord.free() + walk * chord.moment();
-        chord_moment += offset * (2.0 * h);
+        free_moment += offset * delta + walk * chord.moment();
+        chord_moment += offset * w;
+        taken += 1;
+        if let Some(target) = pipes.target_error {
+            dd += delta * delta;
+            dw += delta * w;
+            ww += w * w;
+            if taken % TARGET_BATCH == 0
+                && taken >= 2 * TARGET_BATCH
+                && pipe_standard_error(taken, free, chords, dd, dw, ww) <= target
+            {
+                break;
+            }
+        }
     }
     let mut bent = normal * r;
     if free > 0.0 && chords > 0.0 {
         bent += free_moment / free - chord_moment / chords;
     }
-    (
-        pipe_openness(free, chords, pipes.disk.len(), radius, pipes.normalization),
-        bent.normalize(),
-    )
+    VolumetricAo {
+        openness: pipe_openness(free, chords, taken, radius, pipes.normalization),
+        bent: bent.normalize(),
+        pipes: taken,
+        standard_error: pipe_standard_error(taken, free, chords, dd, dw, ww),
+    }
 }
 
 /// The difference step at p: at least `derivative_step_per_distance` times its distance from the

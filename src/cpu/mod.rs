@@ -34,7 +34,9 @@ pub use ao_crytek::ao_crytek;
 pub use ao_exact::ao_exact;
 pub use ao_normal_march::ao_normal_march;
 pub use ao_raytraced::ao_raytraced;
-pub use ao_volumetric::{Pipes, ao_volumetric, ao_volumetric_bent, pipe_free_length};
+pub use ao_volumetric::{
+    Pipes, VolumetricAo, ao_volumetric, ao_volumetric_bent, ao_volumetric_pipes, pipe_free_length,
+};
 pub use ao_zbuffer::ao_zbuffer;
 pub use depth_buffer::DepthBuffer;
 pub use raymarch::StepPolicy;
@@ -235,37 +237,11 @@ pub fn ao_and_bent_normal_at(
     let f64_field = |p: DVec3| fields.f64(p);
     let ao = match params.method {
         AoMethod::Volumetric => {
-            let axis = match params.axis {
-                Axis::Normal => normal,
-                Axis::View => view,
-                Axis::Up => Vec3::Y,
-            };
-            let step = params
-                .derivative_step
-                .max(params.derivative_step_per_distance * x.length());
-            let relief = fields.relief_at(x, step);
-            let own = relief.as_ref().map(|r| r.index);
-            let implicit = |p: Vec3| fields.implicit_f32(p, own);
-            let dual = |p: Vec3, a: Vec3| fields.implicit_dual(p, a, own);
-            let others = |q: Vec3, a: Vec3, h: f32, delta: f32| {
-                let (mut lo, mut hi) = if fields.has_height_fields() {
-                    fields.height_fields_free(q, a, h, delta)
-                } else {
-                    (-h, h)
-                };
-                if let Some(r) = &relief {
-                    let (l, u) = fields.relief_free(r, q, a, h, delta);
-                    lo = lo.max(l);
-                    hi = hi.min(u);
-                }
-                (lo, hi)
-            };
-            let mut pipes = Pipes::new(params, &params.samples.disk, rotation);
-            pipes.analytic = Some(&dual);
-            if fields.has_height_fields() || relief.is_some() {
-                pipes.other_factors = Some(&others);
+            let v = volumetric_at(fields, params, x, normal, view, rotation);
+            if params.debug_pipes {
+                return (v.pipes as f32 / params.samples.len() as f32, normal);
             }
-            return ao_volumetric_bent(&implicit, x, normal, axis, params.radius, &pipes);
+            return (v.openness, v.bent);
         }
         AoMethod::Containment => ao_containment(
             &f32_field,
@@ -299,6 +275,50 @@ pub fn ao_and_bent_normal_at(
     (ao, normal)
 }
 
+/// The volumetric estimator at `x`, with the pipes it took and its error estimate: the scene's
+/// implicit part stepped by the pipe model, its height fields and the shaded object's relief as
+/// the other factors.
+pub fn volumetric_at(
+    fields: &Fields,
+    params: &AoParams,
+    x: Vec3,
+    normal: Vec3,
+    view: Vec3,
+    rotation: [f32; 2],
+) -> VolumetricAo {
+    let axis = match params.axis {
+        Axis::Normal => normal,
+        Axis::View => view,
+        Axis::Up => Vec3::Y,
+    };
+    let step = params
+        .derivative_step
+        .max(params.derivative_step_per_distance * x.length());
+    let relief = fields.relief_at(x, step);
+    let own = relief.as_ref().map(|r| r.index);
+    let implicit = |p: Vec3| fields.implicit_f32(p, own);
+    let dual = |p: Vec3, a: Vec3| fields.implicit_dual(p, a, own);
+    let others = |q: Vec3, a: Vec3, h: f32, delta: f32| {
+        let (mut lo, mut hi) = if fields.has_height_fields() {
+            fields.height_fields_free(q, a, h, delta)
+        } else {
+            (-h, h)
+        };
+        if let Some(r) = &relief {
+            let (l, u) = fields.relief_free(r, q, a, h, delta);
+            lo = lo.max(l);
+            hi = hi.min(u);
+        }
+        (lo, hi)
+    };
+    let mut pipes = Pipes::new(params, &params.samples.disk, rotation);
+    pipes.analytic = Some(&dual);
+    if fields.has_height_fields() || relief.is_some() {
+        pipes.other_factors = Some(&others);
+    }
+    ao_volumetric_pipes(&implicit, x, normal, axis, params.radius, &pipes)
+}
+
 /// The AO of `params.method` at each point, in camera-relative coordinates as the renderer
 /// evaluates it: the CPU twin of the GPU's `fs_ao_points`.
 pub fn ao_at_points(scene: &Scene, params: &AoParams, points: &[crate::ao::AoPoint]) -> Vec<f32> {
@@ -320,6 +340,26 @@ pub fn ao_at_points(scene: &Scene, params: &AoParams, points: &[crate::ao::AoPoi
             )
         })
         .collect()
+}
+
+/// The volumetric estimator at one point with its pipes and error estimate (the probe's report
+/// of the target-error mode), camera-relative as [`ao_at_points`] evaluates.
+pub fn volumetric_at_point(
+    scene: &Scene,
+    params: &AoParams,
+    p: &crate::ao::AoPoint,
+) -> VolumetricAo {
+    let local = scene.camera_relative();
+    let occluders = Occluders::split(&local.objects, local.ao.relief_occlusion);
+    let fields = Fields::new(&local.objects, &occluders, None);
+    volumetric_at(
+        &fields,
+        params,
+        (p.position - scene.camera.position).as_vec3(),
+        p.normal.as_vec3(),
+        p.view.as_vec3(),
+        p.rotation,
+    )
 }
 
 /// One pixel of the G-buffer.

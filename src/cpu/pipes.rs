@@ -79,3 +79,46 @@ pub fn pipe_openness(
     };
     v.clamp(0.0, 1.0)
 }
+
+/// The standard error of the ratio V = Σ Δ / Σ w of `k` pipes (free lengths Δ_i, chord lengths
+/// w_i), by the delta method: se² = k / (k − 1) · Σ (Δ_i − V w_i)² / (Σ w_i)², from the sums
+/// Σ Δ, Σ w, Σ Δ², Σ Δ w and Σ w². It is the spread of independent pipes; a well-spread set
+/// errs less, so it overstates the error where the pipes see smooth variation. 0 for k < 2.
+/// GPU twin: `pipe_standard_error` in `wgsl/pipes_target.wgsl`.
+pub fn pipe_standard_error(k: usize, sd: f32, sw: f32, sdd: f32, sdw: f32, sww: f32) -> f32 {
+    if k < 2 || sw <= 0.0 {
+        return 0.0;
+    }
+    let v = sd / sw;
+    let residual = (sdd - 2.0 * v * sdw + v * v * sww).max(0.0);
+    (residual * k as f32 / (k as f32 - 1.0)).sqrt() / sw
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The standard error from the five sums equals the delta method's formula written out on
+    /// the pipes themselves, in f64: the residuals Δ_i − V w_i, their mean square times
+    /// k / (k − 1), over (Σ w)².
+    #[test]
+    fn standard_error_from_sums_matches_the_residuals() {
+        let pipes = [(0.9, 1.0), (0.2, 0.8), (0.6, 0.6), (0.0, 0.3), (1.2, 1.4)];
+        let (sd, sw): (f64, f64) = pipes.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
+        let v = sd / sw;
+        let k = pipes.len() as f64;
+        let residuals: f64 = pipes.iter().map(|(d, w)| (d - v * w).powi(2)).sum();
+        let want = (residuals * k / (k - 1.0)).sqrt() / sw;
+        let f = |g: fn(f64, f64) -> f64| pipes.iter().map(|&(d, w)| g(d, w)).sum::<f64>() as f32;
+        let got = pipe_standard_error(
+            pipes.len(),
+            f(|d, _| d),
+            f(|_, w| w),
+            f(|d, _| d * d),
+            f(|d, w| d * w),
+            f(|_, w| w * w),
+        );
+        assert!((got as f64 - want).abs() < 1e-6, "{got} vs {want}");
+        assert_eq!(pipe_standard_error(1, 0.5, 1.0, 0.25, 0.5, 1.0), 0.0);
+    }
+}

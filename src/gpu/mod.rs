@@ -601,6 +601,8 @@ impl GpuRenderer {
         local.ao.pipe_model = params.pipe_model;
         local.ao.pipe_steps =
             (params.pipe_model != crate::ao::PipeModel::Taylor).then_some(params.pipe_steps);
+        local.ao.target_error = params.target_error.map(f64::from);
+        local.ao.debug_pipes = params.debug_pipes;
         let (pipeline, values) = self.pipeline(scene_name, &local, Stage::AoPoints).await?;
         let device = &self.context.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);

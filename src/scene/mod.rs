@@ -118,6 +118,12 @@ pub struct AoSettings {
     pub pipe_model: crate::ao::PipeModel,
     /// The model's budget (segments, subdivision depth or evaluations); `None`: its default.
     pub pipe_steps: Option<u32>,
+    /// The target-error mode: the volumetric estimator takes pipes a batch at a time, `samples`
+    /// at most, until its error estimate is at most this, in (0, 1).
+    pub target_error: Option<f64>,
+    /// Render the share of the pipes the target-error mode took instead of the AO (`render
+    /// --debug pipes`); not a scene key.
+    pub debug_pipes: bool,
 }
 
 impl AoSettings {
@@ -165,6 +171,8 @@ impl Default for AoSettings {
             pipes: crate::ao::PipeDefinition::FirstHit,
             pipe_model: crate::ao::PipeModel::Certified,
             pipe_steps: None,
+            target_error: None,
+            debug_pipes: false,
         }
     }
 }

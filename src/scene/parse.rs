@@ -493,6 +493,7 @@ fn ao(t: &Table) -> Result<AoSettings> {
         "pipes",
         "pipe_model",
         "pipe_steps",
+        "target_error",
     ])?;
     let d = AoSettings::default();
     let methods = AoMethod::ALL.map(AoMethod::name);
@@ -553,12 +554,9 @@ fn ao(t: &Table) -> Result<AoSettings> {
             Some(1) => crate::ao::Derivative::Forward,
             Some(_) => crate::ao::Derivative::Analytic,
         },
-        sample_set: match t.choice("sample_set", &crate::ao::SampleSetKind::NAMES)? {
-            None => d.sample_set,
-            Some(0) => crate::ao::SampleSetKind::Poisson,
-            Some(1) => crate::ao::SampleSetKind::Random,
-            Some(_) => crate::ao::SampleSetKind::Spiral,
-        },
+        sample_set: t
+            .choice("sample_set", &crate::ao::SampleSetKind::NAMES)?
+            .map_or(d.sample_set, |i| crate::ao::SampleSetKind::ALL[i]),
         relief_occlusion: t.bool("relief_occlusion")?.unwrap_or(d.relief_occlusion),
         pipes: t
             .choice("pipes", &crate::ao::PipeDefinition::NAMES)?
@@ -567,6 +565,17 @@ fn ao(t: &Table) -> Result<AoSettings> {
             .choice("pipe_model", &crate::ao::PipeModel::NAMES)?
             .map_or(d.pipe_model, |i| crate::ao::PipeModel::ALL[i]),
         pipe_steps: t.u32_in("pipe_steps", 0, crate::ao::MAX_PIPE_MARCH)?,
+        target_error: match t.number("target_error")? {
+            None => None,
+            Some((e, _)) if e > 0.0 && e < 1.0 => Some(e),
+            Some((e, span)) => {
+                return Err(t.err(
+                    span,
+                    format!("`target_error` = {e} must lie strictly between 0 and 1"),
+                ));
+            }
+        },
+        debug_pipes: false,
     };
     if let Err(message) = settings.check_pipe_steps() {
         let span = t.key_span("pipe_steps").unwrap_or(0..0);

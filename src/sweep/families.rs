@@ -14,6 +14,8 @@ pub struct Family {
     pub options: Vec<(&'static str, String)>,
     /// Whether n means anything to the method (the 5-tap normal march has fixed taps).
     pub uses_samples: bool,
+    /// Whether n is only the cap (the target-error mode): the family runs at the largest n.
+    pub cap_only: bool,
 }
 
 impl Family {
@@ -22,6 +24,7 @@ impl Family {
             method,
             options: options.iter().map(|(k, v)| (*k, v.to_string())).collect(),
             uses_samples: method != AoMethod::NormalMarch,
+            cap_only: options.iter().any(|(k, _)| *k == "target_error"),
         }
     }
 
@@ -82,6 +85,7 @@ fn set_option(s: &mut AoSettings, key: &str, value: &str) {
             s.pipe_steps = None;
         }
         "steps" => s.pipe_steps = value.parse().ok(),
+        "target_error" => s.target_error = value.parse().ok(),
         "normalization" => s.normalization = value.parse().unwrap_or(s.normalization),
         "axis" => s.axis = value.parse().unwrap_or(s.axis),
         "derivative" => s.derivative = value.parse().unwrap_or(s.derivative),
@@ -117,6 +121,10 @@ pub const MODELS: [(PipeModel, Option<u32>); 7] = [
     (PipeModel::Adaptive, Some(2)),
     (PipeModel::March, Some(6)),
 ];
+
+/// The target errors the sweep calibrates (docs/speed-accuracy.md), each run at the sweep's
+/// largest n as the cap.
+pub const TARGET_ERRORS: [&str; 4] = ["0.005", "0.01", "0.02", "0.05"];
 
 /// Every family, in report order: each pipe model for each definition (only `pipes` when
 /// given), the other volumetric knobs on the default model, the containment test with each
@@ -158,6 +166,12 @@ pub fn families(pipes: Option<PipeDefinition>) -> Vec<Family> {
         Volumetric,
         &[("pipes", default), ("model", "taylor"), ("newton", "2")],
     ));
+    for e in TARGET_ERRORS {
+        out.push(Family::new(
+            Volumetric,
+            &[("pipes", default), ("target_error", e)],
+        ));
+    }
     for m in Membership::NAMES {
         out.push(Family::new(Containment, &[("membership", m)]));
     }
@@ -218,6 +232,7 @@ fn neutral(variant: &AoSettings) -> AoSettings {
     r.relief_occlusion = d.relief_occlusion;
     r.pipe_model = d.pipe_model;
     r.pipe_steps = d.pipe_steps;
+    r.target_error = None;
     r
 }
 

@@ -82,6 +82,8 @@ pub struct Outcome {
     pub reference: &'static str,
     pub ao: Vec<f32>,
     pub abs_error: Vec<Option<f32>>,
+    /// The target-error mode's pipes a shaded pixel: mean and most (on the CPU mirror).
+    pub pipes: Option<(f64, u32)>,
 }
 
 #[derive(Clone, Debug)]
@@ -168,7 +170,15 @@ pub fn run(
     let mut variants: Vec<(Family, AoSettings)> = Vec::new();
     for family in &options.families {
         for &radius in &options.radii {
-            let counts: Vec<SampleCount> = if family.uses_samples {
+            let counts: Vec<SampleCount> = if family.cap_only {
+                options
+                    .samples
+                    .iter()
+                    .max_by_key(|n| n.get())
+                    .into_iter()
+                    .copied()
+                    .collect()
+            } else if family.uses_samples {
                 options.samples.clone()
             } else {
                 vec![scene.ao.samples]
@@ -282,6 +292,19 @@ pub fn run(
             .filter(|d| d.is_finite())
             .count()
             .max(1);
+        let pipes = settings.target_error.map(|_| {
+            let mut debug = variant_scene.clone();
+            debug.ao.debug_pipes = true;
+            debug.ao.interleave = false;
+            let map = crate::cpu::render(&debug, &|_| {});
+            let n = settings.samples.get() as f32;
+            let taken: Vec<u32> = (0..map.ao.len())
+                .filter(|&i| map.hit(i))
+                .map(|i| (map.ao[i] * n).round() as u32)
+                .collect();
+            let mean = taken.iter().sum::<u32>() as f64 / taken.len().max(1) as f64;
+            (mean, taken.iter().copied().max().unwrap_or(0))
+        });
         outcomes.push(Outcome {
             family,
             samples: settings.samples.get(),
@@ -293,6 +316,7 @@ pub fn run(
             reference: ref_scene.ao.method.name(),
             ao: frame.ao,
             abs_error: errors,
+            pipes,
         });
         progress.advance(1);
     }
@@ -310,7 +334,7 @@ pub fn run(
 }
 
 /// The columns of `results.csv`, in order.
-pub const CSV_COLUMNS: [&str; 16] = [
+pub const CSV_COLUMNS: [&str; 18] = [
     "method",
     "samples",
     "radius",
@@ -327,6 +351,8 @@ pub const CSV_COLUMNS: [&str; 16] = [
     "raytraced_mae",
     "raytraced_rmse",
     "raytraced_p99",
+    "pipes_mean",
+    "pipes_max",
 ];
 
 impl Sweep {
@@ -338,7 +364,7 @@ impl Sweep {
             let samples = if o.family.uses_samples { o.samples } else { 5 };
             let _ = writeln!(
                 s,
-                "{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.4},{:.2},{},{},{:.6},{:.6},{:.6}",
+                "{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.4},{:.2},{},{},{:.6},{:.6},{:.6},{},{}",
                 o.family.method.name(),
                 samples,
                 o.radius,
@@ -354,7 +380,9 @@ impl Sweep {
                 o.error.pixels,
                 o.physical_error.mae,
                 o.physical_error.rmse,
-                o.physical_error.p99_error
+                o.physical_error.p99_error,
+                o.pipes.map_or(String::new(), |p| format!("{:.2}", p.0)),
+                o.pipes.map_or(String::new(), |p| p.1.to_string())
             );
         }
         s

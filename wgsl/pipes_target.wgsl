@@ -1,0 +1,33 @@
+// The target-error mode: pipes from a progressive set, TARGET_BATCH at a time and at least two
+// batches, until the standard error of V is at most TARGET_ERROR or the n pipes run out (the
+// constants codegen emits). CPU twin: `ao_volumetric_pipes` with a target error.
+
+// The delta-method standard error of V = sum d / sum w over k pipes, from the sums of d, w,
+// d^2, d w and w^2. CPU twin: `pipes::pipe_standard_error`.
+fn pipe_standard_error(k: u32, sd: f32, sw: f32, sdd: f32, sdw: f32, sww: f32) -> f32 {
+    if k < 2u || sw <= 0.0 {
+        return 0.0;
+    }
+    let v = sd / sw;
+    let residual = max(sdd - 2.0 * v * sdw + v * v * sww, 0.0);
+    return sqrt(residual * f32(k) / (f32(k) - 1.0)) / sw;
+}
+
+fn volumetric_pipes(f: PipeFrame, s: ptr<function, PipeSums>) -> u32 {
+    let n = params.counts.y;
+    var dd = 0.0;
+    var dw = 0.0;
+    var ww = 0.0;
+    var k = 0u;
+    for (var i = 0u; i < n; i++) {
+        let p = add_pipe(f, i, s);
+        dd += p.x * p.x;
+        dw += p.x * p.y;
+        ww += p.y * p.y;
+        k += 1u;
+        if k % TARGET_BATCH == 0u && k >= 2u * TARGET_BATCH && pipe_standard_error(k, (*s).free, (*s).chords, dd, dw, ww) <= TARGET_ERROR {
+            break;
+        }
+    }
+    return k;
+}
