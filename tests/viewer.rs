@@ -247,9 +247,11 @@ fn keys_switch_the_method_and_print_the_camera() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `m` steps the pipe model (certified → adaptive) and `p` the definition (first hit → volume):
-/// the screenshot is the offscreen render with those flags, within the GPU tolerance, and not
-/// the default's (on the floating balls the two differ in most pixels under the balls).
+/// `m` steps the pipe model (certified → adaptive), `p` the definition (first hit → volume) and
+/// `+` doubles n to 16 and `t` switches the target-error mode on (E = 0.01, n the cap): the
+/// screenshot is the offscreen render with those flags, within the GPU tolerance, and neither
+/// the default's (on the floating balls the two differ in most pixels under the balls) nor the
+/// same without the target error (its progressive set and early stops differ).
 #[test]
 fn keys_switch_the_pipe_model_and_definition() {
     if !display_or_skip("viewer pipe keys") {
@@ -258,7 +260,7 @@ fn keys_switch_the_pipe_model_and_definition() {
     let dir = temp_dir("viewer-pipes");
     std::fs::write(
         dir.join("script.txt"),
-        "0.2 key m\n0.3 key p\n0.4 key o\n1.0 screenshot pipes.png\n1.1 quit\n",
+        "0.2 key m\n0.3 key p\n0.4 key o\n0.5 key +\n0.6 key t\n1.0 screenshot pipes.png\n1.1 quit\n",
     )
     .unwrap();
     let scene = "scenes/floating.toml";
@@ -272,11 +274,22 @@ fn keys_switch_the_pipe_model_and_definition() {
         script.to_str().unwrap(),
     ]);
     let shot = pixels(&dir.join("pipes.png"));
-    let keyed = offscreen_render(
-        scene,
-        "96x72",
-        &["--ao-only", "--pipe-model", "adaptive", "--pipes", "volume"],
-        &dir.join("keyed.png"),
+    let flags = [
+        "--ao-only",
+        "--pipe-model",
+        "adaptive",
+        "--pipes",
+        "volume",
+        "--samples",
+        "16",
+    ];
+    let mut targeted = flags.to_vec();
+    targeted.extend(["--target-error", "0.01"]);
+    let keyed = offscreen_render(scene, "96x72", &targeted, &dir.join("keyed.png"));
+    let untargeted = offscreen_render(scene, "96x72", &flags, &dir.join("untargeted.png"));
+    assert!(
+        off(&shot, &untargeted) > 50,
+        "t switched the target-error mode on"
     );
     assert_within_gpu_tolerance(&shot, &keyed);
     let default = offscreen_render(scene, "96x72", &["--ao-only"], &dir.join("default.png"));
