@@ -244,11 +244,7 @@ impl PipeArgs {
             ao.pipes = p;
         }
         if let Some(m) = self.pipe_model {
-            if ao.pipe_model != m {
-                // The scene's budget was the other model's.
-                ao.pipe_steps = None;
-            }
-            ao.pipe_model = m;
+            ao.set_pipe_model(m);
         }
         if let Some(k) = self.pipe_steps {
             ao.pipe_steps = Some(k);

@@ -667,10 +667,8 @@ impl App {
         if let Some(e) = v.target_error {
             s.ao.target_error = e;
         }
-        if let Some(m) = v.pipe_model.filter(|&m| m != s.ao.pipe_model) {
-            // The scene's budget belongs to its own model.
-            s.ao.pipe_model = m;
-            s.ao.pipe_steps = None;
+        if let Some(m) = v.pipe_model {
+            s.ao.set_pipe_model(m);
         }
         s
     }

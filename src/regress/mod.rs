@@ -255,11 +255,7 @@ impl Suite {
             }
             if let Some(m) = &c.pipe_model {
                 let model = m.parse().map_err(|m| bad(format!("pipe_model: {m}")))?;
-                if model != scene.ao.pipe_model {
-                    // The scene's budget was the other model's.
-                    scene.ao.pipe_steps = None;
-                }
-                scene.ao.pipe_model = model;
+                scene.ao.set_pipe_model(model);
             }
             if let Some(k) = c.pipe_steps {
                 scene.ao.pipe_steps = Some(k);

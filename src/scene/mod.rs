@@ -135,6 +135,15 @@ impl AoSettings {
         self.pipe_steps.unwrap_or(default).clamp(lo, hi)
     }
 
+    /// Switches the pipe model; a budget set for another model is dropped for the new one's
+    /// default (the flags, the regress manifests, the viewer and the sweep switch this way).
+    pub fn set_pipe_model(&mut self, model: crate::ao::PipeModel) {
+        if model != self.pipe_model {
+            self.pipe_steps = None;
+        }
+        self.pipe_model = model;
+    }
+
     /// Why `pipe_steps` does not suit the chosen model, if it does not.
     pub fn check_pipe_steps(&self) -> Result<(), String> {
         let (lo, hi, _) = self.pipe_model.steps_range();

@@ -80,10 +80,7 @@ fn set_option(s: &mut AoSettings, key: &str, value: &str) {
     let on = value == "on";
     match key {
         "pipes" => s.pipes = value.parse().unwrap_or(s.pipes),
-        "model" => {
-            s.pipe_model = value.parse().unwrap_or(s.pipe_model);
-            s.pipe_steps = None;
-        }
+        "model" => s.set_pipe_model(value.parse().unwrap_or(s.pipe_model)),
         "steps" => s.pipe_steps = value.parse().ok(),
         "target_error" => s.target_error = value.parse().ok(),
         "normalization" => s.normalization = value.parse().unwrap_or(s.normalization),
