@@ -342,6 +342,12 @@ pub const ADAPTIVE_MIN_SLOPE: f32 = 0.5;
 /// Pipes added at a time in the target-error mode, between its checks of the error estimate.
 pub const TARGET_BATCH: usize = 4;
 
+/// How close to all open (or all shut) the pipes taken must come for the target-error mode to
+/// call them uniform, where their spread says nothing: a share of the chords' length, 1e-4,
+/// far above the f32 rounding of a sum of a few hundred chords (~1e-5) and far below any
+/// target error worth asking for.
+pub const UNIFORM_PIPES: f32 = 1e-4;
+
 /// Largest number of Newton steps refining z*.
 pub const MAX_NEWTON_STEPS: u32 = 8;
 

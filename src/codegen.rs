@@ -859,9 +859,10 @@ fn ao_estimate(scene: &Scene) -> String {
             if let Some(e) = ao.target_error {
                 let _ = writeln!(
                     constants,
-                    "const TARGET_ERROR: f32 = {};\nconst TARGET_BATCH: u32 = {}u;",
+                    "const TARGET_ERROR: f32 = {};\nconst TARGET_BATCH: u32 = {}u;\nconst UNIFORM_PIPES: f32 = {};",
                     lit(e),
-                    crate::ao::TARGET_BATCH
+                    crate::ao::TARGET_BATCH,
+                    lit(crate::ao::UNIFORM_PIPES)
                 );
             }
             if ao.pipe_model == PipeModel::Adaptive {

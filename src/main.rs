@@ -102,6 +102,10 @@ struct SweepArgs {
     /// or first_hit); default: both.
     #[arg(long)]
     pipes: Option<sdf_vao::ao::PipeDefinition>,
+    /// Calibrate the target-error mode: only the default estimator at each n and the
+    /// target-error families (capped at the largest n), with calibration.md and .png.
+    #[arg(long, conflicts_with = "methods")]
+    calibrate: bool,
 }
 
 #[derive(clap::Args)]
@@ -232,7 +236,8 @@ struct PipeArgs {
     #[arg(long)]
     pipe_steps: Option<u32>,
     /// The target-error mode: pipes are added from a progressive set, 4 at a time and --samples
-    /// at most, until the volumetric estimate's standard error is at most E, in (0, 1).
+    /// at most, until the volumetric estimate's error estimate is at most E, in (0, 1); none
+    /// where the free ball about the tangent sphere's centre leaves at most E unseen.
     #[arg(long, value_parser = parse_target_error)]
     target_error: Option<f64>,
 }
@@ -950,10 +955,16 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
             )));
         }
     }
-    let families: Vec<sweep::Family> = sweep::families(args.pipes)
-        .into_iter()
-        .filter(|f| args.methods.is_empty() || args.methods.iter().any(|m| m == f.method.name()))
-        .collect();
+    let families: Vec<sweep::Family> = if args.calibrate {
+        sweep::calibration::families(args.pipes)
+    } else {
+        sweep::families(args.pipes)
+            .into_iter()
+            .filter(|f| {
+                args.methods.is_empty() || args.methods.iter().any(|m| m == f.method.name())
+            })
+            .collect()
+    };
     let radii = if args.radius.is_empty() {
         vec![scene.ao.radius]
     } else {
@@ -964,6 +975,9 @@ fn sweep(args: SweepArgs) -> Result<(), Failure> {
         samples: args.samples.clone(),
         radii,
         frames: args.frames,
+        // The calibration reads errors, pipes and times; the evaluation count costs a CPU
+        // render of every variant.
+        count_evals: !args.calibrate,
         cache_dir: args.cache.clone().unwrap_or_else(default_cache_dir),
     };
     let mut gpu = match args.backend {

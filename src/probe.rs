@@ -82,7 +82,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
             settings.normalization = Normalization::Wis;
             settings.axis = Axis::Normal;
             let v = crate::cpu::volumetric_at_point(scene, &AoParams::new(&settings), &at);
-            (e, v.pipes, v.standard_error as f64)
+            (e, v.pipes, v.error_estimate as f64)
         }),
     }
 }
@@ -97,7 +97,7 @@ impl ProbeReport {
             "pipe_model": self.pipe_model.name(),
             "pipe_steps": self.pipe_steps,
             "target_error": self.target.map(|(e, n, se)| serde_json::json!({
-                "target": e, "pipes": n, "standard_error": se,
+                "target": e, "pipes": n, "error_estimate": se,
             })),
             "ao": {
                 "volumetric": self.volumetric,

@@ -173,6 +173,7 @@ fn only_the_chosen_knobs_are_generated() {
         "fn height_fields_free",
         "TARGET_ERROR",
         "pipe_standard_error",
+        "UNIFORM_PIPES",
         "map_implicit(p + axis * delta)",
         "modes.y",
     ] {
@@ -193,7 +194,8 @@ fn only_the_chosen_knobs_are_generated() {
     let target = wgsl(&|a| a.target_error = Some(0.02));
     assert!(
         target.contains("const TARGET_ERROR: f32 = 0.02;")
-            && target.contains("fn pipe_standard_error")
+            && target.contains("fn pipe_error_estimate")
+            && target.contains("const UNIFORM_PIPES: f32 = 0.0001;")
     );
     let name = "showcase.toml";
     validate(name, Stage::Ao, &target).unwrap_or_else(|e| panic!("{e}"));

@@ -412,9 +412,12 @@ fn first_hit_pipes_match_raytraced_under_overhangs() {
     }
 }
 
-/// The target-error mode takes two batches of 4 pipes where the estimate has no spread (an
-/// open plane: every chord free, V = 1), every pipe where it cannot reach E, and never fewer
-/// pipes for a smaller E (the same progressive pipes, a later stop).
+/// The target-error mode takes no pipe where the free ball about the tangent sphere's centre
+/// holds the sphere (an open plane: f(c) = r, V = 1). Where a pebble inside the sphere, its
+/// surface 0.3 from the centre, leaves the shell 1 − (0.3/0.5)³ = 0.784 outside the free ball,
+/// open pipes never stop below that: either one saw the pebble or all 32 were taken. It takes
+/// every pipe where it cannot reach E, and never fewer pipes for a smaller E (the same
+/// progressive pipes, a later stop).
 #[test]
 fn target_error_takes_pipes_by_the_estimate() {
     let pipes_at = |scene: &Scene, e: f64| {
@@ -436,7 +439,21 @@ fn target_error_takes_pipes_by_the_estimate() {
         radius: 1.0,
     };
     let v = pipes_at(&open.scene(), 0.001);
-    assert_eq!((v.pipes, v.openness, v.standard_error), (8, 1.0, 0.0));
+    assert_eq!((v.pipes, v.openness, v.error_estimate), (0, 1.0, 0.0));
+    let pebble = Case {
+        name: "pebble near the rim",
+        occluders: vec![ball([0.35, 0.5, 0.0], 0.05)],
+        radius: 1.0,
+    }
+    .scene();
+    for e in [0.5, 0.7] {
+        let v = pipes_at(&pebble, e);
+        assert!(v.openness < 1.0 || v.pipes == 32, "E {e}: {v:?}");
+        if v.openness == 1.0 {
+            assert!((v.error_estimate - 0.784).abs() < 1e-5, "{v:?}");
+        }
+    }
+    assert_eq!(pipes_at(&pebble, 0.8).pipes, 0);
     for case in cases() {
         let scene = case.scene();
         let taken: Vec<usize> = [0.05, 0.02, 0.01, 0.005, 1e-4]
@@ -448,10 +465,14 @@ fn target_error_takes_pipes_by_the_estimate() {
             "{}: {taken:?}",
             case.name
         );
-        assert!(taken.iter().all(|&k| (8..=32).contains(&k) && k % 4 == 0));
+        assert!(
+            taken
+                .iter()
+                .all(|&k| k == 0 || ((8..=32).contains(&k) && k % 4 == 0))
+        );
         let last = pipes_at(&scene, 1e-4);
         assert!(
-            last.pipes == 32 || last.standard_error <= 1e-4,
+            last.pipes == 32 || last.error_estimate <= 1e-4,
             "{}",
             case.name
         );

@@ -53,7 +53,8 @@ fn pipe_openness(free: f32, chords: f32, n: u32) -> f32 {
             v = free / chords;
         }
     } else {
-        v = 3.0 * free / (2.0 * params.ao.x * f32(n));
+        // No pipe (the target-error mode's certified-open sphere) is open.
+        v = select(1.0, 3.0 * free / (2.0 * params.ao.x * f32(n)), n > 0u);
     }
     return clamp(v, 0.0, 1.0);
 }

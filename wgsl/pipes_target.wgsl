@@ -1,5 +1,6 @@
-// The target-error mode: pipes from a progressive set, TARGET_BATCH at a time and at least two
-// batches, until the standard error of V is at most TARGET_ERROR or the n pipes run out (the
+// The target-error mode: no pipe where the free ball about the tangent sphere's centre leaves at
+// most TARGET_ERROR of the sphere unseen; else pipes from a progressive set, TARGET_BATCH at a time and at least two
+// batches, until the estimate of V's error is at most TARGET_ERROR or the n pipes run out (the
 // constants codegen emits). CPU twin: `ao_volumetric_pipes` with a target error.
 
 // The delta-method standard error of V = sum d / sum w over k pipes, from the sums of d, w,
@@ -13,7 +14,32 @@ fn pipe_standard_error(k: u32, sd: f32, sw: f32, sdd: f32, sdw: f32, sww: f32) -
     return sqrt(residual * f32(k) / (f32(k) - 1.0)) / sw;
 }
 
+// The share of the tangent sphere outside the free ball of radius clearance r about its centre
+// (f is 1-Lipschitz), where pipes that all came out open may have missed an occluder.
+// CPU twin: `pipes::unseen_share`.
+fn unseen_share(clearance: f32) -> f32 {
+    let c = clamp(clearance, 0.0, 1.0);
+    return 1.0 - c * c * c;
+}
+
+// The estimate of V's error after k pipes: their standard error, unless all came out open (the
+// unseen share) or all shut (everything). CPU twin: `pipes::pipe_error_estimate`.
+fn pipe_error_estimate(k: u32, sd: f32, sw: f32, sdd: f32, sdw: f32, sww: f32, unseen: f32) -> f32 {
+    let uniform = UNIFORM_PIPES * sw;
+    if sd >= sw - uniform {
+        return unseen;
+    }
+    if sd <= uniform {
+        return 1.0;
+    }
+    return pipe_standard_error(k, sd, sw, sdd, sdw, sww);
+}
+
 fn volumetric_pipes(f: PipeFrame, s: ptr<function, PipeSums>) -> u32 {
+    let unseen = unseen_share(map(f.centre) / f.r);
+    if unseen <= TARGET_ERROR {
+        return 0u;
+    }
     let n = params.counts.y;
     var dd = 0.0;
     var dw = 0.0;
@@ -25,7 +51,7 @@ fn volumetric_pipes(f: PipeFrame, s: ptr<function, PipeSums>) -> u32 {
         dw += p.x * p.y;
         ww += p.y * p.y;
         k += 1u;
-        if k % TARGET_BATCH == 0u && k >= 2u * TARGET_BATCH && pipe_standard_error(k, (*s).free, (*s).chords, dd, dw, ww) <= TARGET_ERROR {
+        if k % TARGET_BATCH == 0u && k >= 2u * TARGET_BATCH && pipe_error_estimate(k, (*s).free, (*s).chords, dd, dw, ww, unseen) <= TARGET_ERROR {
             break;
         }
     }

@@ -7,7 +7,7 @@ use crate::ao::TARGET_BATCH;
 use crate::ao::{Derivative, Normalization, PipeDefinition};
 use crate::cpu::chord::Chord;
 use crate::cpu::pipe_models::{ModelChoice, PipeField, pipe_free};
-use crate::cpu::pipes::{free_length_beyond, pipe_at, pipe_openness, pipe_standard_error};
+use crate::cpu::pipes::{free_length_beyond, pipe_at, pipe_error_estimate, pipe_openness};
 use crate::cpu::tangent_frame;
 
 /// The free length Δz of one pipe's chord `z ∈ [-h, h]` under the linear model
@@ -58,8 +58,12 @@ pub struct Pipes<'a> {
     /// to the rest of the scene.
     pub other_factors: Option<OtherFactors<'a>>,
     /// The target-error mode: pipes are taken a batch at a time from `disk` (a progressive
-    /// set) until the estimate's standard error is at most this.
+    /// set) until the estimate of V's error ([`pipe_error_estimate`]) is at most this.
     pub target_error: Option<f32>,
+    /// The share of the tangent sphere outside the free ball about its centre
+    /// ([`unseen_share`](crate::cpu::pipes::unseen_share)), which the target-error mode charges
+    /// to pipes that all came out open; 1, trusting nothing, unless the caller knows the ball.
+    pub unseen: f32,
 }
 
 impl<'a> Pipes<'a> {
@@ -83,6 +87,7 @@ impl<'a> Pipes<'a> {
             analytic: None,
             other_factors: None,
             target_error: params.target_error,
+            unseen: 1.0,
         }
     }
 }
@@ -126,14 +131,16 @@ pub struct VolumetricAo {
     /// The pipes it took: all of them, or in the target-error mode those up to the batch where
     /// the standard error fell to the target.
     pub pipes: usize,
-    /// The standard error of V estimated from the pipes (`pipe_standard_error`).
-    pub standard_error: f32,
+    /// The estimate of V's error from the pipes ([`pipe_error_estimate`]); 0 outside the
+    /// target-error mode, which does not keep the sums it needs.
+    pub error_estimate: f32,
 }
 
 /// [`ao_volumetric_bent`] with the pipes it took and its error estimate. In the target-error
-/// mode pipes are added `TARGET_BATCH` at a time, at least two batches, until the standard
-/// error of V is at most the target or the disk's points run out. GPU twin: `ao_volumetric`
-/// with `volumetric_pipes` from `wgsl/pipes_fixed.wgsl` or `wgsl/pipes_target.wgsl`.
+/// mode a tangent sphere whose `unseen` share is within the target is open without a pipe; else
+/// pipes are added `TARGET_BATCH` at a time, at least two batches, until the estimate of V's
+/// error is at most the target or the disk's points run out. GPU twin: `ao_volumetric` with
+/// `volumetric_pipes` from `wgsl/pipes_fixed.wgsl` or `wgsl/pipes_target.wgsl`.
 pub fn ao_volumetric_pipes(
     f: &impl Fn(Vec3) -> f32,
     x: Vec3,
@@ -161,7 +168,12 @@ pub fn ao_volumetric_pipes(
     // Σ Δ², Σ Δ w, Σ w² for the standard error (target-error mode).
     let (mut dd, mut dw, mut ww) = (0.0f32, 0.0f32, 0.0f32);
     let mut taken = 0;
-    for &d in pipes.disk {
+    let certified_open = pipes.target_error.is_some_and(|e| pipes.unseen <= e);
+    for &d in pipes
+        .disk
+        .iter()
+        .take(if certified_open { 0 } else { usize::MAX })
+    {
         let (q, h) = pipe_at(d, pipes.rotation, tangent_sphere_centre, (u, v), r);
         // The free set is the intersection of every factor's: the other factors leave `clip`.
         let clip = match pipes.other_factors {
@@ -183,7 +195,7 @@ pub fn ao_volumetric_pipes(
             ww += w * w;
             if taken % TARGET_BATCH == 0
                 && taken >= 2 * TARGET_BATCH
-                && pipe_standard_error(taken, free, chords, dd, dw, ww) <= target
+                && pipe_error_estimate(taken, [free, chords, dd, dw, ww], pipes.unseen) <= target
             {
                 break;
             }
@@ -197,7 +209,10 @@ pub fn ao_volumetric_pipes(
         openness: pipe_openness(free, chords, taken, radius, pipes.normalization),
         bent: bent.normalize(),
         pipes: taken,
-        standard_error: pipe_standard_error(taken, free, chords, dd, dw, ww),
+        error_estimate: match pipes.target_error {
+            Some(_) => pipe_error_estimate(taken, [free, chords, dd, dw, ww], pipes.unseen),
+            None => 0.0,
+        },
     }
 }
 

@@ -312,6 +312,10 @@ pub fn volumetric_at(
         (lo, hi)
     };
     let mut pipes = Pipes::new(params, &params.samples.disk, rotation);
+    if params.target_error.is_some() {
+        let r = 0.5 * params.radius;
+        pipes.unseen = crate::cpu::pipes::unseen_share(fields.f32(x + normal * r) / r);
+    }
     pipes.analytic = Some(&dual);
     if fields.has_height_fields() || relief.is_some() {
         pipes.other_factors = Some(&others);

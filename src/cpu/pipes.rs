@@ -75,6 +75,8 @@ pub fn pipe_openness(
                 1.0
             }
         }
+        // No pipe (the target-error mode's certified-open sphere) is open.
+        Normalization::Analytic if n == 0 => 1.0,
         Normalization::Analytic => 3.0 * free / (2.0 * radius * n as f32),
     };
     v.clamp(0.0, 1.0)
@@ -92,6 +94,34 @@ pub fn pipe_standard_error(k: usize, sd: f32, sw: f32, sdd: f32, sdw: f32, sww: 
     let v = sd / sw;
     let residual = (sdd - 2.0 * v * sdw + v * v * sww).max(0.0);
     (residual * k as f32 / (k as f32 - 1.0)).sqrt() / sw
+}
+
+/// The share of the tangent sphere outside the free ball of radius f(c) about its centre c
+/// (the distance function is 1-Lipschitz), for `clearance` = f(c)/r: 1 − (f(c)/r)³. Pipes that
+/// all came out open may have missed an occluder there, and no more: under Eq. 6, V ≥ 1 minus
+/// this. GPU twin: `unseen_share` in `wgsl/pipes_target.wgsl`.
+pub fn unseen_share(clearance: f32) -> f32 {
+    let c = clearance.clamp(0.0, 1.0);
+    1.0 - c * c * c
+}
+
+/// The target-error mode's estimate of V's error after `k` pipes: their delta-method standard
+/// error ([`pipe_standard_error`]), unless every pipe so far came out the same, all open or all
+/// shut to within [`UNIFORM_PIPES`](crate::ao::UNIFORM_PIPES), where that spread is zero
+/// whatever the pipes missed. Then it is what they may have missed: the `unseen` share of
+/// the sphere ([`unseen_share`]) when all are open, all of it when all are shut (the free side
+/// of the tangent point is there, unseen). GPU twin: `pipe_error_estimate` in
+/// `wgsl/pipes_target.wgsl`.
+pub fn pipe_error_estimate(k: usize, sums: [f32; 5], unseen: f32) -> f32 {
+    let [sd, sw, sdd, sdw, sww] = sums;
+    let uniform = crate::ao::UNIFORM_PIPES * sw;
+    if sd >= sw - uniform {
+        unseen
+    } else if sd <= uniform {
+        1.0
+    } else {
+        pipe_standard_error(k, sd, sw, sdd, sdw, sww)
+    }
 }
 
 #[cfg(test)]
@@ -120,5 +150,23 @@ mod tests {
         );
         assert!((got as f64 - want).abs() < 1e-6, "{got} vs {want}");
         assert_eq!(pipe_standard_error(1, 0.5, 1.0, 0.25, 0.5, 1.0), 0.0);
+    }
+
+    /// Uniform pipes say nothing of what they missed: all open leaves the shell outside the free
+    /// ball (1 − (1/2)³ = 7/8 for a ball of half the radius, none for the whole sphere, all of it
+    /// for none), all shut everything; mixed pipes fall back to the standard error.
+    #[test]
+    fn uniform_pipes_are_judged_by_the_free_ball() {
+        assert_eq!(unseen_share(0.5), 0.875);
+        assert_eq!(unseen_share(1.3), 0.0);
+        assert_eq!(unseen_share(-0.3), 1.0);
+        let open = [4.0, 4.0, 4.0, 4.0, 4.0];
+        assert_eq!(pipe_error_estimate(8, open, 0.875), 0.875);
+        assert_eq!(pipe_error_estimate(8, [0.0, 4.0, 0.0, 0.0, 4.0], 0.0), 1.0);
+        let mixed = [0.9, 1.0, 0.405, 0.45, 0.5];
+        assert_eq!(
+            pipe_error_estimate(8, mixed, 0.0),
+            pipe_standard_error(8, 0.9, 1.0, 0.405, 0.45, 0.5)
+        );
     }
 }

@@ -14,6 +14,8 @@ pub struct Cell {
     pub error: Vec<Option<f32>>,
     /// A line under the images, e.g. "MAE 0.012".
     pub caption: String,
+    /// The value drawn brightest in this cell's heat map; the sheet's error scale if `None`.
+    pub scale: Option<f32>,
 }
 
 #[derive(Clone, Debug)]
@@ -93,7 +95,11 @@ pub fn draw(columns: &[String], rows: &[Row], error_scale: f32) -> Result<Pixmap
                 .collect();
             let images = [
                 rgb_pixmap(cw, ch, &grey),
-                rgb_pixmap(cw, ch, &heat(&cell.error, cw, ch, error_scale)),
+                rgb_pixmap(
+                    cw,
+                    ch,
+                    &heat(&cell.error, cw, ch, cell.scale.unwrap_or(error_scale)),
+                ),
             ];
             for (k, img) in images.iter().enumerate() {
                 let img = img
@@ -159,6 +165,7 @@ mod tests {
             ao: vec![0.5; 200],
             error: vec![Some(0.1); 200],
             caption: "x".into(),
+            scale: None,
         };
         let rows = vec![
             Row {

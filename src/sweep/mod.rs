@@ -8,6 +8,7 @@
 //! physical target, ray-traced obscurance with the cubic membership. References are cached on
 //! disk under a hash of the scene and reference settings.
 
+pub mod calibration;
 pub mod families;
 pub mod metrics;
 
@@ -65,6 +66,9 @@ pub struct Options {
     pub radii: Vec<Length>,
     /// Frames timed per variant; the median is reported.
     pub frames: u32,
+    /// Whether to render each variant on the CPU mirror too, to count its SDF evaluations,
+    /// when the GPU is the renderer.
+    pub count_evals: bool,
     pub cache_dir: PathBuf,
 }
 
@@ -78,12 +82,15 @@ pub struct Outcome {
     /// The error against ray-traced obscurance with the cubic membership.
     pub physical_error: AoError,
     pub ms_per_frame: f64,
-    pub sdf_evals_per_pixel: f64,
+    /// Counted on the CPU mirror, where the sweep counts them.
+    pub sdf_evals_per_pixel: Option<f64>,
     pub reference: &'static str,
     pub ao: Vec<f32>,
     pub abs_error: Vec<Option<f32>>,
     /// The target-error mode's pipes a shaded pixel: mean and most (on the CPU mirror).
     pub pipes: Option<(f64, u32)>,
+    /// The target-error mode's n-map: each shaded pixel's pipes over the cap.
+    pub pipe_map: Option<Vec<Option<f32>>>,
 }
 
 #[derive(Clone, Debug)]
@@ -244,21 +251,24 @@ pub fn run(
     let mut outcomes = Vec::with_capacity(variants.len());
     for (family, settings) in variants {
         let variant_scene = with_ao(scene, settings.clone());
-        // The CPU render counts the SDF evaluations of the estimator (the GPU cannot).
+        // The CPU render counts the SDF evaluations of the estimator (the GPU cannot); a sweep
+        // that does not count them renders on the CPU only when the CPU is its renderer.
         let start = Instant::now();
-        let cpu_frame = crate::cpu::render(&variant_scene, &|_| {});
+        let counted = (options.count_evals || matches!(renderer, Renderer::Cpu))
+            .then(|| crate::cpu::render(&variant_scene, &|_| {}));
         let first_cpu_ms = start.elapsed().as_secs_f64() * 1e3;
-        let (frame, ms) = match renderer {
-            Renderer::Cpu => {
+        let (frame, ms) = match (&mut *renderer, &counted) {
+            (Renderer::Cpu, Some(first)) => {
                 let mut times = vec![first_cpu_ms];
                 for _ in 1..options.frames.max(1) {
                     let t = Instant::now();
                     crate::cpu::render(&variant_scene, &|_| {});
                     times.push(t.elapsed().as_secs_f64() * 1e3);
                 }
-                (cpu_frame.clone(), median(times))
+                (first.clone(), median(times))
             }
-            Renderer::Gpu(gpu) => {
+            (Renderer::Cpu, None) => return Err("internal error: no CPU frame".into()),
+            (Renderer::Gpu(gpu), _) => {
                 let frame = pollster::block_on(gpu.render(scene_name, &variant_scene))
                     .map_err(|e| e.to_string())?;
                 let (times, _) = pollster::block_on(gpu.time_passes(
@@ -286,21 +296,35 @@ pub fn run(
         };
         let (errors, error) = score(&ref_scene)?;
         let (_, physical_error) = score(&with_ao(scene, physical_reference_settings(&settings)))?;
-        let hits = cpu_frame
-            .depth
-            .iter()
-            .filter(|d| d.is_finite())
-            .count()
-            .max(1);
-        let pipes = settings.target_error.map(|_| {
-            let mut debug = variant_scene.clone();
-            debug.ao.debug_pipes = true;
-            debug.ao.interleave = false;
-            let map = crate::cpu::render(&debug, &|_| {});
+        let sdf_evals_per_pixel = counted.as_ref().map(|c| {
+            let hits = c.depth.iter().filter(|d| d.is_finite()).count().max(1);
+            c.sdf_evals.unwrap_or(0) as f64 / hits as f64
+        });
+        // The n-map from the sweep's renderer (both choose the same pipes, tests/gpu.rs).
+        let pipe_map = match settings.target_error {
+            Some(_) => {
+                let mut debug = variant_scene.clone();
+                debug.ao.debug_pipes = true;
+                debug.ao.interleave = false;
+                let map = match &mut *renderer {
+                    Renderer::Cpu => crate::cpu::render(&debug, &|_| {}),
+                    Renderer::Gpu(gpu) => pollster::block_on(gpu.render(scene_name, &debug))
+                        .map_err(|e| e.to_string())?,
+                };
+                Some(
+                    (0..map.ao.len())
+                        .map(|i| map.hit(i).then_some(map.ao[i]))
+                        .collect::<Vec<_>>(),
+                )
+            }
+            None => None,
+        };
+        let pipes = pipe_map.as_ref().map(|map| {
             let n = settings.samples.get() as f32;
-            let taken: Vec<u32> = (0..map.ao.len())
-                .filter(|&i| map.hit(i))
-                .map(|i| (map.ao[i] * n).round() as u32)
+            let taken: Vec<u32> = map
+                .iter()
+                .flatten()
+                .map(|s| (s * n).round() as u32)
                 .collect();
             let mean = taken.iter().sum::<u32>() as f64 / taken.len().max(1) as f64;
             (mean, taken.iter().copied().max().unwrap_or(0))
@@ -312,11 +336,12 @@ pub fn run(
             error,
             physical_error,
             ms_per_frame: ms,
-            sdf_evals_per_pixel: cpu_frame.sdf_evals.unwrap_or(0) as f64 / hits as f64,
+            sdf_evals_per_pixel,
             reference: ref_scene.ao.method.name(),
             ao: frame.ao,
             abs_error: errors,
             pipes,
+            pipe_map,
         });
         progress.advance(1);
     }
@@ -364,7 +389,7 @@ impl Sweep {
             let samples = if o.family.uses_samples { o.samples } else { 5 };
             let _ = writeln!(
                 s,
-                "{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.4},{:.2},{},{},{:.6},{:.6},{:.6},{},{}",
+                "{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.4},{},{},{},{:.6},{:.6},{:.6},{},{}",
                 o.family.method.name(),
                 samples,
                 o.radius,
@@ -375,7 +400,8 @@ impl Sweep {
                 o.error.p99_error,
                 o.error.psnr,
                 o.ms_per_frame,
-                o.sdf_evals_per_pixel,
+                o.sdf_evals_per_pixel
+                    .map_or(String::new(), |e| format!("{e:.2}")),
                 o.reference,
                 o.error.pixels,
                 o.physical_error.mae,
@@ -409,7 +435,7 @@ impl Sweep {
         for o in &self.outcomes {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {:.4} | {:.4} | {:.3} | {:.3} | {:.1} | {:.2} | {:.1} | {} | {:.4} | {:.3} |",
+                "| {} | {} | {} | {} | {:.4} | {:.4} | {:.3} | {:.3} | {:.1} | {:.2} | {} | {} | {:.4} | {:.3} |",
                 o.family.method.name(),
                 if o.family.options.is_empty() {
                     "–".to_string()
@@ -428,7 +454,8 @@ impl Sweep {
                 o.error.p99_error,
                 o.error.psnr,
                 o.ms_per_frame,
-                o.sdf_evals_per_pixel,
+                o.sdf_evals_per_pixel
+                    .map_or("–".into(), |e| format!("{e:.1}")),
                 o.reference,
                 o.physical_error.mae,
                 o.physical_error.p99_error
@@ -523,6 +550,7 @@ impl Sweep {
                 ao: o.ao.clone(),
                 error: o.abs_error.clone(),
                 caption: format!("MAE {:.4}", o.error.mae),
+                scale: None,
             };
             let index = match rows.iter().position(|r| r.title == title) {
                 Some(i) => i,
@@ -537,11 +565,25 @@ impl Sweep {
             if let Some(c) = column {
                 rows[index].cells[c] = Some(cell);
             }
+            // The target-error mode's n-map, white at the cap, in the row's first empty cell.
+            if let (Some(map), Some((mean, max))) = (&o.pipe_map, o.pipes) {
+                if let Some(free) = rows[index].cells.iter().position(Option::is_none) {
+                    rows[index].cells[free] = Some(grid::Cell {
+                        width: self.width,
+                        height: self.height,
+                        ao: map.iter().map(|s| s.unwrap_or(0.0)).collect(),
+                        error: map.clone(),
+                        caption: format!("n {mean:.0}, max {max}"),
+                        scale: Some(1.0),
+                    });
+                }
+            }
         }
         grid::draw(&columns, &rows, ERROR_SCALE)
     }
 
-    /// Writes results.csv, report.md, pareto.png and grid.png into `dir`, each atomically.
+    /// Writes results.csv, report.md, pareto.png and grid.png into `dir`, each atomically, and
+    /// with target-error variants calibration.md and calibration.png.
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, String> {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
@@ -555,6 +597,18 @@ impl Sweep {
             ),
             ("grid.png", report::png_bytes(&self.grid()?)?),
         ];
+        let mut files = files;
+        let rows = calibration::rows(self);
+        if !rows.is_empty() {
+            files.push((
+                "calibration.md",
+                calibration::markdown(&self.scene_name, &rows).into_bytes(),
+            ));
+            files.push((
+                "calibration.png",
+                report::png_bytes(&calibration::plot(self, &rows)?)?,
+            ));
+        }
         let mut written = Vec::new();
         for (name, bytes) in files {
             let path = dir.join(name);
