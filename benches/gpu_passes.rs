@@ -2,9 +2,9 @@
 //! `cargo bench --bench gpu_passes` (800×600 by default; `SDF_VAO_BENCH_SIZE=1920x1080`,
 //! `SDF_VAO_BENCH_FRAMES=K`, `WGPU_BACKEND=vulkan|gl`). Prints a markdown table.
 
-use sdf_vao::ao::AoMethod;
 use sdf_vao::gpu::{GpuContext, GpuRenderer, backends_from_env};
 use sdf_vao::scene::ImageSize;
+use sdf_vao::spec::AoMethod;
 
 fn main() {
     let size = std::env::var("SDF_VAO_BENCH_SIZE").unwrap_or_else(|_| "800x600".into());

@@ -5,8 +5,8 @@
 
 use std::fmt::Write as _;
 
-use crate::ao::{AoMethod, Axis, Derivative, PipeDefinition, PipeModel};
 use crate::scene::{CsgOp, DEFAULT_ALBEDO, Length, Object, Scene, Shape};
+use crate::spec::{AoMethod, Axis, Derivative, PipeDefinition, PipeModel};
 
 /// One library file: its name, its text, and the library files it calls.
 struct LibraryFile {
@@ -861,15 +861,15 @@ fn ao_estimate(scene: &Scene) -> String {
                     constants,
                     "const TARGET_ERROR: f32 = {};\nconst TARGET_BATCH: u32 = {}u;\nconst UNIFORM_PIPES: f32 = {};",
                     lit(e),
-                    crate::ao::TARGET_BATCH,
-                    lit(crate::ao::UNIFORM_PIPES)
+                    crate::spec::TARGET_BATCH,
+                    lit(crate::spec::UNIFORM_PIPES)
                 );
             }
             if ao.pipe_model == PipeModel::Adaptive {
                 let _ = writeln!(
                     constants,
                     "const ADAPTIVE_MIN_SLOPE: f32 = {};",
-                    lit(crate::ao::ADAPTIVE_MIN_SLOPE)
+                    lit(crate::spec::ADAPTIVE_MIN_SLOPE)
                 );
             }
             let axis = match ao.axis {

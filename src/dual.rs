@@ -10,7 +10,7 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use glam::{DVec3, Vec3};
 
-use crate::sdf::{Real, Vector};
+use crate::numeric::{Real, Vector};
 
 #[derive(Clone, Copy, Debug)]
 pub struct Dual {
@@ -169,45 +169,5 @@ impl Vector for DualVec {
     }
     fn dot(self, o: Self) -> Dual {
         self.x * o.x + self.y * o.y + self.z * o.z
-    }
-}
-
-/// f(p) and the directional derivative a · ∇f(p) of the scene's distance function.
-pub fn value_and_slope(objects: &[crate::scene::Object], p: Vec3, axis: Vec3) -> (f32, f32) {
-    let f = crate::sdf::scene_distance(objects, DualVec::along(p, axis));
-    (f.v, f.d)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::sdf::{sd_box, sd_sphere, sd_torus};
-
-    /// Dual derivatives against central differences in f64, away from kinks.
-    #[test]
-    fn derivatives_match_differences() {
-        let a = Vec3::new(0.3, -0.5, 0.81).normalize();
-        let p = Vec3::new(1.3, 0.7, -0.4);
-        type OnDuals = fn(DualVec) -> Dual;
-        type OnF64 = fn(DVec3) -> f64;
-        let cases: [(OnDuals, OnF64); 3] = [
-            (|q| sd_sphere(q, Dual::lit(0.5)), |q| sd_sphere(q, 0.5)),
-            (
-                |q| sd_box(q, DualVec::lit(DVec3::new(0.5, 0.2, 0.3))),
-                |q| sd_box(q, DVec3::new(0.5, 0.2, 0.3)),
-            ),
-            (
-                |q| sd_torus(q, Dual::lit(1.0), Dual::lit(0.25)),
-                |q| sd_torus(q, 1.0, 0.25),
-            ),
-        ];
-        for (dual, plain) in cases {
-            let d = dual(DualVec::along(p, a));
-            let (pd, ad) = (p.as_dvec3(), a.as_dvec3());
-            let h = 1e-6;
-            let numeric = (plain(pd + ad * h) - plain(pd - ad * h)) / (2.0 * h);
-            assert!((d.v as f64 - plain(pd)).abs() < 1e-6);
-            assert!((d.d as f64 - numeric).abs() < 1e-5, "{} vs {numeric}", d.d);
-        }
     }
 }

@@ -4,8 +4,8 @@
 
 use std::sync::Arc;
 
-use crate::samples::SplitMix64;
-use crate::sdf::Real;
+use crate::numeric::Real;
+use crate::numeric::SplitMix64;
 
 /// The largest side of a height map, in samples (a 4096² map is 64 MiB of f32).
 pub const MAX_SIDE: u32 = 4096;

@@ -12,32 +12,56 @@
 //! GpuFrame ──present (gpu::Presenter)──▶ the viewer's window, with the HUD
 //! ```
 //!
-//! - [`scene`]: the scene language and the validated model; errors carry file:line:col.
-//! - [`sdf`]: distance functions, generic over f32 (the GPU's precision) and f64 (references).
-//! - [`ao`], [`samples`]: method options and the one source of truth for sample sets.
-//! - [`cpu`]: the CPU renderer, the f32 mirror of the GPU stages and the f64 ground truths.
-//! - [`codegen`], [`gpu`]: the scene's WGSL, validated by naga, and the wgpu renderer.
-//! - [`frame`], [`output`]: rendered pixels and their encoding.
-//! - [`present`], [`viewer`]: the live viewer's composite (compare mode, heat map, HUD).
+//! The layers, each using only those above it in this list (docs/architecture.md;
+//! `python3 ../shared/tools/layers.py src` checks the graph):
+//!
+//! 1. Numerics: [`numeric`] (the `Real`/`Vector` traits, the generator), [`dual`], [`magma`].
+//! 2. Assets: [`heightmap`], [`environment`].
+//! 3. The scene model: [`scene`], with its option enums in [`scene::options`]; errors carry
+//!    file:line:col.
+//! 4. The distance functions: [`sdf`], generic over f32 (the GPU's precision) and f64
+//!    (references).
+//! 5. The contract both backends consume: [`spec`] (AO parameters, step policy, sample sets).
+//! 6. The backends, which never name each other: [`cpu`] (the f32 mirror of every GPU stage and
+//!    the f64 ground truths) | [`codegen`] and [`gpu`] (the scene's WGSL, validated by naga, and
+//!    the wgpu renderer). Beside them: [`frame`], [`output`], [`files`], [`present`] (the
+//!    viewer's composite).
+//! 7. Behind cargo features, on by default: `tools` ([`probe`], [`sweep`], [`regress`],
+//!    [`report`]) and `viewer` ([`viewer`]). Without them the library builds for
+//!    `wasm32-unknown-unknown`.
+//! 8. The command line, `src/main.rs`.
 
-pub mod ao;
+pub mod dual;
+pub mod magma;
+pub mod numeric;
+
+pub mod environment;
+pub mod heightmap;
+
+pub mod scene;
+
+pub mod sdf;
+
+pub mod spec;
+
 pub mod codegen;
 pub mod cpu;
-pub mod dual;
-pub mod environment;
 pub mod files;
 pub mod frame;
 pub mod gpu;
-pub mod heightmap;
 pub mod output;
 pub mod present;
+pub mod text;
+
+#[cfg(feature = "tools")]
 pub mod probe;
+#[cfg(feature = "tools")]
 pub mod regress;
+#[cfg(feature = "tools")]
 pub mod report;
-pub mod samples;
-pub mod scene;
-pub mod sdf;
+#[cfg(feature = "tools")]
 pub mod sweep;
+#[cfg(feature = "viewer")]
 pub mod viewer;
 
 pub use frame::{Frame, NonFinite};

@@ -12,9 +12,9 @@ use clap::{Parser, Subcommand, ValueEnum};
 use glam::DVec3;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use sdf_vao::ao::AoMethod;
 use sdf_vao::output::{self, BitDepth, Channel, FileFormat};
 use sdf_vao::scene::{ImageSize, Length, SampleCount, Scene};
+use sdf_vao::spec::AoMethod;
 
 #[derive(Parser)]
 #[command(
@@ -101,7 +101,7 @@ struct SweepArgs {
     /// Sweep only the volumetric families of this definition of a pipe's free length (volume
     /// or first_hit); default: both.
     #[arg(long)]
-    pipes: Option<sdf_vao::ao::PipeDefinition>,
+    pipes: Option<sdf_vao::spec::PipeDefinition>,
     /// Calibrate the target-error mode: only the default estimator at each n and the
     /// target-error families (capped at the largest n), with calibration.md and .png.
     #[arg(long, conflicts_with = "methods")]
@@ -163,7 +163,7 @@ struct RenderArgs {
     #[arg(long, value_parser = parse_size)]
     size: Option<ImageSize>,
     /// Newton steps refining each pipe's Taylor z* (volumetric), 0..=8.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=sdf_vao::ao::MAX_NEWTON_STEPS as i64))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=sdf_vao::spec::MAX_NEWTON_STEPS as i64))]
     newton_steps: Option<u32>,
     /// How the volumetric estimator takes ∂f/∂z.
     #[arg(long, value_enum)]
@@ -226,11 +226,11 @@ enum DebugArg {
 struct PipeArgs {
     /// Which part of each pipe's chord counts as open: volume (Eq. 6) or first_hit.
     #[arg(long)]
-    pipes: Option<sdf_vao::ao::PipeDefinition>,
+    pipes: Option<sdf_vao::spec::PipeDefinition>,
     /// How the volumetric estimator finds each pipe's free part: taylor (the paper's one step),
     /// segments, certified, adaptive or march.
     #[arg(long)]
-    pipe_model: Option<sdf_vao::ao::PipeModel>,
+    pipe_model: Option<sdf_vao::spec::PipeModel>,
     /// The pipe model's budget: segments (1..=8), subdivision depth (certified 0..=4, adaptive
     /// 1..=4) or evaluations (march, 2..=32); default: the model's own.
     #[arg(long)]
@@ -520,22 +520,22 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     }
     if let Some(d) = args.derivative {
         scene.ao.derivative = match d {
-            DerivativeArg::Central => sdf_vao::ao::Derivative::Central,
-            DerivativeArg::Forward => sdf_vao::ao::Derivative::Forward,
-            DerivativeArg::Analytic => sdf_vao::ao::Derivative::Analytic,
+            DerivativeArg::Central => sdf_vao::spec::Derivative::Central,
+            DerivativeArg::Forward => sdf_vao::spec::Derivative::Forward,
+            DerivativeArg::Analytic => sdf_vao::spec::Derivative::Analytic,
         };
     }
     if let Some(n) = args.normalization {
         scene.ao.normalization = match n {
-            NormalizationArg::Wis => sdf_vao::ao::Normalization::Wis,
-            NormalizationArg::Analytic => sdf_vao::ao::Normalization::Analytic,
+            NormalizationArg::Wis => sdf_vao::spec::Normalization::Wis,
+            NormalizationArg::Analytic => sdf_vao::spec::Normalization::Analytic,
         };
     }
     if let Some(a) = args.axis {
         scene.ao.axis = match a {
-            AxisArg::View => sdf_vao::ao::Axis::View,
-            AxisArg::Normal => sdf_vao::ao::Axis::Normal,
-            AxisArg::Up => sdf_vao::ao::Axis::Up,
+            AxisArg::View => sdf_vao::spec::Axis::View,
+            AxisArg::Normal => sdf_vao::spec::Axis::Normal,
+            AxisArg::Up => sdf_vao::spec::Axis::Up,
         };
     }
     if let Some(on) = args.interleave {
@@ -549,10 +549,10 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     }
     if let Some(s) = args.sample_set {
         scene.ao.sample_set = match s {
-            SampleSetArg::Poisson => sdf_vao::ao::SampleSetKind::Poisson,
-            SampleSetArg::Random => sdf_vao::ao::SampleSetKind::Random,
-            SampleSetArg::Spiral => sdf_vao::ao::SampleSetKind::Spiral,
-            SampleSetArg::Progressive => sdf_vao::ao::SampleSetKind::Progressive,
+            SampleSetArg::Poisson => sdf_vao::spec::SampleSetKind::Poisson,
+            SampleSetArg::Random => sdf_vao::spec::SampleSetKind::Random,
+            SampleSetArg::Spiral => sdf_vao::spec::SampleSetKind::Spiral,
+            SampleSetArg::Progressive => sdf_vao::spec::SampleSetKind::Progressive,
         };
     }
     args.pipes.apply(&mut scene.ao)?;

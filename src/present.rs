@@ -41,15 +41,8 @@ pub struct Composite {
     pub heat_scale: f32,
 }
 
-/// FLIP's magma ramp, 256 sRGB colours, as `nv_flip` applies it to an error map (entry
-/// ⌊255 t + 0.5⌋): the one table the GPU uploads and the CPU twin reads.
-pub fn magma() -> Vec<[u8; 3]> {
-    nv_flip::magma_lut()
-        .to_vec()
-        .chunks_exact(3)
-        .map(|c| [c[0], c[1], c[2]])
-        .collect()
-}
+/// FLIP's magma ramp, the one table the GPU uploads and the CPU twin reads.
+pub use crate::magma::magma;
 
 /// The magma colour of error `e` on the scale `scale`, as 0–1 values.
 fn heat(lut: &[[u8; 3]], e: f32, scale: f32) -> [f32; 3] {
@@ -116,13 +109,13 @@ pub struct HudText {
 }
 
 /// The HUD as a premultiplied RGBA image of `width × height` (transparent where there is no
-/// text), drawn with tiny-skia and the embedded bitmap font of `report::text`.
+/// text), drawn with tiny-skia and the embedded bitmap font of `text`.
 pub fn draw_hud(width: u32, height: u32, text: &HudText) -> Option<Vec<u8>> {
     let mut pixmap = tiny_skia::Pixmap::new(width, height)?;
     let band = |pixmap: &mut tiny_skia::Pixmap, x: f32, y: f32, lines: &[String]| {
         let widest = lines
             .iter()
-            .map(|l| crate::report::text::width(l, 1))
+            .map(|l| crate::text::width(l, 1))
             .max()
             .unwrap_or(0);
         if let Some(rect) =
@@ -135,7 +128,7 @@ pub fn draw_hud(width: u32, height: u32, text: &HudText) -> Option<Vec<u8>> {
     };
     let write = |pixmap: &mut tiny_skia::Pixmap, x: f32, y: f32, lines: &[String], colour| {
         for (i, line) in lines.iter().enumerate() {
-            crate::report::text::draw(pixmap, line, x + 4.0, y + 3.0 + 10.0 * i as f32, 1, colour);
+            crate::text::draw(pixmap, line, x + 4.0, y + 3.0 + 10.0 * i as f32, 1, colour);
         }
     };
     if !text.lines.is_empty() {

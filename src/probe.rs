@@ -2,10 +2,10 @@
 
 use glam::DVec3;
 
-use crate::ao::{AoMethod, AoParams, AoPoint, Axis, Normalization};
 use crate::cpu::ao_at_points;
 use crate::scene::Scene;
 use crate::sdf::{gradient, scene_distance};
+use crate::spec::{AoMethod, AoParams, AoPoint, Axis, Normalization};
 
 /// What `sdf-vao probe` prints.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,8 +24,8 @@ pub struct ProbeReport {
     /// Quilez's 5-tap normal march (a baseline).
     pub normal_march: f64,
     /// The definition `volumetric*` and `exact` follow, and the pipe model and its budget.
-    pub pipes: crate::ao::PipeDefinition,
-    pub pipe_model: crate::ao::PipeModel,
+    pub pipes: crate::spec::PipeDefinition,
+    pub pipe_model: crate::spec::PipeModel,
     pub pipe_steps: u32,
     /// In the target-error mode: E, the pipes `volumetric` took and its standard error.
     pub target: Option<(f64, usize, f64)>,

@@ -5,148 +5,10 @@
 //! of Inigo Quilez's articles and hg_sdf, under the same names (`sd_box`, `op_smooth_union`).
 //! Which of them keep an exact distance and which only a bound is listed in `docs/scene-format.md`.
 
-use std::fmt::Debug;
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use glam::Vec3;
 
-use glam::{DVec3, Vec3};
-
+pub use crate::numeric::{Real, Vector};
 use crate::scene::{CsgOp, Object, Repeat, Shape};
-
-/// A floating-point scalar: `f32` for the GPU mirror, `f64` for references.
-pub trait Real:
-    Copy
-    + PartialOrd
-    + Debug
-    + Send
-    + Sync
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + Div<Output = Self>
-    + Neg<Output = Self>
-    + 'static
-{
-    fn lit(x: impl Into<f64>) -> Self;
-    fn to_f64(self) -> f64;
-    fn sqrt(self) -> Self;
-    fn abs(self) -> Self;
-    fn max(self, other: Self) -> Self;
-    fn min(self, other: Self) -> Self;
-    fn floor(self) -> Self;
-    fn clamp(self, lo: Self, hi: Self) -> Self {
-        self.max(lo).min(hi)
-    }
-}
-
-/// A 3-vector over a [`Real`].
-pub trait Vector:
-    Copy
-    + Debug
-    + Send
-    + Sync
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<<Self as Vector>::S, Output = Self>
-    + Neg<Output = Self>
-    + 'static
-{
-    type S: Real;
-    fn new(x: Self::S, y: Self::S, z: Self::S) -> Self;
-    fn lit(v: impl Into<DVec3>) -> Self;
-    fn to_dvec3(self) -> DVec3;
-    fn x(self) -> Self::S;
-    fn y(self) -> Self::S;
-    fn z(self) -> Self::S;
-    fn dot(self, other: Self) -> Self::S;
-    fn length(self) -> Self::S {
-        self.dot(self).sqrt()
-    }
-    fn abs(self) -> Self {
-        Self::new(self.x().abs(), self.y().abs(), self.z().abs())
-    }
-    fn max_v(self, other: Self) -> Self {
-        Self::new(
-            self.x().max(other.x()),
-            self.y().max(other.y()),
-            self.z().max(other.z()),
-        )
-    }
-    fn max_element(self) -> Self::S {
-        self.x().max(self.y()).max(self.z())
-    }
-    fn splat(s: Self::S) -> Self {
-        Self::new(s, s, s)
-    }
-}
-
-macro_rules! impl_real_vector {
-    ($s:ty, $v:ty) => {
-        impl Real for $s {
-            #[inline]
-            fn lit(x: impl Into<f64>) -> Self {
-                x.into() as $s
-            }
-            #[inline]
-            fn to_f64(self) -> f64 {
-                self as f64
-            }
-            #[inline]
-            fn sqrt(self) -> Self {
-                <$s>::sqrt(self)
-            }
-            #[inline]
-            fn abs(self) -> Self {
-                <$s>::abs(self)
-            }
-            #[inline]
-            fn max(self, o: Self) -> Self {
-                <$s>::max(self, o)
-            }
-            #[inline]
-            fn min(self, o: Self) -> Self {
-                <$s>::min(self, o)
-            }
-            #[inline]
-            fn floor(self) -> Self {
-                <$s>::floor(self)
-            }
-        }
-        impl Vector for $v {
-            type S = $s;
-            #[inline]
-            fn new(x: $s, y: $s, z: $s) -> Self {
-                <$v>::new(x, y, z)
-            }
-            #[inline]
-            fn lit(v: impl Into<DVec3>) -> Self {
-                let v: DVec3 = v.into();
-                <$v>::new(v.x as $s, v.y as $s, v.z as $s)
-            }
-            #[inline]
-            fn to_dvec3(self) -> DVec3 {
-                DVec3::new(self.x as f64, self.y as f64, self.z as f64)
-            }
-            #[inline]
-            fn x(self) -> $s {
-                self.x
-            }
-            #[inline]
-            fn y(self) -> $s {
-                self.y
-            }
-            #[inline]
-            fn z(self) -> $s {
-                self.z
-            }
-            #[inline]
-            fn dot(self, o: Self) -> $s {
-                <$v>::dot(self, o)
-            }
-        }
-    };
-}
-impl_real_vector!(f32, Vec3);
-impl_real_vector!(f64, DVec3);
 
 #[inline]
 fn len2<S: Real>(x: S, y: S) -> S {
@@ -214,7 +76,6 @@ pub fn sd_capped_cone<V: Vector>(p: V, h: V::S, r1: V::S, r2: V::S) -> V::S {
     sign * (cax * cax + cay * cay).min(cbx * cbx + cby * cby).sqrt()
 }
 
-/// Union. Exact outside, a bound inside.
 /// A height field (terrain y = height · map(u, v) over a `size_x`×`size_z` rectangle, solid
 /// down to y = −depth) as a distance bound: the larger of the slab's box distance and the
 /// vertical gap scaled by `inv_norm` = 1/sqrt(1 + L²), L the largest slope. Outside the
@@ -240,6 +101,7 @@ pub fn sd_heightfield<V: Vector>(
     sd_box(p - centre, half_extents).max(surface)
 }
 
+/// Union. Exact outside, a bound inside.
 pub fn op_union<S: Real>(a: S, b: S) -> S {
     a.min(b)
 }
@@ -515,9 +377,17 @@ pub fn gradient<V: Vector>(f: impl Fn(V) -> V::S, p: V, h: V::S) -> V {
     )
 }
 
+/// f(p) and the directional derivative a · ∇f(p) of the scene's distance function.
+/// Evaluated on dual numbers ([`crate::dual`]).
+pub fn value_and_slope(objects: &[Object], p: Vec3, axis: Vec3) -> (f32, f32) {
+    let f = scene_distance(objects, crate::dual::DualVec::along(p, axis));
+    (f.v, f.d)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec3;
 
     /// Distances checked against points whose nearest feature is known by construction.
     #[test]
@@ -562,5 +432,36 @@ mod tests {
     fn smooth_union_equals_union_outside_blend() {
         assert_eq!(op_smooth_union(1.0, 3.0, 0.5), 1.0);
         assert!(op_smooth_union(1.0, 1.0, 0.5) < 1.0);
+    }
+
+    /// Dual derivatives against central differences in f64, away from kinks.
+    #[test]
+    fn dual_derivatives_match_differences() {
+        let a = Vec3::new(0.3, -0.5, 0.81).normalize();
+        let p = Vec3::new(1.3, 0.7, -0.4);
+        type OnDuals = fn(crate::dual::DualVec) -> crate::dual::Dual;
+        type OnF64 = fn(DVec3) -> f64;
+        let cases: [(OnDuals, OnF64); 3] = [
+            (
+                |q| sd_sphere(q, crate::dual::Dual::lit(0.5)),
+                |q| sd_sphere(q, 0.5),
+            ),
+            (
+                |q| sd_box(q, crate::dual::DualVec::lit(DVec3::new(0.5, 0.2, 0.3))),
+                |q| sd_box(q, DVec3::new(0.5, 0.2, 0.3)),
+            ),
+            (
+                |q| sd_torus(q, crate::dual::Dual::lit(1.0), crate::dual::Dual::lit(0.25)),
+                |q| sd_torus(q, 1.0, 0.25),
+            ),
+        ];
+        for (dual, plain) in cases {
+            let d = dual(crate::dual::DualVec::along(p, a));
+            let (pd, ad) = (p.as_dvec3(), a.as_dvec3());
+            let h = 1e-6;
+            let numeric = (plain(pd + ad * h) - plain(pd - ad * h)) / (2.0 * h);
+            assert!((d.v as f64 - plain(pd)).abs() < 1e-6);
+            assert!((d.d as f64 - numeric).abs() < 1e-5, "{} vs {numeric}", d.d);
+        }
     }
 }

@@ -16,11 +16,11 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, EventLoop};
 use winit::window::{Window, WindowId};
 
-use crate::ao::AoMethod;
 use crate::gpu::{BandedFrame, GpuContext, GpuFrame, GpuRenderer, Panels, Presenter};
 use crate::output::{BitDepth, Channel, FileFormat};
 use crate::present::{Composite, HudText, Show};
 use crate::scene::Scene;
+use crate::spec::AoMethod;
 
 /// One timed action of a `--script` file, the way a test drives the viewer without a person.
 #[derive(Clone, Debug, PartialEq)]
@@ -376,9 +376,9 @@ struct ViewState {
     samples: Option<u32>,
     radius: Option<f64>,
     interleave: Option<bool>,
-    axis: Option<crate::ao::Axis>,
-    pipes: Option<crate::ao::PipeDefinition>,
-    pipe_model: Option<crate::ao::PipeModel>,
+    axis: Option<crate::spec::Axis>,
+    pipes: Option<crate::spec::PipeDefinition>,
+    pipe_model: Option<crate::spec::PipeModel>,
     /// The target-error mode's E set by keys: `Some(None)` switches a scene's mode off.
     target_error: Option<Option<f64>>,
 }
@@ -701,19 +701,19 @@ impl App {
             "i" => v.interleave = Some(!shown.ao.interleave),
             "a" => {
                 v.axis = Some(match shown.ao.axis {
-                    crate::ao::Axis::View => crate::ao::Axis::Normal,
-                    crate::ao::Axis::Normal => crate::ao::Axis::Up,
-                    crate::ao::Axis::Up => crate::ao::Axis::View,
+                    crate::spec::Axis::View => crate::spec::Axis::Normal,
+                    crate::spec::Axis::Normal => crate::spec::Axis::Up,
+                    crate::spec::Axis::Up => crate::spec::Axis::View,
                 })
             }
             "p" => {
                 v.pipes = Some(match shown.ao.pipes {
-                    crate::ao::PipeDefinition::Volume => crate::ao::PipeDefinition::FirstHit,
-                    crate::ao::PipeDefinition::FirstHit => crate::ao::PipeDefinition::Volume,
+                    crate::spec::PipeDefinition::Volume => crate::spec::PipeDefinition::FirstHit,
+                    crate::spec::PipeDefinition::FirstHit => crate::spec::PipeDefinition::Volume,
                 })
             }
             "m" => {
-                let all = crate::ao::PipeModel::ALL;
+                let all = crate::spec::PipeModel::ALL;
                 let i = all
                     .iter()
                     .position(|&m| m == shown.ao.pipe_model)

@@ -5,17 +5,17 @@ mod common;
 
 use common::*;
 use glam::{DVec3, Vec3};
-use sdf_vao::ao::{AoMethod, AoParams, Axis, Membership, Normalization};
 use sdf_vao::cpu::{Pipes, ao_volumetric};
-use sdf_vao::samples::rotation_table;
 use sdf_vao::sdf::scene_distance;
+use sdf_vao::spec::samples::rotation_table;
+use sdf_vao::spec::{AoMethod, AoParams, Axis, Membership, Normalization};
 
 /// The scene with the paper's estimator: Eq. 6 (the notes' exact values), one Taylor step a
 /// pipe, the central difference.
 fn paper(mut scene: sdf_vao::Scene) -> sdf_vao::Scene {
-    scene.ao.pipes = sdf_vao::ao::PipeDefinition::Volume;
-    scene.ao.pipe_model = sdf_vao::ao::PipeModel::Taylor;
-    scene.ao.derivative = sdf_vao::ao::Derivative::Central;
+    scene.ao.pipes = sdf_vao::spec::PipeDefinition::Volume;
+    scene.ao.pipe_model = sdf_vao::spec::PipeModel::Taylor;
+    scene.ao.derivative = sdf_vao::spec::Derivative::Central;
     scene
 }
 
@@ -312,7 +312,7 @@ fn ao_in_unit_interval() {
 /// the accuracy of z*.
 #[test]
 fn newton_refinement_changes_the_lens_bias() {
-    use sdf_vao::ao::Derivative;
+    use sdf_vao::spec::Derivative;
     let run = |rho: f64, s: f64, derivative: Derivative, k: u32| {
         let scene = paper(ball_on_floor(rho, 1.0));
         let f = |p: Vec3| scene_distance(&scene.objects, p);

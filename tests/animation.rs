@@ -13,7 +13,7 @@ fn scene(object: &str) -> sdf_vao::Scene {
 }
 
 fn same_field(a: &sdf_vao::Scene, b: &sdf_vao::Scene) -> f64 {
-    let mut rng = sdf_vao::samples::SplitMix64(3);
+    let mut rng = sdf_vao::numeric::SplitMix64(3);
     (0..2000)
         .map(|_| {
             let p = DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) * 4.0 - 2.0;

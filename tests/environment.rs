@@ -3,7 +3,7 @@
 mod common;
 
 use glam::{DVec3, Vec3};
-use sdf_vao::ao::{AoMethod, AoParams};
+use sdf_vao::spec::{AoMethod, AoParams};
 
 /// A scene text whose `[lighting]` is `lighting`, over the shipped sphere-on-plane geometry.
 fn scene_with(lighting: &str, assets: &dyn Fn(&str) -> Result<Vec<u8>, String>) -> sdf_vao::Scene {

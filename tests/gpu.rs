@@ -5,8 +5,8 @@
 mod common;
 
 use sdf_vao::Scene;
-use sdf_vao::ao::AoMethod;
 use sdf_vao::gpu::GpuRenderer;
+use sdf_vao::spec::AoMethod;
 
 /// A renderer per backend that has an adapter.
 fn renderers() -> Vec<(&'static str, GpuRenderer)> {
@@ -144,7 +144,7 @@ fn volumetric_knobs_match_cpu_mirror() {
     if renderers.is_empty() {
         return;
     }
-    use sdf_vao::ao::{Derivative, SampleSetKind};
+    use sdf_vao::spec::{Derivative, SampleSetKind};
     for name in [
         "sphere_on_plane.toml",
         "csg.toml",
@@ -185,7 +185,7 @@ fn pipe_models_match_cpu_mirror() {
     if renderers.is_empty() {
         return;
     }
-    use sdf_vao::ao::{Derivative, PipeDefinition, PipeModel};
+    use sdf_vao::spec::{Derivative, PipeDefinition, PipeModel};
     for name in [
         "table.toml",
         "shelves.toml",
@@ -364,8 +364,8 @@ fn gpu_exact_matches_the_cpu_reference() {
             continue;
         }
         for (definition, max_diff) in [
-            (sdf_vao::ao::PipeDefinition::Volume, 2e-3),
-            (sdf_vao::ao::PipeDefinition::FirstHit, 0.02),
+            (sdf_vao::spec::PipeDefinition::Volume, 2e-3),
+            (sdf_vao::spec::PipeDefinition::FirstHit, 0.02),
         ] {
             let mut s = scene.clone();
             s.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();

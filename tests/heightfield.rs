@@ -7,9 +7,9 @@ use std::f64::consts::PI;
 
 use glam::DVec3;
 use sdf_vao::Scene;
-use sdf_vao::ao::{AoMethod, AoParams, Axis};
 use sdf_vao::heightmap::HeightMap;
 use sdf_vao::scene::{Heightfield, Shape};
+use sdf_vao::spec::{AoMethod, AoParams, Axis};
 
 /// A scene holding one 4×4 height field of height 1 at the origin, whose map is `samples`
 /// (`width` columns along x, `rows` along z).
@@ -30,8 +30,8 @@ fn height_field_scene(width: u32, rows: u32, samples: Vec<f32>, radius: f64) -> 
     scene.objects[0].shape =
         Shape::Heightfield(Heightfield::new(hf.size, hf.height, hf.depth, map));
     // These cases are the paper's height-field VAO: Eq. 6 and its one-step pipes.
-    scene.ao.pipes = sdf_vao::ao::PipeDefinition::Volume;
-    scene.ao.pipe_model = sdf_vao::ao::PipeModel::Taylor;
+    scene.ao.pipes = sdf_vao::spec::PipeDefinition::Volume;
+    scene.ao.pipe_model = sdf_vao::spec::PipeModel::Taylor;
     scene
 }
 
@@ -58,7 +58,7 @@ fn flat_height_field_gives_one() {
             x,
             DVec3::Y,
             16,
-            sdf_vao::ao::Normalization::Wis,
+            sdf_vao::spec::Normalization::Wis,
             axis,
         );
         assert!((v - 1.0).abs() < 1e-6, "{axis:?}: {v}");
@@ -179,11 +179,11 @@ fn gpu_height_field_factor_matches_cpu() {
     let mut settings = scene.ao.clone();
     settings.axis = Axis::Up;
     let params = AoParams::new(&settings);
-    let points: Vec<sdf_vao::ao::AoPoint> = (0..32)
+    let points: Vec<sdf_vao::spec::AoPoint> = (0..32)
         .map(|i| {
             let x0 = -1.5 + 3.0 * i as f64 / 31.0;
             let slope = A * 2.0 * PI * K / 4.0 * (2.0 * PI * K * (x0 / 4.0 + 0.5)).cos();
-            sdf_vao::ao::AoPoint {
+            sdf_vao::spec::AoPoint {
                 position: DVec3::new(x0, sine_height(x0), 0.1),
                 normal: DVec3::new(-slope, 1.0, 0.0).normalize(),
                 view: DVec3::new(0.0, -0.6, -0.8),
@@ -258,7 +258,7 @@ fn displaced_distance_is_a_bound() {
         true,
         true,
     );
-    let mut rng = sdf_vao::samples::SplitMix64(5);
+    let mut rng = sdf_vao::numeric::SplitMix64(5);
     let mut r = || rng.next_f64();
     for _ in 0..20_000 {
         let p = DVec3::new(r() * 2.0 - 1.0, r() * 0.9 - 0.05, r() * 2.0 - 1.0);

@@ -6,10 +6,10 @@ mod common;
 
 use glam::DVec3;
 use sdf_vao::Scene;
-use sdf_vao::ao::{AoMethod, AoParams, AoPoint, Axis, Membership, Normalization};
 use sdf_vao::gpu::GpuRenderer;
-use sdf_vao::samples::SampleSet;
 use sdf_vao::scene::{ImageSize, Length, SampleCount};
+use sdf_vao::spec::samples::SampleSet;
+use sdf_vao::spec::{AoMethod, AoParams, AoPoint, Axis, Membership, Normalization};
 
 /// 2/255: one 8-bit step either way, the GPU issue's per-pixel tolerance.
 const GPU_TOLERANCE: f32 = 2.0 / 255.0;
@@ -249,7 +249,7 @@ fn zero_gradient() {
 /// root bracketing rely on: on random pairs of points in the smooth scenes, |Δf| ≤ |Δp|.
 #[test]
 fn smooth_operations_stay_lipschitz() {
-    let mut rng = sdf_vao::samples::SplitMix64(11);
+    let mut rng = sdf_vao::numeric::SplitMix64(11);
     for name in ["csg.toml", "showcase.toml"] {
         let scene = shipped(name);
         let f = |p: DVec3| sdf_vao::sdf::scene_distance(&scene.objects, p);
@@ -342,7 +342,7 @@ fn image_size_extremes() {
 /// min/max switch) are found by comparing the two one-sided differences and skipped.
 #[test]
 fn dual_derivative_matches_differences_on_every_scene() {
-    use sdf_vao::samples::SplitMix64;
+    use sdf_vao::numeric::SplitMix64;
     let mut checked = 0;
     for (name, scene) in common::shipped_scenes() {
         let mut rng = SplitMix64(7);
@@ -365,7 +365,7 @@ fn dual_derivative_matches_differences_on_every_scene() {
             if (back - fwd).abs() > 1e-3 {
                 continue;
             }
-            let (v, d) = sdf_vao::dual::value_and_slope(&scene.objects, p.as_vec3(), a.as_vec3());
+            let (v, d) = sdf_vao::sdf::value_and_slope(&scene.objects, p.as_vec3(), a.as_vec3());
             // f32 evaluation of a distance up to ~10 units: value to 1e-5, slope (|∇f| ≤ 1)
             // to 1e-3, the one-sided differences' spread.
             assert!(

@@ -6,9 +6,9 @@ mod common;
 use glam::DVec3;
 use proptest::prelude::*;
 use sdf_vao::Scene;
-use sdf_vao::ao::{AoMethod, AoParams, AoPoint, Axis, PipeDefinition};
-use sdf_vao::samples::SplitMix64;
+use sdf_vao::numeric::SplitMix64;
 use sdf_vao::scene::{ImageSize, Length, SampleCount};
+use sdf_vao::spec::{AoMethod, AoParams, AoPoint, Axis, PipeDefinition};
 
 /// A random scene: a floor and up to four spheres and boxes near the origin.
 fn random_scene(rng: &mut SplitMix64, radius: f64, samples: u32) -> Scene {
@@ -67,7 +67,7 @@ fn random_points(rng: &mut SplitMix64, scene: &Scene, n: usize) -> Vec<AoPoint> 
                 rng.next_f64() * 6.0 - 3.0,
             );
             let a = (rng.next_f64() * 16.0) as usize % 16;
-            let rot = sdf_vao::samples::rotation_table()[a];
+            let rot = sdf_vao::spec::samples::rotation_table()[a];
             AoPoint {
                 position,
                 normal: random_unit(rng),

@@ -3,8 +3,8 @@
 
 mod common;
 
-use sdf_vao::ao::{AoMethod, Axis, Membership, Normalization};
 use sdf_vao::codegen::{Positions, Stage, assemble, validate};
+use sdf_vao::spec::{AoMethod, Axis, Membership, Normalization};
 
 fn shipped_scenes() -> Vec<(String, sdf_vao::Scene)> {
     common::shipped_scenes()
@@ -55,7 +55,7 @@ fn dual_number_shaders_validate() {
     for (name, scene) in shipped_scenes() {
         let mut s = scene.clone();
         s.ao.method = AoMethod::Volumetric;
-        s.ao.derivative = sdf_vao::ao::Derivative::Analytic;
+        s.ao.derivative = sdf_vao::spec::Derivative::Analytic;
         for stage in [Stage::Ao, Stage::AoPoints] {
             let wgsl = assemble(&s, stage, Positions::Uniform).source;
             if let Err(e) = validate(&name, stage, &wgsl) {
@@ -82,7 +82,7 @@ fn dual_number_shaders_validate() {
                 .source
                 .contains("Dual3")
         );
-        s.ao.derivative = sdf_vao::ao::Derivative::Central;
+        s.ao.derivative = sdf_vao::spec::Derivative::Central;
         assert!(
             !assemble(&s, Stage::Ao, Positions::Baked)
                 .source
@@ -117,7 +117,7 @@ fn naga_errors_are_located() {
 /// with height fields and displacement.
 #[test]
 fn every_pipe_model_validates() {
-    use sdf_vao::ao::{Derivative, PipeDefinition, PipeModel};
+    use sdf_vao::spec::{Derivative, PipeDefinition, PipeModel};
     for name in ["table.toml", "terrain.toml", "stones.toml"] {
         let scene = common::shipped(name);
         for definition in PipeDefinition::ALL {
@@ -152,7 +152,7 @@ fn every_pipe_model_validates() {
 /// count and the dual-number derivative, and the shader of each other choice holds only its own.
 #[test]
 fn only_the_chosen_knobs_are_generated() {
-    use sdf_vao::ao::{Derivative, PipeDefinition, PipeModel};
+    use sdf_vao::spec::{Derivative, PipeDefinition, PipeModel};
     let scene = common::shipped("showcase.toml");
     let wgsl = |f: &dyn Fn(&mut sdf_vao::scene::AoSettings)| {
         let mut s = scene.clone();

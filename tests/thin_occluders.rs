@@ -8,7 +8,7 @@ use common::columns::{self, Occluder};
 use common::*;
 use glam::DVec3;
 use sdf_vao::Scene;
-use sdf_vao::ao::{AoMethod, PipeDefinition};
+use sdf_vao::spec::{AoMethod, PipeDefinition};
 
 /// One analytic case: occluders over the floor y = 0, shaded at the origin with N = +y.
 struct Case {
@@ -254,7 +254,7 @@ fn first_hit_equals_raytraced_obscurance_under_a_slab() {
 /// The volumetric estimator with the scene's settings through a dense 60×60 grid of the disk:
 /// its bias, without the sampling error of n points.
 fn dense_volumetric(scene: &Scene) -> f64 {
-    let params = sdf_vao::ao::AoParams::new(&scene.ao);
+    let params = sdf_vao::spec::AoParams::new(&scene.ao);
     let occluders = sdf_vao::cpu::Occluders::split(&scene.objects, false);
     let fields = sdf_vao::cpu::Fields::new(&scene.objects, &occluders, None);
     let f = |p: glam::Vec3| fields.implicit_f32(p, None);
@@ -333,11 +333,11 @@ fn rotation_averaged(scene: &Scene) -> f64 {
     let mut settings = scene.ao.clone();
     settings.method = AoMethod::Volumetric;
     settings.samples = sdf_vao::scene::SampleCount::new(32).expect("in range");
-    settings.axis = sdf_vao::ao::Axis::Normal;
-    let params = sdf_vao::ao::AoParams::new(&settings);
+    settings.axis = sdf_vao::spec::Axis::Normal;
+    let params = sdf_vao::spec::AoParams::new(&settings);
     let y = glam::Vec3::Y;
     let view = (-scene.camera.position).normalize().as_vec3();
-    let rotations = sdf_vao::samples::rotation_table();
+    let rotations = sdf_vao::spec::samples::rotation_table();
     rotations
         .iter()
         .map(|&r| sdf_vao::cpu::ao_at(scene, &params, glam::Vec3::ZERO, y, view, r) as f64)
@@ -424,8 +424,8 @@ fn target_error_takes_pipes_by_the_estimate() {
         let mut settings = scene.ao.clone();
         settings.samples = sdf_vao::scene::SampleCount::new(32).expect("in range");
         settings.target_error = Some(e);
-        let params = sdf_vao::ao::AoParams::new(&settings);
-        let at = sdf_vao::ao::AoPoint {
+        let params = sdf_vao::spec::AoParams::new(&settings);
+        let at = sdf_vao::spec::AoPoint {
             position: DVec3::ZERO,
             normal: DVec3::Y,
             view: -DVec3::Y,

@@ -329,7 +329,7 @@ fn compare_mode_splits_the_window_and_shows_the_error() {
     renderer.positions = sdf_vao::codegen::Positions::Uniform;
     let left = pollster::block_on(renderer.render(name, &scene)).unwrap();
     let reference_scene = sdf_vao::viewer::reference_scene(&scene);
-    assert_eq!(reference_scene.ao.method, sdf_vao::ao::AoMethod::Exact);
+    assert_eq!(reference_scene.ao.method, sdf_vao::spec::AoMethod::Exact);
     let reference = pollster::block_on(renderer.render(name, &reference_scene)).unwrap();
     let layout = sdf_vao::present::Composite {
         split: Some(80),

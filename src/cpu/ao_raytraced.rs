@@ -3,9 +3,9 @@
 
 use glam::DVec3;
 
-use crate::ao::Membership;
 use crate::cpu::tangent_frame;
-use crate::samples::fibonacci_disk;
+use crate::spec::Membership;
+use crate::spec::samples::fibonacci_disk;
 
 /// Steps of one sphere-traced ray before it gives up.
 const MAX_STEPS: usize = 512;

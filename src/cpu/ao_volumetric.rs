@@ -3,12 +3,12 @@
 
 use glam::Vec3;
 
-use crate::ao::TARGET_BATCH;
-use crate::ao::{Derivative, Normalization, PipeDefinition};
 use crate::cpu::chord::Chord;
 use crate::cpu::pipe_models::{ModelChoice, PipeField, pipe_free};
 use crate::cpu::pipes::{free_length_beyond, pipe_at, pipe_error_estimate, pipe_openness};
 use crate::cpu::tangent_frame;
+use crate::spec::TARGET_BATCH;
+use crate::spec::{Derivative, Normalization, PipeDefinition};
 
 /// The free length Δz of one pipe's chord `z ∈ [-h, h]` under the linear model
 /// `f(q + z a) ≈ f + z g` of Eq. 7, with `g = ∂f/∂z` at the pipe's centre.
@@ -69,7 +69,7 @@ pub struct Pipes<'a> {
 impl<'a> Pipes<'a> {
     /// The pipes of `params` (its normalisation, derivative, steps and thresholds) through
     /// `disk`, turned by `rotation`.
-    pub fn new(params: &crate::ao::AoParams, disk: &'a [[f32; 2]], rotation: [f32; 2]) -> Self {
+    pub fn new(params: &crate::spec::AoParams, disk: &'a [[f32; 2]], rotation: [f32; 2]) -> Self {
         Self {
             disk,
             rotation,

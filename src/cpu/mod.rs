@@ -24,11 +24,12 @@ pub mod shade;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
-use crate::ao::{AoMethod, AoParams, Axis};
 use crate::frame::Frame;
 use crate::scene::Scene;
 use crate::sdf::{Real, Vector, scene_distance, scene_material};
+use crate::spec::{AoMethod, AoParams, Axis};
 
+pub use crate::spec::StepPolicy;
 pub use ao_containment::ao_containment;
 pub use ao_crytek::ao_crytek;
 pub use ao_exact::ao_exact;
@@ -39,7 +40,6 @@ pub use ao_volumetric::{
 };
 pub use ao_zbuffer::ao_zbuffer;
 pub use depth_buffer::DepthBuffer;
-pub use raymarch::StepPolicy;
 
 /// Side of the square tiles that rayon renders in parallel.
 const TILE_SIDE: u32 = 16;
@@ -325,7 +325,7 @@ pub fn volumetric_at(
 
 /// The AO of `params.method` at each point, in camera-relative coordinates as the renderer
 /// evaluates it: the CPU twin of the GPU's `fs_ao_points`.
-pub fn ao_at_points(scene: &Scene, params: &AoParams, points: &[crate::ao::AoPoint]) -> Vec<f32> {
+pub fn ao_at_points(scene: &Scene, params: &AoParams, points: &[crate::spec::AoPoint]) -> Vec<f32> {
     let origin = scene.camera.position;
     let local = scene.camera_relative();
     // Split once for all the points, not once a point.
@@ -351,7 +351,7 @@ pub fn ao_at_points(scene: &Scene, params: &AoParams, points: &[crate::ao::AoPoi
 pub fn volumetric_at_point(
     scene: &Scene,
     params: &AoParams,
-    p: &crate::ao::AoPoint,
+    p: &crate::spec::AoPoint,
 ) -> VolumetricAo {
     let local = scene.camera_relative();
     let occluders = Occluders::split(&local.objects, local.ao.relief_occlusion);

@@ -12,11 +12,11 @@ use std::hash::{Hash, Hasher};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use crate::ao::AoParams;
 use crate::codegen::{self, ShaderError, Stage};
-use crate::cpu::StepPolicy;
 use crate::frame::Frame;
 use crate::scene::Scene;
+use crate::spec::AoParams;
+use crate::spec::StepPolicy;
 
 pub use params::{GpuParams, ray_buffer, sample_buffer};
 pub use present::{Panels, Presenter};
@@ -566,7 +566,7 @@ impl GpuRenderer {
         scene_name: &str,
         scene: &Scene,
         params: &AoParams,
-        points: &[crate::ao::AoPoint],
+        points: &[crate::spec::AoPoint],
     ) -> Result<Vec<f32>, GpuError> {
         if params.method.is_screen_space() {
             return Err(GpuError::Unsupported(format!(
@@ -600,7 +600,7 @@ impl GpuRenderer {
         local.ao.pipes = params.pipes;
         local.ao.pipe_model = params.pipe_model;
         local.ao.pipe_steps =
-            (params.pipe_model != crate::ao::PipeModel::Taylor).then_some(params.pipe_steps);
+            (params.pipe_model != crate::spec::PipeModel::Taylor).then_some(params.pipe_steps);
         local.ao.target_error = params.target_error.map(f64::from);
         local.ao.debug_pipes = params.debug_pipes;
         let (pipeline, values) = self.pipeline(scene_name, &local, Stage::AoPoints).await?;

@@ -3,10 +3,10 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::ao::{AoParams, Membership, Normalization};
-use crate::cpu::StepPolicy;
-use crate::samples::fibonacci_disk;
 use crate::scene::Scene;
+use crate::spec::StepPolicy;
+use crate::spec::samples::fibonacci_disk;
+use crate::spec::{AoParams, Membership, Normalization};
 
 /// `struct Params` of `wgsl/common.wgsl`, field for field.
 #[repr(C)]
@@ -112,7 +112,7 @@ impl GpuParams {
             ],
             ao_extra: [
                 ao.derivative_step_per_distance,
-                crate::ao::NEWTON_MIN_SLOPE,
+                crate::spec::NEWTON_MIN_SLOPE,
                 ao.chords as f32,
                 0.0,
             ],

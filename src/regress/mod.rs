@@ -14,9 +14,9 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::Deserialize;
 
-use crate::ao::AoMethod;
 use crate::output::{self, Channel};
 use crate::scene::{ImageSize, Length, SampleCount, Scene};
+use crate::spec::AoMethod;
 use metrics::{Metrics, Rgb8};
 
 pub use report::{junit_xml, table};

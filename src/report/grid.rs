@@ -3,7 +3,7 @@
 
 use tiny_skia::{Color, IntSize, Pixmap, PixmapPaint, Transform};
 
-use super::text;
+use crate::text;
 
 /// One cell: an AO image and its per-pixel absolute error (`None` where not compared).
 #[derive(Clone, Debug)]

@@ -3,7 +3,6 @@
 
 pub mod grid;
 pub mod plot;
-pub mod text;
 
 use tiny_skia::Pixmap;
 

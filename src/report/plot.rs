@@ -3,7 +3,7 @@
 
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, StrokeDash, Transform};
 
-use super::text;
+use crate::text;
 
 /// One line of the plot: points `(x, y, label)`, joined in the order given.
 #[derive(Clone, Debug)]

@@ -5,6 +5,7 @@
 //! can rely on that and never re-validates.
 
 mod error;
+pub mod options;
 mod parse;
 mod values;
 
@@ -14,7 +15,7 @@ pub use error::SceneError;
 pub use parse::{MAX_IMAGE_SIDE, MAX_NESTING, MAX_RAYS, MAX_SAMPLES, parse, parse_with_assets};
 pub use values::{Direction, Extent3, Length, MAX_MAGNITUDE, MIN_LENGTH, SampleCount};
 
-use crate::ao::{AoMethod, Axis, Membership, Normalization};
+use crate::scene::options::{AoMethod, Axis, Membership, Normalization};
 
 /// Albedo of objects that set none.
 pub const DEFAULT_ALBEDO: [f32; 3] = [0.8, 0.8, 0.8];
@@ -106,16 +107,16 @@ pub struct AoSettings {
     pub seed: u64,
     /// Newton steps refining each pipe's Taylor z*, in `0..=MAX_NEWTON_STEPS`.
     pub newton_steps: u32,
-    pub derivative: crate::ao::Derivative,
-    pub sample_set: crate::ao::SampleSetKind,
+    pub derivative: crate::scene::options::Derivative,
+    pub sample_set: crate::scene::options::SampleSetKind,
     /// The volumetric estimator's self-occlusion factor for displaced objects: the rest of the
     /// scene sees their base surface and their relief is a height field in tangent space.
     /// `false` steps the displaced surface by Taylor like any other.
     pub relief_occlusion: bool,
     /// Which part of each pipe's chord counts as open.
-    pub pipes: crate::ao::PipeDefinition,
+    pub pipes: crate::scene::options::PipeDefinition,
     /// How each pipe's free part is found.
-    pub pipe_model: crate::ao::PipeModel,
+    pub pipe_model: crate::scene::options::PipeModel,
     /// The model's budget (segments, subdivision depth or evaluations); `None`: its default.
     pub pipe_steps: Option<u32>,
     /// The target-error mode: the volumetric estimator takes pipes a batch at a time, `samples`
@@ -137,7 +138,7 @@ impl AoSettings {
 
     /// Switches the pipe model; a budget set for another model is dropped for the new one's
     /// default (the flags, the regress manifests, the viewer and the sweep switch this way).
-    pub fn set_pipe_model(&mut self, model: crate::ao::PipeModel) {
+    pub fn set_pipe_model(&mut self, model: crate::scene::options::PipeModel) {
         if model != self.pipe_model {
             self.pipe_steps = None;
         }
@@ -148,7 +149,7 @@ impl AoSettings {
     pub fn check_pipe_steps(&self) -> Result<(), String> {
         let (lo, hi, _) = self.pipe_model.steps_range();
         match self.pipe_steps {
-            Some(k) if self.pipe_model == crate::ao::PipeModel::Taylor => Err(format!(
+            Some(k) if self.pipe_model == crate::scene::options::PipeModel::Taylor => Err(format!(
                 "pipe_steps = {k} has no meaning for pipe_model = \"taylor\" (its knob is newton_steps)"
             )),
             Some(k) if !(lo..=hi).contains(&k) => Err(format!(
@@ -174,11 +175,11 @@ impl Default for AoSettings {
             chords: 64,
             seed: 1,
             newton_steps: 0,
-            derivative: crate::ao::Derivative::Analytic,
-            sample_set: crate::ao::SampleSetKind::Poisson,
+            derivative: crate::scene::options::Derivative::Analytic,
+            sample_set: crate::scene::options::SampleSetKind::Poisson,
             relief_occlusion: true,
-            pipes: crate::ao::PipeDefinition::FirstHit,
-            pipe_model: crate::ao::PipeModel::Certified,
+            pipes: crate::scene::options::PipeDefinition::FirstHit,
+            pipe_model: crate::scene::options::PipeModel::Certified,
             pipe_steps: None,
             target_error: None,
             debug_pipes: false,

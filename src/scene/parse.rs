@@ -11,7 +11,7 @@ use super::{
     AoSettings, Camera, CsgOp, Direction, Extent3, ImageSize, Length, Lighting, Object, Repeat,
     SampleCount, Scene, SceneError, Shape, Sun, Transform,
 };
-use crate::ao::{AoMethod, Axis, Membership, Normalization};
+use crate::scene::options::{AoMethod, Axis, Membership, Normalization};
 
 /// Largest accepted image side, in pixels.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
@@ -546,25 +546,27 @@ fn ao(t: &Table) -> Result<AoSettings> {
             .integer("seed", 0, u32::MAX as u64)?
             .map_or(d.seed, |(s, _)| s),
         newton_steps: t
-            .u32_in("newton_steps", 0, crate::ao::MAX_NEWTON_STEPS)?
+            .u32_in("newton_steps", 0, crate::scene::options::MAX_NEWTON_STEPS)?
             .unwrap_or(d.newton_steps),
-        derivative: match t.choice("derivative", &crate::ao::Derivative::NAMES)? {
+        derivative: match t.choice("derivative", &crate::scene::options::Derivative::NAMES)? {
             None => d.derivative,
-            Some(0) => crate::ao::Derivative::Central,
-            Some(1) => crate::ao::Derivative::Forward,
-            Some(_) => crate::ao::Derivative::Analytic,
+            Some(0) => crate::scene::options::Derivative::Central,
+            Some(1) => crate::scene::options::Derivative::Forward,
+            Some(_) => crate::scene::options::Derivative::Analytic,
         },
         sample_set: t
-            .choice("sample_set", &crate::ao::SampleSetKind::NAMES)?
-            .map_or(d.sample_set, |i| crate::ao::SampleSetKind::ALL[i]),
+            .choice("sample_set", &crate::scene::options::SampleSetKind::NAMES)?
+            .map_or(d.sample_set, |i| {
+                crate::scene::options::SampleSetKind::ALL[i]
+            }),
         relief_occlusion: t.bool("relief_occlusion")?.unwrap_or(d.relief_occlusion),
         pipes: t
-            .choice("pipes", &crate::ao::PipeDefinition::NAMES)?
-            .map_or(d.pipes, |i| crate::ao::PipeDefinition::ALL[i]),
+            .choice("pipes", &crate::scene::options::PipeDefinition::NAMES)?
+            .map_or(d.pipes, |i| crate::scene::options::PipeDefinition::ALL[i]),
         pipe_model: t
-            .choice("pipe_model", &crate::ao::PipeModel::NAMES)?
-            .map_or(d.pipe_model, |i| crate::ao::PipeModel::ALL[i]),
-        pipe_steps: t.u32_in("pipe_steps", 0, crate::ao::MAX_PIPE_MARCH)?,
+            .choice("pipe_model", &crate::scene::options::PipeModel::NAMES)?
+            .map_or(d.pipe_model, |i| crate::scene::options::PipeModel::ALL[i]),
+        pipe_steps: t.u32_in("pipe_steps", 0, crate::scene::options::MAX_PIPE_MARCH)?,
         target_error: match t.number("target_error")? {
             None => None,
             Some((e, _)) if e > 0.0 && e < 1.0 => Some(e),

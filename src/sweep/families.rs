@@ -1,10 +1,10 @@
 //! The variants a sweep renders: families of one method with fixed options, swept over n and R,
 //! and the references each is scored against.
 
-use crate::ao::{
+use crate::scene::AoSettings;
+use crate::spec::{
     AoMethod, Axis, Derivative, Membership, Normalization, PipeDefinition, PipeModel, SampleSetKind,
 };
-use crate::scene::AoSettings;
 
 /// A family of variants: one method with fixed options, swept over n and R.
 #[derive(Clone, Debug, PartialEq)]

@@ -6,8 +6,8 @@ use std::f64::consts::PI;
 
 use glam::{DVec3, Vec3};
 use sdf_vao::Scene;
-use sdf_vao::ao::{AoMethod, AoParams, Axis, Normalization};
 use sdf_vao::cpu::ao_at;
+use sdf_vao::spec::{AoMethod, AoParams, Axis, Normalization};
 
 /// A scene with the given objects (TOML `[[object]]` tables) and `[ao]` radius.
 pub fn scene(objects: &str, radius: f64) -> Scene {

@@ -5,6 +5,8 @@
 
 use std::f64::consts::PI;
 
+use crate::numeric::SplitMix64;
+
 /// Number of interleaved rotations: one per pixel of a repeating 4×4 tile (Section 3.3).
 pub const ROTATION_COUNT: usize = 16;
 /// Side of the interleaving tile and of the box filter.
@@ -83,8 +85,8 @@ impl SampleSet {
     }
 
     /// `n` samples of the given kind; the radii ξ_i are the same stratified shuffle for all.
-    pub fn of_kind(kind: crate::ao::SampleSetKind, n: usize, seed: u64) -> Self {
-        use crate::ao::SampleSetKind;
+    pub fn of_kind(kind: crate::spec::SampleSetKind, n: usize, seed: u64) -> Self {
+        use crate::spec::SampleSetKind;
         let mut set = Self::new(n, seed);
         match kind {
             SampleSetKind::Poisson => {}
@@ -231,25 +233,6 @@ pub fn concentric_disk(u: f64, v: f64) -> [f64; 2] {
     [r * phi.cos(), r * phi.sin()]
 }
 
-/// A small, fast, seedable generator (Steele et al.'s SplitMix64).
-#[derive(Clone, Debug)]
-pub struct SplitMix64(pub u64);
-
-impl SplitMix64 {
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    pub fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -283,7 +266,7 @@ mod tests {
 
     #[test]
     fn every_kind_is_deterministic_and_inside_the_disk() {
-        use crate::ao::SampleSetKind;
+        use crate::spec::SampleSetKind;
         for kind in SampleSetKind::ALL {
             let a = SampleSet::of_kind(kind, 32, 3);
             assert_eq!(a, SampleSet::of_kind(kind, 32, 3), "{kind:?}");
@@ -304,7 +287,7 @@ mod tests {
     /// where 99% of sets of as many random points fall below 0.38 (at k = 16; 0.18 at 64).
     #[test]
     fn progressive_prefixes_are_spread() {
-        use crate::ao::SampleSetKind;
+        use crate::spec::SampleSetKind;
         let all = SampleSet::of_kind(SampleSetKind::Progressive, 64, 1);
         for k in (4..=64).step_by(4) {
             let prefix = SampleSet::of_kind(SampleSetKind::Progressive, k, 1);

@@ -1,0 +1,164 @@
+//! The leaf numerics every layer above builds on: the scalar and vector traits that let one
+//! formula serve the `f32` mirror of the GPU (`glam::Vec3`) and the `f64` references
+//! (`glam::DVec3`), and a seedable generator. Dual numbers, which implement the same traits,
+//! are in [`crate::dual`].
+
+use std::fmt::Debug;
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+use glam::{DVec3, Vec3};
+
+/// A floating-point scalar: `f32` for the GPU mirror, `f64` for references.
+pub trait Real:
+    Copy
+    + PartialOrd
+    + Debug
+    + Send
+    + Sync
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + 'static
+{
+    fn lit(x: impl Into<f64>) -> Self;
+    fn to_f64(self) -> f64;
+    fn sqrt(self) -> Self;
+    fn abs(self) -> Self;
+    fn max(self, other: Self) -> Self;
+    fn min(self, other: Self) -> Self;
+    fn floor(self) -> Self;
+    fn clamp(self, lo: Self, hi: Self) -> Self {
+        self.max(lo).min(hi)
+    }
+}
+
+/// A 3-vector over a [`Real`].
+pub trait Vector:
+    Copy
+    + Debug
+    + Send
+    + Sync
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<<Self as Vector>::S, Output = Self>
+    + Neg<Output = Self>
+    + 'static
+{
+    type S: Real;
+    fn new(x: Self::S, y: Self::S, z: Self::S) -> Self;
+    fn lit(v: impl Into<DVec3>) -> Self;
+    fn to_dvec3(self) -> DVec3;
+    fn x(self) -> Self::S;
+    fn y(self) -> Self::S;
+    fn z(self) -> Self::S;
+    fn dot(self, other: Self) -> Self::S;
+    fn length(self) -> Self::S {
+        self.dot(self).sqrt()
+    }
+    fn abs(self) -> Self {
+        Self::new(self.x().abs(), self.y().abs(), self.z().abs())
+    }
+    fn max_v(self, other: Self) -> Self {
+        Self::new(
+            self.x().max(other.x()),
+            self.y().max(other.y()),
+            self.z().max(other.z()),
+        )
+    }
+    fn max_element(self) -> Self::S {
+        self.x().max(self.y()).max(self.z())
+    }
+    fn splat(s: Self::S) -> Self {
+        Self::new(s, s, s)
+    }
+}
+
+macro_rules! impl_real_vector {
+    ($s:ty, $v:ty) => {
+        impl Real for $s {
+            #[inline]
+            fn lit(x: impl Into<f64>) -> Self {
+                x.into() as $s
+            }
+            #[inline]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            #[inline]
+            fn sqrt(self) -> Self {
+                <$s>::sqrt(self)
+            }
+            #[inline]
+            fn abs(self) -> Self {
+                <$s>::abs(self)
+            }
+            #[inline]
+            fn max(self, o: Self) -> Self {
+                <$s>::max(self, o)
+            }
+            #[inline]
+            fn min(self, o: Self) -> Self {
+                <$s>::min(self, o)
+            }
+            #[inline]
+            fn floor(self) -> Self {
+                <$s>::floor(self)
+            }
+        }
+        impl Vector for $v {
+            type S = $s;
+            #[inline]
+            fn new(x: $s, y: $s, z: $s) -> Self {
+                <$v>::new(x, y, z)
+            }
+            #[inline]
+            fn lit(v: impl Into<DVec3>) -> Self {
+                let v: DVec3 = v.into();
+                <$v>::new(v.x as $s, v.y as $s, v.z as $s)
+            }
+            #[inline]
+            fn to_dvec3(self) -> DVec3 {
+                DVec3::new(self.x as f64, self.y as f64, self.z as f64)
+            }
+            #[inline]
+            fn x(self) -> $s {
+                self.x
+            }
+            #[inline]
+            fn y(self) -> $s {
+                self.y
+            }
+            #[inline]
+            fn z(self) -> $s {
+                self.z
+            }
+            #[inline]
+            fn dot(self, o: Self) -> $s {
+                <$v>::dot(self, o)
+            }
+        }
+    };
+}
+impl_real_vector!(f32, Vec3);
+impl_real_vector!(f64, DVec3);
+
+/// A small, fast, seedable generator (Steele et al.'s SplitMix64).
+#[derive(Clone, Debug)]
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}

@@ -1,0 +1,16 @@
+//! The contract both backends consume, and nothing else: [`AoParams`] (samples and constants of
+//! the AO estimators), the raymarcher's [`StepPolicy`] and the sample sets. The CPU mirror reads
+//! it; codegen emits it into WGSL and the GPU renderer uploads it. It sits above the scene model
+//! (whose option enums it re-exports, as the estimators' vocabulary) and the distance functions,
+//! and below both backends, which never name each other.
+
+pub mod params;
+pub mod policy;
+pub mod samples;
+
+pub use crate::scene::options::{
+    AoMethod, Axis, Derivative, MAX_NEWTON_STEPS, MAX_PIPE_DEPTH, MAX_PIPE_MARCH,
+    MAX_PIPE_SEGMENTS, Membership, Normalization, PipeDefinition, PipeModel, SampleSetKind,
+};
+pub use params::*;
+pub use policy::StepPolicy;
