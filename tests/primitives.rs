@@ -287,16 +287,23 @@ fn capsule() {
     );
 }
 
+/// A solid of revolution about the y axis from radius `r1` at y = −h to `r2` at y = +h: its
+/// side and its two caps.
+fn frustum_surface(s: &mut Samples, h: f64, r1: f64, r2: f64) {
+    s.patch(200, |u, v| {
+        let a = u * TAU;
+        let radius = lerp(r1, r2, v);
+        DVec3::new(radius * a.cos(), lerp(-h, h, v), radius * a.sin())
+    });
+    disc(s, r1, -h, 200);
+    disc(s, r2, h, 200);
+}
+
 #[test]
 fn cylinder() {
     let (r, h) = (0.5, 0.6);
     let mut s = Samples::new();
-    s.patch(200, |u, v| {
-        let a = u * TAU;
-        DVec3::new(r * a.cos(), lerp(-h, h, v), r * a.sin())
-    });
-    disc(&mut s, r, -h, 200);
-    disc(&mut s, r, h, 200);
+    frustum_surface(&mut s, h, r, r);
     check(
         "cylinder",
         |p| sd_cylinder(p, r, h),
@@ -310,13 +317,7 @@ fn cylinder() {
 fn capped_cone() {
     let (h, r1, r2) = (0.5, 0.6, 0.2);
     let mut s = Samples::new();
-    s.patch(200, |u, v| {
-        let a = u * TAU;
-        let radius = lerp(r1, r2, v);
-        DVec3::new(radius * a.cos(), lerp(-h, h, v), radius * a.sin())
-    });
-    disc(&mut s, r1, -h, 200);
-    disc(&mut s, r2, h, 200);
+    frustum_surface(&mut s, h, r1, r2);
     check(
         "capped_cone",
         |p| sd_capped_cone(p, h, r1, r2),
