@@ -278,7 +278,10 @@ pub struct Shader {
 
 /// The whole WGSL of one pass for `scene` with its `[ao]` method.
 pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
-    let mut out = format!("{FULLSCREEN}\n{COMMON}");
+    let mut out = format!(
+        "{FULLSCREEN}\n{}\n{COMMON}",
+        crate::spec::codes::wgsl_consts()
+    );
     let mut values = Values::default();
     let needs_scene = stage != Stage::Interleave;
     let dual = needs_dual(scene, stage);
@@ -390,18 +393,27 @@ impl std::fmt::Display for ShaderError {
 impl std::error::Error for ShaderError {}
 
 /// Parses and validates `source` with naga, as every shader is before it reaches wgpu.
-pub fn validate(scene_name: &str, stage: Stage, source: &str) -> Result<naga::Module, ShaderError> {
+pub fn validate(
+    scene_name: &str,
+    stage: Stage,
+    source: &str,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
     validate_named(scene_name, stage.name(), source)
 }
 
 /// The viewer's composite shader, which no scene changes: `wgsl/present.wgsl` after the
 /// shared vertex stage.
 pub fn present_shader() -> String {
-    format!("{FULLSCREEN}\n{PRESENT}")
+    format!(
+        "{FULLSCREEN}\n{}\n{PRESENT}",
+        crate::present::Show::wgsl_consts()
+    )
 }
 
 /// Validates the viewer's composite shader.
-pub fn validate_present(source: &str) -> Result<naga::Module, ShaderError> {
+pub fn validate_present(
+    source: &str,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
     validate_named("the viewer", "present", source)
 }
 
@@ -409,7 +421,7 @@ fn validate_named(
     scene_name: &str,
     stage: &'static str,
     source: &str,
-) -> Result<naga::Module, ShaderError> {
+) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
     let path = format!("{stage}.wgsl");
     let err = |message: String| ShaderError {
         scene: scene_name.to_string(),
@@ -418,13 +430,13 @@ fn validate_named(
     };
     let module = naga::front::wgsl::parse_str(source)
         .map_err(|e| err(e.emit_to_string_with_path(source, &path)))?;
-    naga::valid::Validator::new(
+    let info = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::all(),
     )
     .validate(&module)
     .map_err(|e| err(e.emit_to_string_with_path(source, &path)))?;
-    Ok(module)
+    Ok((module, info))
 }
 
 /// Which library files the objects need, with their dependencies, and with their dual-number

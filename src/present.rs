@@ -19,6 +19,19 @@ pub enum Show {
 }
 
 impl Show {
+    pub const ALL: [Show; 3] = [Show::Color, Show::Ao, Show::Heat];
+
+    /// `const SHOW_COLOR: u32 = 0u;` and the rest, emitted before `wgsl/present.wgsl`.
+    pub fn wgsl_consts() -> String {
+        Self::ALL
+            .iter()
+            .map(|s| {
+                let name = format!("{s:?}").to_ascii_uppercase();
+                format!("const SHOW_{name}: u32 = {}u;\n", s.id())
+            })
+            .collect()
+    }
+
     /// Its id in `PresentParams.modes` of `wgsl/present.wgsl`.
     pub fn id(self) -> u32 {
         match self {

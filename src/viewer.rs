@@ -219,13 +219,19 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
     }
     let passes = &app.view.pass_history;
     if !passes.is_empty() {
-        let of = |f: fn(&crate::gpu::PassTimes) -> f64| median(passes.iter().map(f).collect());
+        let of = |f: fn(&crate::gpu::PassTimes) -> f64| {
+            median(passes.iter().map(|(t, _)| f(t)).collect())
+        };
         eprintln!(
             "median GPU ms per pass (timestamps): raymarch {:.1}, ao {:.1}, filter {:.1}, shade {:.1}",
             of(|t| t.raymarch),
             of(|t| t.ao),
             of(|t| t.interleave),
             of(|t| t.shade)
+        );
+        let overhead = median(passes.iter().map(|(t, frame)| frame - t.total()).collect());
+        eprintln!(
+            "median ms a frame beyond its passes' GPU time: {overhead:.1} (composite, HUD, uniforms, submission)"
         );
     }
     app.result
@@ -357,7 +363,8 @@ struct ViewState {
     /// Every frame's time, for the summary printed at exit.
     frame_times: Vec<f64>,
     /// Every timed frame's GPU ms per pass, for the same summary.
-    pass_history: Vec<crate::gpu::PassTimes>,
+    /// Each timed frame's passes and its whole time.
+    pass_history: Vec<(crate::gpu::PassTimes, f64)>,
     /// Animation time: seconds played, and whether it is paused.
     paused_at: Option<f64>,
     time_offset: f64,
@@ -969,7 +976,6 @@ impl App {
         };
         self.view.reference_status = status;
         self.view.pass_ms = left.times;
-        self.view.pass_history.extend(left.times);
         let hud = self.hud_text(&shown, self.view.split.then_some((w / 2, label)));
         let Some(state) = self.state.as_mut() else {
             return Ok(());
@@ -1011,6 +1017,9 @@ impl App {
         state.last = Some(drawn);
         self.view.frame_ms = start.elapsed().as_secs_f64() * 1e3;
         self.view.frame_times.push(self.view.frame_ms);
+        if let Some(t) = self.view.pass_ms {
+            self.view.pass_history.push((t, self.view.frame_ms));
+        }
         Ok(())
     }
 

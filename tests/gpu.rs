@@ -509,3 +509,44 @@ fn auto_falls_back_to_the_cpu() {
     assert!(!String::from_utf8_lossy(&o.stderr).contains("panicked"));
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// With the viewer's uniform positions, a moved camera and a later time reuse the scene's
+/// preparation (no new targets, buffers, bind groups or Lloyd relaxation), and the frame is the
+/// one a fresh renderer draws of the moved scene, bit for bit: the per-frame uniforms are all
+/// that a frame changes. Another sample count, or another size, is a new preparation.
+#[test]
+fn a_prepared_scene_is_reused_and_rewrites_its_uniforms() {
+    let fresh: Vec<(&str, GpuRenderer)> = renderers();
+    for ((backend, mut r), (_, mut f)) in renderers().into_iter().zip(fresh) {
+        r.positions = sdf_vao::codegen::Positions::Uniform;
+        f.positions = sdf_vao::codegen::Positions::Uniform;
+        let name = "showcase.toml";
+        let mut scene = common::shipped(name);
+        scene.image = sdf_vao::scene::ImageSize::new(64, 48).unwrap();
+        pollster::block_on(r.render(name, &scene)).unwrap();
+        assert_eq!(r.preparations(), 1, "{backend}");
+        // The torus spins: the later time moves its values as well as the camera's.
+        let mut moved = scene.at_time(0.75);
+        moved.camera.position += glam::DVec3::new(0.4, 0.3, -0.2);
+        let reused = pollster::block_on(r.render(name, &moved)).unwrap();
+        assert_eq!(r.preparations(), 1, "{backend}: a moved camera rebuilt");
+        let first = pollster::block_on(f.render(name, &moved)).unwrap();
+        assert_eq!(f.preparations(), 1, "{backend}");
+        assert!(
+            reused.color == first.color && reused.ao == first.ao && reused.depth == first.depth,
+            "{backend}: the reused preparation drew another frame"
+        );
+        let still = pollster::block_on(r.render(name, &scene)).unwrap();
+        assert_ne!(
+            still.color, reused.color,
+            "{backend}: the scene did not move"
+        );
+        let n = scene.ao.samples.get() + 3;
+        scene.ao.samples = sdf_vao::scene::SampleCount::new(n).unwrap();
+        pollster::block_on(r.render(name, &scene)).unwrap();
+        assert_eq!(r.preparations(), 2, "{backend}: other samples");
+        scene.image = sdf_vao::scene::ImageSize::new(48, 32).unwrap();
+        pollster::block_on(r.render(name, &scene)).unwrap();
+        assert_eq!(r.preparations(), 3, "{backend}: another size");
+    }
+}

@@ -223,3 +223,139 @@ fn only_the_chosen_knobs_are_generated() {
             .contains("fn relief_at")
     );
 }
+
+/// A struct's members as naga lays them out in WGSL's uniform address space: names and byte
+/// offsets, and the struct's size.
+fn naga_layout(module: &naga::Module, name: &str) -> (Vec<(String, usize)>, usize) {
+    let ty = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no struct {name} in the module"))
+        .1;
+    let naga::TypeInner::Struct { members, span } = &ty.inner else {
+        panic!("{name} is not a struct");
+    };
+    let fields = members
+        .iter()
+        .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
+        .collect();
+    (fields, *span as usize)
+}
+
+fn rust_layout(fields: &[(&str, usize)]) -> Vec<(String, usize)> {
+    fields.iter().map(|(n, o)| (n.to_string(), *o)).collect()
+}
+
+/// The Rust twins of the uniform blocks have the WGSL structs' fields, in order, at the
+/// offsets and with the size naga gives them: a field added on one side only, or a vec3 that
+/// WGSL pads to 16 bytes, fails here rather than as a garbled frame.
+#[test]
+fn uniform_blocks_match_nagas_layout() {
+    use sdf_vao::gpu::{GpuParams, PresentParams};
+    let scene = common::shipped("sphere_on_plane.toml");
+    for stage in Stage::ALL {
+        let wgsl = assemble(&scene, stage, Positions::Baked).source;
+        let (module, _) = validate("sphere_on_plane.toml", stage, &wgsl).expect("valid");
+        let (fields, size) = naga_layout(&module, "Params");
+        assert_eq!(fields, rust_layout(GpuParams::FIELDS), "{stage:?}");
+        assert_eq!(size, std::mem::size_of::<GpuParams>(), "{stage:?}");
+    }
+    let present = sdf_vao::codegen::present_shader();
+    let (module, _) = sdf_vao::codegen::validate_present(&present).expect("valid");
+    let (fields, size) = naga_layout(&module, "PresentParams");
+    assert_eq!(fields, rust_layout(PresentParams::FIELDS));
+    assert_eq!(size, std::mem::size_of::<PresentParams>());
+}
+
+/// Every pass binds group 0 from one set of resources, so a WGSL name is one resource: across
+/// every pass of every shipped scene it has one binding number, and no two names share one.
+/// The renderer builds its layouts from these reflected bindings (`gpu::used_bindings`); this
+/// holds the WGSL files to one numbering.
+#[test]
+fn a_binding_name_has_one_number_in_every_pass() {
+    use std::collections::BTreeMap;
+    let mut numbers: BTreeMap<String, u32> = BTreeMap::new();
+    let mut seen_kinds = std::collections::BTreeSet::new();
+    for (name, scene) in shipped_scenes() {
+        for method in AoMethod::ALL {
+            let mut s = scene.clone();
+            s.ao.method = method;
+            s.ao.interleave = true;
+            for stage in Stage::ALL {
+                let wgsl = assemble(&s, stage, Positions::Uniform).source;
+                let (module, info) = validate(&name, stage, &wgsl).expect("valid");
+                let slots = sdf_vao::gpu::used_bindings(
+                    &module,
+                    &info,
+                    &["vs_fullscreen", stage.entry_point()],
+                )
+                .expect("bindable");
+                assert!(!slots.is_empty(), "{name} {stage:?} binds nothing");
+                for slot in slots {
+                    seen_kinds.insert(format!("{:?}", slot.kind));
+                    let n = *numbers.entry(slot.name.clone()).or_insert(slot.binding);
+                    assert_eq!(n, slot.binding, "{name} {stage:?}: {}", slot.name);
+                }
+            }
+        }
+    }
+    let mut by_number: BTreeMap<u32, &str> = BTreeMap::new();
+    for (name, n) in &numbers {
+        if let Some(other) = by_number.insert(*n, name) {
+            panic!("{name} and {other} share binding {n}");
+        }
+    }
+    // The uniform block, the scene's values, storage buffers and the G-buffer's uint textures.
+    assert_eq!(seen_kinds.len(), 3, "{seen_kinds:?}");
+    for expected in [
+        "params",
+        "scene_uniform",
+        "samples",
+        "gbuf_position",
+        "probe_points",
+    ] {
+        assert!(numbers.contains_key(expected), "{expected}: {numbers:?}");
+    }
+}
+
+/// The mode codes are emitted as WGSL constants that the shaders compare with: no number
+/// stands for a normalization or a membership in the WGSL files, and the constants are the
+/// codes the uniform block carries.
+#[test]
+fn mode_codes_are_emitted_constants() {
+    use sdf_vao::spec::codes;
+    let consts = codes::wgsl_consts();
+    for n in [Normalization::Wis, Normalization::Analytic] {
+        let line = format!(
+            "const NORMALIZATION_{}: u32 = {}u;",
+            n.name().to_ascii_uppercase(),
+            codes::normalization_code(n)
+        );
+        assert!(consts.contains(&line), "{line}\n{consts}");
+    }
+    // Distinct codes: a shader could not tell two modes apart otherwise.
+    let members = [
+        Membership::Step,
+        Membership::Linear,
+        Membership::Sqrt,
+        Membership::Cubic,
+        Membership::Exponential { tau: 1.0 },
+    ];
+    let mut seen: Vec<u32> = members.iter().map(|&m| codes::membership_code(m)).collect();
+    seen.sort();
+    seen.dedup();
+    assert_eq!(seen.len(), members.len());
+    for file in ["wgsl/pipes.wgsl", "wgsl/ao_raytraced.wgsl"] {
+        let text = std::fs::read_to_string(file).expect("readable");
+        for needle in [
+            "modes.x == 0u",
+            "modes.x == 1u",
+            "kind == 4u",
+            "case 0u",
+            "case 1u",
+        ] {
+            assert!(!text.contains(needle), "{file} holds `{needle}`");
+        }
+    }
+}

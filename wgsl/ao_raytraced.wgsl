@@ -6,16 +6,16 @@ const RAY_MAX_STEPS: u32 = 512u;
 fn membership_mu(r: f32) -> f32 {
     let radius = params.ao.x;
     let kind = params.modes.z;
-    if kind == 4u {
+    if kind == MEMBERSHIP_EXPONENTIAL {
         return 1.0 - exp(-params.membership.x * r);
     }
     if r >= radius {
         return 1.0;
     }
     switch kind {
-        case 0u: { return 0.0; }
-        case 1u: { return r / radius; }
-        case 2u: { return sqrt(r / radius); }
+        case MEMBERSHIP_STEP: { return 0.0; }
+        case MEMBERSHIP_LINEAR: { return r / radius; }
+        case MEMBERSHIP_SQRT: { return sqrt(r / radius); }
         default: { let c = r / radius; return c * c * c; }
     }
 }

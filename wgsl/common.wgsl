@@ -17,8 +17,8 @@ struct Params {
     ao: vec4<f32>,
     // x: max raymarch steps, y: n samples, z: rays, w: interleave (0 or 1).
     counts: vec4<u32>,
-    // x: normalization (0 wis, 1 analytic), y: unused (the pipes' axis is baked in by codegen),
-    // z: membership (0 step, 1 linear, 2 sqrt, 3 cubic, 4 exponential).
+    // x: normalization (NORMALIZATION_*), y: unused (the pipes' axis is baked in by codegen),
+    // z: membership (MEMBERSHIP_*); the codes are emitted before this file (spec::codes).
     modes: vec4<u32>,
     // x: tau, y: the membership's cut-off distance.
     membership: vec4<f32>,

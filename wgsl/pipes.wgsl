@@ -44,11 +44,11 @@ fn pipe_free_interval(f: f32, g: f32, h: f32) -> vec2<f32> {
     return interval_beyond(-f / g, g, h);
 }
 
-// V from the summed free lengths and chord lengths of n pipes: WIS (modes.x = 0) or Eq. 8
-// (modes.x = 1), clamped to [0, 1].
+// V from the summed free lengths and chord lengths of n pipes: WIS or Eq. 8 (modes.x),
+// clamped to [0, 1].
 fn pipe_openness(free: f32, chords: f32, n: u32) -> f32 {
     var v = 1.0;
-    if params.modes.x == 0u {
+    if params.modes.x == NORMALIZATION_WIS {
         if chords > 0.0 {
             v = free / chords;
         }

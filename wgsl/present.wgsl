@@ -47,12 +47,12 @@ fn heat(e: f32) -> vec3<f32> {
 
 // What `show` draws at `pixel` of a frame.
 fn panel(color: texture_2d<u32>, ao: texture_2d<u32>, show: u32, pixel: vec2<u32>) -> vec3<f32> {
-    if show == 0u {
+    if show == SHOW_COLOR {
         let c = bitcast<vec3<f32>>(textureLoad(color, pixel, 0).xyz);
         return vec3<f32>(srgb_encode(c.x), srgb_encode(c.y), srgb_encode(c.z));
     }
     let a = bitcast<f32>(textureLoad(ao, pixel, 0).x);
-    if show == 1u {
+    if show == SHOW_AO {
         return vec3<f32>(clamp(a, 0.0, 1.0));
     }
     if present.modes.z == 0u {

@@ -6,30 +6,49 @@ use bytemuck::{Pod, Zeroable};
 use crate::scene::Scene;
 use crate::spec::StepPolicy;
 use crate::spec::samples::fibonacci_disk;
-use crate::spec::{AoParams, Membership, Normalization};
+use crate::spec::{AoParams, Membership, codes};
 
-/// `struct Params` of `wgsl/common.wgsl`, field for field.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub struct GpuParams {
-    pub camera_position: [f32; 4],
-    pub camera_right: [f32; 4],
-    pub camera_up: [f32; 4],
-    pub camera_forward: [f32; 4],
-    pub size: [f32; 4],
-    pub march: [f32; 4],
-    pub ao: [f32; 4],
-    pub counts: [u32; 4],
-    pub modes: [u32; 4],
-    pub membership: [f32; 4],
-    pub ao_extra: [f32; 4],
-    pub knobs: [u32; 4],
-    pub sky: [f32; 4],
-    pub sun_direction: [f32; 4],
-    pub sun_color: [f32; 4],
-    pub rotations: [[f32; 4]; 16],
-    pub environment: [f32; 4],
-    pub environment_sh: [[f32; 4]; 9],
+/// Declares a uniform block's Rust twin with [`FIELDS`](GpuParams::FIELDS), each field's
+/// name and byte offset, which a test holds to naga's layout of the WGSL struct.
+macro_rules! uniform_block {
+    ($(#[$meta:meta])* pub struct $name:ident { $(pub $field:ident: $ty:ty,)* }) => {
+        $(#[$meta])*
+        pub struct $name { $(pub $field: $ty,)* }
+
+        impl $name {
+            /// Each field's name and byte offset, in order.
+            pub const FIELDS: &'static [(&'static str, usize)] =
+                &[$((stringify!($field), std::mem::offset_of!($name, $field)),)*];
+        }
+    };
+}
+pub(super) use uniform_block;
+
+uniform_block! {
+    /// `struct Params` of `wgsl/common.wgsl`, field for field (tests/shaders.rs holds the
+    /// names and offsets to naga's layout).
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, Pod, Zeroable)]
+    pub struct GpuParams {
+        pub camera_position: [f32; 4],
+        pub camera_right: [f32; 4],
+        pub camera_up: [f32; 4],
+        pub camera_forward: [f32; 4],
+        pub size: [f32; 4],
+        pub march: [f32; 4],
+        pub ao: [f32; 4],
+        pub counts: [u32; 4],
+        pub modes: [u32; 4],
+        pub membership: [f32; 4],
+        pub ao_extra: [f32; 4],
+        pub knobs: [u32; 4],
+        pub sky: [f32; 4],
+        pub sun_direction: [f32; 4],
+        pub sun_color: [f32; 4],
+        pub rotations: [[f32; 4]; 16],
+        pub environment: [f32; 4],
+        pub environment_sh: [[f32; 4]; 9],
+    }
 }
 
 fn v4(v: glam::DVec3, w: f32) -> [f32; 4] {
@@ -42,13 +61,6 @@ impl GpuParams {
         let (right, up, forward) = cam.frame();
         let (w, h) = (scene.image.width(), scene.image.height());
         let tan_half = (0.5 * cam.fov_y).to_radians().tan() as f32;
-        let membership_id = match ao.membership {
-            Membership::Step => 0,
-            Membership::Linear => 1,
-            Membership::Sqrt => 2,
-            Membership::Cubic => 3,
-            Membership::Exponential { .. } => 4,
-        };
         let tau = match ao.membership {
             Membership::Exponential { tau } => tau as f32,
             _ => 0.0,
@@ -95,13 +107,10 @@ impl GpuParams {
                 ao.interleave as u32,
             ],
             modes: [
-                match ao.normalization {
-                    Normalization::Wis => 0,
-                    Normalization::Analytic => 1,
-                },
+                codes::normalization_code(ao.normalization),
                 // The axis is baked into the shader by codegen.
                 0,
-                membership_id,
+                codes::membership_code(ao.membership),
                 0,
             ],
             membership: [

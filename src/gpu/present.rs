@@ -4,24 +4,28 @@
 
 use std::collections::HashMap;
 
+use super::reflect::{self, BindingSlot, Resource, used_bindings};
 use super::{
     GpuContext, GpuError, GpuFrame, buffer_init, copy_texture, draw_fullscreen,
     fullscreen_pipeline, map_read, unpad,
 };
 use crate::present::Composite;
 
-/// `struct PresentParams` of `wgsl/present.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct PresentParams {
-    size: [u32; 4],
-    modes: [u32; 4],
-    heat: [f32; 4],
+super::params::uniform_block! {
+    /// `struct PresentParams` of `wgsl/present.wgsl` (tests/shaders.rs holds it to naga's).
+    #[repr(C)]
+    #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+    pub struct PresentParams {
+        pub size: [u32; 4],
+        pub modes: [u32; 4],
+        pub heat: [f32; 4],
+    }
 }
 
 /// The composite's pipelines (one per target format), the magma table and the HUD texture.
 pub struct Presenter {
     layout: wgpu::BindGroupLayout,
+    slots: Vec<BindingSlot>,
     module: wgpu::ShaderModule,
     pipelines: HashMap<wgpu::TextureFormat, wgpu::RenderPipeline>,
     magma: wgpu::Buffer,
@@ -40,50 +44,12 @@ pub struct Panels<'a> {
 impl Presenter {
     pub fn new(context: &GpuContext) -> Result<Self, GpuError> {
         let source = crate::codegen::present_shader();
-        crate::codegen::validate_present(&source).map_err(GpuError::Shader)?;
+        let (naga_module, info) =
+            crate::codegen::validate_present(&source).map_err(GpuError::Shader)?;
+        let slots = used_bindings(&naga_module, &info, &["vs_fullscreen", "fs_present"])
+            .map_err(|e| GpuError::Wgpu(format!("the present pass: {e}")))?;
         let device = &context.device;
-        let texture = |binding, sample_type| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type,
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        };
-        let uint = wgpu::TextureSampleType::Uint;
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("present"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                texture(1, uint),
-                texture(2, uint),
-                texture(3, uint),
-                texture(4, uint),
-                texture(5, uint),
-                texture(6, wgpu::TextureSampleType::Float { filterable: false }),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 7,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Storage { read_only: true },
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-            ],
-        });
+        let layout = reflect::layout(device, "present", &slots);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("present"),
             source: wgpu::ShaderSource::Wgsl(std::borrow::Cow::Owned(source)),
@@ -107,6 +73,7 @@ impl Presenter {
         );
         Ok(Self {
             layout,
+            slots,
             module,
             pipelines: HashMap::new(),
             magma,
@@ -201,33 +168,30 @@ impl Presenter {
         let Some((hud, _, _)) = &self.hud else {
             return Err(GpuError::Wgpu("the HUD texture is missing".into()));
         };
+        let view = |t: &wgpu::Texture| t.create_view(&Default::default());
         let views = [
-            panels.left.color.create_view(&Default::default()),
-            panels.left.ao.create_view(&Default::default()),
-            right.color.create_view(&Default::default()),
-            right.ao.create_view(&Default::default()),
-            reference.ao.create_view(&Default::default()),
-            hud.create_view(&Default::default()),
+            ("left_color", view(&panels.left.color)),
+            ("left_ao", view(&panels.left.ao)),
+            ("right_color", view(&right.color)),
+            ("right_ao", view(&right.ao)),
+            ("reference_ao", view(&reference.ao)),
+            ("hud", view(hud)),
         ];
-        let mut entries = vec![wgpu::BindGroupEntry {
-            binding: 0,
-            resource: uniform.as_entire_binding(),
-        }];
-        for (i, v) in views.iter().enumerate() {
-            entries.push(wgpu::BindGroupEntry {
-                binding: i as u32 + 1,
-                resource: wgpu::BindingResource::TextureView(v),
-            });
-        }
-        entries.push(wgpu::BindGroupEntry {
-            binding: 7,
-            resource: self.magma.as_entire_binding(),
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("present"),
-            layout: &self.layout,
-            entries: &entries,
-        });
+        let bind_group = reflect::bind_group(
+            device,
+            "present",
+            &self.layout,
+            &self.slots,
+            |name| match name {
+                "present" => Some(Resource::Buffer(&uniform)),
+                "magma" => Some(Resource::Buffer(&self.magma)),
+                _ => views
+                    .iter()
+                    .find(|(n, _)| *n == name)
+                    .map(|(_, v)| Resource::Texture(v)),
+            },
+        )
+        .map_err(GpuError::Wgpu)?;
         let mut encoder = device.create_command_encoder(&Default::default());
         draw_fullscreen(
             &mut encoder,

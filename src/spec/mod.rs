@@ -4,6 +4,7 @@
 //! (whose option enums it re-exports, as the estimators' vocabulary) and the distance functions,
 //! and below both backends, which never name each other.
 
+pub mod codes;
 pub mod params;
 pub mod policy;
 pub mod samples;

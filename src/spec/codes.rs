@@ -1,0 +1,37 @@
+//! The codes by which the uniform block names its run-time modes. The GPU renderer writes
+//! them into `Params.modes` and codegen emits them as WGSL `const`s, both from here, so that
+//! the shaders compare with a name (`params.modes.x == NORMALIZATION_WIS`), never a number.
+
+use super::{Membership, Normalization};
+
+/// `Params.modes.x`: the normalization, its index in [`Normalization::ALL`].
+pub fn normalization_code(n: Normalization) -> u32 {
+    index(&Normalization::ALL.map(Normalization::name), n.name())
+}
+
+/// `Params.modes.z`: the membership function, its index in [`Membership::NAMES`].
+pub fn membership_code(m: Membership) -> u32 {
+    index(&Membership::NAMES, m.name())
+}
+
+fn index(names: &[&str], name: &str) -> u32 {
+    names.iter().position(|n| *n == name).unwrap_or(0) as u32
+}
+
+/// `const NORMALIZATION_WIS: u32 = 0u;` and the rest, one line each, for every code above.
+pub fn wgsl_consts() -> String {
+    let line = |prefix: &str, name: &str, code: u32| {
+        format!(
+            "const {prefix}_{}: u32 = {code}u;\n",
+            name.to_ascii_uppercase()
+        )
+    };
+    let mut out = String::from("// The uniform block's mode codes (spec::codes).\n");
+    for n in Normalization::ALL {
+        out += &line("NORMALIZATION", n.name(), normalization_code(n));
+    }
+    for (code, name) in Membership::NAMES.iter().enumerate() {
+        out += &line("MEMBERSHIP", name, code as u32);
+    }
+    out
+}
