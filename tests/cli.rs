@@ -149,6 +149,8 @@ fn bad_input_is_reported() {
 /// `--check-finite` reports the count for every pass.
 #[test]
 fn check_finite_reports_every_pass() {
+    let dir = common::temp_dir("check-finite");
+    let out = dir.join("showcase.png");
     let o = sdf_vao(&[
         "render",
         "scenes/showcase.toml",
@@ -159,8 +161,11 @@ fn check_finite_reports_every_pass() {
         "--check-finite",
         "-q",
         "-o",
-        "/dev/null.png",
+        path(&out),
     ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.is_file(), "the image is written");
+    std::fs::remove_dir_all(dir).ok();
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
         stdout.contains("non-finite values: raymarch 0, ao 0, interleave 0, shade 0"),
@@ -186,16 +191,23 @@ fn probe_json_on_the_lens_case() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
     assert!(v["f"].as_f64().unwrap().abs() < 1e-9);
     assert_eq!(v["gradient"].as_array().unwrap().len(), 3);
-    for key in [
-        "volumetric",
-        "volumetric_analytic",
-        "containment",
-        "raytraced",
-        "exact",
+    let ao = |key: &str| v["ao"][key].as_f64().unwrap_or_else(|| panic!("ao.{key}"));
+    // The estimators of V against the notes' closed form, 0.4365. WIS over 16 pipes, with
+    // certified pipes exact per chord on a ball, is off by its quadrature alone: measured
+    // 0.019 at most over n = 8, 16, 64, 256 and 1024, so 0.03. Eq. 8 (analytic) is the noisier
+    // normalization: 0.057 off at this n = 16, so 0.08.
+    for (key, tolerance) in [
+        ("volumetric", 0.03),
+        ("volumetric_view", 0.03),
+        ("volumetric_analytic", 0.08),
     ] {
-        let x = v["ao"][key].as_f64().unwrap_or_else(|| panic!("ao.{key}"));
-        assert!((0.0..=1.0).contains(&x), "{key}: {x}");
+        let x = ao(key);
+        assert!((x - 0.4365).abs() <= tolerance, "{key}: {x}");
     }
+    // Containment counts the samples whose point is free: a multiple of 1/16.
+    let c = ao("containment") * 16.0;
+    assert!((c - c.round()).abs() < 1e-6, "containment × 16 = {c}");
+    assert!(v["ao"]["raytraced"].is_number());
     assert_eq!(v["pipes"], "volume");
     assert_eq!(v["pipe_model"], "certified");
     // Eq. 6 (`--pipes volume`): the notes' value 0.4365, to the exact reference's 0.002.

@@ -66,9 +66,34 @@ fn agreement(gpu: &sdf_vao::Frame, cpu: &sdf_vao::Frame) -> Agreement {
     a
 }
 
+/// The largest AO difference between the backends at one pixel where both hit the same
+/// surface, per method with `n` samples: twice the largest measured over every shipped scene at
+/// 160×120 on lavapipe and llvmpipe (2026-12-17), except where a cause sets it.
+fn max_ao_bound(method: AoMethod, n: u32) -> Option<f32> {
+    match method {
+        // Neither backend computes an AO: both write 1.
+        AoMethod::None => Some(0.0),
+        // Measured 0.0095 (hall).
+        AoMethod::Volumetric => Some(0.02),
+        // Measured 0.0013 (table).
+        AoMethod::NormalMarch => Some(0.003),
+        // Measured 0.0057 (showcase_env).
+        AoMethod::Crytek => Some(0.012),
+        // Measured 0.076 (pillars): a depth sample at a silhouette of the depth buffer.
+        AoMethod::ZBuffer => Some(0.15),
+        // A sample point within f32 rounding of the surface is inside on one backend and outside
+        // on the other: 1/n each (measured: one, 1/16 on showcase_env), with the 2/255 above.
+        AoMethod::Containment => Some(1.0 / n as f32 + 2.0 / 255.0),
+        // A ray that grazes an edge goes on to another hit or none: measured 0.95 (stones) at
+        // one pixel. Only the count of pixels off bounds it.
+        AoMethod::Raytraced | AoMethod::Exact => None,
+    }
+}
+
 /// Every shipped scene at 160×120, every GPU method: the AO term matches the CPU mirror to
 /// 2/255 (one step of an 8-bit image, either way) on at least 99.5% of the pixels where both hit
-/// the same surface, and silhouettes disagree on at most 1% of the pixels (the bounds).
+/// the same surface, silhouettes disagree on at most 1% of the pixels (the bounds), and
+/// no pixel is further off than `max_ao_bound`.
 #[test]
 fn gpu_matches_cpu_mirror_on_every_scene() {
     let mut renderers = renderers();
@@ -110,7 +135,9 @@ fn gpu_matches_cpu_mirror_on_every_scene() {
                 let a = agreement(&gpu, &cpu);
                 let total = cpu.ao.len();
                 let ok = a.ao_off as f64 <= 0.005 * a.same_surface as f64
-                    && a.silhouette as f64 <= 0.01 * total as f64;
+                    && a.silhouette as f64 <= 0.01 * total as f64
+                    && max_ao_bound(method, s.ao.samples.get())
+                        .is_none_or(|bound| a.max_ao_diff <= bound);
                 eprintln!("{backend:6} {name:22} {:11} {a:?}", method.name());
                 if !ok {
                     failures.push(format!("{backend} {name} {}: {a:?}", method.name()));
