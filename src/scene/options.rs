@@ -63,17 +63,19 @@ impl AoMethod {
         }
     }
 
+    pub const NAMES: [&'static str; 8] = [
+        "volumetric",
+        "containment",
+        "raytraced",
+        "exact",
+        "normal_march",
+        "crytek",
+        "zbuffer",
+        "none",
+    ];
+
     pub fn name(self) -> &'static str {
-        match self {
-            AoMethod::Volumetric => "volumetric",
-            AoMethod::Containment => "containment",
-            AoMethod::Raytraced => "raytraced",
-            AoMethod::Exact => "exact",
-            AoMethod::NormalMarch => "normal_march",
-            AoMethod::Crytek => "crytek",
-            AoMethod::ZBuffer => "zbuffer",
-            AoMethod::None => "none",
-        }
+        Self::NAMES[self as usize]
     }
 }
 
@@ -317,6 +319,7 @@ macro_rules! named_option {
     )*};
 }
 named_option!(
+    AoMethod,
     PipeDefinition,
     PipeModel,
     Normalization,

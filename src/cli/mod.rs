@@ -1,0 +1,190 @@
+//! What the subcommands share: exit codes, loading a scene, opening the GPU, the pipe flags
+//! and the value parsers of sizes, counts, lengths and the scene's option enums.
+
+pub mod check;
+pub mod info;
+pub mod probe;
+pub mod regress;
+pub mod render;
+pub mod sweep;
+pub mod view;
+
+use std::path::Path;
+
+use clap::ValueEnum;
+use clap::builder::{PossibleValuesParser, TypedValueParser};
+use glam::DVec3;
+
+use sdf_vao::scene::{ImageSize, Length, SampleCount, Scene};
+
+pub(crate) struct Failure {
+    pub(crate) code: u8,
+    pub(crate) message: String,
+}
+
+impl Failure {
+    pub(crate) fn input(message: impl Into<String>) -> Self {
+        Self {
+            code: 2,
+            message: message.into(),
+        }
+    }
+    pub(crate) fn runtime(message: impl Into<String>) -> Self {
+        Self {
+            code: 1,
+            message: message.into(),
+        }
+    }
+}
+
+pub(crate) fn load(path: &Path) -> Result<Scene, Failure> {
+    sdf_vao::files::load_scene(path).map_err(|e| Failure::input(e.to_string()))
+}
+
+pub(crate) fn open_gpu() -> Result<sdf_vao::gpu::GpuRenderer, sdf_vao::gpu::GpuError> {
+    let context = pollster::block_on(sdf_vao::gpu::GpuContext::new(
+        sdf_vao::gpu::backends_from_env(),
+    ))?;
+    Ok(sdf_vao::gpu::GpuRenderer::new(context))
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum Backend {
+    Cpu,
+    Gpu,
+    /// The GPU when an adapter exists, else the CPU.
+    Auto,
+}
+
+/// A flag's parser for one of the scene model's option enums: its names, from the enum's own
+/// list (`--help` shows them), and its value from the enum's `FromStr`, as in scene files.
+pub(crate) fn option<T>(names: &'static [&'static str]) -> impl TypedValueParser<Value = T>
+where
+    T: std::str::FromStr<Err = String> + Clone + Send + Sync + 'static,
+{
+    PossibleValuesParser::new(names).try_map(|s| s.parse::<T>())
+}
+
+#[derive(clap::Args, Clone)]
+pub(crate) struct PipeArgs {
+    /// Which part of each pipe's chord counts as open: volume (Eq. 6) or first_hit.
+    #[arg(long)]
+    pipes: Option<sdf_vao::spec::PipeDefinition>,
+    /// How the volumetric estimator finds each pipe's free part: taylor (the paper's one step),
+    /// segments, certified, adaptive or march.
+    #[arg(long)]
+    pipe_model: Option<sdf_vao::spec::PipeModel>,
+    /// The pipe model's budget: segments (1..=8), subdivision depth (certified 0..=4, adaptive
+    /// 1..=4) or evaluations (march, 2..=32); default: the model's own.
+    #[arg(long)]
+    pipe_steps: Option<u32>,
+    /// The target-error mode: pipes are added from a progressive set, 4 at a time and --samples
+    /// at most, until the volumetric estimate's error estimate is at most E, in (0, 1); none
+    /// where the free ball about the tangent sphere's centre leaves at most E unseen.
+    #[arg(long, value_parser = parse_target_error)]
+    target_error: Option<f64>,
+}
+
+impl PipeArgs {
+    /// Overrides the scene's settings; a budget the model does not take is an input error.
+    pub(crate) fn apply(&self, ao: &mut sdf_vao::scene::AoSettings) -> Result<(), Failure> {
+        if let Some(p) = self.pipes {
+            ao.pipes = p;
+        }
+        if let Some(m) = self.pipe_model {
+            ao.set_pipe_model(m);
+        }
+        if let Some(k) = self.pipe_steps {
+            ao.pipe_steps = Some(k);
+        }
+        if let Some(e) = self.target_error {
+            ao.target_error = Some(e);
+        }
+        ao.check_pipe_steps()
+            .map_err(|m| Failure::input(format!("--pipe-steps: {m}")))
+    }
+}
+
+pub(crate) fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s {
+        "on" | "true" => Ok(true),
+        "off" | "false" => Ok(false),
+        _ => Err(format!("`{s}` is not on or off")),
+    }
+}
+
+pub(crate) fn parse_target_error(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(e) if e > 0.0 && e < 1.0 => Ok(e),
+        _ => Err(format!("`{s}` is not a number strictly between 0 and 1")),
+    }
+}
+
+pub(crate) fn parse_radius(s: &str) -> Result<Length, String> {
+    let r: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    Length::new(r).map_err(|m| format!("the radius {m}"))
+}
+
+pub(crate) fn parse_samples(s: &str) -> Result<SampleCount, String> {
+    let n: u32 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number"))?;
+    SampleCount::new(n).map_err(|m| format!("the sample count {m}"))
+}
+
+pub(crate) fn parse_size(s: &str) -> Result<ImageSize, String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}` is not a size: write WxH, e.g. 800x600"))?;
+    let side = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{v}` in `{s}` is not a whole number of pixels"))
+    };
+    ImageSize::new(side(w)?, side(h)?)
+}
+
+pub(crate) fn parse_time(s: &str) -> Result<f64, String> {
+    let t: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number of seconds"))?;
+    if t.is_finite() && t.abs() <= 1e9 {
+        Ok(t)
+    } else {
+        Err(format!("the time {s} must be finite and within ±1e9 s"))
+    }
+}
+
+pub(crate) fn parse_bit_depth(s: &str) -> Result<u8, String> {
+    match s {
+        "8" => Ok(8),
+        "16" => Ok(16),
+        _ => Err(format!("bit depth must be 8 or 16, found {s}")),
+    }
+}
+
+pub(crate) fn parse_vec3(s: &str) -> Result<DVec3, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "`{s}` is not X,Y,Z: give three comma-separated numbers"
+        ));
+    }
+    let mut v = [0.0; 3];
+    for (slot, p) in v.iter_mut().zip(&parts) {
+        let x: f64 = p
+            .trim()
+            .parse()
+            .map_err(|_| format!("`{p}` is not a number"))?;
+        if !x.is_finite() {
+            return Err(format!("`{p}` is not finite"));
+        }
+        *slot = x;
+    }
+    Ok(DVec3::from_array(v))
+}

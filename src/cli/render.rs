@@ -1,0 +1,354 @@
+//! `sdf-vao render`: one scene file to PNG or EXR, on the GPU or the CPU, with its flags
+//! overriding the scene's `[ao]`.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use clap::ValueEnum;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use super::{
+    Backend, Failure, PipeArgs, load, open_gpu, option, parse_bit_depth, parse_on_off,
+    parse_radius, parse_samples, parse_size, parse_time,
+};
+use sdf_vao::output::{self, BitDepth, Channel, FileFormat};
+use sdf_vao::scene::{ImageSize, Length, SampleCount, Scene};
+use sdf_vao::spec::{AoMethod, Axis, Derivative, Normalization, SampleSetKind};
+
+#[derive(clap::Args)]
+pub(crate) struct RenderArgs {
+    scene: PathBuf,
+    /// Output file (.png or .exr); default: the scene's name with .png, here.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// AO method, overriding the scene's [ao] method.
+    #[arg(long, value_parser = option::<AoMethod>(&AoMethod::NAMES))]
+    method: Option<AoMethod>,
+    /// Sample count n, overriding the scene.
+    #[arg(long, value_parser = parse_samples)]
+    samples: Option<SampleCount>,
+    /// AO radius R in scene units, overriding the scene.
+    #[arg(long, value_parser = parse_radius)]
+    radius: Option<Length>,
+    /// Image size WxH, overriding the scene, e.g. 800x600.
+    #[arg(long, value_parser = parse_size)]
+    size: Option<ImageSize>,
+    /// Newton steps refining each pipe's Taylor z* (volumetric), 0..=8.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=sdf_vao::spec::MAX_NEWTON_STEPS as i64))]
+    newton_steps: Option<u32>,
+    /// How the volumetric estimator takes ∂f/∂z.
+    #[arg(long, value_parser = option::<Derivative>(&Derivative::NAMES))]
+    derivative: Option<Derivative>,
+    /// The disk points of the volumetric and containment estimators.
+    #[arg(long, value_parser = option::<SampleSetKind>(&SampleSetKind::NAMES))]
+    sample_set: Option<SampleSetKind>,
+    /// How the volumetric estimator normalises the pipes' free lengths.
+    #[arg(long, value_parser = option::<Normalization>(&Normalization::NAMES))]
+    normalization: Option<Normalization>,
+    /// The direction of the volumetric estimator's pipes.
+    #[arg(long, value_parser = option::<Axis>(&Axis::NAMES))]
+    axis: Option<Axis>,
+    /// Interleaved sampling and the depth-aware filter, on or off.
+    #[arg(long, value_parser = parse_on_off)]
+    interleave: Option<bool>,
+    /// Displaced objects' relief as its own height-field factor, on or off.
+    #[arg(long, value_parser = parse_on_off)]
+    relief_occlusion: Option<bool>,
+    /// Chords a side of the exact reference's grid (8..=1024; the GPU's f32 twin takes at most 16).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(8..=1024))]
+    chords: Option<u32>,
+    /// Render animated scenes at this time, in seconds (default 0).
+    #[arg(long, value_parser = parse_time, allow_hyphen_values = true)]
+    time: Option<f64>,
+    /// Write the AO term as grey instead of the shaded image.
+    #[arg(long)]
+    ao_only: bool,
+    /// Bits per PNG channel.
+    #[arg(long, default_value_t = 8, value_parser = parse_bit_depth)]
+    bit_depth: u8,
+    /// No progress bar or notices.
+    #[arg(short, long)]
+    quiet: bool,
+    /// Print milliseconds per pass, the median of --frames frames.
+    #[arg(long)]
+    timings: bool,
+    /// Count the NaN and infinite values every pass produced, print them, and exit 1 if any.
+    #[arg(long)]
+    check_finite: bool,
+    /// Frames to time with --timings.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    frames: u32,
+    #[command(flatten)]
+    pipes: PipeArgs,
+    /// `n-map`: write a heat map of the pipes the target-error mode took per pixel (magma, 0
+    /// to --samples) instead of the image.
+    #[arg(long, value_enum)]
+    debug: Option<DebugArg>,
+}
+
+impl RenderArgs {
+    /// The flags that override the scene: its image size and its `[ao]` settings.
+    fn apply(&self, scene: &mut Scene) -> Result<(), Failure> {
+        if let Some(size) = self.size {
+            scene.image = size;
+        }
+        let ao = &mut scene.ao;
+        fn set<T>(slot: &mut T, flag: Option<T>) {
+            if let Some(v) = flag {
+                *slot = v;
+            }
+        }
+        set(&mut ao.method, self.method);
+        set(&mut ao.samples, self.samples);
+        set(&mut ao.radius, self.radius);
+        set(&mut ao.newton_steps, self.newton_steps);
+        set(&mut ao.derivative, self.derivative);
+        set(&mut ao.normalization, self.normalization);
+        set(&mut ao.axis, self.axis);
+        set(&mut ao.interleave, self.interleave);
+        set(&mut ao.relief_occlusion, self.relief_occlusion);
+        set(&mut ao.chords, self.chords);
+        set(&mut ao.sample_set, self.sample_set);
+        self.pipes.apply(ao)?;
+        if self.debug.is_some() {
+            if ao.method != AoMethod::Volumetric {
+                return Err(Failure::input(format!(
+                    "--debug n-map maps the volumetric estimator's pipes; the method is {}",
+                    ao.method.name()
+                )));
+            }
+            ao.debug_pipes = true;
+            // The map shows each pixel's own count, not the filter's blend of its neighbours'.
+            ao.interleave = false;
+        }
+        Ok(())
+    }
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum DebugArg {
+    /// The pipes each pixel took, as a share of the cap.
+    NMap,
+}
+
+pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
+    let mut scene = load(&args.scene)?;
+    if let Some(t) = args.time {
+        scene = scene.at_time(t);
+    }
+    args.apply(&mut scene)?;
+    let out = match args.output.clone() {
+        Some(p) => p,
+        None => PathBuf::from(format!(
+            "{}.png",
+            args.scene
+                .file_stem()
+                .map_or("render".into(), |s| s.to_string_lossy())
+        )),
+    };
+    let format = FileFormat::from_path(&out).map_err(Failure::input)?;
+    let scene_name = args.scene.display().to_string();
+    let mut gpu = choose_backend(&args, &scene)?;
+    let start = Instant::now();
+    let frame = match gpu.as_mut() {
+        Some(r) => pollster::block_on(r.render(&scene_name, &scene))
+            .map_err(|e| Failure::runtime(e.to_string()))?,
+        None => render_cpu(&scene, args.quiet),
+    };
+    let elapsed = start.elapsed();
+    write_frame(&frame, &args, format, &out)?;
+    if !args.quiet {
+        let backend = match &gpu {
+            Some(r) => format!(
+                "gpu: {} ({:?})",
+                r.context.info.name, r.context.info.backend
+            ),
+            None => "cpu".to_string(),
+        };
+        eprintln!(
+            "wrote {} ({}x{}, {}, {backend}, {:.2} s)",
+            out.display(),
+            frame.width,
+            frame.height,
+            scene.ao.method.name(),
+            elapsed.as_secs_f64()
+        );
+    }
+    if args.check_finite {
+        let n = frame.non_finite;
+        println!(
+            "non-finite values: raymarch {}, ao {}, interleave {}, shade {}",
+            n.raymarch, n.ao, n.interleave, n.shade
+        );
+        if n.total() > 0 {
+            return Err(Failure::runtime("the render produced non-finite values"));
+        }
+    }
+    if args.timings {
+        print_timings(gpu.as_mut(), &scene_name, &scene, args.frames as usize)?;
+    }
+    Ok(())
+}
+
+/// The renderer `--backend` asks for: the GPU, the CPU, or the GPU where one exists and the
+/// method runs on it.
+fn choose_backend(
+    args: &RenderArgs,
+    scene: &Scene,
+) -> Result<Option<sdf_vao::gpu::GpuRenderer>, Failure> {
+    Ok(match args.backend {
+        Backend::Cpu => None,
+        Backend::Gpu => Some(open_gpu().map_err(|e| Failure::runtime(e.to_string()))?),
+        Backend::Auto if !sdf_vao::codegen::gpu_supports(scene.ao.method) => {
+            notice(
+                args,
+                &format!(
+                    "{} runs on the CPU only (f64 reference)",
+                    scene.ao.method.name()
+                ),
+            );
+            None
+        }
+        Backend::Auto => match open_gpu() {
+            Ok(r) => Some(r),
+            Err(e) => {
+                notice(args, &format!("{e}; rendering on the CPU"));
+                None
+            }
+        },
+    })
+}
+
+pub(crate) fn notice(args: &RenderArgs, message: &str) {
+    if !args.quiet {
+        eprintln!("note: {message}");
+    }
+}
+
+pub(crate) fn print_timings(
+    gpu: Option<&mut sdf_vao::gpu::GpuRenderer>,
+    scene_name: &str,
+    scene: &Scene,
+    frames: usize,
+) -> Result<(), Failure> {
+    match gpu {
+        Some(r) => {
+            let (t, source) = pollster::block_on(r.time_passes(scene_name, scene, frames))
+                .map_err(|e| Failure::runtime(e.to_string()))?;
+            let how = match source {
+                sdf_vao::gpu::TimingSource::Timestamps => "GPU timestamp queries",
+                sdf_vao::gpu::TimingSource::WallClock => {
+                    "wall time from submit to completion, pass by pass"
+                }
+            };
+            println!(
+                "timings ({}x{}, median of {frames} frames, {how}):",
+                scene.image.width(),
+                scene.image.height()
+            );
+            for (name, ms) in [
+                ("raymarch", t.raymarch),
+                ("ao", t.ao),
+                ("interleave", t.interleave),
+                ("shade", t.shade),
+            ] {
+                println!("  {name:<11} {ms:9.3} ms");
+            }
+            println!("  {:<11} {:9.3} ms", "total", t.total());
+        }
+        None => {
+            let mut all: Vec<f64> = (0..frames)
+                .map(|_| {
+                    let start = Instant::now();
+                    sdf_vao::cpu::render(scene, &|_| {});
+                    start.elapsed().as_secs_f64() * 1e3
+                })
+                .collect();
+            all.sort_by(f64::total_cmp);
+            println!(
+                "timings ({}x{}, median of {frames} frames, CPU wall time; the CPU fuses the passes):",
+                scene.image.width(),
+                scene.image.height()
+            );
+            println!("  {:<11} {:9.3} ms", "total", all[all.len() / 2]);
+        }
+    }
+    Ok(())
+}
+
+pub(crate) fn render_cpu(scene: &Scene, quiet: bool) -> sdf_vao::Frame {
+    let total = scene.image.width() as u64 * scene.image.height() as u64;
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
+    // The template is a constant, so it always parses; without it the bar keeps its default.
+    if let Ok(style) =
+        ProgressStyle::with_template("{spinner} rendering [{bar:40}] {percent}% ({eta} left)")
+    {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    let show = !quiet && std::io::stderr().is_terminal();
+    let start = Instant::now();
+    let shown = std::sync::atomic::AtomicBool::new(false);
+    let progress = |n: u64| {
+        bar.inc(n);
+        // Only renders longer than about a second get a bar.
+        if show
+            && start.elapsed() > Duration::from_secs(1)
+            && !shown.swap(true, std::sync::atomic::Ordering::Relaxed)
+        {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+    };
+    let frame = sdf_vao::cpu::render(scene, &progress);
+    bar.finish_and_clear();
+    frame
+}
+
+pub(crate) fn write_frame(
+    frame: &sdf_vao::Frame,
+    args: &RenderArgs,
+    format: FileFormat,
+    out: &Path,
+) -> Result<(), Failure> {
+    if args.debug.is_some() {
+        let bytes = pipes_heat_map(frame).map_err(Failure::runtime)?;
+        return output::write_atomic(out, &bytes)
+            .map_err(|e| Failure::runtime(format!("cannot write `{}`: {e}", out.display())));
+    }
+    let channel = if args.ao_only {
+        Channel::AoOnly
+    } else {
+        Channel::Color
+    };
+    let depth = if args.bit_depth == 16 {
+        BitDepth::Sixteen
+    } else {
+        BitDepth::Eight
+    };
+    let bytes = output::encode(frame, channel, format, depth).map_err(Failure::runtime)?;
+    output::write_atomic(out, &bytes)
+        .map_err(|e| Failure::runtime(format!("cannot write `{}`: {e}", out.display())))
+}
+
+/// The PNG of `--debug n-map`: each hit pixel's share of the pipes (the AO channel of a
+/// `debug_pipes` frame) on FLIP's magma ramp, 0 black to all of them white-yellow; misses black.
+pub(crate) fn pipes_heat_map(frame: &sdf_vao::Frame) -> Result<Vec<u8>, String> {
+    let lut = sdf_vao::present::magma();
+    let px: Vec<u8> = (0..frame.ao.len())
+        .flat_map(|i| {
+            if frame.hit(i) {
+                let t = frame.ao[i].clamp(0.0, 1.0);
+                lut[((t * 255.0 + 0.5) as usize).min(lut.len() - 1)]
+            } else {
+                [0, 0, 0]
+            }
+        })
+        .collect();
+    let img = image::RgbImage::from_raw(frame.width, frame.height, px).ok_or("frame size")?;
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut bytes, image::ImageFormat::Png)
+        .map_err(|e| format!("cannot encode the map: {e}"))?;
+    Ok(bytes.into_inner())
+}
