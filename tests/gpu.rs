@@ -577,3 +577,40 @@ fn a_prepared_scene_is_reused_and_rewrites_its_uniforms() {
         assert_eq!(r.preparations(), 3, "{backend}: another size");
     }
 }
+
+#[path = "../benches/handwritten/runner.rs"]
+mod handwritten;
+
+/// The bench's hand-written showcase shader draws the project's image, for each AO it has, so
+/// that its timings are of the same work: at 160×120 the mean difference of the sRGB codes is
+/// at most 1.5/255 (measured 0.17, 0.46 and 0.24 on lavapipe: the hand-written shader has no
+/// surface projection, a tetrahedral normal and its own step limits, which move silhouette
+/// and shadow-edge pixels), and at most 2% of the codes differ by more than 16/255 (measured
+/// 0.5%, the silhouettes).
+#[test]
+fn the_handwritten_showcase_draws_the_projects_image() {
+    use handwritten::{HandAo, Handwritten, mean_difference, project_pixels};
+    let mut scene = common::shipped("showcase.toml");
+    scene.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
+    for (backend, mut r) in renderers() {
+        for ao in [HandAo::None, HandAo::NormalMarch, HandAo::Volumetric] {
+            let frame = pollster::block_on(r.render("showcase.toml", &ao.project_scene(&scene)))
+                .expect("renders");
+            let hand = Handwritten::new(&r.context, 160, 120, ao);
+            hand.draw(&r.context);
+            let (ours, theirs) = (project_pixels(&frame), hand.pixels(&r.context));
+            let mean = mean_difference(&ours, &theirs);
+            let far = ours
+                .iter()
+                .zip(&theirs)
+                .filter(|(a, b)| a.abs_diff(**b) > 16)
+                .count();
+            eprintln!("{backend} {ao:?}: mean {mean:.2}/255, {far} codes off by more than 16");
+            assert!(mean <= 1.5, "{backend} {ao:?}: mean difference {mean}/255");
+            assert!(
+                far as f64 <= 0.02 * ours.len() as f64,
+                "{backend} {ao:?}: {far}"
+            );
+        }
+    }
+}

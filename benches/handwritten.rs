@@ -1,0 +1,106 @@
+//! The generated shaders against a hand-written single-pass shader of the showcase
+//! (`benches/handwritten/showcase.wgsl`), side by side in one run: per AO method, the project's
+//! frame (the sum of its passes) over the hand-written frame, and how far their images are
+//! apart. `cargo bench --bench handwritten` (800×600 by default; `SDF_VAO_BENCH_SIZE=WxH`,
+//! `SDF_VAO_BENCH_FRAMES=K`, `WGPU_BACKEND=vulkan|gl`). Prints a markdown table.
+
+#[path = "handwritten/runner.rs"]
+mod runner;
+
+use runner::{HandAo, Handwritten, mean_difference, project_pixels};
+use sdf_vao::gpu::{GpuContext, GpuRenderer, backends_from_env};
+use sdf_vao::scene::ImageSize;
+
+/// A row of the table: its label, the hand-written AO it is compared with, and how the
+/// project's settings differ from that AO's `project_scene`.
+type Row = (&'static str, HandAo, fn(&mut sdf_vao::Scene));
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let size = std::env::var("SDF_VAO_BENCH_SIZE").unwrap_or_else(|_| "800x600".into());
+    let (w, h) = size
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
+        .expect("SDF_VAO_BENCH_SIZE is WxH");
+    let frames: usize = std::env::var("SDF_VAO_BENCH_FRAMES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3);
+    let text = include_str!("../scenes/showcase.toml");
+    let mut scene = sdf_vao::parse("showcase.toml", text).expect("valid");
+    scene.image = ImageSize::new(w, h).expect("size in range");
+    let context = match pollster::block_on(GpuContext::new(backends_from_env())) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("no GPU adapter, nothing to bench: {e}");
+            return;
+        }
+    };
+    println!(
+        "showcase {w}x{h}, {} ({:?}), the project: the mean of two medians of {frames} frames, the hand-written: the median of their 2 × {frames}, alternated, {}\n",
+        context.info.name,
+        context.info.backend,
+        if context.timestamps {
+            "GPU timestamps"
+        } else {
+            "wall clock"
+        }
+    );
+    let mut renderer = GpuRenderer::new(context);
+    println!(
+        "| project | project ms | hand-written | hand-written ms | project / hand-written | mean image difference (1/255) |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- |");
+    let rows: [Row; 5] = [
+        ("none", HandAo::None, |_| {}),
+        ("normal_march", HandAo::NormalMarch, |_| {}),
+        (
+            "volumetric n = 8, interleave off",
+            HandAo::Volumetric,
+            |_| {},
+        ),
+        ("volumetric n = 8, interleave on", HandAo::Volumetric, |s| {
+            s.ao.interleave = true
+        }),
+        (
+            "volumetric n = 8, analytic derivative",
+            HandAo::Volumetric,
+            |s| s.ao.derivative = sdf_vao::spec::Derivative::Analytic,
+        ),
+    ];
+    for (label, ao, tweak) in rows {
+        let mut project = ao.project_scene(&scene);
+        tweak(&mut project);
+        let hand = Handwritten::new(&renderer.context, w, h, ao);
+        // The first frame of each compiles the driver's shaders; neither is timed.
+        hand.draw(&renderer.context);
+        let (mut ours, mut theirs) = (Vec::new(), Vec::new());
+        for _ in 0..2 {
+            let (t, _) =
+                pollster::block_on(renderer.time_passes("showcase.toml", &project, frames))
+                    .expect("renders");
+            ours.push(t.total());
+            for _ in 0..frames {
+                theirs.push(hand.draw(&renderer.context));
+            }
+        }
+        let frame =
+            pollster::block_on(renderer.render("showcase.toml", &project)).expect("renders");
+        hand.draw(&renderer.context);
+        let diff = mean_difference(&project_pixels(&frame), &hand.pixels(&renderer.context));
+        let (p, q) = (ours.iter().sum::<f64>() / ours.len() as f64, median(theirs));
+        let hand_label = match ao {
+            HandAo::None => "none",
+            HandAo::NormalMarch => "normal march",
+            HandAo::Volumetric => "volumetric, 8 Taylor pipes",
+        };
+        println!(
+            "| {label} | {p:.1} | {hand_label} | {q:.1} | {:.2} | {diff:.2} |",
+            p / q
+        );
+    }
+}
