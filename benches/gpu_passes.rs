@@ -37,6 +37,8 @@ fn main() {
         }
     );
     let mut renderer = GpuRenderer::new(context);
+    // Each pass timed on its own: no fused frame.
+    renderer.fuse = false;
     println!(
         "| method | n | raymarch ms | ao ms | interleave ms | shade ms | total ms | ao / raymarch |"
     );

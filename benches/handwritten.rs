@@ -52,9 +52,9 @@ fn main() {
     );
     let mut renderer = GpuRenderer::new(context);
     println!(
-        "| project | project ms | hand-written | hand-written ms | project / hand-written | mean image difference (1/255) |"
+        "| project | project ms (one fused pass where it can) | project ms, passes apart | hand-written | hand-written ms | project / hand-written | passes apart / hand-written | mean image difference (1/255) |"
     );
-    println!("| --- | --- | --- | --- | --- | --- |");
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
     let rows: [Row; 5] = [
         ("none", HandAo::None, |_| {}),
         ("normal_march", HandAo::NormalMarch, |_| {}),
@@ -78,29 +78,35 @@ fn main() {
         let hand = Handwritten::new(&renderer.context, w, h, ao);
         // The first frame of each compiles the driver's shaders; neither is timed.
         hand.draw(&renderer.context);
-        let (mut ours, mut theirs) = (Vec::new(), Vec::new());
+        let (mut fused, mut apart, mut theirs) = (Vec::new(), Vec::new(), Vec::new());
         for _ in 0..2 {
-            let (t, _) =
-                pollster::block_on(renderer.time_passes("showcase.toml", &project, frames))
-                    .expect("renders");
-            ours.push(t.total());
+            for (fuse, times) in [(true, &mut fused), (false, &mut apart)] {
+                renderer.fuse = fuse;
+                let (t, _) =
+                    pollster::block_on(renderer.time_passes("showcase.toml", &project, frames))
+                        .expect("renders");
+                times.push(t.total());
+            }
             for _ in 0..frames {
                 theirs.push(hand.draw(&renderer.context));
             }
         }
+        renderer.fuse = true;
         let frame =
             pollster::block_on(renderer.render("showcase.toml", &project)).expect("renders");
         hand.draw(&renderer.context);
         let diff = mean_difference(&project_pixels(&frame), &hand.pixels(&renderer.context));
-        let (p, q) = (ours.iter().sum::<f64>() / ours.len() as f64, median(theirs));
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (p, a, q) = (mean(&fused), mean(&apart), median(theirs));
         let hand_label = match ao {
             HandAo::None => "none",
             HandAo::NormalMarch => "normal march",
             HandAo::Volumetric => "volumetric, 8 Taylor pipes",
         };
         println!(
-            "| {label} | {p:.1} | {hand_label} | {q:.1} | {:.2} | {diff:.2} |",
-            p / q
+            "| {label} | {p:.1} | {a:.1} | {hand_label} | {q:.1} | {:.2} | {:.2} | {diff:.2} |",
+            p / q,
+            a / q
         );
     }
 }

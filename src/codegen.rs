@@ -183,6 +183,8 @@ const PIPES: &str = include_str!("../wgsl/pipes.wgsl");
 const DEPTH_BUFFER: &str = include_str!("../wgsl/depth_buffer.wgsl");
 const INTERLEAVE: &str = include_str!("../wgsl/interleave.wgsl");
 const SHADE: &str = include_str!("../wgsl/shade.wgsl");
+const GBUFFER: &str = include_str!("../wgsl/gbuffer.wgsl");
+const FUSED: &str = include_str!("../wgsl/fused.wgsl");
 
 /// The render passes, each one shader module.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -197,19 +199,30 @@ pub enum Stage {
     Shade,
     /// The AO estimator at given points (the probe): the AO module's other entry point.
     AoPoints,
+    /// Raymarch, AO and shade in one pass, where no pixel's AO reads another's
+    /// ([`Stage::fuses`]).
+    Fused,
 }
 
 impl Stage {
     /// Every shader entry, for validation.
-    pub const ALL: [Stage; 5] = [
+    pub const ALL: [Stage; 6] = [
         Stage::Raymarch,
         Stage::Ao,
         Stage::Interleave,
         Stage::Shade,
         Stage::AoPoints,
+        Stage::Fused,
     ];
-    /// The passes of one frame, in order.
+    /// The passes of one frame, in order, where they run apart.
     pub const FRAME: [Stage; 4] = [Stage::Raymarch, Stage::Ao, Stage::Interleave, Stage::Shade];
+
+    /// Whether a frame with these settings can run as the one [`Stage::Fused`] pass: its AO
+    /// reads neither the depth buffer (Crytek, the z-buffer VAO) nor the interleaving
+    /// filter's neighbours.
+    pub fn fuses(ao: &crate::scene::AoSettings) -> bool {
+        !ao.method.is_screen_space() && !ao.method.interleaves(ao.interleave)
+    }
 
     pub fn name(self) -> &'static str {
         match self {
@@ -218,6 +231,7 @@ impl Stage {
             Stage::Interleave => "interleave",
             Stage::Shade => "shade",
             Stage::AoPoints => "ao_points",
+            Stage::Fused => "fused",
         }
     }
 
@@ -228,6 +242,7 @@ impl Stage {
             Stage::Interleave => "fs_interleave",
             Stage::Shade => "fs_shade",
             Stage::AoPoints => "fs_ao_points",
+            Stage::Fused => "fs_fused",
         }
     }
 }
@@ -252,7 +267,7 @@ pub fn gpu_supports_settings(method: AoMethod, chords: u32) -> bool {
 /// Whether the pass evaluates the scene on dual numbers: the volumetric AO pass with the
 /// analytic derivative, for a pipe model that takes slopes (`march` takes values only).
 fn needs_dual(scene: &Scene, stage: Stage) -> bool {
-    matches!(stage, Stage::Ao | Stage::AoPoints)
+    matches!(stage, Stage::Ao | Stage::AoPoints | Stage::Fused)
         && scene.ao.method == AoMethod::Volumetric
         && scene.ao.derivative == Derivative::Analytic
         && scene.ao.pipe_model != PipeModel::March
@@ -292,23 +307,29 @@ pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
             out.push_str(file.source);
         }
         out.push('\n');
-        let volumetric =
-            matches!(stage, Stage::Ao | Stage::AoPoints) && scene.ao.method == AoMethod::Volumetric;
+        let volumetric = matches!(stage, Stage::Ao | Stage::AoPoints | Stage::Fused)
+            && scene.ao.method == AoMethod::Volumetric;
         let (part, v) = scene_part(scene, dual, volumetric, positions);
         out.push_str(&part);
         values = v;
     }
     let stage_files: Vec<&str> = match stage {
         Stage::Raymarch => vec![RAYMARCH],
-        Stage::Ao | Stage::AoPoints => ao_files(scene, dual),
+        Stage::Ao | Stage::AoPoints => [vec![GBUFFER], ao_files(scene, dual)].concat(),
         Stage::Interleave => vec![INTERLEAVE],
-        Stage::Shade => vec![RAYMARCH, SHADE],
+        Stage::Shade => vec![RAYMARCH, GBUFFER, SHADE],
+        Stage::Fused => [
+            vec![RAYMARCH, GBUFFER],
+            ao_files(scene, dual),
+            vec![SHADE, FUSED],
+        ]
+        .concat(),
     };
     for s in stage_files {
         out.push('\n');
         out.push_str(s);
     }
-    if matches!(stage, Stage::Ao | Stage::AoPoints) {
+    if matches!(stage, Stage::Ao | Stage::AoPoints | Stage::Fused) {
         out.push('\n');
         out.push_str(&ao_estimate(scene));
     }

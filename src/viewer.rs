@@ -223,11 +223,12 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
             median(passes.iter().map(|(t, _)| f(t)).collect())
         };
         eprintln!(
-            "median GPU ms per pass (timestamps): raymarch {:.1}, ao {:.1}, filter {:.1}, shade {:.1}",
+            "median GPU ms per pass (timestamps): raymarch {:.1}, ao {:.1}, filter {:.1}, shade {:.1}, fused {:.1}",
             of(|t| t.raymarch),
             of(|t| t.ao),
             of(|t| t.interleave),
-            of(|t| t.shade)
+            of(|t| t.shade),
+            of(|t| t.fused)
         );
         let overhead = median(passes.iter().map(|(t, frame)| frame - t.total()).collect());
         eprintln!(
@@ -832,8 +833,12 @@ impl App {
             ),
             match &v.pass_ms {
                 Some(t) => format!(
-                    "GPU ms: raymarch {:.1}  ao {:.1}  filter {:.1}  shade {:.1}  (timestamps)",
-                    t.raymarch, t.ao, t.interleave, t.shade
+                    "GPU ms: {}  (timestamps)",
+                    t.passes()
+                        .iter()
+                        .map(|(name, ms)| format!("{name} {ms:.1}"))
+                        .collect::<Vec<_>>()
+                        .join("  ")
                 ),
                 None => "GPU ms per pass: this adapter has no timestamp queries".to_string(),
             },

@@ -303,27 +303,58 @@ fn target_error_takes_the_same_pipes_on_both_backends() {
     }
 }
 
-/// Rendering the same scene twice builds no new pipeline; another method builds only its AO
-/// pass.
+/// Rendering the same scene twice builds no new pipeline. A default frame (interleaving off)
+/// is one fused pass, and another method one more; with the passes apart, three (raymarch,
+/// ao, shade), and another method builds only its AO pass.
 #[test]
 fn pipelines_are_cached_by_their_wgsl() {
-    let Some((_, mut r)) = renderers().into_iter().next() else {
-        return;
-    };
-    let (name, mut scene) = shipped_scenes()
-        .into_iter()
-        .find(|(n, _)| n == "sphere_on_plane.toml")
-        .unwrap();
-    scene.image = sdf_vao::scene::ImageSize::new(32, 24).unwrap();
-    pollster::block_on(r.render(&name, &scene)).unwrap();
-    let built = r.cached_pipelines();
-    // Interleaving is off by default: no filter pass.
-    assert_eq!(built, 3, "raymarch, ao, shade");
-    pollster::block_on(r.render(&name, &scene)).unwrap();
-    assert_eq!(r.cached_pipelines(), built);
-    scene.ao.method = AoMethod::Containment;
-    pollster::block_on(r.render(&name, &scene)).unwrap();
-    assert_eq!(r.cached_pipelines(), built + 1);
+    for fuse in [true, false] {
+        let Some((_, mut r)) = renderers().into_iter().next() else {
+            return;
+        };
+        r.fuse = fuse;
+        let name = "sphere_on_plane.toml";
+        let mut scene = common::shipped(name);
+        scene.image = sdf_vao::scene::ImageSize::new(32, 24).unwrap();
+        pollster::block_on(r.render(name, &scene)).unwrap();
+        let built = r.cached_pipelines();
+        assert_eq!(built, if fuse { 1 } else { 3 }, "fuse {fuse}");
+        pollster::block_on(r.render(name, &scene)).unwrap();
+        assert_eq!(r.cached_pipelines(), built);
+        scene.ao.method = AoMethod::Containment;
+        pollster::block_on(r.render(name, &scene)).unwrap();
+        assert_eq!(r.cached_pipelines(), built + 1, "fuse {fuse}");
+    }
+}
+
+/// The fused frame is the frame of the passes apart: the same per-pixel values reach the same
+/// code, so colour, AO and depth agree to f32 rounding between compilations (the bounds of
+/// `uniform_positions_match_baked_and_keep_the_pipelines`) on every shipped scene, for every
+/// method that fuses.
+#[test]
+fn the_fused_frame_is_the_frame_of_the_passes() {
+    let mut failures = Vec::new();
+    for (backend, mut r) in renderers() {
+        for (name, scene) in shipped_scenes() {
+            for method in [AoMethod::Volumetric, AoMethod::NormalMarch, AoMethod::None] {
+                let mut s = scene.clone();
+                s.image = sdf_vao::scene::ImageSize::new(80, 60).unwrap();
+                s.ao.method = method;
+                s.ao.interleave = false;
+                r.fuse = true;
+                let fused = pollster::block_on(r.render(&name, &s)).unwrap();
+                r.fuse = false;
+                let apart = pollster::block_on(r.render(&name, &s)).unwrap();
+                let a = agreement(&fused, &apart);
+                if a.ao_off as f64 > 0.005 * a.same_surface as f64
+                    || a.silhouette as f64 > 0.01 * apart.ao.len() as f64
+                {
+                    failures.push(format!("{backend} {name} {}: {a:?}", method.name()));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 /// With the positions in the `scene_values` uniform (the viewer's shaders), every shipped

@@ -44,19 +44,19 @@ fn every_generated_shader_validates() {
             }
         }
     }
-    assert!(checked >= 8 * 4 * 3 * 4 * 2);
+    assert!(checked >= 8 * 4 * 3 * 6 * 2);
 }
 
 /// The volumetric AO pass with the analytic derivative evaluates each scene on dual numbers:
-/// its shader validates, holds `map_dual` and the dual twin of each primitive the scene uses,
-/// and no other shader carries dual code.
+/// its shader (and the fused frame's, which holds it) validates, holds `map_dual` and the dual
+/// twin of each primitive the scene uses, and no other shader carries dual code.
 #[test]
 fn dual_number_shaders_validate() {
     for (name, scene) in shipped_scenes() {
         let mut s = scene.clone();
         s.ao.method = AoMethod::Volumetric;
         s.ao.derivative = sdf_vao::spec::Derivative::Analytic;
-        for stage in [Stage::Ao, Stage::AoPoints] {
+        for stage in [Stage::Ao, Stage::AoPoints, Stage::Fused] {
             let wgsl = assemble(&s, stage, Positions::Uniform).source;
             if let Err(e) = validate(&name, stage, &wgsl) {
                 panic!("{e}\n--- shader ---\n{wgsl}");
@@ -83,11 +83,13 @@ fn dual_number_shaders_validate() {
                 .contains("Dual3")
         );
         s.ao.derivative = sdf_vao::spec::Derivative::Central;
-        assert!(
-            !assemble(&s, Stage::Ao, Positions::Baked)
-                .source
-                .contains("Dual3")
-        );
+        for stage in [Stage::Ao, Stage::Fused] {
+            assert!(
+                !assemble(&s, stage, Positions::Baked)
+                    .source
+                    .contains("Dual3")
+            );
+        }
     }
 }
 
@@ -154,16 +156,21 @@ fn every_pipe_model_validates() {
 fn only_the_chosen_knobs_are_generated() {
     use sdf_vao::spec::{Derivative, PipeDefinition, PipeModel};
     let scene = common::shipped("showcase.toml");
-    let wgsl = |f: &dyn Fn(&mut sdf_vao::scene::AoSettings)| {
+    let settings = |f: &dyn Fn(&mut sdf_vao::scene::AoSettings)| {
         let mut s = scene.clone();
         s.ao = sdf_vao::scene::AoSettings {
             radius: scene.ao.radius,
             ..Default::default()
         };
         f(&mut s.ao);
-        assemble(&s, Stage::Ao, Positions::Baked).source
+        s
+    };
+    let wgsl = |f: &dyn Fn(&mut sdf_vao::scene::AoSettings)| {
+        assemble(&settings(f), Stage::Ao, Positions::Baked).source
     };
     let default = wgsl(&|_| {});
+    // The default frame is one fused pass; it holds the AO pass's code and no more knobs.
+    let fused = assemble(&settings(&|_| {}), Stage::Fused, Positions::Baked).source;
     for absent in [
         "NEWTON_STEPS",
         "PIPE_SEGMENTS",
@@ -178,7 +185,7 @@ fn only_the_chosen_knobs_are_generated() {
         "modes.y",
     ] {
         assert!(
-            !default.contains(absent),
+            !default.contains(absent) && !fused.contains(absent),
             "the default shader holds `{absent}`"
         );
     }

@@ -4,8 +4,6 @@
 // which calls the chosen estimator.
 
 @group(0) @binding(1) var<storage, read> samples: array<vec4<f32>>;
-@group(0) @binding(2) var gbuf_position: texture_2d<u32>;
-@group(0) @binding(3) var gbuf_normal: texture_2d<u32>;
 @group(0) @binding(4) var<storage, read> ray_dirs: array<vec4<f32>>;
 
 fn rotation_at(pixel: vec2<u32>) -> vec2<f32> {

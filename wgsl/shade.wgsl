@@ -1,11 +1,8 @@
 // Shading: albedo * sky * AO, or albedo * irradiance(N) / pi * AO under an environment map,
 // plus the sun with a hard shadow. CPU twin: `src/cpu/shade.rs`; the environment's, in
-// `src/environment.rs`. Needs: sun_visibility and camera_ray (raymarch.wgsl).
+// `src/environment.rs`. Needs: sun_visibility and camera_ray (raymarch.wgsl), the G-buffer
+// (gbuffer.wgsl).
 
-@group(0) @binding(2) var gbuf_position: texture_2d<u32>;
-@group(0) @binding(3) var gbuf_normal: texture_2d<u32>;
-@group(0) @binding(6) var gbuf_albedo: texture_2d<u32>;
-@group(0) @binding(7) var ao_final: texture_2d<u32>;
 @group(0) @binding(11) var<storage, read> environment_pixels: array<vec4<f32>>;
 
 const PI: f32 = 3.14159265;

@@ -249,12 +249,7 @@ pub(crate) fn print_timings(
                 scene.image.width(),
                 scene.image.height()
             );
-            for (name, ms) in [
-                ("raymarch", t.raymarch),
-                ("ao", t.ao),
-                ("interleave", t.interleave),
-                ("shade", t.shade),
-            ] {
+            for (name, ms) in t.passes() {
                 println!("  {name:<11} {ms:9.3} ms");
             }
             println!("  {:<11} {:9.3} ms", "total", t.total());

@@ -161,18 +161,34 @@ impl GpuContext {
     }
 }
 
-/// Milliseconds per pass of one frame; `interleave` is 0 when the pass did not run.
+/// Milliseconds per pass of one frame; 0 for a pass that did not run: `interleave` without
+/// the filter, `fused` for a frame of separate passes, and the other four for a fused one.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PassTimes {
     pub raymarch: f64,
     pub ao: f64,
     pub interleave: f64,
     pub shade: f64,
+    pub fused: f64,
 }
 
 impl PassTimes {
     pub fn total(&self) -> f64 {
-        self.raymarch + self.ao + self.interleave + self.shade
+        self.raymarch + self.ao + self.interleave + self.shade + self.fused
+    }
+
+    /// Each pass's name (as `Stage::name`) and time, the ones that ran.
+    pub fn passes(&self) -> Vec<(&'static str, f64)> {
+        [
+            ("raymarch", self.raymarch),
+            ("ao", self.ao),
+            ("interleave", self.interleave),
+            ("shade", self.shade),
+            ("fused", self.fused),
+        ]
+        .into_iter()
+        .filter(|&(_, ms)| ms > 0.0)
+        .collect()
     }
 }
 
@@ -194,6 +210,10 @@ pub struct GpuRenderer {
     preparations: usize,
     /// Where the shaders take the scene's positions from (`Positions::Baked` unless set).
     pub positions: codegen::Positions,
+    /// Whether a frame that can runs as one pass (`Stage::Fused`; on unless set). Off, every
+    /// frame runs its passes apart, so that each is timed (the sweep's and the bench's
+    /// per-pass tables).
+    pub fuse: bool,
 }
 
 /// How many prepared scenes a renderer keeps: the viewer draws two a frame (its halves in
@@ -289,13 +309,14 @@ impl Pipelines {
 pub struct Preparer {
     pipelines: Pipelines,
     positions: codegen::Positions,
+    fuse: bool,
 }
 
 impl Preparer {
     /// Whether a frame of any of `scenes` needs a pipeline that is not cached yet.
     pub fn needs_building(&self, scenes: &[Scene]) -> bool {
         scenes.iter().any(|scene| {
-            FrameInputs::new(scene, self.positions)
+            FrameInputs::new(scene, self.positions, self.fuse)
                 .shaders
                 .iter()
                 .any(|(stage, s)| {
@@ -309,7 +330,7 @@ impl Preparer {
     /// Builds every pipeline a frame of each of `scenes` needs that is not cached yet.
     pub async fn prepare(&self, scene_name: &str, scenes: &[Scene]) -> Result<(), GpuError> {
         for scene in scenes {
-            for (stage, s) in FrameInputs::new(scene, self.positions).shaders {
+            for (stage, s) in FrameInputs::new(scene, self.positions, self.fuse).shaders {
                 self.pipelines
                     .get_or_build(scene_name, stage, &s.source)
                     .await?;
@@ -373,6 +394,7 @@ impl GpuRenderer {
             prepared: Vec::new(),
             preparations: 0,
             positions: codegen::Positions::Baked,
+            fuse: true,
         }
     }
 
@@ -392,6 +414,7 @@ impl GpuRenderer {
         Preparer {
             pipelines: self.pipelines.clone(),
             positions: self.positions,
+            fuse: self.fuse,
         }
     }
 
@@ -423,7 +446,7 @@ impl GpuRenderer {
         scene: &Scene,
     ) -> Result<(&GpuContext, &PreparedScene), GpuError> {
         self.check_supported(scene)?;
-        let inputs = FrameInputs::new(scene, self.positions);
+        let inputs = FrameInputs::new(scene, self.positions, self.fuse);
         let index = match self
             .prepared
             .iter()
@@ -496,6 +519,7 @@ impl GpuRenderer {
             raymarch: median(|t| t.raymarch),
             ao: median(|t| t.ao),
             interleave: median(|t| t.interleave),
+            fused: median(|t| t.fused),
             shade: median(|t| t.shade),
         };
         let source = if self.context.timestamps {
@@ -540,7 +564,7 @@ impl GpuRenderer {
         let band = banded.next_row..(banded.next_row + rows.max(1)).min(h);
         if banded.prepared.is_none() {
             self.check_supported(&banded.rendered)?;
-            let inputs = FrameInputs::new(&banded.rendered, self.positions);
+            let inputs = FrameInputs::new(&banded.rendered, self.positions, self.fuse);
             let p =
                 PreparedScene::new(&self.context, &self.pipelines, &banded.name, &inputs).await?;
             self.preparations += 1;
@@ -563,6 +587,7 @@ fn set_time(times: &mut PassTimes, stage: Stage, ms: f64) {
         Stage::Ao => times.ao = ms,
         Stage::Interleave => times.interleave = ms,
         Stage::Shade => times.shade = ms,
+        Stage::Fused => times.fused = ms,
         Stage::AoPoints => {}
     }
 }

@@ -31,11 +31,16 @@ pub(super) fn stage_targets(stage: Stage) -> &'static [wgpu::TextureFormat] {
         Stage::Ao | Stage::Interleave => &[AO_FORMAT],
         Stage::AoPoints => &[POINT_FORMAT],
         Stage::Shade => &[GBUFFER_FORMAT],
+        Stage::Fused => &[GBUFFER_FORMAT, AO_FORMAT, GBUFFER_FORMAT],
     }
 }
 
-/// The passes of a frame of `scene`: the interleaving filter only where it interleaves.
-pub(super) fn frame_stages(settings: &AoSettings) -> Vec<Stage> {
+/// The passes of a frame with these settings: the one fused pass where it can and `fuse` asks
+/// for it, else the four apart, with the interleaving filter only where it interleaves.
+pub(super) fn frame_stages(settings: &AoSettings, fuse: bool) -> Vec<Stage> {
+    if fuse && Stage::fuses(settings) {
+        return vec![Stage::Fused];
+    }
     let filtered = settings.method.interleaves(settings.interleave);
     Stage::FRAME
         .into_iter()
@@ -51,9 +56,9 @@ pub(super) struct FrameInputs {
 }
 
 impl FrameInputs {
-    pub fn new(scene: &Scene, positions: Positions) -> Self {
+    pub fn new(scene: &Scene, positions: Positions, fuse: bool) -> Self {
         let scene = scene.camera_relative();
-        let shaders = frame_stages(&scene.ao)
+        let shaders = frame_stages(&scene.ao, fuse)
             .into_iter()
             .map(|stage| (stage, codegen::assemble(&scene, stage, positions)))
             .collect();
@@ -196,6 +201,7 @@ impl Targets {
             Stage::Ao => vec![&self.ao_raw],
             Stage::Interleave => vec![&self.ao_final],
             Stage::Shade => vec![&self.color],
+            Stage::Fused => vec![&self.color, &self.ao_raw, &self.position],
             Stage::AoPoints => Vec::new(),
         }
     }
