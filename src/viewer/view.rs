@@ -1,0 +1,192 @@
+//! The view's state: the time, the shown scene with the keys' overrides, the keys, and the
+//! camera's drag and zoom.
+
+use super::*;
+
+impl App {
+    /// The scene as shown: the file's, with the camera and knobs the user changed.
+    /// The animation time: the seconds since the viewer started, less the paused spells.
+    pub(super) fn time(&self) -> f64 {
+        self.view
+            .paused_at
+            .unwrap_or_else(|| self.start.elapsed().as_secs_f64() - self.view.time_offset)
+    }
+
+    pub(super) fn shown_scene(&self) -> Scene {
+        self.shown(&self.scene)
+    }
+
+    /// `base` at the current time, with the camera and knobs the user changed.
+    pub(super) fn shown(&self, base: &Scene) -> Scene {
+        let mut s = if base.is_animated() {
+            base.at_time(self.time())
+        } else {
+            base.clone()
+        };
+        let v = &self.view;
+        if let Some(c) = &v.camera {
+            s.camera = c.clone();
+        }
+        if let Some(m) = v.method {
+            s.ao.method = m;
+        }
+        if let Some(n) = v
+            .samples
+            .and_then(|n| crate::scene::SampleCount::new(n).ok())
+        {
+            s.ao.samples = n;
+        }
+        if let Some(r) = v.radius.and_then(|r| crate::scene::Length::new(r).ok()) {
+            s.ao.radius = r;
+        }
+        if let Some(i) = v.interleave {
+            s.ao.interleave = i;
+        }
+        if let Some(a) = v.axis {
+            s.ao.axis = a;
+        }
+        if let Some(p) = v.pipes {
+            s.ao.pipes = p;
+        }
+        if let Some(e) = v.target_error {
+            s.ao.target_error = e;
+        }
+        if let Some(m) = v.pipe_model {
+            s.ao.set_pipe_model(m);
+        }
+        s
+    }
+
+    /// A key of the key map; returns false for quit.
+    pub(super) fn key(&mut self, key: &str) -> Result<bool, String> {
+        let shown = self.shown_scene();
+        let v = &mut self.view;
+        match key {
+            "1" | "2" | "3" | "4" | "5" | "6" | "7" => {
+                let i = key.parse::<usize>().unwrap_or(1) - 1;
+                v.method = KEY_METHODS.get(i).copied();
+            }
+            "+" | "=" => match shown.ao.target_error {
+                Some(e) => v.target_error = Some(Some((e * 2.0).min(0.5))),
+                None => v.samples = Some((shown.ao.samples.get() * 2).min(1024)),
+            },
+            "-" => match shown.ao.target_error {
+                Some(e) => v.target_error = Some(Some((e / 2.0).max(1e-4))),
+                None => v.samples = Some((shown.ao.samples.get() / 2).max(1)),
+            },
+            "t" => {
+                v.target_error = Some(match shown.ao.target_error {
+                    Some(_) => None,
+                    None => Some(DEFAULT_TARGET_ERROR),
+                })
+            }
+            "[" => v.radius = Some(shown.ao.radius.get() / 1.25),
+            "]" => v.radius = Some(shown.ao.radius.get() * 1.25),
+            "i" => v.interleave = Some(!shown.ao.interleave),
+            "a" => {
+                v.axis = Some(match shown.ao.axis {
+                    crate::spec::Axis::View => crate::spec::Axis::Normal,
+                    crate::spec::Axis::Normal => crate::spec::Axis::Up,
+                    crate::spec::Axis::Up => crate::spec::Axis::View,
+                })
+            }
+            "p" => {
+                v.pipes = Some(match shown.ao.pipes {
+                    crate::spec::PipeDefinition::Volume => crate::spec::PipeDefinition::FirstHit,
+                    crate::spec::PipeDefinition::FirstHit => crate::spec::PipeDefinition::Volume,
+                })
+            }
+            "m" => {
+                let all = crate::spec::PipeModel::ALL;
+                let i = all
+                    .iter()
+                    .position(|&m| m == shown.ao.pipe_model)
+                    .unwrap_or(0);
+                v.pipe_model = Some(all[(i + 1) % all.len()]);
+            }
+            "o" => v.ao_only = !v.ao_only,
+            "tab" => v.split = !v.split,
+            "b" => {
+                // Reference, then each method in the order of keys 1-7.
+                let next = match v.right {
+                    RightHalf::Reference => 0,
+                    RightHalf::Method(m) => KEY_METHODS
+                        .iter()
+                        .position(|&k| k == m)
+                        .map_or(0, |i| i + 1),
+                };
+                v.right = KEY_METHODS
+                    .get(next)
+                    .map_or(RightHalf::Reference, |&m| RightHalf::Method(m));
+            }
+            "e" => v.heat = !v.heat,
+            " " | "space" => {
+                let now = self.start.elapsed().as_secs_f64();
+                match v.paused_at.take() {
+                    Some(t) => v.time_offset = now - t,
+                    None => v.paused_at = Some(now - v.time_offset),
+                }
+            }
+            "h" => v.show_keys = !v.show_keys,
+            "r" => v.camera = None,
+            "c" => print!("{}", camera_toml(&shown.camera)),
+            "s" => {
+                let path = self.screenshot_name(&shown);
+                self.write_frame(&path)?;
+                eprintln!("wrote {}", path.display());
+            }
+            "escape" => return Ok(false),
+            _ => {}
+        }
+        Ok(true)
+    }
+
+    /// `<scene>-<method>-n<N>-r<R>[-ao].png` beside the scene file.
+    pub(super) fn screenshot_name(&self, s: &Scene) -> PathBuf {
+        let stem = self
+            .options
+            .scene
+            .file_stem()
+            .map_or("view".into(), |s| s.to_string_lossy().to_string());
+        let name = format!(
+            "{stem}-{}-n{}-r{}{}.png",
+            s.ao.method.name(),
+            s.ao.samples.get(),
+            s.ao.radius.get(),
+            if self.view.ao_only { "-ao" } else { "" }
+        );
+        self.options.scene.with_file_name(name)
+    }
+
+    /// Orbit (yaw about the camera's up, pitch about its right) or pan by a cursor move.
+    pub(super) fn drag(&mut self, dx: f64, dy: f64) {
+        let mut c = self.shown_scene().camera;
+        let (right, up, _) = c.frame();
+        if self.view.orbiting {
+            let (yaw, pitch) = (-dx * 0.01, -dy * 0.01);
+            let offset = c.position - c.look_at;
+            let r = glam::DQuat::from_axis_angle(c.up.get(), yaw)
+                * glam::DQuat::from_axis_angle(right, pitch);
+            let moved = r * offset;
+            // Stop short of the poles, where the view would flip over the up vector.
+            if moved.normalize().dot(c.up.get()).abs() < 0.995 {
+                c.position = c.look_at + moved;
+            }
+        } else if self.view.panning {
+            let scale = c.scale() * 0.002;
+            let shift = (-right * dx + up * dy) * scale;
+            c.position += shift;
+            c.look_at += shift;
+        }
+        self.view.camera = Some(c);
+    }
+
+    pub(super) fn zoom(&mut self, steps: f64) {
+        let mut c = self.shown_scene().camera;
+        let offset = (c.position - c.look_at) * 0.9f64.powf(steps);
+        if offset.length() > 1e-6 {
+            c.position = c.look_at + offset;
+        }
+        self.view.camera = Some(c);
+    }
+}
