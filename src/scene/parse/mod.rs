@@ -1,0 +1,391 @@
+//! TOML text → validated [`Scene`]. Every rejection carries the location of the offending key
+//! or value (pbrt-style: unknown keys are errors, never silently ignored).
+
+use std::ops::Range;
+
+use glam::DVec3;
+use toml::Spanned;
+use toml::de::{DeTable, DeValue};
+
+mod object;
+mod table;
+
+use object::*;
+use table::*;
+
+use super::{
+    AoSettings, Camera, CsgOp, Direction, Extent3, ImageSize, Length, Lighting, Object, Repeat,
+    SampleCount, Scene, SceneError, Shape, Sun, Transform,
+};
+use crate::scene::options::{AoMethod, Axis, Membership, Normalization};
+
+/// Largest accepted image side, in pixels.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+/// Largest accepted sample count n.
+pub const MAX_SAMPLES: u32 = 1024;
+/// Deepest accepted nesting of `children`.
+pub const MAX_NESTING: usize = 16;
+/// Largest accepted ray count of the ray-traced reference.
+pub const MAX_RAYS: u32 = 65536;
+const MAX_CHORDS: u32 = 1024;
+const MAX_REPEAT: u32 = 1024;
+
+type Span = Range<usize>;
+type Result<T> = std::result::Result<T, SceneError>;
+
+/// Reads the bytes of a file a scene refers to (a height map, an environment map) by the path
+/// written in the scene; the error is a message for the user.
+pub type Assets<'a> = &'a dyn Fn(&str) -> std::result::Result<Vec<u8>, String>;
+
+/// Parses and validates a scene that refers to no other file.
+pub fn parse(file: &str, text: &str) -> Result<Scene> {
+    parse_with_assets(file, text, &|path: &str| {
+        Err(format!(
+            "this scene reads `{path}`, but it was parsed without access to files"
+        ))
+    })
+}
+
+/// Parses and validates a scene; `assets` supplies the files it names (resolved however the
+/// caller likes: next to the scene file on disk, or fetched in a browser).
+pub fn parse_with_assets(file: &str, text: &str, assets: Assets) -> Result<Scene> {
+    let ctx = Ctx { file, text, assets };
+    let root = DeTable::parse(text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        let message = e.message().trim().replace('\n', "; ");
+        ctx.err(span, format!("TOML syntax error: {message}"))
+    })?;
+    let root = Table {
+        ctx: &ctx,
+        map: root.get_ref(),
+        span: 0..0,
+        what: "the scene file".into(),
+    };
+    root.check_keys(&["camera", "image", "ao", "lighting", "object"])?;
+
+    let camera = match root.table("camera")? {
+        Some(t) => camera(&t)?,
+        None => return Err(ctx.err(0..0, "missing table [camera]")),
+    };
+    let image = match root.table("image")? {
+        Some(t) => image(&t)?,
+        None => ImageSize {
+            width: 320,
+            height: 240,
+        },
+    };
+    let ao = match root.table("ao")? {
+        Some(t) => ao(&t)?,
+        None => AoSettings::default(),
+    };
+    let lighting = match root.table("lighting")? {
+        Some(t) => lighting(&t)?,
+        None => Lighting::default(),
+    };
+    let objects = match root.tables("object")? {
+        Some((list, _)) if !list.is_empty() => list
+            .iter()
+            .map(|t| object(t, 1))
+            .collect::<Result<Vec<_>>>()?,
+        Some((_, span)) => {
+            return Err(ctx.err(
+                span,
+                "`object` is empty: a scene needs at least one [[object]]",
+            ));
+        }
+        None => return Err(ctx.err(0..0, "the scene has no [[object]]")),
+    };
+    Ok(Scene {
+        camera,
+        image,
+        ao,
+        lighting,
+        objects,
+    })
+}
+
+struct Ctx<'s> {
+    file: &'s str,
+    text: &'s str,
+    assets: Assets<'s>,
+}
+
+impl Ctx<'_> {
+    fn err(&self, span: Span, message: impl Into<String>) -> SceneError {
+        SceneError::at(self.file, self.text, span, message)
+    }
+}
+
+fn camera(t: &Table) -> Result<Camera> {
+    t.check_keys(&["position", "look_at", "up", "fov_y"])?;
+    let position = t.req("position", t.point("position")?)?;
+    let (look_at, look_span) = t.req("look_at", t.vec3("look_at")?)?;
+    let up = t.direction("up")?.unwrap_or(Direction::Y);
+    let fov_y = match t.number("fov_y")? {
+        Some((f, span)) if f <= 0.0 || f >= 180.0 => {
+            return Err(t.err(
+                span,
+                format!("`fov_y` = {f} is out of range: it must be in (0, 180) degrees"),
+            ));
+        }
+        Some((f, _)) => f,
+        None => 45.0,
+    };
+    let view = look_at - position;
+    if view.length() < 1e-9 * (1.0 + position.length()) {
+        return Err(t.err(look_span, "`look_at` must differ from `position`"));
+    }
+    if view.normalize().cross(up.get()).length() < 1e-6 {
+        return Err(t.err(
+            look_span,
+            "the view direction is parallel to `up`: set `up` to another direction",
+        ));
+    }
+    Ok(Camera {
+        position,
+        look_at,
+        up,
+        fov_y,
+    })
+}
+
+fn image(t: &Table) -> Result<ImageSize> {
+    t.check_keys(&["width", "height"])?;
+    let width = t.req("width", t.u32_in("width", 1, MAX_IMAGE_SIDE)?)?;
+    let height = t.req("height", t.u32_in("height", 1, MAX_IMAGE_SIDE)?)?;
+    Ok(ImageSize { width, height })
+}
+
+fn ao(t: &Table) -> Result<AoSettings> {
+    t.check_keys(&[
+        "method",
+        "radius",
+        "samples",
+        "membership",
+        "tau",
+        "normalization",
+        "axis",
+        "interleave",
+        "rays",
+        "chords",
+        "seed",
+        "newton_steps",
+        "derivative",
+        "sample_set",
+        "relief_occlusion",
+        "pipes",
+        "pipe_model",
+        "pipe_steps",
+        "target_error",
+    ])?;
+    let d = AoSettings::default();
+    let methods = AoMethod::ALL.map(AoMethod::name);
+    let method = t
+        .choice("method", &methods)?
+        .map_or(d.method, |i| AoMethod::ALL[i]);
+    let tau = t.positive("tau")?;
+    let membership = match t.choice("membership", &Membership::NAMES)? {
+        None => d.membership,
+        Some(0) => Membership::Step,
+        Some(1) => Membership::Linear,
+        Some(2) => Membership::Sqrt,
+        Some(3) => Membership::Cubic,
+        Some(_) => Membership::Exponential {
+            tau: tau.map_or(1.0, Length::get),
+        },
+    };
+    if tau.is_some() && !matches!(membership, Membership::Exponential { .. }) {
+        let span = t.key_span("tau").unwrap_or(0..0);
+        return Err(t.err(span, "`tau` is only used with membership = \"exponential\""));
+    }
+    let settings = AoSettings {
+        method,
+        radius: t.positive("radius")?.unwrap_or(d.radius),
+        samples: match t.u32_in("samples", 1, MAX_SAMPLES)? {
+            None => d.samples,
+            Some(n) => SampleCount::new(n).map_err(|m| {
+                t.err(
+                    t.key_span("samples").unwrap_or(0..0),
+                    format!("`samples` = {m}"),
+                )
+            })?,
+        },
+        membership,
+        normalization: match t.choice("normalization", &Normalization::NAMES)? {
+            None => d.normalization,
+            Some(0) => Normalization::Wis,
+            Some(_) => Normalization::Analytic,
+        },
+        axis: match t.choice("axis", &Axis::NAMES)? {
+            None => d.axis,
+            Some(0) => Axis::View,
+            Some(1) => Axis::Normal,
+            Some(_) => Axis::Up,
+        },
+        interleave: t.bool("interleave")?.unwrap_or(d.interleave),
+        rays: t.u32_in("rays", 1, MAX_RAYS)?.unwrap_or(d.rays),
+        chords: t.u32_in("chords", 8, MAX_CHORDS)?.unwrap_or(d.chords),
+        seed: t
+            .integer("seed", 0, u32::MAX as u64)?
+            .map_or(d.seed, |(s, _)| s),
+        newton_steps: t
+            .u32_in("newton_steps", 0, crate::scene::options::MAX_NEWTON_STEPS)?
+            .unwrap_or(d.newton_steps),
+        derivative: match t.choice("derivative", &crate::scene::options::Derivative::NAMES)? {
+            None => d.derivative,
+            Some(0) => crate::scene::options::Derivative::Central,
+            Some(1) => crate::scene::options::Derivative::Forward,
+            Some(_) => crate::scene::options::Derivative::Analytic,
+        },
+        sample_set: t
+            .choice("sample_set", &crate::scene::options::SampleSetKind::NAMES)?
+            .map_or(d.sample_set, |i| {
+                crate::scene::options::SampleSetKind::ALL[i]
+            }),
+        relief_occlusion: t.bool("relief_occlusion")?.unwrap_or(d.relief_occlusion),
+        pipes: t
+            .choice("pipes", &crate::scene::options::PipeDefinition::NAMES)?
+            .map_or(d.pipes, |i| crate::scene::options::PipeDefinition::ALL[i]),
+        pipe_model: t
+            .choice("pipe_model", &crate::scene::options::PipeModel::NAMES)?
+            .map_or(d.pipe_model, |i| crate::scene::options::PipeModel::ALL[i]),
+        pipe_steps: t.u32_in("pipe_steps", 0, crate::scene::options::MAX_PIPE_MARCH)?,
+        target_error: match t.number("target_error")? {
+            None => None,
+            Some((e, _)) if e > 0.0 && e < 1.0 => Some(e),
+            Some((e, span)) => {
+                return Err(t.err(
+                    span,
+                    format!("`target_error` = {e} must lie strictly between 0 and 1"),
+                ));
+            }
+        },
+        debug_pipes: false,
+    };
+    if let Err(message) = settings.check_pipe_steps() {
+        let span = t.key_span("pipe_steps").unwrap_or(0..0);
+        return Err(t.err(span, message));
+    }
+    Ok(settings)
+}
+
+fn lighting(t: &Table) -> Result<Lighting> {
+    t.check_keys(&[
+        "sky",
+        "sun",
+        "environment",
+        "environment_intensity",
+        "bent_normal",
+    ])?;
+    let intensity = t.positive("environment_intensity")?.map(|i| i.get() as f32);
+    let environment = match t.string("environment")? {
+        None => {
+            if let Some(span) = t.key_span("environment_intensity") {
+                return Err(t.err(span, "`environment_intensity` needs an `environment`"));
+            }
+            None
+        }
+        Some((path, span)) => {
+            let bytes = (t.ctx.assets)(path)
+                .map_err(|e| t.err(span.clone(), format!("cannot read `{path}`: {e}")))?;
+            let env = crate::environment::Environment::decode(&bytes)
+                .map_err(|e| t.err(span, format!("`{path}`: {e}")))?;
+            Some(match intensity {
+                Some(k) => env.scaled(k),
+                None => env,
+            })
+        }
+    };
+    let bent_normal = t.bool("bent_normal")?.unwrap_or(false);
+    if bent_normal && environment.is_none() {
+        let span = t.key_span("bent_normal").unwrap_or(t.span.clone());
+        return Err(t.err(
+            span,
+            "`bent_normal` lights by the environment's irradiance: it needs an `environment`",
+        ));
+    }
+    let sun = match t.table("sun")? {
+        None => None,
+        Some(s) => {
+            s.check_keys(&["direction", "color"])?;
+            Some(Sun {
+                direction: s.req("direction", s.direction("direction")?)?,
+                color: s.color("color", 1e4)?.unwrap_or([1.0; 3]),
+            })
+        }
+    };
+    Ok(Lighting {
+        sky: t.color("sky", 1e4)?.unwrap_or([1.0; 3]),
+        sun,
+        environment,
+        bent_normal,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CORE: &str = r#"
+[camera]
+position = [0.0, 1.5, 4.0]
+look_at = [0.0, 0.5, 0.0]
+fov_y = 45.0
+
+[image]
+width = 320
+height = 240
+
+[ao]
+method = "volumetric"
+radius = 1.0
+samples = 8
+
+[[object]]
+type = "plane"
+normal = [0.0, 1.0, 0.0]
+offset = 0.0
+
+[[object]]
+type = "sphere"
+center = [0.0, 0.5, 0.0]
+radius = 0.5
+
+[[object]]
+type = "box"
+center = [1.5, 0.5, 0.0]
+half_extents = [0.5, 0.5, 0.5]
+"#;
+
+    #[test]
+    fn core_example_parses() {
+        let s = parse("core.toml", CORE).expect("valid");
+        assert_eq!(s.objects.len(), 3);
+        assert_eq!(
+            s.image,
+            ImageSize {
+                width: 320,
+                height: 240
+            }
+        );
+        assert_eq!(s.ao.samples.get(), 8);
+        assert!(matches!(s.objects[1].shape, Shape::Sphere { radius, .. } if radius.get() == 0.5));
+    }
+
+    #[test]
+    fn unknown_key_points_at_the_key() {
+        let text = CORE.replace("radius = 0.5", "radus = 0.5");
+        let e = parse("s.toml", &text).unwrap_err();
+        assert!(e.message.contains("did you mean `radius`"), "{e}");
+        assert_eq!(e.line_text, "radus = 0.5");
+        assert_eq!(e.column, 1);
+    }
+
+    #[test]
+    fn integers_in_every_radix_and_with_underscores() {
+        assert_eq!(parse_integer("1_024"), Some(1024));
+        assert_eq!(parse_integer("0x10"), Some(16));
+        assert_eq!(parse_integer("-0b11"), Some(-3));
+        assert_eq!(parse_integer("+7"), Some(7));
+    }
+}
