@@ -404,21 +404,57 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     let (w, h) = (scene.image.width(), scene.image.height());
     let params = AoParams::new(&scene.ao);
     let policy = StepPolicy::for_scene(scene);
+    let gbuffer = raymarch_pass(scene, &policy);
+    let depth: Vec<f32> = gbuffer.iter().map(|s| s.depth).collect();
+    let (raw_ao, raw_bent, sdf_evals) = ao_pass(scene, &params, &gbuffer, &depth, progress);
+    let hits = || gbuffer.iter().filter(|s| s.depth.is_finite());
+    let mut non_finite = crate::frame::NonFinite {
+        raymarch: hits()
+            .map(|s| {
+                let values = [s.position.to_array(), s.normal.to_array(), s.albedo];
+                crate::frame::count_non_finite(values.iter().flatten())
+            })
+            .sum(),
+        ..Default::default()
+    };
+    non_finite.ao = crate::frame::count_non_finite(&raw_ao);
+    let (ao, bent) = if params.interleave {
+        let (ao, bent) = interleave_pass(&params, &raw_ao, &raw_bent, &depth, w, h);
+        non_finite.interleave = crate::frame::count_non_finite(&ao);
+        (ao, bent)
+    } else {
+        (raw_ao, raw_bent)
+    };
+    let color = shade_pass(scene, &policy, &gbuffer, &ao, &bent);
+    non_finite.shade = crate::frame::count_non_finite(color.iter().flatten());
+    Frame {
+        width: w,
+        height: h,
+        color,
+        ao,
+        depth,
+        non_finite,
+        sdf_evals: Some(sdf_evals),
+    }
+}
+
+/// The G-buffer pass: each pixel's first hit, projected onto the surface, with its normal and
+/// albedo. GPU twin: `fs_raymarch` (wgsl/raymarch.wgsl).
+fn raymarch_pass(scene: &Scene, policy: &StepPolicy) -> Vec<Sample> {
+    let (w, h) = (scene.image.width(), scene.image.height());
     let forward = scene.camera.frame().2.as_vec3();
     let field = |p: Vec3| scene_distance(&scene.objects, p);
-
-    // Pass 1: the G-buffer.
     let rendered: Vec<Vec<(usize, Sample)>> = tiles(w, h)
         .par_iter()
         .map(|&(x0, y0)| {
             tile_pixels(x0, y0, w, h)
                 .map(|(x, y)| {
                     let (o, dir) = raymarch::camera_ray(&scene.camera, w, h, x, y);
-                    let s = match raymarch::raymarch(&field, o, dir, &policy) {
+                    let s = match raymarch::raymarch(&field, o, dir, policy) {
                         None => MISS,
                         Some(t) => {
                             let (position, normal) =
-                                raymarch::surface_point(&field, o + dir * t, dir, &policy);
+                                raymarch::surface_point(&field, o + dir * t, dir, policy);
                             Sample {
                                 // At least 0, as on the GPU: a camera inside a solid hits at t = 0.
                                 depth: (position - o).dot(forward).max(0.0),
@@ -437,10 +473,21 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     for (i, s) in rendered.into_iter().flatten() {
         gbuffer[i] = s;
     }
-    let depth: Vec<f32> = gbuffer.iter().map(|s| s.depth).collect();
-    let depth_buffer = DepthBuffer::new(&scene.camera, w, h, &depth);
+    gbuffer
+}
 
-    // Pass 2: the AO term, counting the SDF evaluations of each tile.
+/// The AO pass: each hit pixel's AO and bent normal, and the SDF evaluations it took.
+/// GPU twin: `fs_ao` (wgsl/ao_pass.wgsl).
+fn ao_pass(
+    scene: &Scene,
+    params: &AoParams,
+    gbuffer: &[Sample],
+    depth: &[f32],
+    progress: &(dyn Fn(u64) + Sync),
+) -> (Vec<f32>, Vec<[f32; 3]>, u64) {
+    let (w, h) = (scene.image.width(), scene.image.height());
+    let depth_buffer = DepthBuffer::new(&scene.camera, w, h, depth);
+    // Counting the SDF evaluations of each tile.
     let occluders = Occluders::split(&scene.objects, scene.ao.relief_occlusion);
     // Per tile: (pixel, AO, bent normal) and the tile's SDF evaluations.
     type AoTile = (Vec<(usize, f32, Vec3)>, u64);
@@ -478,12 +525,12 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
                                 s.normal,
                                 view,
                                 params.radius,
-                                &Pipes::new(&params, &params.samples.disk, rotation),
+                                &Pipes::new(params, &params.samples.disk, rotation),
                             ),
                             s.normal,
                         ),
                         _ => ao_and_bent_normal_at(
-                            &fields, &params, s.position, s.normal, view, rotation,
+                            &fields, params, s.position, s.normal, view, rotation,
                         ),
                     };
                     (i, ao, bent)
@@ -504,35 +551,40 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
         }
     }
 
-    let hits = || gbuffer.iter().filter(|s| s.depth.is_finite());
-    let mut non_finite = crate::frame::NonFinite {
-        raymarch: hits()
-            .map(|s| {
-                let values = [s.position.to_array(), s.normal.to_array(), s.albedo];
-                crate::frame::count_non_finite(values.iter().flatten())
-            })
-            .sum(),
-        ..Default::default()
-    };
-    non_finite.ao = crate::frame::count_non_finite(&raw_ao);
-    let filtered = params.interleave;
-    let filter = |values: &[f32]| {
-        interleave::interleave_filter(values, &depth, w, h, params.filter_depth_limit)
-    };
-    let (ao, bent) = if filtered {
-        // The bent normal is filtered channel by channel with the same neighbours.
-        let channel = |c: usize| filter(&raw_bent.iter().map(|b| b[c]).collect::<Vec<f32>>());
-        let (bx, by, bz) = (channel(0), channel(1), channel(2));
-        let bent: Vec<[f32; 3]> = (0..raw_bent.len()).map(|i| [bx[i], by[i], bz[i]]).collect();
-        (filter(&raw_ao), bent)
-    } else {
-        (raw_ao, raw_bent)
-    };
-    if filtered {
-        non_finite.interleave = crate::frame::count_non_finite(&ao);
-    }
+    (raw_ao, raw_bent, sdf_evals)
+}
 
-    let color: Vec<[f32; 3]> = gbuffer
+/// The interleaving filter of the AO and, channel by channel with the same neighbours, the
+/// bent normal. GPU twin: `fs_interleave` (wgsl/interleave.wgsl).
+fn interleave_pass(
+    params: &AoParams,
+    raw_ao: &[f32],
+    raw_bent: &[[f32; 3]],
+    depth: &[f32],
+    w: u32,
+    h: u32,
+) -> (Vec<f32>, Vec<[f32; 3]>) {
+    let filter = |values: &[f32]| {
+        interleave::interleave_filter(values, depth, w, h, params.filter_depth_limit)
+    };
+    let channel = |c: usize| filter(&raw_bent.iter().map(|b| b[c]).collect::<Vec<f32>>());
+    let (bx, by, bz) = (channel(0), channel(1), channel(2));
+    let bent: Vec<[f32; 3]> = (0..raw_bent.len()).map(|i| [bx[i], by[i], bz[i]]).collect();
+    (filter(raw_ao), bent)
+}
+
+/// The shade pass: sky and sun over the AO, or the background. GPU twin: `fs_shade`
+/// (wgsl/shade.wgsl).
+fn shade_pass(
+    scene: &Scene,
+    policy: &StepPolicy,
+    gbuffer: &[Sample],
+    ao: &[f32],
+    bent: &[[f32; 3]],
+) -> Vec<[f32; 3]> {
+    let (w, h) = (scene.image.width(), scene.image.height());
+    let field = |p: Vec3| scene_distance(&scene.objects, p);
+    gbuffer
         .par_iter()
         .zip(ao.par_iter().zip(bent.par_iter()))
         .enumerate()
@@ -548,7 +600,7 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
                     s.position,
                     s.normal,
                     sun.direction.get().as_vec3(),
-                    &policy,
+                    policy,
                 ),
                 None => 1.0,
             };
@@ -561,15 +613,5 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
                 Vec3::from(*bent),
             )
         })
-        .collect();
-    non_finite.shade = crate::frame::count_non_finite(color.iter().flatten());
-    Frame {
-        width: w,
-        height: h,
-        color,
-        ao,
-        depth,
-        non_finite,
-        sdf_evals: Some(sdf_evals),
-    }
+        .collect()
 }
