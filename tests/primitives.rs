@@ -59,14 +59,20 @@ fn lerp(a: f64, b: f64, t: f64) -> f64 {
 
 /// The six faces of the box [-b, b], each a patch.
 fn box_faces(s: &mut Samples, b: DVec3, n: usize) {
+    flat_faces(s, b, b, n);
+}
+
+/// The six faces at ±`offset` along each axis, each spanning [-extent, extent] in the other
+/// two: a box's faces, or a round box's flat parts.
+fn flat_faces(s: &mut Samples, offset: DVec3, extent: DVec3, n: usize) {
     for axis in 0..3 {
         for sign in [-1.0, 1.0] {
             s.patch(n, |u, v| {
                 let (i, j) = ((axis + 1) % 3, (axis + 2) % 3);
                 let mut p = DVec3::ZERO;
-                p[axis] = sign * b[axis];
-                p[i] = lerp(-b[i], b[i], u);
-                p[j] = lerp(-b[j], b[j], v);
+                p[axis] = sign * offset[axis];
+                p[i] = lerp(-extent[i], extent[i], u);
+                p[j] = lerp(-extent[j], extent[j], v);
                 p
             });
         }
@@ -77,17 +83,8 @@ fn box_faces(s: &mut Samples, b: DVec3, n: usize) {
 /// quarter cylinders along the edges, eight sphere octants at the corners.
 fn round_box_surface(s: &mut Samples, b: DVec3, r: f64, n: usize) {
     let inner = b - DVec3::splat(r);
+    flat_faces(s, b, inner, n);
     for axis in 0..3 {
-        for sign in [-1.0, 1.0] {
-            s.patch(n, |u, v| {
-                let (i, j) = ((axis + 1) % 3, (axis + 2) % 3);
-                let mut p = DVec3::ZERO;
-                p[axis] = sign * b[axis];
-                p[i] = lerp(-inner[i], inner[i], u);
-                p[j] = lerp(-inner[j], inner[j], v);
-                p
-            });
-        }
         // Edges along `axis`: at the four (±, ±) corners of the other two axes.
         let (i, j) = ((axis + 1) % 3, (axis + 2) % 3);
         for si in [-1.0, 1.0] {

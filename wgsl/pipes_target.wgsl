@@ -1,7 +1,8 @@
-// The target-error mode: no pipe where the free ball about the tangent sphere's centre leaves at
-// most TARGET_ERROR of the sphere unseen; else pipes from a progressive set, TARGET_BATCH at a time and at least two
-// batches, until the estimate of V's error is at most TARGET_ERROR or the n pipes run out (the
-// constants codegen emits). CPU twin: `ao_volumetric_pipes` with a target error.
+// The target-error mode: no pipe where the free ball about the tangent sphere's centre leaves
+// at most TARGET_ERROR of the sphere unseen; else pipes from a progressive set, TARGET_BATCH at
+// a time and at least two batches, until the estimate of V's error is at most TARGET_ERROR or
+// the n pipes run out (the constants codegen emits). CPU twin: `ao_volumetric_pipes` with a
+// target error.
 
 // The delta-method standard error of V = sum d / sum w over k pipes, from the sums of d, w,
 // d^2, d w and w^2. CPU twin: `pipes::pipe_standard_error`.

@@ -169,11 +169,9 @@ pub fn ao_volumetric_pipes(
     let (mut dd, mut dw, mut ww) = (0.0f32, 0.0f32, 0.0f32);
     let mut taken = 0;
     let certified_open = pipes.target_error.is_some_and(|e| pipes.unseen <= e);
-    for &d in pipes
-        .disk
-        .iter()
-        .take(if certified_open { 0 } else { usize::MAX })
-    {
+    // A sphere the free ball certifies open takes no pipe.
+    let disk: &[[f32; 2]] = if certified_open { &[] } else { pipes.disk };
+    for &d in disk {
         let (q, h) = pipe_at(d, pipes.rotation, tangent_sphere_centre, (u, v), r);
         // The free set is the intersection of every factor's: the other factors leave `clip`.
         let clip = match pipes.other_factors {
