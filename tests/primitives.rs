@@ -1,4 +1,4 @@
-//! Every exact primitive of `sdf` against a brute-force distance, in f64: the shape's surface is
+//! Every exact primitive of `sdf`, and the height field's bound, against a brute-force distance, in f64: the shape's surface is
 //! sampled densely from its own parametric description (faces, edges, caps), and at random
 //! points inside and outside, |sd(p)| must equal the distance to the nearest sample to within
 //! the sampling's spacing, with the sign of an independent inside test. Nothing here evaluates
@@ -322,4 +322,116 @@ fn capped_cone() {
         &s,
         DVec3::new(1.0, 0.9, 1.0),
     );
+}
+
+/// The height field's solid, {|x| ≤ sx/2, |z| ≤ sz/2, −depth ≤ y ≤ height · h(u, v)}, is not an
+/// exact distance but a bound: with k = √(1 + L²), L the largest slope of its surface,
+/// (d − δ)/k ≤ |f| ≤ d over its footprint and (d − δ)/(1 + k) ≤ |f| beside it, for the
+/// brute-force distance d to a sampling of its boundary (top surface, four walls, bottom) of
+/// spacing δ, with the sign of the inside test. The heights
+/// here are bilinear between the map's samples, written out independently of `HeightMap`.
+#[test]
+fn heightfield_is_a_bound() {
+    use sdf_vao::heightmap::HeightMap;
+    let (w, h) = (9u32, 7u32);
+    let samples: Vec<f32> = (0..h)
+        .flat_map(|j| {
+            (0..w)
+                .map(move |i| (0.5 + 0.4 * (1.3 * i as f64).sin() * (0.9 * j as f64).cos()) as f32)
+        })
+        .collect();
+    let map = HeightMap {
+        width: w,
+        height: h,
+        samples: samples.clone().into(),
+    };
+    let (sx, sz, height, depth) = (1.6, 1.2, 0.5, 0.3);
+    // The bilinear height at (u, v) ∈ [0, 1]², sample (i, j) at (i / (w − 1), j / (h − 1)).
+    let bilinear = |u: f64, v: f64| {
+        let (tx, ty) = (
+            u.clamp(0.0, 1.0) * (w - 1) as f64,
+            v.clamp(0.0, 1.0) * (h - 1) as f64,
+        );
+        let (i, j) = ((tx as u32).min(w - 2), (ty as u32).min(h - 2));
+        let (fx, fy) = (tx - i as f64, ty - j as f64);
+        let at = |a: u32, b: u32| samples[(b * w + a) as usize] as f64;
+        let top = at(i, j) * (1.0 - fx) + at(i + 1, j) * fx;
+        let bottom = at(i, j + 1) * (1.0 - fx) + at(i + 1, j + 1) * fx;
+        top * (1.0 - fy) + bottom * fy
+    };
+    let surface = |u: f64, v: f64| height * bilinear(u, v);
+    let mut s = Samples::new();
+    s.patch(120, |u, v| {
+        DVec3::new(
+            lerp(-sx / 2.0, sx / 2.0, u),
+            surface(u, v),
+            lerp(-sz / 2.0, sz / 2.0, v),
+        )
+    });
+    s.patch(100, |u, v| {
+        DVec3::new(
+            lerp(-sx / 2.0, sx / 2.0, u),
+            -depth,
+            lerp(-sz / 2.0, sz / 2.0, v),
+        )
+    });
+    for edge in [0.0, 1.0] {
+        s.patch(160, |u, t| {
+            DVec3::new(
+                lerp(-sx / 2.0, sx / 2.0, u),
+                lerp(-depth, surface(u, edge), t),
+                lerp(-sz / 2.0, sz / 2.0, edge),
+            )
+        });
+        s.patch(160, |v, t| {
+            DVec3::new(
+                lerp(-sx / 2.0, sx / 2.0, edge),
+                lerp(-depth, surface(edge, v), t),
+                lerp(-sz / 2.0, sz / 2.0, v),
+            )
+        });
+    }
+    assert!(s.delta < 0.03, "spacing {}", s.delta);
+    let field = sdf_vao::scene::Heightfield::new(
+        [
+            sdf_vao::scene::Length::new(sx).unwrap(),
+            sdf_vao::scene::Length::new(sz).unwrap(),
+        ],
+        sdf_vao::scene::Length::new(height).unwrap(),
+        sdf_vao::scene::Length::new(depth).unwrap(),
+        map.clone(),
+    );
+    let k = (1.0 + field.lipschitz * field.lipschitz).sqrt();
+    let inside = |p: DVec3| {
+        p.x.abs() <= sx / 2.0
+            && p.z.abs() <= sz / 2.0
+            && p.y >= -depth
+            && p.y <= surface(p.x / sx + 0.5, p.z / sz + 0.5)
+    };
+    let mut rng = SplitMix64(0x4e1f);
+    let mut seen = [0, 0];
+    for _ in 0..300 {
+        let p = DVec3::new(
+            lerp(-1.1, 1.1, rng.next_f64()),
+            lerp(-0.6, 0.8, rng.next_f64()),
+            lerp(-0.9, 0.9, rng.next_f64()),
+        );
+        let got = sdf_vao::sdf::sd_heightfield(p, sx, sz, height, depth, 1.0 / k, &map);
+        let brute = s.distance(p);
+        // Over the footprint the vertical drop to the surface, at most k |f|, bounds d; beside
+        // it, the way to the footprint's edge (at most |f|) and then down or up to its surface
+        // (at most k |f|): (1 + k) |f|.
+        let over = p.x.abs() <= sx / 2.0 && p.z.abs() <= sz / 2.0;
+        let slack = if over { k } else { 1.0 + k };
+        assert!(
+            got.abs() <= brute + 1e-9 && got.abs() >= (brute - s.delta) / slack,
+            "at {p}: f {got}, brute force {brute} (spacing {}, k {k})",
+            s.delta
+        );
+        if brute > 2.0 * s.delta {
+            assert_eq!(got < 0.0, inside(p), "at {p}: f {got}");
+            seen[inside(p) as usize] += 1;
+        }
+    }
+    assert!(seen[0] > 10 && seen[1] > 10, "{seen:?} outside/inside");
 }
