@@ -1,8 +1,9 @@
-//! Every exact primitive of `sdf`, and the height field's bound, against a brute-force distance, in f64: the shape's surface is
-//! sampled densely from its own parametric description (faces, edges, caps), and at random
-//! points inside and outside, |sd(p)| must equal the distance to the nearest sample to within
-//! the sampling's spacing, with the sign of an independent inside test. Nothing here evaluates
-//! the formulas under test.
+//! Every exact primitive of `sdf`, and the height field's bound, against a brute-force
+//! distance, in f64: the shape's surface is sampled densely from its own parametric description
+//! (faces, edges, caps), and at random points inside and outside, |sd(p)| must equal the
+//! distance to the nearest sample to within the sampling's spacing (for the bound: lie between
+//! that distance and the share of it the bound promises), with the sign of an independent
+//! inside test. Nothing here evaluates the formulas under test.
 
 use glam::DVec3;
 use sdf_vao::numeric::SplitMix64;
