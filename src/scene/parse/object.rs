@@ -66,8 +66,52 @@ pub(super) fn object(t: &Table, depth: usize) -> Result<Object> {
     };
     t.check_keys(&allowed)?;
 
+    let shape = shape(&t, kind, depth)?;
+    let repeat = repeat(&t)?;
+    let translate = t.point("translate")?.unwrap_or(DVec3::ZERO);
+    let rotate = t.point("rotate")?.unwrap_or(DVec3::ZERO);
+    let scale = t.positive("scale")?.unwrap_or(Length::ONE);
+    let spin = match t.table("spin")? {
+        None => None,
+        Some(s) => {
+            s.check_keys(&["axis", "speed"])?;
+            let speed = s.req("speed", s.finite("speed")?)?;
+            Some((s.req("axis", s.direction("axis")?)?, speed))
+        }
+    };
+    let oscillate = match t.table("oscillate")? {
+        None => None,
+        Some(o) => {
+            o.check_keys(&["offset", "period"])?;
+            Some((
+                o.req("offset", o.point("offset")?)?,
+                o.req("period", o.positive("period")?)?,
+            ))
+        }
+    };
+    let animation = (spin.is_some() || oscillate.is_some()).then_some(crate::scene::Animation {
+        translate,
+        rotate_degrees: rotate,
+        scale,
+        spin,
+        oscillate,
+    });
+    Ok(Object {
+        shape,
+        animation,
+        transform: Transform::new(translate, rotate, scale),
+        repeat,
+        round: t.positive("round")?,
+        shell: t.positive("shell")?,
+        displace: displace(&t)?,
+        albedo: t.color("albedo", 1.0)?,
+    })
+}
+
+/// The shape of an object of type `kind` (its keys checked), children parsed `depth` deep.
+fn shape(t: &Table, kind: &str, depth: usize) -> Result<Shape> {
     let center = || -> Result<DVec3> { Ok(t.point("center")?.unwrap_or(DVec3::ZERO)) };
-    let shape = match kind {
+    Ok(match kind {
         "plane" => Shape::Plane {
             normal: t.req("normal", t.direction("normal")?)?,
             offset: t.finite("offset")?.unwrap_or(0.0),
@@ -158,45 +202,51 @@ pub(super) fn object(t: &Table, depth: usize) -> Result<Object> {
                 radius_top,
             }
         }
-        "heightfield" => Shape::Heightfield(heightfield(&t)?),
-        _ => {
-            let op = match kind {
-                "union" => CsgOp::Union,
-                "intersection" => CsgOp::Intersection,
-                _ => CsgOp::Difference,
-            };
-            let Some((children, children_span)) = t.tables("children")? else {
-                return Err(t.missing("children"));
-            };
-            if depth >= MAX_NESTING {
-                return Err(t.err(
-                    children_span,
-                    format!("objects are nested too deeply: at most {MAX_NESTING} levels"),
-                ));
-            }
-            let least = if op == CsgOp::Difference { 2 } else { 1 };
-            if children.len() < least {
-                return Err(t.err(
-                    children_span,
-                    format!(
-                        "{kind} needs at least {least} children, found {}",
-                        children.len()
-                    ),
-                ));
-            }
-            let children = children
-                .iter()
-                .map(|c| object(c, depth + 1))
-                .collect::<Result<Vec<_>>>()?;
-            Shape::Csg {
-                op,
-                children,
-                k: t.positive("k")?,
-            }
-        }
-    };
+        "heightfield" => Shape::Heightfield(heightfield(t)?),
+        _ => csg(t, kind, depth)?,
+    })
+}
 
-    let repeat = match t.table("repeat")? {
+/// A union, intersection or difference of `children`, with its smoothing radius `k`.
+fn csg(t: &Table, kind: &str, depth: usize) -> Result<Shape> {
+    let op = match kind {
+        "union" => CsgOp::Union,
+        "intersection" => CsgOp::Intersection,
+        _ => CsgOp::Difference,
+    };
+    let Some((children, children_span)) = t.tables("children")? else {
+        return Err(t.missing("children"));
+    };
+    if depth >= MAX_NESTING {
+        return Err(t.err(
+            children_span,
+            format!("objects are nested too deeply: at most {MAX_NESTING} levels"),
+        ));
+    }
+    let least = if op == CsgOp::Difference { 2 } else { 1 };
+    if children.len() < least {
+        return Err(t.err(
+            children_span,
+            format!(
+                "{kind} needs at least {least} children, found {}",
+                children.len()
+            ),
+        ));
+    }
+    let children = children
+        .iter()
+        .map(|c| object(c, depth + 1))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Shape::Csg {
+        op,
+        children,
+        k: t.positive("k")?,
+    })
+}
+
+/// `repeat = { period, count }`: finite domain repetition.
+fn repeat(t: &Table) -> Result<Option<Repeat>> {
+    Ok(match t.table("repeat")? {
         None => None,
         Some(r) => {
             r.check_keys(&["period", "count"])?;
@@ -216,56 +266,23 @@ pub(super) fn object(t: &Table, depth: usize) -> Result<Object> {
                 count: counts,
             })
         }
-    };
-    let translate = t.point("translate")?.unwrap_or(DVec3::ZERO);
-    let rotate = t.point("rotate")?.unwrap_or(DVec3::ZERO);
-    let scale = t.positive("scale")?.unwrap_or(Length::ONE);
-    let spin = match t.table("spin")? {
+    })
+}
+
+/// `displace = { image | noise, amplitude, tile }`: a height map along the surface normal.
+fn displace(t: &Table) -> Result<Option<crate::scene::Displace>> {
+    Ok(match t.table("displace")? {
         None => None,
-        Some(s) => {
-            s.check_keys(&["axis", "speed"])?;
-            let speed = s.req("speed", s.finite("speed")?)?;
-            Some((s.req("axis", s.direction("axis")?)?, speed))
-        }
-    };
-    let oscillate = match t.table("oscillate")? {
-        None => None,
-        Some(o) => {
-            o.check_keys(&["offset", "period"])?;
-            Some((
-                o.req("offset", o.point("offset")?)?,
-                o.req("period", o.positive("period")?)?,
+        Some(d) => {
+            d.check_keys(&["image", "noise", "amplitude", "tile"])?;
+            let amplitude = d.req("amplitude", d.positive("amplitude")?)?;
+            let tile = d.positive("tile")?.unwrap_or(Length::ONE);
+            Some(crate::scene::Displace::new(
+                height_map(&d)?,
+                amplitude,
+                tile,
             ))
         }
-    };
-    let animation = (spin.is_some() || oscillate.is_some()).then_some(crate::scene::Animation {
-        translate,
-        rotate_degrees: rotate,
-        scale,
-        spin,
-        oscillate,
-    });
-    Ok(Object {
-        shape,
-        animation,
-        transform: Transform::new(translate, rotate, scale),
-        repeat,
-        round: t.positive("round")?,
-        shell: t.positive("shell")?,
-        displace: match t.table("displace")? {
-            None => None,
-            Some(d) => {
-                d.check_keys(&["image", "noise", "amplitude", "tile"])?;
-                let amplitude = d.req("amplitude", d.positive("amplitude")?)?;
-                let tile = d.positive("tile")?.unwrap_or(Length::ONE);
-                Some(crate::scene::Displace::new(
-                    height_map(&d)?,
-                    amplitude,
-                    tile,
-                ))
-            }
-        },
-        albedo: t.color("albedo", 1.0)?,
     })
 }
 
