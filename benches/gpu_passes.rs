@@ -2,29 +2,21 @@
 //! `cargo bench --bench gpu_passes` (800×600 by default; `SDF_VAO_BENCH_SIZE=1920x1080`,
 //! `SDF_VAO_BENCH_FRAMES=K`, `WGPU_BACKEND=vulkan|gl`). Prints a markdown table.
 
-use sdf_vao::gpu::{GpuContext, GpuRenderer, backends_from_env};
-use sdf_vao::scene::ImageSize;
+mod common;
+
+use sdf_vao::gpu::GpuRenderer;
 use sdf_vao::spec::AoMethod;
 
 fn main() {
-    let size = std::env::var("SDF_VAO_BENCH_SIZE").unwrap_or_else(|_| "800x600".into());
-    let (w, h) = size
-        .split_once('x')
-        .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
-        .expect("SDF_VAO_BENCH_SIZE is WxH");
-    let frames: usize = std::env::var("SDF_VAO_BENCH_FRAMES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(5);
-    let text = include_str!("../scenes/showcase.toml");
-    let mut scene = sdf_vao::parse("showcase.toml", text).expect("valid");
-    scene.image = ImageSize::new(w, h).expect("size in range");
-    let context = match pollster::block_on(GpuContext::new(backends_from_env())) {
-        Ok(c) => c,
-        Err(e) => {
-            eprintln!("no GPU adapter, nothing to bench: {e}");
-            return;
-        }
+    let Some(common::Bench {
+        width: w,
+        height: h,
+        frames,
+        mut scene,
+        context,
+    }) = common::Bench::from_env(5)
+    else {
+        return;
     };
     println!(
         "showcase {w}x{h}, {} ({:?}), median of {frames} frames, {}\n",

@@ -4,12 +4,12 @@
 //! apart. `cargo bench --bench handwritten` (800×600 by default; `SDF_VAO_BENCH_SIZE=WxH`,
 //! `SDF_VAO_BENCH_FRAMES=K`, `WGPU_BACKEND=vulkan|gl`). Prints a markdown table.
 
+mod common;
 #[path = "handwritten/runner.rs"]
 mod runner;
 
 use runner::{HandAo, Handwritten, mean_difference, project_pixels};
-use sdf_vao::gpu::{GpuContext, GpuRenderer, backends_from_env};
-use sdf_vao::scene::ImageSize;
+use sdf_vao::gpu::GpuRenderer;
 
 /// A row of the table: its label, the hand-written AO it is compared with, and how the
 /// project's settings differ from that AO's `project_scene`.
@@ -21,24 +21,15 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    let size = std::env::var("SDF_VAO_BENCH_SIZE").unwrap_or_else(|_| "800x600".into());
-    let (w, h) = size
-        .split_once('x')
-        .and_then(|(w, h)| Some((w.parse().ok()?, h.parse().ok()?)))
-        .expect("SDF_VAO_BENCH_SIZE is WxH");
-    let frames: usize = std::env::var("SDF_VAO_BENCH_FRAMES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(3);
-    let text = include_str!("../scenes/showcase.toml");
-    let mut scene = sdf_vao::parse("showcase.toml", text).expect("valid");
-    scene.image = ImageSize::new(w, h).expect("size in range");
-    let context = match pollster::block_on(GpuContext::new(backends_from_env())) {
-        Ok(c) => c,
-        Err(e) => {
-            eprintln!("no GPU adapter, nothing to bench: {e}");
-            return;
-        }
+    let Some(common::Bench {
+        width: w,
+        height: h,
+        frames,
+        scene,
+        context,
+    }) = common::Bench::from_env(3)
+    else {
+        return;
     };
     println!(
         "showcase {w}x{h}, {} ({:?}), the project: the mean of two medians of {frames} frames, the hand-written: the median of their 2 × {frames}, alternated, {}\n",

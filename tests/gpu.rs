@@ -102,15 +102,11 @@ fn gpu_matches_cpu_mirror_on_every_scene() {
     }
     let mut failures = Vec::new();
     for (name, scene) in shipped_scenes() {
-        for method in [
-            AoMethod::Volumetric,
-            AoMethod::Containment,
-            AoMethod::Raytraced,
-            AoMethod::NormalMarch,
-            AoMethod::Crytek,
-            AoMethod::ZBuffer,
-            AoMethod::None,
-        ] {
+        // Every method the GPU renders with its default settings (all but `exact`).
+        for method in AoMethod::ALL
+            .into_iter()
+            .filter(|&m| sdf_vao::codegen::gpu_supports(m))
+        {
             let mut s = scene.clone();
             s.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
             s.ao.method = method;
