@@ -173,7 +173,83 @@ pub fn run(
     progress: &dyn Progress,
 ) -> Result<Sweep, String> {
     let (w, h) = (scene.image.width(), scene.image.height());
-    // Every (family, radius, n) variant; a family without n gets one per radius.
+    let variants = variants(scene, options);
+    let (references, references_computed) = references(scene, &variants, options, progress)?;
+    progress.start(
+        &format!("{} variants", variants.len()),
+        variants.len() as u64,
+    );
+    let mut outcomes = Vec::with_capacity(variants.len());
+    for (family, settings) in variants {
+        let variant_scene = with_ao(scene, settings.clone());
+        let (frame, ms, counted) = render_variant(scene_name, &variant_scene, options, renderer)?;
+        let ref_scene = with_ao(scene, reference_settings(&settings));
+        let score = |reference: &Scene| -> Result<(Vec<Option<f32>>, AoError), String> {
+            let key = reference_key(reference);
+            let Some((_, ref_ao, ref_depth)) = references.iter().find(|r| r.0 == key) else {
+                return Err("internal error: a reference went missing".into());
+            };
+            let errors = abs_errors(&frame.ao, &frame.depth, ref_ao, ref_depth);
+            match ao_error(&errors) {
+                Some(error) => Ok((errors, error)),
+                None => Err(format!(
+                    "{scene_name}: no pixel hits a surface, so there is nothing to score"
+                )),
+            }
+        };
+        let (errors, error) = score(&ref_scene)?;
+        let (_, physical_error) = score(&with_ao(scene, physical_reference_settings(&settings)))?;
+        let sdf_evals_per_pixel = counted.as_ref().map(|c| {
+            let hits = c.depth.iter().filter(|d| d.is_finite()).count().max(1);
+            c.sdf_evals.unwrap_or(0) as f64 / hits as f64
+        });
+        // The n-map from the sweep's renderer (both choose the same pipes, tests/gpu.rs).
+        // The n-map from the sweep's renderer (both choose the same pipes, tests/gpu.rs).
+        let pipe_map = match settings.target_error {
+            Some(_) => Some(pipe_map(scene_name, &variant_scene, renderer)?),
+            None => None,
+        };
+        let pipes = pipe_map.as_ref().map(|map| {
+            let n = settings.samples.get() as f32;
+            let taken: Vec<u32> = map
+                .iter()
+                .flatten()
+                .map(|s| (s * n).round() as u32)
+                .collect();
+            let mean = taken.iter().sum::<u32>() as f64 / taken.len().max(1) as f64;
+            (mean, taken.iter().copied().max().unwrap_or(0))
+        });
+        outcomes.push(Outcome {
+            family,
+            samples: settings.samples.get(),
+            radius: settings.radius.get(),
+            error,
+            physical_error,
+            ms_per_frame: ms,
+            sdf_evals_per_pixel,
+            reference: ref_scene.ao.method.name(),
+            ao: frame.ao,
+            abs_error: errors,
+            pipes,
+            pipe_map,
+        });
+        progress.advance(1);
+    }
+    progress.finish();
+    Ok(Sweep {
+        scene_name: scene_name.to_string(),
+        width: w,
+        height: h,
+        renderer: renderer.name(),
+        frames: options.frames,
+        samples: options.samples.iter().map(|n| n.get()).collect(),
+        outcomes,
+        references_computed,
+    })
+}
+
+/// Every (family, radius, n) variant; a family without n gets one per radius.
+fn variants(scene: &Scene, options: &Options) -> Vec<(Family, AoSettings)> {
     let mut variants: Vec<(Family, AoSettings)> = Vec::new();
     for family in &options.families {
         for &radius in &options.radii {
@@ -200,10 +276,24 @@ pub fn run(
         }
     }
 
-    // References, each computed once.
-    let mut references: Vec<(String, Vec<f32>, Vec<f32>)> = Vec::new();
+    variants
+}
+
+/// A reference's cache key, AO and depth.
+type Reference = (String, Vec<f32>, Vec<f32>);
+
+/// The references every variant is scored against, each computed once (on the CPU, in f64)
+/// or read from the cache; and how many were computed.
+fn references(
+    scene: &Scene,
+    variants: &[(Family, AoSettings)],
+    options: &Options,
+    progress: &dyn Progress,
+) -> Result<(Vec<Reference>, usize), String> {
+    let (w, h) = (scene.image.width(), scene.image.height());
+    let mut references: Vec<Reference> = Vec::new();
     let mut missing: Vec<(String, Scene)> = Vec::new();
-    for (_, s) in &variants {
+    for (_, s) in variants {
         for ref_scene in [
             with_ao(scene, reference_settings(s)),
             with_ao(scene, physical_reference_settings(s)),
@@ -244,118 +334,68 @@ pub fn run(
         progress.finish();
     }
 
-    progress.start(
-        &format!("{} variants", variants.len()),
-        variants.len() as u64,
-    );
-    let mut outcomes = Vec::with_capacity(variants.len());
-    for (family, settings) in variants {
-        let variant_scene = with_ao(scene, settings.clone());
-        // The CPU render counts the SDF evaluations of the estimator (the GPU cannot); a sweep
-        // that does not count them renders on the CPU only when the CPU is its renderer.
-        let start = Instant::now();
-        let counted = (options.count_evals || matches!(renderer, Renderer::Cpu))
-            .then(|| crate::cpu::render(&variant_scene, &|_| {}));
-        let first_cpu_ms = start.elapsed().as_secs_f64() * 1e3;
-        let (frame, ms) = match (&mut *renderer, &counted) {
-            (Renderer::Cpu, Some(first)) => {
-                let mut times = vec![first_cpu_ms];
-                for _ in 1..options.frames.max(1) {
-                    let t = Instant::now();
-                    crate::cpu::render(&variant_scene, &|_| {});
-                    times.push(t.elapsed().as_secs_f64() * 1e3);
-                }
-                (first.clone(), median(times))
+    Ok((references, references_computed))
+}
+
+/// A variant's frame, its milliseconds a frame (the median of `options.frames`), and the CPU
+/// frame whose SDF evaluations were counted, where one was rendered.
+fn render_variant(
+    scene_name: &str,
+    variant_scene: &Scene,
+    options: &Options,
+    renderer: &mut Renderer,
+) -> Result<(Frame, f64, Option<Frame>), String> {
+    // The CPU render counts the SDF evaluations of the estimator (the GPU cannot); a sweep
+    // that does not count them renders on the CPU only when the CPU is its renderer.
+    let start = Instant::now();
+    let counted = (options.count_evals || matches!(renderer, Renderer::Cpu))
+        .then(|| crate::cpu::render(variant_scene, &|_| {}));
+    let first_cpu_ms = start.elapsed().as_secs_f64() * 1e3;
+    let (frame, ms) = match (&mut *renderer, &counted) {
+        (Renderer::Cpu, Some(first)) => {
+            let mut times = vec![first_cpu_ms];
+            for _ in 1..options.frames.max(1) {
+                let t = Instant::now();
+                crate::cpu::render(variant_scene, &|_| {});
+                times.push(t.elapsed().as_secs_f64() * 1e3);
             }
-            (Renderer::Cpu, None) => return Err("internal error: no CPU frame".into()),
-            (Renderer::Gpu(gpu), _) => {
-                let frame = pollster::block_on(gpu.render(scene_name, &variant_scene))
-                    .map_err(|e| e.to_string())?;
-                let (times, _) = pollster::block_on(gpu.time_passes(
-                    scene_name,
-                    &variant_scene,
-                    options.frames as usize,
-                ))
+            (first.clone(), median(times))
+        }
+        (Renderer::Cpu, None) => return Err("internal error: no CPU frame".into()),
+        (Renderer::Gpu(gpu), _) => {
+            let frame = pollster::block_on(gpu.render(scene_name, variant_scene))
                 .map_err(|e| e.to_string())?;
-                (frame, times.total())
-            }
-        };
-        let ref_scene = with_ao(scene, reference_settings(&settings));
-        let score = |reference: &Scene| -> Result<(Vec<Option<f32>>, AoError), String> {
-            let key = reference_key(reference);
-            let Some((_, ref_ao, ref_depth)) = references.iter().find(|r| r.0 == key) else {
-                return Err("internal error: a reference went missing".into());
-            };
-            let errors = abs_errors(&frame.ao, &frame.depth, ref_ao, ref_depth);
-            match ao_error(&errors) {
-                Some(error) => Ok((errors, error)),
-                None => Err(format!(
-                    "{scene_name}: no pixel hits a surface, so there is nothing to score"
-                )),
-            }
-        };
-        let (errors, error) = score(&ref_scene)?;
-        let (_, physical_error) = score(&with_ao(scene, physical_reference_settings(&settings)))?;
-        let sdf_evals_per_pixel = counted.as_ref().map(|c| {
-            let hits = c.depth.iter().filter(|d| d.is_finite()).count().max(1);
-            c.sdf_evals.unwrap_or(0) as f64 / hits as f64
-        });
-        // The n-map from the sweep's renderer (both choose the same pipes, tests/gpu.rs).
-        let pipe_map = match settings.target_error {
-            Some(_) => {
-                let mut debug = variant_scene.clone();
-                debug.ao.debug_pipes = true;
-                debug.ao.interleave = false;
-                let map = match &mut *renderer {
-                    Renderer::Cpu => crate::cpu::render(&debug, &|_| {}),
-                    Renderer::Gpu(gpu) => pollster::block_on(gpu.render(scene_name, &debug))
-                        .map_err(|e| e.to_string())?,
-                };
-                Some(
-                    (0..map.ao.len())
-                        .map(|i| map.hit(i).then_some(map.ao[i]))
-                        .collect::<Vec<_>>(),
-                )
-            }
-            None => None,
-        };
-        let pipes = pipe_map.as_ref().map(|map| {
-            let n = settings.samples.get() as f32;
-            let taken: Vec<u32> = map
-                .iter()
-                .flatten()
-                .map(|s| (s * n).round() as u32)
-                .collect();
-            let mean = taken.iter().sum::<u32>() as f64 / taken.len().max(1) as f64;
-            (mean, taken.iter().copied().max().unwrap_or(0))
-        });
-        outcomes.push(Outcome {
-            family,
-            samples: settings.samples.get(),
-            radius: settings.radius.get(),
-            error,
-            physical_error,
-            ms_per_frame: ms,
-            sdf_evals_per_pixel,
-            reference: ref_scene.ao.method.name(),
-            ao: frame.ao,
-            abs_error: errors,
-            pipes,
-            pipe_map,
-        });
-        progress.advance(1);
-    }
-    progress.finish();
-    Ok(Sweep {
-        scene_name: scene_name.to_string(),
-        width: w,
-        height: h,
-        renderer: renderer.name(),
-        frames: options.frames,
-        samples: options.samples.iter().map(|n| n.get()).collect(),
-        outcomes,
-        references_computed,
-    })
+            let (times, _) = pollster::block_on(gpu.time_passes(
+                scene_name,
+                variant_scene,
+                options.frames as usize,
+            ))
+            .map_err(|e| e.to_string())?;
+            (frame, times.total())
+        }
+    };
+    Ok((frame, ms, counted))
+}
+
+/// The share of the pipes each hit pixel took (the target-error mode's n-map), from the sweep's
+/// renderer.
+fn pipe_map(
+    scene_name: &str,
+    variant_scene: &Scene,
+    renderer: &mut Renderer,
+) -> Result<Vec<Option<f32>>, String> {
+    let mut debug = variant_scene.clone();
+    debug.ao.debug_pipes = true;
+    debug.ao.interleave = false;
+    let map = match renderer {
+        Renderer::Cpu => crate::cpu::render(&debug, &|_| {}),
+        Renderer::Gpu(gpu) => {
+            pollster::block_on(gpu.render(scene_name, &debug)).map_err(|e| e.to_string())?
+        }
+    };
+    Ok((0..map.ao.len())
+        .map(|i| map.hit(i).then_some(map.ao[i]))
+        .collect())
 }
 
 /// The columns of `results.csv`, in order.
