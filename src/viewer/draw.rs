@@ -94,25 +94,7 @@ impl App {
         let v = &self.view;
         // The reference: rendered a band a frame while the view holds still, then cached.
         let reference_scene = reference_scene(&shown);
-        let playing = shown.is_animated() && v.paused_at.is_none();
-        let wants_reference = v.heat || (v.split && v.right == RightHalf::Reference);
-        let mut status = None;
-        if wants_reference {
-            if state.reference(&reference_scene).is_none() && playing {
-                status = Some("reference: pause the animation (space) to render it".to_string());
-            } else {
-                let done = state.advance_reference(&name, &reference_scene, v.frame_ms)?;
-                if done < 1.0 {
-                    status = Some(format!(
-                        "reference: {} rendering on the GPU, {:.0}%",
-                        reference_scene.ao.method.name(),
-                        100.0 * done
-                    ));
-                }
-            }
-        } else {
-            state.band_ms = 0.0;
-        }
+        let status = advance_reference(state, v, &name, &shown, &reference_scene)?;
         let reference = state.reference(&reference_scene).cloned();
         let (w, h) = (left.width, left.height);
         // A half shows its heat map against the reference when that is its own reference
@@ -134,18 +116,7 @@ impl App {
                 RightHalf::Reference => (
                     reference.clone(),
                     if v.ao_only { Show::Ao } else { Show::Color },
-                    match &reference {
-                        Some(_) => format!(
-                            "reference: {}{}",
-                            reference_scene.ao.method.name(),
-                            if reference_scene.ao.method == AoMethod::Exact {
-                                format!(" ({0}x{0} chords, f32)", reference_scene.ao.chords)
-                            } else {
-                                format!(" ({} rays)", reference_scene.ao.rays)
-                            }
-                        ),
-                        None => "reference: not ready (the left frame meanwhile)".to_string(),
-                    },
+                    reference_label(&reference_scene, reference.is_some()),
                 ),
                 RightHalf::Method(m) => {
                     let mut other = shown.clone();
@@ -280,4 +251,48 @@ fn panels(drawn: &Drawn) -> Panels<'_> {
         right: drawn.right.as_ref(),
         reference: drawn.reference.as_ref(),
     }
+}
+
+/// Renders the next band of compare mode's reference where the view wants it and holds still;
+/// the HUD's status line while it is not ready.
+fn advance_reference(
+    state: &mut State,
+    v: &ViewState,
+    name: &str,
+    shown: &Scene,
+    reference_scene: &Scene,
+) -> Result<Option<String>, String> {
+    let wants_reference = v.heat || (v.split && v.right == RightHalf::Reference);
+    if !wants_reference {
+        state.band_ms = 0.0;
+        return Ok(None);
+    }
+    let playing = shown.is_animated() && v.paused_at.is_none();
+    if state.reference(reference_scene).is_none() && playing {
+        return Ok(Some(
+            "reference: pause the animation (space) to render it".to_string(),
+        ));
+    }
+    let done = state.advance_reference(name, reference_scene, v.frame_ms)?;
+    Ok((done < 1.0).then(|| {
+        format!(
+            "reference: {} rendering on the GPU, {:.0}%",
+            reference_scene.ao.method.name(),
+            100.0 * done
+        )
+    }))
+}
+
+/// The right half's label when it shows the reference.
+fn reference_label(reference_scene: &Scene, ready: bool) -> String {
+    if !ready {
+        return "reference: not ready (the left frame meanwhile)".to_string();
+    }
+    let method = reference_scene.ao.method;
+    let detail = if method == AoMethod::Exact {
+        format!(" ({0}x{0} chords, f32)", reference_scene.ao.chords)
+    } else {
+        format!(" ({} rays)", reference_scene.ao.rays)
+    };
+    format!("reference: {}{detail}", method.name())
 }
