@@ -103,26 +103,40 @@ struct GBuffer {
     @location(2) albedo: vec4<u32>,
 }
 
-@fragment
-fn fs_raymarch(@builtin(position) frag: vec4<f32>) -> GBuffer {
-    load_scene_values();
-    let pixel = vec2<u32>(frag.xy);
+// The first hit through `pixel`, as the G-buffer holds it: xyz the surface point and w its view
+// depth (-1 for a miss), the unit normal and the albedo. CPU twin: `cpu::raymarch_pass`.
+struct PrimaryHit {
+    position_depth: vec4<f32>,
+    normal: vec3<f32>,
+    albedo: vec3<f32>,
+}
+
+fn primary_hit(pixel: vec2<u32>) -> PrimaryHit {
     let origin = params.camera_position.xyz;
     let dir = camera_ray(pixel);
-    var out: GBuffer;
     let t = raymarch(origin, dir);
     if t < 0.0 {
-        out.position_depth = bitcast<vec4<u32>>(vec4<f32>(0.0, 0.0, 0.0, -1.0));
-        out.normal_hit = vec4<u32>(0u);
-        out.albedo = vec4<u32>(0u);
-        return out;
+        return PrimaryHit(vec4<f32>(0.0, 0.0, 0.0, -1.0), vec3<f32>(0.0), vec3<f32>(0.0));
     }
     let s = surface_point(origin + dir * t, dir);
     // A hit's depth is at least 0 (a camera inside a solid hits at t = 0, and the projection
     // can move the point behind it); -1 marks a miss. CPU twin: the same clamp.
     let depth = max(dot(s.position - origin, params.camera_forward.xyz), 0.0);
-    out.position_depth = bitcast<vec4<u32>>(vec4<f32>(s.position, depth));
-    out.normal_hit = bitcast<vec4<u32>>(vec4<f32>(s.normal, 1.0));
-    out.albedo = bitcast<vec4<u32>>(vec4<f32>(material(s.position), 1.0));
+    return PrimaryHit(vec4<f32>(s.position, depth), s.normal, material(s.position));
+}
+
+@fragment
+fn fs_raymarch(@builtin(position) frag: vec4<f32>) -> GBuffer {
+    load_scene_values();
+    let hit = primary_hit(vec2<u32>(frag.xy));
+    var out: GBuffer;
+    out.position_depth = bitcast<vec4<u32>>(hit.position_depth);
+    if hit.position_depth.w < 0.0 {
+        out.normal_hit = vec4<u32>(0u);
+        out.albedo = vec4<u32>(0u);
+        return out;
+    }
+    out.normal_hit = bitcast<vec4<u32>>(vec4<f32>(hit.normal, 1.0));
+    out.albedo = bitcast<vec4<u32>>(vec4<f32>(hit.albedo, 1.0));
     return out;
 }

@@ -62,24 +62,33 @@ fn shade(albedo: vec3<f32>, normal: vec3<f32>, ao: f32, visibility: f32, bent: v
     return c;
 }
 
+// The colour where the primary ray along `dir` missed: the sky, or the environment map.
+fn background(dir: vec3<f32>) -> vec3<f32> {
+    if params.environment.z > 0.0 {
+        return env_radiance(dir);
+    }
+    return params.sky.xyz;
+}
+
+// The colour of the surface point x: `shade` with the sun's visibility from x.
+fn shade_surface(x: vec3<f32>, n: vec3<f32>, albedo: vec3<f32>, ao_bent: vec4<f32>) -> vec3<f32> {
+    var visibility = 1.0;
+    if params.sun_direction.w > 0.0 {
+        visibility = sun_visibility(x, n, params.sun_direction.xyz);
+    }
+    return shade(albedo, n, ao_bent.x, visibility, ao_bent.yzw);
+}
+
 @fragment
 fn fs_shade(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
     load_scene_values();
     let pixel = vec2<u32>(frag.xy);
     let pd = gbuffer_load(gbuf_position, pixel);
     if pd.w < 0.0 {
-        var background = params.sky.xyz;
-        if params.environment.z > 0.0 {
-            background = env_radiance(camera_ray(pixel));
-        }
-        return bitcast<vec4<u32>>(vec4<f32>(background, 1.0));
+        return bitcast<vec4<u32>>(vec4<f32>(background(camera_ray(pixel)), 1.0));
     }
     let n = gbuffer_load(gbuf_normal, pixel).xyz;
     let albedo = gbuffer_load(gbuf_albedo, pixel).xyz;
-    let ao_bent = gbuffer_load(ao_final, pixel);
-    var visibility = 1.0;
-    if params.sun_direction.w > 0.0 {
-        visibility = sun_visibility(pd.xyz, n, params.sun_direction.xyz);
-    }
-    return bitcast<vec4<u32>>(vec4<f32>(shade(albedo, n, ao_bent.x, visibility, ao_bent.yzw), 1.0));
+    let c = shade_surface(pd.xyz, n, albedo, gbuffer_load(ao_final, pixel));
+    return bitcast<vec4<u32>>(vec4<f32>(c, 1.0));
 }
