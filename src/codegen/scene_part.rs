@@ -107,18 +107,11 @@ pub(super) fn displace_args(dp: &crate::scene::Displace, offset: u32) -> String 
 /// object's displacement), in the order the generated code addresses them (children before
 /// their parent, in order), or one 0 when there are none (a binding cannot be empty).
 pub fn height_buffer(scene: &Scene) -> Vec<f32> {
-    fn visit(o: &Object, out: &mut Vec<f32>) {
-        match &o.shape {
-            Shape::Csg { children, .. } => children.iter().for_each(|c| visit(c, out)),
-            Shape::Heightfield(hf) => out.extend_from_slice(&hf.map.samples),
-            _ => {}
-        }
-        if let Some(dp) = &o.displace {
-            out.extend_from_slice(&dp.map.samples);
-        }
-    }
-    let mut out = Vec::new();
-    scene.objects.iter().for_each(|o| visit(o, &mut out));
+    let mut out: Vec<f32> = scene
+        .height_maps()
+        .iter()
+        .flat_map(|m| m.samples.iter().copied())
+        .collect();
     if out.is_empty() {
         out.push(0.0);
     }

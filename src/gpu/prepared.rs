@@ -13,7 +13,7 @@ use super::{
 };
 use crate::codegen::{self, Positions, Shader, Stage};
 use crate::frame::Frame;
-use crate::scene::{AoSettings, Object, Scene, Shape};
+use crate::scene::{AoSettings, Scene};
 use crate::spec::{AoParams, StepPolicy};
 
 /// f32 values travel as their bits in uint targets: exact, and renderable on GL and WebGPU,
@@ -263,22 +263,13 @@ impl Fingerprint {
     }
 }
 
-/// The samples of every height map the scene reads (height fields and displacements), in
-/// the order of `codegen::height_buffer`.
+/// The samples of every height map the scene reads, shared with the scene (compared by identity).
 fn height_maps(scene: &Scene) -> Vec<Arc<[f32]>> {
-    fn visit(o: &Object, out: &mut Vec<Arc<[f32]>>) {
-        match &o.shape {
-            Shape::Csg { children, .. } => children.iter().for_each(|c| visit(c, out)),
-            Shape::Heightfield(hf) => out.push(hf.map.samples.clone()),
-            _ => {}
-        }
-        if let Some(dp) = &o.displace {
-            out.push(dp.map.samples.clone());
-        }
-    }
-    let mut out = Vec::new();
-    scene.objects.iter().for_each(|o| visit(o, &mut out));
-    out
+    scene
+        .height_maps()
+        .iter()
+        .map(|m| m.samples.clone())
+        .collect()
 }
 
 /// One pass of a prepared frame.

@@ -488,6 +488,24 @@ impl Scene {
         self.objects.iter().any(moves)
     }
 
+    /// Every height map the scene reads: each object's height field, then its displacement,
+    /// children before their parent, in order (the order of the GPU's `heights` buffer).
+    pub fn height_maps(&self) -> Vec<&crate::heightmap::HeightMap> {
+        fn visit<'a>(o: &'a Object, out: &mut Vec<&'a crate::heightmap::HeightMap>) {
+            match &o.shape {
+                Shape::Csg { children, .. } => children.iter().for_each(|c| visit(c, out)),
+                Shape::Heightfield(hf) => out.push(&hf.map),
+                _ => {}
+            }
+            if let Some(dp) = &o.displace {
+                out.push(&dp.map);
+            }
+        }
+        let mut out = Vec::new();
+        self.objects.iter().for_each(|o| visit(o, &mut out));
+        out
+    }
+
     /// The scene at time `t` seconds: each animated object in its pose then.
     pub fn at_time(&self, t: f64) -> Scene {
         fn pose(o: &mut Object, t: f64) {
