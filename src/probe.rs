@@ -4,7 +4,7 @@ use glam::DVec3;
 
 use crate::cpu::ao_at_points;
 use crate::scene::Scene;
-use crate::sdf::{gradient, scene_distance};
+use crate::sdf::{Program, gradient};
 use crate::spec::{AoMethod, AoParams, AoPoint, Axis, Normalization};
 
 /// What `sdf-vao probe` prints.
@@ -34,7 +34,8 @@ pub struct ProbeReport {
 /// Evaluates every method at `point` with unit `normal`, using the scene's `[ao]` settings
 /// (radius, samples, membership, rays, chords). No interleaving rotation is applied.
 pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
-    let f = |p: DVec3| scene_distance(&scene.objects, p);
+    let program = Program::new(&scene.objects);
+    let f = |p: DVec3| program.distance(p);
     let h = 1e-6 * (1.0 + point.length()).max(scene.camera.scale());
     let at = AoPoint {
         position: point,

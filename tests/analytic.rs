@@ -6,7 +6,6 @@ mod common;
 use common::*;
 use glam::{DVec3, Vec3};
 use sdf_vao::cpu::{Pipes, ao_volumetric};
-use sdf_vao::sdf::scene_distance;
 use sdf_vao::spec::samples::rotation_table;
 use sdf_vao::spec::{AoMethod, AoParams, Axis, Membership, Normalization};
 
@@ -176,7 +175,8 @@ fn plane_analytic_normalisation_within_sampling_error() {
 /// distances from the wall.
 fn wedge_mean_error(n: u32) -> (f64, f64) {
     let scene = wedge(1.0);
-    let f = |p: Vec3| scene_distance(&scene.objects, p);
+    let program = sdf_vao::sdf::Program::new(&scene.objects);
+    let f = |p: Vec3| program.distance(p);
     let mut settings = scene.ao.clone();
     settings.samples = sdf_vao::scene::SampleCount::new(n).expect("test sample count in range");
     let params = AoParams::new(&settings);
@@ -239,7 +239,8 @@ fn volumetric_bias_on_the_ball_is_the_methods_own() {
         (1.0, 0.8, 0.487, 0.015, 0.035),
     ] {
         let scene = paper(ball_on_floor(rho, 1.0));
-        let f = |p: Vec3| scene_distance(&scene.objects, p);
+        let program = sdf_vao::sdf::Program::new(&scene.objects);
+        let f = |p: Vec3| program.distance(p);
         let disk = dense_disk(60);
         let params = AoParams::new(&scene.ao);
         let pipes = Pipes::new(&params, &disk, [1.0, 0.0]);
@@ -315,7 +316,8 @@ fn newton_refinement_changes_the_lens_bias() {
     use sdf_vao::spec::Derivative;
     let run = |rho: f64, s: f64, derivative: Derivative, k: u32| {
         let scene = paper(ball_on_floor(rho, 1.0));
-        let f = |p: Vec3| scene_distance(&scene.objects, p);
+        let program = sdf_vao::sdf::Program::new(&scene.objects);
+        let f = |p: Vec3| program.distance(p);
         let disk = dense_disk(60);
         let mut settings = scene.ao.clone();
         settings.derivative = derivative;

@@ -13,13 +13,15 @@ fn scene(object: &str) -> sdf_vao::Scene {
 }
 
 fn same_field(a: &sdf_vao::Scene, b: &sdf_vao::Scene) -> f64 {
+    let (fa, fb) = (
+        sdf_vao::sdf::Program::new(&a.objects),
+        sdf_vao::sdf::Program::new(&b.objects),
+    );
     let mut rng = sdf_vao::numeric::SplitMix64(3);
     (0..2000)
         .map(|_| {
             let p = DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) * 4.0 - 2.0;
-            (sdf_vao::sdf::scene_distance(&a.objects, p)
-                - sdf_vao::sdf::scene_distance(&b.objects, p))
-            .abs()
+            (fa.distance(p) - fb.distance(p)).abs()
         })
         .fold(0.0, f64::max)
 }

@@ -75,7 +75,8 @@ fn bent_normal_points_to_the_open_side() {
     let params = AoParams::new(&settings);
     let pipes = sdf_vao::cpu::Pipes::new(&params, &params.samples.disk, [1.0, 0.0]);
     let bent = |scene: &sdf_vao::Scene, x: DVec3| {
-        let f = |p: Vec3| sdf_vao::sdf::scene_distance(&scene.objects, p);
+        let program = sdf_vao::sdf::Program::new(&scene.objects);
+        let f = |p: Vec3| program.distance(p);
         sdf_vao::cpu::ao_volumetric_bent(&f, x.as_vec3(), Vec3::Y, Vec3::Y, 1.0, &pipes).1
     };
     let b = bent(&open, DVec3::new(0.3, 0.0, 0.2));

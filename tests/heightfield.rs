@@ -263,7 +263,8 @@ fn displaced_distance_is_a_bound() {
     for _ in 0..20_000 {
         let p = DVec3::new(r() * 2.0 - 1.0, r() * 0.9 - 0.05, r() * 2.0 - 1.0);
         let q = p + DVec3::new(r() - 0.5, r() - 0.5, r() - 0.5) * 0.05;
-        let f = |x: DVec3| sdf_vao::sdf::scene_distance(&scene.objects, x);
+        let program = sdf_vao::sdf::Program::new(&scene.objects);
+        let f = |x: DVec3| program.distance(x);
         // 1e-9: f64 rounding of the bilinear interpolation.
         assert!((f(p) - f(q)).abs() <= (p - q).length() + 1e-9, "{p} {q}");
     }

@@ -252,7 +252,8 @@ fn smooth_operations_stay_lipschitz() {
     let mut rng = sdf_vao::numeric::SplitMix64(11);
     for name in ["csg.toml", "showcase.toml"] {
         let scene = shipped(name);
-        let f = |p: DVec3| sdf_vao::sdf::scene_distance(&scene.objects, p);
+        let program = sdf_vao::sdf::Program::new(&scene.objects);
+        let f = |p: DVec3| program.distance(p);
         for _ in 0..20000 {
             let a = DVec3::new(
                 rng.next_f64() * 6.0 - 3.0,
@@ -346,7 +347,8 @@ fn dual_derivative_matches_differences_on_every_scene() {
     let mut checked = 0;
     for (name, scene) in common::shipped_scenes() {
         let mut rng = SplitMix64(7);
-        let f = |p: DVec3| sdf_vao::sdf::scene_distance(&scene.objects, p);
+        let program = sdf_vao::sdf::Program::new(&scene.objects);
+        let f = |p: DVec3| program.distance(p);
         for _ in 0..400 {
             let p = DVec3::new(
                 rng.next_f64() * 6.0 - 3.0,
@@ -365,7 +367,7 @@ fn dual_derivative_matches_differences_on_every_scene() {
             if (back - fwd).abs() > 1e-3 {
                 continue;
             }
-            let (v, d) = sdf_vao::sdf::value_and_slope(&scene.objects, p.as_vec3(), a.as_vec3());
+            let (v, d) = program.value_and_slope(p.as_vec3(), a.as_vec3());
             // f32 evaluation of a distance up to ~10 units: value to 1e-5, slope (|∇f| ≤ 1)
             // to 1e-3, the one-sided differences' spread.
             assert!(

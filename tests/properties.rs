@@ -153,8 +153,10 @@ proptest! {
             radius: Length::new(0.05 + rng.next_f64() * radius).unwrap(),
         }));
         let x = DVec3::new(rng.next_f64() * 2.0 - 1.0, 0.0, rng.next_f64() * 2.0 - 1.0);
-        let f0 = |p: DVec3| sdf_vao::sdf::scene_distance(&base.objects, p);
-        let f1 = |p: DVec3| sdf_vao::sdf::scene_distance(&more.objects, p);
+        let program_base = sdf_vao::sdf::Program::new(&base.objects);
+        let f0 = |p: DVec3| program_base.distance(p);
+        let program_more = sdf_vao::sdf::Program::new(&more.objects);
+        let f1 = |p: DVec3| program_more.distance(p);
         let v0 = sdf_vao::cpu::ao_exact(&f0, x, DVec3::Y, radius, 16, PipeDefinition::Volume);
         let v1 = sdf_vao::cpu::ao_exact(&f1, x, DVec3::Y, radius, 16, PipeDefinition::Volume);
         prop_assert!(v1 <= v0 + 1e-6, "{v1} > {v0}");

@@ -255,8 +255,9 @@ fn first_hit_equals_raytraced_obscurance_under_a_slab() {
 /// its bias, without the sampling error of n points.
 fn dense_volumetric(scene: &Scene) -> f64 {
     let params = sdf_vao::spec::AoParams::new(&scene.ao);
+    let program = sdf_vao::sdf::Program::new(&scene.objects);
     let occluders = sdf_vao::cpu::Occluders::split(&scene.objects, false);
-    let fields = sdf_vao::cpu::Fields::new(&scene.objects, &occluders, None);
+    let fields = sdf_vao::cpu::Fields::new(&program, &occluders, None);
     let f = |p: glam::Vec3| fields.implicit_f32(p, None);
     let dual = |p: glam::Vec3, a: glam::Vec3| fields.implicit_dual(p, a, None);
     let disk = dense_disk(60);

@@ -126,21 +126,17 @@ pub(super) fn scene_part(
     volumetric: bool,
     positions: Positions,
 ) -> (String, Values) {
+    let program = crate::sdf::Program::new(&scene.objects);
     let mut generator = Generator {
         out: String::new(),
-        next: 0,
         dual,
-        height_offset: 0,
-        height_offsets: Vec::new(),
         values: Values {
             baked: positions == Positions::Baked,
             ..Values::default()
         },
     };
-    let mut top = Vec::new();
-    for o in &scene.objects {
-        top.push(generator.object(o, DEFAULT_ALBEDO));
-    }
+    generator.program(&program);
+    let top = &program.top;
     let mut out = String::from("// Generated from the scene by src/codegen/.\n\n");
     out.push_str(&generator.out);
     out.push_str("fn map(p: vec3<f32>) -> f32 {\n");
@@ -159,7 +155,7 @@ pub(super) fn scene_part(
     }
     out.push_str("    return best.xyz;\n}\n");
     if volumetric {
-        out.push_str(&volumetric_factors(scene, &top, &mut generator, dual));
+        out.push_str(&volumetric_factors(scene, &program, &mut generator, dual));
     }
     let values = generator.values;
     (format!("{}{out}", values.declaration()), values)
@@ -170,10 +166,11 @@ pub(super) fn scene_part(
 /// that its height-field factors leave (the CPU twin splits them in `cpu::Occluders`).
 pub(super) fn volumetric_factors(
     scene: &Scene,
-    top: &[usize],
+    program: &crate::sdf::Program,
     generator: &mut Generator,
     dual: bool,
 ) -> String {
+    let top = &program.top;
     let relief = relief_is_a_factor(scene);
     // Top-level index i is relief id i + 1 (0: none), as `cpu::ao_relief::relief_at` finds it.
     let (factors, implicit): (Vec<_>, Vec<_>) = scene
@@ -227,11 +224,10 @@ pub(super) fn volumetric_factors(
         let Shape::Heightfield(hf) = &o.shape else {
             continue;
         };
-        let offset = generator
-            .height_offsets
-            .iter()
-            .find(|(i, _)| i == *id)
-            .map_or(0, |(_, at)| *at);
+        let offset = match program.functions[**id].body {
+            crate::sdf::ir::Body::Primitive { heights_at, .. } => heights_at,
+            crate::sdf::ir::Body::Csg { .. } => 0,
+        };
         let t = &o.transform;
         let mut f = format!(
             "\nfn height_field_free_{id}(q: vec3<f32>, axis: vec3<f32>, h: f32, delta: f32) -> vec2<f32> {{\n    var p = q - {};\n    var a = axis;\n",

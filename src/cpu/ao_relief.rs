@@ -12,15 +12,16 @@ use glam::Vec3;
 
 use crate::cpu::ao_heightfield::UP_PARALLEL;
 use crate::cpu::pipes::pipe_free_interval;
-use crate::scene::Object;
-use crate::sdf::{object_base_distance, object_relief_height};
+use crate::sdf::Program;
 
 /// The tangent-space height field at one shaded point.
 #[derive(Clone, Copy, Debug)]
 pub struct Relief<'a> {
-    pub object: &'a Object,
-    /// Its index among the scene's top-level objects.
+    pub program: &'a Program<'a>,
+    /// The displaced object's index among the scene's top-level objects.
     pub index: usize,
+    /// Its function in the program.
+    pub id: usize,
     /// The point's foot on the base surface, x − N_b d_base(x).
     pub base_point: Vec3,
     /// The base surface's unit normal there.
@@ -29,27 +30,28 @@ pub struct Relief<'a> {
 
 /// The relief at x if x lies on a displaced top-level object (the nearest top-level object
 /// there, first on a tie), with the base normal from central differences of step `step`.
-pub fn relief_at<'a>(objects: &'a [Object], x: Vec3, step: f32) -> Option<Relief<'a>> {
+pub fn relief_at<'a>(program: &'a Program<'a>, x: Vec3, step: f32) -> Option<Relief<'a>> {
     let mut nearest = None;
     let mut best = f32::INFINITY;
-    for (i, o) in objects.iter().enumerate() {
-        let d = crate::sdf::object_distance(o, x);
+    for (i, (id, _)) in program.top_functions().enumerate() {
+        let d = program.function_distance(id, x);
         if d < best {
             best = d;
             nearest = Some(i);
         }
     }
-    let index = nearest.filter(|&i| objects[i].is_relief_factor())?;
-    let object = &objects[index];
-    let f = |p: Vec3| object_base_distance(object, p);
+    let index = nearest.filter(|&i| program.functions[program.top[i]].object.is_relief_factor())?;
+    let id = program.top[index];
+    let f = |p: Vec3| program.base_distance(id, p);
     let g = crate::sdf::gradient(f, x, step);
     let base_normal = g.normalize();
     if !base_normal.is_finite() {
         return None;
     }
     Some(Relief {
-        object,
+        program,
         index,
+        id,
         base_point: x - base_normal * f(x),
         base_normal,
     })
@@ -59,12 +61,13 @@ impl Relief<'_> {
     /// The relief's height at p's foot on the base tangent plane.
     fn height(&self, p: Vec3) -> f32 {
         let n = self.base_normal;
-        object_relief_height(self.object, p - n * (p - self.base_point).dot(n))
+        self.program
+            .relief_height(self.id, p - n * (p - self.base_point).dot(n))
     }
 
     /// Height of p above the base surface minus the relief's height: positive outside it.
     fn above(&self, p: Vec3) -> f32 {
-        object_base_distance(self.object, p) - self.height(p)
+        self.program.base_distance(self.id, p) - self.height(p)
     }
 
     /// The free part of the chord `[-h, h]` through q along `axis` that the relief leaves: read

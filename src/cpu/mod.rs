@@ -26,7 +26,7 @@ use rayon::prelude::*;
 
 use crate::frame::Frame;
 use crate::scene::Scene;
-use crate::sdf::{Real, Vector, scene_distance, scene_material};
+use crate::sdf::{Program, Real, Vector};
 use crate::spec::{AoMethod, AoParams, Axis};
 
 pub use crate::spec::StepPolicy;
@@ -68,8 +68,9 @@ pub fn ao_at(
     view: Vec3,
     rotation: [f32; 2],
 ) -> f32 {
+    let program = Program::new(&scene.objects);
     let occluders = Occluders::split(&scene.objects, scene.ao.relief_occlusion);
-    let fields = Fields::new(&scene.objects, &occluders, None);
+    let fields = Fields::new(&program, &occluders, None);
     ao_at_with(&fields, params, x, normal, view, rotation)
 }
 
@@ -109,19 +110,19 @@ impl Occluders {
 /// The scene's distance function as the estimators evaluate it, in f32 (the GPU mirrors), f64
 /// (the references) and on dual numbers, counting evaluations when given a counter.
 pub struct Fields<'a> {
-    objects: &'a [crate::scene::Object],
+    program: &'a Program<'a>,
     occluders: &'a Occluders,
     evals: Option<&'a std::cell::Cell<u64>>,
 }
 
 impl<'a> Fields<'a> {
     pub fn new(
-        objects: &'a [crate::scene::Object],
+        program: &'a Program<'a>,
         occluders: &'a Occluders,
         evals: Option<&'a std::cell::Cell<u64>>,
     ) -> Self {
         Self {
-            objects,
+            program,
             occluders,
             evals,
         }
@@ -135,12 +136,12 @@ impl<'a> Fields<'a> {
 
     pub fn f32(&self, p: Vec3) -> f32 {
         self.count(1);
-        scene_distance(self.objects, p)
+        self.program.distance(p)
     }
 
     pub fn f64(&self, p: DVec3) -> f64 {
         self.count(1);
-        scene_distance(self.objects, p)
+        self.program.distance(p)
     }
 
     /// The distance to the objects the volumetric estimator steps by Taylor; the object at
@@ -156,11 +157,11 @@ impl<'a> Fields<'a> {
         }
         let mut d = V::S::lit(f64::INFINITY);
         for &i in &self.occluders.implicit {
-            let o = &self.objects[i];
+            let id = self.program.top[i];
             d = d.min(if own == Some(i) {
-                crate::sdf::object_base_distance(o, p)
+                self.program.base_distance(id, p)
             } else {
-                crate::sdf::object_distance(o, p)
+                self.program.function_distance(id, p)
             });
         }
         d
@@ -191,7 +192,7 @@ impl<'a> Fields<'a> {
             return None;
         }
         self.count(ao_relief::RELIEF_SETUP_EVALS);
-        ao_relief::relief_at(self.objects, x, step)
+        ao_relief::relief_at(self.program, x, step)
     }
 
     /// The free part of a pipe's chord that the relief leaves, counted.
@@ -329,8 +330,9 @@ pub fn ao_at_points(scene: &Scene, params: &AoParams, points: &[crate::spec::AoP
     let origin = scene.camera.position;
     let local = scene.camera_relative();
     // Split once for all the points, not once a point.
+    let program = Program::new(&local.objects);
     let occluders = Occluders::split(&local.objects, local.ao.relief_occlusion);
-    let fields = Fields::new(&local.objects, &occluders, None);
+    let fields = Fields::new(&program, &occluders, None);
     points
         .iter()
         .map(|p| {
@@ -354,8 +356,9 @@ pub fn volumetric_at_point(
     p: &crate::spec::AoPoint,
 ) -> VolumetricAo {
     let local = scene.camera_relative();
+    let program = Program::new(&local.objects);
     let occluders = Occluders::split(&local.objects, local.ao.relief_occlusion);
-    let fields = Fields::new(&local.objects, &occluders, None);
+    let fields = Fields::new(&program, &occluders, None);
     volumetric_at(
         &fields,
         params,
@@ -443,7 +446,8 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
 fn raymarch_pass(scene: &Scene, policy: &StepPolicy) -> Vec<Sample> {
     let (w, h) = (scene.image.width(), scene.image.height());
     let forward = scene.camera.frame().2.as_vec3();
-    let field = |p: Vec3| scene_distance(&scene.objects, p);
+    let program = Program::new(&scene.objects);
+    let field = |p: Vec3| program.distance(p);
     let rendered: Vec<Vec<(usize, Sample)>> = tiles(w, h)
         .par_iter()
         .map(|&(x0, y0)| {
@@ -460,7 +464,7 @@ fn raymarch_pass(scene: &Scene, policy: &StepPolicy) -> Vec<Sample> {
                                 depth: (position - o).dot(forward).max(0.0),
                                 position,
                                 normal,
-                                albedo: scene_material(&scene.objects, position).1,
+                                albedo: program.material(position).1,
                             }
                         }
                     };
@@ -488,6 +492,7 @@ fn ao_pass(
     let (w, h) = (scene.image.width(), scene.image.height());
     let depth_buffer = DepthBuffer::new(&scene.camera, w, h, depth);
     // Counting the SDF evaluations of each tile.
+    let program = Program::new(&scene.objects);
     let occluders = Occluders::split(&scene.objects, scene.ao.relief_occlusion);
     // Per tile: (pixel, AO, bent normal) and the tile's SDF evaluations.
     type AoTile = (Vec<(usize, f32, Vec3)>, u64);
@@ -495,7 +500,7 @@ fn ao_pass(
         .par_iter()
         .map(|&(x0, y0)| {
             let evals = std::cell::Cell::new(0u64);
-            let fields = Fields::new(&scene.objects, &occluders, Some(&evals));
+            let fields = Fields::new(&program, &occluders, Some(&evals));
             let out: Vec<(usize, f32, Vec3)> = tile_pixels(x0, y0, w, h)
                 .map(|(x, y)| {
                     let i = (y * w + x) as usize;
@@ -583,7 +588,8 @@ fn shade_pass(
     bent: &[[f32; 3]],
 ) -> Vec<[f32; 3]> {
     let (w, h) = (scene.image.width(), scene.image.height());
-    let field = |p: Vec3| scene_distance(&scene.objects, p);
+    let program = Program::new(&scene.objects);
+    let field = |p: Vec3| program.distance(p);
     gbuffer
         .par_iter()
         .zip(ao.par_iter().zip(bent.par_iter()))

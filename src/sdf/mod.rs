@@ -1,14 +1,18 @@
-//! Signed distance functions: primitives, operations and the evaluator of a validated scene.
+//! Signed distance functions: primitives and operations, and the scene's distance expression
+//! ([`ir::Program`]) with its CPU evaluator.
 //!
 //! Everything is generic over [`Vector`], so one formula serves the `f32` CPU mirror of the GPU
 //! (`glam::Vec3`) and the `f64` ground truths (`glam::DVec3`). The formulas are the standard ones
 //! of Inigo Quilez's articles and hg_sdf, under the same names (`sd_box`, `op_smooth_union`).
 //! Which of them keep an exact distance and which only a bound is listed in `docs/scene-format.md`.
 
-use glam::Vec3;
-
 pub use crate::numeric::{Real, Vector};
-use crate::scene::{CsgOp, Object, Repeat, Shape};
+use crate::scene::{CsgOp, Shape};
+
+mod eval;
+pub mod ir;
+
+pub use ir::Program;
 
 #[inline]
 fn len2<S: Real>(x: S, y: S) -> S {
@@ -158,47 +162,6 @@ pub fn op_repeat<V: Vector>(p: V, period: V, count: V) -> V {
     )
 }
 
-/// The scene's signed distance `f(p)`: the union of its top-level objects.
-pub fn scene_distance<V: Vector>(objects: &[Object], p: V) -> V::S {
-    let mut d = V::S::lit(f64::INFINITY);
-    for o in objects {
-        d = d.min(object_distance(o, p));
-    }
-    d
-}
-
-/// The distance and the albedo of the object nearest to `p` (used once per hit, not in loops).
-pub fn scene_material<V: Vector>(objects: &[Object], p: V) -> (V::S, [f32; 3]) {
-    let mut best = (V::S::lit(f64::INFINITY), crate::scene::DEFAULT_ALBEDO);
-    for o in objects {
-        let (d, albedo) = object_material(o, p, crate::scene::DEFAULT_ALBEDO);
-        if d < best.0 {
-            best = (d, albedo);
-        }
-    }
-    best
-}
-
-fn to_local<V: Vector>(o: &Object, p: V) -> V {
-    let t = &o.transform;
-    let q = p - V::lit(t.translate);
-    let [r0, r1, r2] = t.inverse_rotation_rows;
-    let q = V::new(q.dot(V::lit(r0)), q.dot(V::lit(r1)), q.dot(V::lit(r2)));
-    let q = q * V::S::lit(1.0 / t.scale.get());
-    match &o.repeat {
-        Some(Repeat { period, count }) => op_repeat(
-            q,
-            V::lit(*period),
-            V::new(
-                V::S::lit(count[0] as f64),
-                V::S::lit(count[1] as f64),
-                V::S::lit(count[2] as f64),
-            ),
-        ),
-        None => q,
-    }
-}
-
 /// The mirrored repeat of u: u for u in [0, 1], then back down to 0 at 2, and so on.
 /// Continuous, with slope ±1, so a height map tiles without seams or a larger slope.
 pub fn mirror_repeat<S: Real>(u: S) -> S {
@@ -212,155 +175,6 @@ pub fn relief_height<V: Vector>(dp: &crate::scene::Displace, q: V) -> V::S {
     let u = mirror_repeat(q.x() / tile);
     let v = mirror_repeat(q.z() / tile);
     V::S::lit(dp.amplitude.get()) * dp.map.bilinear(u, v)
-}
-
-fn finish<V: Vector>(o: &Object, q: V, d: V::S) -> V::S {
-    let mut d = finish_base(o, d);
-    if let Some(dp) = &o.displace {
-        d = (d - relief_height(dp, q)) * V::S::lit(dp.inv_bound());
-    }
-    d * V::S::lit(o.transform.scale)
-}
-
-/// The round and shell modifiers, in local units.
-fn finish_base<S: Real>(o: &Object, mut d: S) -> S {
-    if let Some(r) = o.round {
-        d = d - S::lit(r);
-    }
-    if let Some(t) = o.shell {
-        d = d.abs() - S::lit(t);
-    }
-    d
-}
-
-/// Distance to one object in world space: transforms move the point, modifiers act on the
-/// local distance, uniform scale multiplies it back.
-/// The object's displacement height at world point p, in world units (0 without one).
-pub fn object_relief_height<V: Vector>(o: &Object, p: V) -> V::S {
-    match &o.displace {
-        Some(dp) => relief_height(dp, to_local(o, p)) * V::S::lit(o.transform.scale.get()),
-        None => V::S::lit(0.0),
-    }
-}
-
-/// The object's distance without its displacement: the base surface the relief stands on.
-pub fn object_base_distance<V: Vector>(o: &Object, p: V) -> V::S {
-    let q = to_local(o, p);
-    finish_base(o, shape_distance(&o.shape, q)) * V::S::lit(o.transform.scale)
-}
-
-pub fn object_distance<V: Vector>(o: &Object, p: V) -> V::S {
-    let q = to_local(o, p);
-    finish(o, q, shape_distance(&o.shape, q))
-}
-
-fn object_material<V: Vector>(o: &Object, p: V, inherited: [f32; 3]) -> (V::S, [f32; 3]) {
-    let albedo = o.albedo.unwrap_or(inherited);
-    match &o.shape {
-        Shape::Csg { op, children, .. } => {
-            let q = to_local(o, p);
-            let d = shape_distance(&o.shape, q);
-            // The surface of a union belongs to the nearest child; of an intersection or a
-            // difference, to the first child, which the others only cut.
-            let albedo = match op {
-                CsgOp::Union => {
-                    let mut best = (V::S::lit(f64::INFINITY), albedo);
-                    for c in children {
-                        let (dc, ac) = object_material(c, q, albedo);
-                        if dc < best.0 {
-                            best = (dc, ac);
-                        }
-                    }
-                    best.1
-                }
-                CsgOp::Intersection | CsgOp::Difference => {
-                    children.first().and_then(|c| c.albedo).unwrap_or(albedo)
-                }
-            };
-            (finish(o, q, d), albedo)
-        }
-        _ => (object_distance(o, p), albedo),
-    }
-}
-
-fn shape_distance<V: Vector>(shape: &Shape, p: V) -> V::S {
-    match shape {
-        Shape::Plane { normal, offset } => sd_plane(p, V::lit(*normal), V::S::lit(*offset)),
-        Shape::Sphere { center, radius } => sd_sphere(p - V::lit(*center), V::S::lit(*radius)),
-        Shape::Box {
-            center,
-            half_extents,
-        } => sd_box(p - V::lit(*center), V::lit(*half_extents)),
-        Shape::RoundBox {
-            center,
-            half_extents,
-            radius,
-        } => sd_round_box(
-            p - V::lit(*center),
-            V::lit(*half_extents),
-            V::S::lit(*radius),
-        ),
-        Shape::Torus {
-            center,
-            major_radius,
-            minor_radius,
-        } => sd_torus(
-            p - V::lit(*center),
-            V::S::lit(*major_radius),
-            V::S::lit(*minor_radius),
-        ),
-        Shape::Capsule { a, b, radius } => {
-            sd_capsule(p, V::lit(*a), V::lit(*b), V::S::lit(*radius))
-        }
-        Shape::Cylinder {
-            center,
-            radius,
-            height,
-        } => sd_cylinder(
-            p - V::lit(*center),
-            V::S::lit(*radius),
-            V::S::lit(0.5 * height.get()),
-        ),
-        Shape::Cone {
-            center,
-            height,
-            radius_bottom,
-            radius_top,
-        } => sd_capped_cone(
-            p - V::lit(*center),
-            V::S::lit(0.5 * height.get()),
-            V::S::lit(*radius_bottom),
-            V::S::lit(*radius_top),
-        ),
-        Shape::Heightfield(hf) => sd_heightfield(
-            p,
-            V::S::lit(hf.size[0].get()),
-            V::S::lit(hf.size[1].get()),
-            V::S::lit(hf.height.get()),
-            V::S::lit(hf.depth.get()),
-            V::S::lit(1.0 / (1.0 + hf.lipschitz * hf.lipschitz).sqrt()),
-            &hf.map,
-        ),
-        Shape::Csg { op, children, k } => {
-            let mut iter = children.iter();
-            let Some(first) = iter.next() else {
-                return V::S::lit(f64::INFINITY);
-            };
-            let mut d = object_distance(first, p);
-            for c in iter {
-                let dc = object_distance(c, p);
-                d = match (op, k) {
-                    (CsgOp::Union, None) => op_union(d, dc),
-                    (CsgOp::Intersection, None) => op_intersection(d, dc),
-                    (CsgOp::Difference, None) => op_difference(d, dc),
-                    (CsgOp::Union, Some(k)) => op_smooth_union(d, dc, V::S::lit(*k)),
-                    (CsgOp::Intersection, Some(k)) => op_smooth_intersection(d, dc, V::S::lit(*k)),
-                    (CsgOp::Difference, Some(k)) => op_smooth_difference(d, dc, V::S::lit(*k)),
-                };
-            }
-            d
-        }
-    }
 }
 
 /// Central-difference gradient of `f` at `p` with step `h`: six evaluations.
@@ -377,17 +191,10 @@ pub fn gradient<V: Vector>(f: impl Fn(V) -> V::S, p: V, h: V::S) -> V {
     )
 }
 
-/// f(p) and the directional derivative a · ∇f(p) of the scene's distance function.
-/// Evaluated on dual numbers ([`crate::dual`]).
-pub fn value_and_slope(objects: &[Object], p: Vec3, axis: Vec3) -> (f32, f32) {
-    let f = scene_distance(objects, crate::dual::DualVec::along(p, axis));
-    (f.v, f.d)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::DVec3;
+    use glam::{DVec3, Vec3};
 
     /// Distances checked against points whose nearest feature is known by construction.
     #[test]
