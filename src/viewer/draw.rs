@@ -64,7 +64,7 @@ impl App {
             }
         }
         if v.show_keys {
-            lines.extend(KEYS.iter().map(|k| k.to_string()));
+            lines.extend(key_map());
         }
         let error = match &v.reload_error {
             Some(e) => {

@@ -40,38 +40,51 @@ pub enum Action {
     Quit,
 }
 
-/// The key map, shown by `h`.
-pub const KEYS: [&str; 18] = [
-    "1-7  method: volumetric containment raytraced normal_march crytek zbuffer none",
-    "+ -  samples n x2 / /2 (in the target-error mode: E x2 / /2)",
-    "t    target-error mode on/off (E = 0.01, n the cap)",
-    "[ ]  radius R /1.25 / x1.25",
-    "tab  compare: split the window (right: the reference or another method)",
-    "b    the right half: reference, then each method",
-    "e    heat map of |AO - reference| (magma, 0 to 0.1)",
-    "i    interleaving and filter on/off",
-    "a    pipe axis: view, normal, up",
-    "p    pipe definition: volume (Eq. 6) / first_hit",
-    "m    pipe model: taylor segments certified adaptive march",
-    "o    AO only / shaded      space  pause the animation",
-    "left drag  orbit   right drag  pan   wheel  zoom",
-    "r    reset the camera",
-    "c    print the camera as a [camera] table",
-    "s    screenshot beside the scene file",
-    "h    this key map",
-    "esc  quit",
-];
+/// The key map, shown by `h`: the option names come from the scene model's enums.
+pub fn key_map() -> Vec<String> {
+    let methods: Vec<&str> = key_methods().map(AoMethod::name).collect();
+    let names = |n: &[&str], sep: &str| n.join(sep);
+    vec![
+        format!("1-{}  method: {}", methods.len(), methods.join(" ")),
+        "+ -  samples n x2 / /2 (in the target-error mode: E x2 / /2)".into(),
+        format!("t    target-error mode on/off (E = {DEFAULT_TARGET_ERROR}, n the cap)"),
+        "[ ]  radius R /1.25 / x1.25".into(),
+        "tab  compare: split the window (right: the reference or another method)".into(),
+        "b    the right half: reference, then each method".into(),
+        "e    heat map of |AO - reference| (magma, 0 to 0.1)".into(),
+        "i    interleaving and filter on/off".into(),
+        format!("a    pipe axis: {}", names(&crate::spec::Axis::NAMES, ", ")),
+        format!(
+            "p    pipe definition: {} (Eq. 6) / {}",
+            crate::spec::PipeDefinition::NAMES[0],
+            crate::spec::PipeDefinition::NAMES[1]
+        ),
+        format!(
+            "m    pipe model: {}",
+            names(&crate::spec::PipeModel::NAMES, " ")
+        ),
+        "o    AO only / shaded      space  pause the animation".into(),
+        "left drag  orbit   right drag  pan   wheel  zoom".into(),
+        "r    reset the camera".into(),
+        "c    print the camera as a [camera] table".into(),
+        "s    screenshot beside the scene file".into(),
+        "h    this key map".into(),
+        "esc  quit".into(),
+    ]
+}
 
-/// The methods keys 1 to 7 select.
-const KEY_METHODS: [AoMethod; 7] = [
-    AoMethod::Volumetric,
-    AoMethod::Containment,
-    AoMethod::Raytraced,
-    AoMethod::NormalMarch,
-    AoMethod::Crytek,
-    AoMethod::ZBuffer,
-    AoMethod::None,
-];
+/// The methods the number keys select, from 1: the GPU's, in the order of `AoMethod::ALL`.
+fn key_methods() -> impl Iterator<Item = AoMethod> {
+    AoMethod::ALL
+        .into_iter()
+        .filter(|&m| crate::codegen::gpu_supports(m))
+}
+
+/// The option after `current` in `all`, cycling.
+fn next_of<T: Copy + PartialEq>(all: &[T], current: T) -> T {
+    let i = all.iter().position(|&x| x == current).unwrap_or(0);
+    all[(i + 1) % all.len()]
+}
 
 /// The target error `t` switches on.
 const DEFAULT_TARGET_ERROR: f64 = 0.01;

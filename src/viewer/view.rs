@@ -61,11 +61,14 @@ impl App {
     pub(super) fn key(&mut self, key: &str) -> Result<bool, String> {
         let shown = self.shown_scene();
         let v = &mut self.view;
+        // The number keys, from 1: the methods.
+        let numbered = key
+            .parse::<usize>()
+            .ok()
+            .and_then(|i| i.checked_sub(1))
+            .and_then(|i| key_methods().nth(i));
         match key {
-            "1" | "2" | "3" | "4" | "5" | "6" | "7" => {
-                let i = key.parse::<usize>().unwrap_or(1) - 1;
-                v.method = KEY_METHODS.get(i).copied();
-            }
+            _ if numbered.is_some() => v.method = numbered,
             "+" | "=" => match shown.ao.target_error {
                 Some(e) => v.target_error = Some(Some((e * 2.0).min(0.5))),
                 None => v.samples = Some((shown.ao.samples.get() * 2).min(1024)),
@@ -83,41 +86,24 @@ impl App {
             "[" => v.radius = Some(shown.ao.radius.get() / 1.25),
             "]" => v.radius = Some(shown.ao.radius.get() * 1.25),
             "i" => v.interleave = Some(!shown.ao.interleave),
-            "a" => {
-                v.axis = Some(match shown.ao.axis {
-                    crate::spec::Axis::View => crate::spec::Axis::Normal,
-                    crate::spec::Axis::Normal => crate::spec::Axis::Up,
-                    crate::spec::Axis::Up => crate::spec::Axis::View,
-                })
-            }
+            "a" => v.axis = Some(next_of(&crate::spec::Axis::ALL, shown.ao.axis)),
             "p" => {
-                v.pipes = Some(match shown.ao.pipes {
-                    crate::spec::PipeDefinition::Volume => crate::spec::PipeDefinition::FirstHit,
-                    crate::spec::PipeDefinition::FirstHit => crate::spec::PipeDefinition::Volume,
-                })
+                v.pipes = Some(next_of(&crate::spec::PipeDefinition::ALL, shown.ao.pipes));
             }
             "m" => {
-                let all = crate::spec::PipeModel::ALL;
-                let i = all
-                    .iter()
-                    .position(|&m| m == shown.ao.pipe_model)
-                    .unwrap_or(0);
-                v.pipe_model = Some(all[(i + 1) % all.len()]);
+                v.pipe_model = Some(next_of(&crate::spec::PipeModel::ALL, shown.ao.pipe_model));
             }
             "o" => v.ao_only = !v.ao_only,
             "tab" => v.split = !v.split,
             "b" => {
-                // Reference, then each method in the order of keys 1-7.
+                // Reference, then each method in the order of the number keys.
                 let next = match v.right {
                     RightHalf::Reference => 0,
-                    RightHalf::Method(m) => KEY_METHODS
-                        .iter()
-                        .position(|&k| k == m)
-                        .map_or(0, |i| i + 1),
+                    RightHalf::Method(m) => key_methods().position(|k| k == m).map_or(0, |i| i + 1),
                 };
-                v.right = KEY_METHODS
-                    .get(next)
-                    .map_or(RightHalf::Reference, |&m| RightHalf::Method(m));
+                v.right = key_methods()
+                    .nth(next)
+                    .map_or(RightHalf::Reference, RightHalf::Method);
             }
             "e" => v.heat = !v.heat,
             " " | "space" => {
