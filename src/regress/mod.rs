@@ -16,7 +16,6 @@ use serde::Deserialize;
 
 use crate::output::{self, Channel};
 use crate::scene::{ImageSize, Length, SampleCount, Scene};
-use crate::spec::AoMethod;
 use metrics::{Metrics, Rgb8};
 
 pub use report::{junit_xml, table};
@@ -135,6 +134,50 @@ struct CaseToml {
     tolerance: Option<Tolerances>,
 }
 
+impl CaseToml {
+    /// The case's overrides of its scene's settings.
+    fn apply(&self, scene: &mut Scene) -> Result<(), String> {
+        if let Some(m) = &self.method {
+            scene.ao.method = m.parse().map_err(|e| format!("method: {e}"))?;
+        }
+        if let Some(n) = self.samples {
+            scene.ao.samples = SampleCount::new(n).map_err(|m| format!("samples {m}"))?;
+        }
+        if let Some(r) = self.radius {
+            scene.ao.radius = Length::new(r).map_err(|m| format!("radius {m}"))?;
+        }
+        if let Some([w, h]) = self.size {
+            scene.image = ImageSize::new(w, h)?;
+        }
+        if let Some(r) = self.rays {
+            if !(1..=crate::scene::MAX_RAYS).contains(&r) {
+                return Err(format!(
+                    "rays {r} is out of range 1..={}",
+                    crate::scene::MAX_RAYS
+                ));
+            }
+            scene.ao.rays = r;
+        }
+        if let Some(k) = self.chords {
+            if !(8..=1024).contains(&k) {
+                return Err(format!("chords {k} is out of range 8..=1024"));
+            }
+            scene.ao.chords = k;
+        }
+        if let Some(p) = &self.pipes {
+            scene.ao.pipes = p.parse().map_err(|m| format!("pipes: {m}"))?;
+        }
+        if let Some(m) = &self.pipe_model {
+            let model = m.parse().map_err(|m| format!("pipe_model: {m}"))?;
+            scene.ao.set_pipe_model(model);
+        }
+        if let Some(k) = self.pipe_steps {
+            scene.ao.pipe_steps = Some(k);
+        }
+        Ok(())
+    }
+}
+
 /// Which kind of renderer a result came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Backend {
@@ -220,46 +263,7 @@ impl Suite {
                 crate::files::LoadError::Read(m) => bad(m),
                 crate::files::LoadError::Scene(e) => SuiteError(e.to_string()),
             })?;
-            if let Some(m) = &c.method {
-                scene.ao.method = AoMethod::ALL
-                    .into_iter()
-                    .find(|x| x.name() == m)
-                    .ok_or_else(|| bad(format!("unknown method \"{m}\"")))?;
-            }
-            if let Some(n) = c.samples {
-                scene.ao.samples = SampleCount::new(n).map_err(|m| bad(format!("samples {m}")))?;
-            }
-            if let Some(r) = c.radius {
-                scene.ao.radius = Length::new(r).map_err(|m| bad(format!("radius {m}")))?;
-            }
-            if let Some([w, h]) = c.size {
-                scene.image = ImageSize::new(w, h).map_err(bad)?;
-            }
-            if let Some(r) = c.rays {
-                if !(1..=crate::scene::MAX_RAYS).contains(&r) {
-                    return Err(bad(format!(
-                        "rays {r} is out of range 1..={}",
-                        crate::scene::MAX_RAYS
-                    )));
-                }
-                scene.ao.rays = r;
-            }
-            if let Some(k) = c.chords {
-                if !(8..=1024).contains(&k) {
-                    return Err(bad(format!("chords {k} is out of range 8..=1024")));
-                }
-                scene.ao.chords = k;
-            }
-            if let Some(p) = &c.pipes {
-                scene.ao.pipes = p.parse().map_err(|m| bad(format!("pipes: {m}")))?;
-            }
-            if let Some(m) = &c.pipe_model {
-                let model = m.parse().map_err(|m| bad(format!("pipe_model: {m}")))?;
-                scene.ao.set_pipe_model(model);
-            }
-            if let Some(k) = c.pipe_steps {
-                scene.ao.pipe_steps = Some(k);
-            }
+            c.apply(&mut scene).map_err(bad)?;
             scene.ao.check_pipe_steps().map_err(bad)?;
             let backends = c
                 .backends

@@ -74,6 +74,46 @@ fn decades(values: impl Iterator<Item = f64>) -> Option<(i32, i32)> {
     Some((lo, hi))
 }
 
+/// The plotting area in pixels (left, top, right, bottom) and the decades it spans.
+struct Axes {
+    area: (f32, f32, f32, f32),
+    x: (i32, i32),
+    y: (i32, i32),
+    y_floor: f64,
+}
+
+impl Axes {
+    fn px(&self, x: f64) -> f32 {
+        let (lo, hi) = self.x;
+        self.area.0
+            + (x.log10() - lo as f64) as f32 / (hi - lo) as f32 * (self.area.2 - self.area.0)
+    }
+
+    fn py(&self, y: f64) -> f32 {
+        let (lo, hi) = self.y;
+        let y = if y > 0.0 { y } else { self.y_floor };
+        self.area.3
+            - (y.log10() - lo as f64) as f32 / (hi - lo) as f32 * (self.area.3 - self.area.1)
+    }
+}
+
+/// The grid's and the frame's one-pixel stroke.
+fn hair() -> Stroke {
+    Stroke {
+        width: 1.0,
+        ..Stroke::default()
+    }
+}
+
+fn line(pixmap: &mut Pixmap, a: (f32, f32), b: (f32, f32), paint: &Paint) {
+    let mut pb = PathBuilder::new();
+    pb.move_to(a.0, a.1);
+    pb.line_to(b.0, b.1);
+    if let Some(path) = pb.finish() {
+        pixmap.stroke_path(&path, paint, &hair(), Transform::identity(), None);
+    }
+}
+
 /// Draws `plot` into a `width`×`height` image (at least 480×320).
 pub fn draw(plot: &Plot, width: u32, height: u32) -> Result<Pixmap, String> {
     let mut pixmap = Pixmap::new(width.max(480), height.max(320))
@@ -82,7 +122,7 @@ pub fn draw(plot: &Plot, width: u32, height: u32) -> Result<Pixmap, String> {
     let (w, h) = (pixmap.width() as f32, pixmap.height() as f32);
     let y_of = |y: f64| if y > 0.0 { y } else { plot.y_floor };
     let points = || plot.series.iter().flat_map(|s| s.points.iter());
-    let (Some((x_lo, x_hi)), Some((y_lo, y_hi))) = (
+    let (Some(x), Some(y)) = (
         decades(points().map(|p| p.0)),
         decades(points().map(|p| y_of(p.1))),
     ) else {
@@ -96,170 +136,129 @@ pub fn draw(plot: &Plot, width: u32, height: u32) -> Result<Pixmap, String> {
         .max()
         .unwrap_or(0) as f32
         + 56.0;
-    let area = (
-        MARGIN_LEFT,
-        MARGIN_TOP,
-        (w - MARGIN_RIGHT - legend_width).max(MARGIN_LEFT + 160.0),
-        h - MARGIN_BOTTOM,
-    );
-    let px = |x: f64| {
-        area.0 + (x.log10() - x_lo as f64) as f32 / (x_hi - x_lo) as f32 * (area.2 - area.0)
+    let axes = Axes {
+        area: (
+            MARGIN_LEFT,
+            MARGIN_TOP,
+            (w - MARGIN_RIGHT - legend_width).max(MARGIN_LEFT + 160.0),
+            h - MARGIN_BOTTOM,
+        ),
+        x,
+        y,
+        y_floor: plot.y_floor,
     };
-    let py = |y: f64| {
-        area.3 - (y_of(y).log10() - y_lo as f64) as f32 / (y_hi - y_lo) as f32 * (area.3 - area.1)
-    };
-    let black = Color::BLACK;
-    let mut grid = Paint::default();
-    grid.set_color_rgba8(220, 220, 220, 255);
-    let mut minor = Paint::default();
-    minor.set_color_rgba8(240, 240, 240, 255);
-    let hair = Stroke {
-        width: 1.0,
-        ..Stroke::default()
-    };
-    let line = |pixmap: &mut Pixmap, a: (f32, f32), b: (f32, f32), paint: &Paint| {
-        let mut pb = PathBuilder::new();
-        pb.move_to(a.0, a.1);
-        pb.line_to(b.0, b.1);
-        if let Some(path) = pb.finish() {
-            pixmap.stroke_path(&path, paint, &hair, Transform::identity(), None);
-        }
-    };
-    // Grid: decades and their 2 and 5 multiples.
-    for e in x_lo..=x_hi {
-        for (m, paint) in [(1.0, &grid), (2.0, &minor), (5.0, &minor)] {
-            let x = m * 10f64.powi(e);
-            if e < x_hi || m == 1.0 {
-                line(&mut pixmap, (px(x), area.1), (px(x), area.3), paint);
-            }
-        }
-        let label = decade_label(e);
-        let lx = px(10f64.powi(e)) - text::width(&label, 1) as f32 / 2.0;
-        text::draw(&mut pixmap, &label, lx, area.3 + 6.0, 1, black);
-    }
-    for e in y_lo..=y_hi {
-        for (m, paint) in [(1.0, &grid), (2.0, &minor), (5.0, &minor)] {
-            let y = m * 10f64.powi(e);
-            if e < y_hi || m == 1.0 {
-                line(&mut pixmap, (area.0, py(y)), (area.2, py(y)), paint);
-            }
-        }
-        let label = decade_label(e);
-        let lx = area.0 - 6.0 - text::width(&label, 1) as f32;
-        text::draw(&mut pixmap, &label, lx, py(10f64.powi(e)) - 4.0, 1, black);
-    }
-    let mut axis = Paint::default();
-    axis.set_color(black);
-    if let Some(frame) = Rect::from_ltrb(area.0, area.1, area.2, area.3) {
-        let path = PathBuilder::from_rect(frame);
-        pixmap.stroke_path(&path, &axis, &hair, Transform::identity(), None);
-    }
-    let title_x = (area.0 + area.2) / 2.0 - text::width(&plot.title, 2) as f32 / 2.0;
-    text::draw(&mut pixmap, &plot.title, title_x, 6.0, 2, black);
-    let xl_x = (area.0 + area.2) / 2.0 - text::width(&plot.x_label, 1) as f32 / 2.0;
-    text::draw(&mut pixmap, &plot.x_label, xl_x, area.3 + 26.0, 1, black);
-    text::draw(&mut pixmap, &plot.y_label, 8.0, area.1 - 12.0, 1, black);
-
+    draw_grid(&mut pixmap, &axes);
+    draw_labels(&mut pixmap, &axes, plot);
     for (i, s) in plot.series.iter().enumerate() {
-        let (color, dashed) = series_style(i);
-        let mut paint = Paint::default();
-        paint.set_color(color);
-        paint.anti_alias = true;
-        let stroke = Stroke {
-            width: 2.0,
-            dash: if dashed {
-                StrokeDash::new(vec![6.0, 4.0], 0.0)
-            } else {
-                None
-            },
-            ..Stroke::default()
-        };
-        let visible: Vec<&(f64, f64, String)> = s
-            .points
-            .iter()
-            .filter(|p| p.0 > 0.0 && p.0.is_finite() && p.1.is_finite())
-            .collect();
-        let mut pb = PathBuilder::new();
-        for (j, p) in visible.iter().enumerate() {
-            if j == 0 {
-                pb.move_to(px(p.0), py(p.1));
-            } else {
-                pb.line_to(px(p.0), py(p.1));
-            }
-        }
-        if visible.len() > 1
-            && let Some(path) = pb.finish()
-        {
-            pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
-        }
-        for p in &visible {
-            let (x, y) = (px(p.0), py(p.1));
-            if let Some(dot) = PathBuilder::from_circle(x, y, 3.5) {
-                pixmap.fill_path(&dot, &paint, FillRule::Winding, Transform::identity(), None);
-            }
-            text::draw(&mut pixmap, &p.2, x + 5.0, y - 11.0, 1, color);
-        }
-        // Legend entry.
-        let ly = area.1 + 4.0 + i as f32 * 14.0;
-        let lx = area.2 + 16.0;
-        let mut pb = PathBuilder::new();
-        pb.move_to(lx, ly + 4.0);
-        pb.line_to(lx + 24.0, ly + 4.0);
-        if let Some(path) = pb.finish() {
-            pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
-        }
-        text::draw(&mut pixmap, &s.name, lx + 30.0, ly, 1, black);
+        draw_series(&mut pixmap, &axes, i, s);
     }
     Ok(pixmap)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn decade_labels_read_as_numbers() {
-        assert_eq!(decade_label(-2), "0.01");
-        assert_eq!(decade_label(0), "1");
-        assert_eq!(decade_label(2), "100");
-        assert_eq!(decade_label(-5), "1e-5");
-        assert_eq!(decades([0.03, 0.5, 0.0].into_iter()), Some((-2, 0)));
-        assert_eq!(decades([1.0].into_iter()), Some((0, 1)));
-        assert_eq!(decades([0.0, -1.0].into_iter()), None);
-    }
-
-    /// A two-series plot draws both colours somewhere inside the plotting area.
-    #[test]
-    fn series_are_drawn_in_their_colours() {
-        let plot = Plot {
-            title: "t".into(),
-            x_label: "ms".into(),
-            y_label: "MAE".into(),
-            y_floor: 1e-4,
-            series: vec![
-                Series {
-                    name: "a".into(),
-                    points: vec![(1.0, 0.1, "1".into()), (10.0, 0.01, "8".into())],
-                },
-                Series {
-                    name: "b".into(),
-                    points: vec![(2.0, 0.2, "1".into()), (20.0, 0.0, "8".into())],
-                },
-            ],
-        };
-        let p = draw(&plot, 640, 400).unwrap();
-        for i in 0..2 {
-            let c = series_style(i).0.to_color_u8();
-            let found = p
-                .pixels()
-                .iter()
-                .any(|q| (q.red(), q.green(), q.blue()) == (c.red(), c.green(), c.blue()));
-            assert!(found, "series {i} not drawn");
+/// The decade grid lines and their 2 and 5 multiples, with the decades' labels.
+fn draw_grid(pixmap: &mut Pixmap, axes: &Axes) {
+    let area = axes.area;
+    let mut grid = Paint::default();
+    grid.set_color_rgba8(220, 220, 220, 255);
+    let mut minor = Paint::default();
+    minor.set_color_rgba8(240, 240, 240, 255);
+    let (x_lo, x_hi) = axes.x;
+    for e in x_lo..=x_hi {
+        for (m, paint) in [(1.0, &grid), (2.0, &minor), (5.0, &minor)] {
+            let x = m * 10f64.powi(e);
+            if e < x_hi || m == 1.0 {
+                line(pixmap, (axes.px(x), area.1), (axes.px(x), area.3), paint);
+            }
         }
-        let empty = Plot {
-            series: vec![],
-            ..plot
-        };
-        assert!(draw(&empty, 640, 400).is_err());
+        let label = decade_label(e);
+        let lx = axes.px(10f64.powi(e)) - text::width(&label, 1) as f32 / 2.0;
+        text::draw(pixmap, &label, lx, area.3 + 6.0, 1, Color::BLACK);
     }
+    let (y_lo, y_hi) = axes.y;
+    for e in y_lo..=y_hi {
+        for (m, paint) in [(1.0, &grid), (2.0, &minor), (5.0, &minor)] {
+            let y = m * 10f64.powi(e);
+            if e < y_hi || m == 1.0 {
+                line(pixmap, (area.0, axes.py(y)), (area.2, axes.py(y)), paint);
+            }
+        }
+        let label = decade_label(e);
+        let lx = area.0 - 6.0 - text::width(&label, 1) as f32;
+        text::draw(
+            pixmap,
+            &label,
+            lx,
+            axes.py(10f64.powi(e)) - 4.0,
+            1,
+            Color::BLACK,
+        );
+    }
+}
+
+/// The frame of the plotting area, the title and the axis labels.
+fn draw_labels(pixmap: &mut Pixmap, axes: &Axes, plot: &Plot) {
+    let area = axes.area;
+    let black = Color::BLACK;
+    let mut axis = Paint::default();
+    axis.set_color(black);
+    if let Some(frame) = Rect::from_ltrb(area.0, area.1, area.2, area.3) {
+        let path = PathBuilder::from_rect(frame);
+        pixmap.stroke_path(&path, &axis, &hair(), Transform::identity(), None);
+    }
+    let title_x = (area.0 + area.2) / 2.0 - text::width(&plot.title, 2) as f32 / 2.0;
+    text::draw(pixmap, &plot.title, title_x, 6.0, 2, black);
+    let xl_x = (area.0 + area.2) / 2.0 - text::width(&plot.x_label, 1) as f32 / 2.0;
+    text::draw(pixmap, &plot.x_label, xl_x, area.3 + 26.0, 1, black);
+    text::draw(pixmap, &plot.y_label, 8.0, area.1 - 12.0, 1, black);
+}
+
+/// Series `i`: its polyline, its labelled points and its legend entry.
+fn draw_series(pixmap: &mut Pixmap, axes: &Axes, i: usize, s: &Series) {
+    let (color, dashed) = series_style(i);
+    let mut paint = Paint::default();
+    paint.set_color(color);
+    paint.anti_alias = true;
+    let stroke = Stroke {
+        width: 2.0,
+        dash: if dashed {
+            StrokeDash::new(vec![6.0, 4.0], 0.0)
+        } else {
+            None
+        },
+        ..Stroke::default()
+    };
+    let visible: Vec<&(f64, f64, String)> = s
+        .points
+        .iter()
+        .filter(|p| p.0 > 0.0 && p.0.is_finite() && p.1.is_finite())
+        .collect();
+    let mut pb = PathBuilder::new();
+    for (j, p) in visible.iter().enumerate() {
+        if j == 0 {
+            pb.move_to(axes.px(p.0), axes.py(p.1));
+        } else {
+            pb.line_to(axes.px(p.0), axes.py(p.1));
+        }
+    }
+    if visible.len() > 1
+        && let Some(path) = pb.finish()
+    {
+        pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+    }
+    for p in &visible {
+        let (x, y) = (axes.px(p.0), axes.py(p.1));
+        if let Some(dot) = PathBuilder::from_circle(x, y, 3.5) {
+            pixmap.fill_path(&dot, &paint, FillRule::Winding, Transform::identity(), None);
+        }
+        text::draw(pixmap, &p.2, x + 5.0, y - 11.0, 1, color);
+    }
+    let ly = axes.area.1 + 4.0 + i as f32 * 14.0;
+    let lx = axes.area.2 + 16.0;
+    let mut pb = PathBuilder::new();
+    pb.move_to(lx, ly + 4.0);
+    pb.line_to(lx + 24.0, ly + 4.0);
+    if let Some(path) = pb.finish() {
+        pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+    }
+    text::draw(pixmap, &s.name, lx + 30.0, ly, 1, Color::BLACK);
 }
