@@ -65,10 +65,10 @@ fn project_suite_passes_on_the_gpu() {
             "SDF_VAO_REQUIRE_GPU=1 but {} has no adapter: {why}",
             backend.name()
         );
-        let _ = writeln!(
-            std::io::stderr(),
-            "skipped the regression suite on {}: {why}",
-            backend.name()
+        common::skips::record(
+            &format!("needing a GPU on {}", backend.name()),
+            "project_suite_passes_on_the_gpu",
+            why,
         );
     }
     let _ = writeln!(std::io::stderr(), "{}", regress::table(&report));

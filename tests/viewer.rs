@@ -13,7 +13,7 @@ fn display_or_skip(what: &str) -> bool {
             std::env::var("SDF_VAO_REQUIRE_DISPLAY").as_deref() != Ok("1"),
             "SDF_VAO_REQUIRE_DISPLAY=1 but there is no display for {what}"
         );
-        eprintln!("skipped {what}: no DISPLAY (run under Xvfb)");
+        common::skips::record("needing a display", what, "no DISPLAY: run them under Xvfb");
     }
     has
 }

@@ -164,10 +164,9 @@ pub fn shipped(name: &str) -> Scene {
 }
 
 /// A renderer for each wgpu backend CI tests (Vulkan, GL) that has an adapter. With
-/// `SDF_VAO_REQUIRE_GPU=1` a missing adapter fails; otherwise the skip is printed straight to
-/// stderr, past the test harness's capture, so that a user sees it.
+/// `SDF_VAO_REQUIRE_GPU=1` a missing adapter fails; otherwise the skip is counted, and the
+/// binary says at exit how many tests it skipped ([`skips`]).
 pub fn gpu_renderers(what: &str) -> Vec<(&'static str, sdf_vao::gpu::GpuRenderer)> {
-    use std::io::Write as _;
     let require = std::env::var("SDF_VAO_REQUIRE_GPU").is_ok_and(|v| v == "1");
     let mut out = Vec::new();
     for (name, backends) in [
@@ -179,12 +178,72 @@ pub fn gpu_renderers(what: &str) -> Vec<(&'static str, sdf_vao::gpu::GpuRenderer
             Err(e) if require => {
                 panic!("SDF_VAO_REQUIRE_GPU=1 but the {name} backend has no adapter: {e}")
             }
-            Err(e) => {
-                let _ = writeln!(std::io::stderr(), "skipped {what} on {name}: {e}");
-            }
+            Err(e) => skips::record(&format!("needing a GPU on {name}"), what, &e.to_string()),
         }
     }
     out
+}
+
+/// The tests a binary skipped for want of a GPU adapter or a display. A run without them
+/// passes, so it says so loudly: one line on stderr when the test binary exits, with how many
+/// tests each missing thing left out and why.
+pub mod skips {
+    use std::collections::BTreeMap;
+    use std::sync::Mutex;
+
+    /// Per kind ("needing a GPU on gl"): the reason, and the tests skipped.
+    static SKIPPED: Mutex<BTreeMap<String, (String, Vec<String>)>> = Mutex::new(BTreeMap::new());
+
+    /// Counts test `what` as skipped for `kind`, because of `why`.
+    pub fn record(kind: &str, what: &str, why: &str) {
+        let mut skipped = SKIPPED.lock().unwrap_or_else(|e| e.into_inner());
+        if skipped.is_empty() {
+            // SAFETY: `libc::atexit` is the C library's, and has no Rust-safe wrapper; it is
+            // given an `extern "C"` function that takes nothing, returns nothing, does not
+            // unwind (it only formats and writes to stderr, ignoring errors) and reads only this
+            // module's static, which outlives the process's exit.
+            unsafe {
+                libc::atexit(report);
+            }
+        }
+        let entry = skipped
+            .entry(kind.to_string())
+            .or_insert_with(|| (why.to_string(), Vec::new()));
+        if !entry.1.iter().any(|w| w == what) {
+            entry.1.push(what.to_string());
+        }
+    }
+
+    /// The summary line, at exit.
+    extern "C" fn report() {
+        use std::io::Write as _;
+        let skipped = SKIPPED.lock().unwrap_or_else(|e| e.into_inner());
+        let parts: Vec<String> = skipped
+            .iter()
+            .map(|(kind, (why, tests))| {
+                let noun = if tests.len() == 1 { "test" } else { "tests" };
+                format!("{} {noun} {kind} ({why})", tests.len())
+            })
+            .collect();
+        let binary = std::env::args()
+            .next()
+            .and_then(|a| {
+                std::path::Path::new(&a)
+                    .file_name()
+                    .map(|f| f.to_string_lossy().into_owned())
+            })
+            // Cargo names a test binary `<target>-<hash>`.
+            .map(|f| {
+                f.rsplit_once('-')
+                    .map_or(f.clone(), |(name, _)| name.to_string())
+            })
+            .unwrap_or_default();
+        let _ = writeln!(
+            std::io::stderr(),
+            "SKIPPED in {binary}: {}. SDF_VAO_REQUIRE_GPU=1 and SDF_VAO_REQUIRE_DISPLAY=1 make a skip a failure.",
+            parts.join("; ")
+        );
+    }
 }
 
 /// Runs the `sdf-vao` binary in the crate's directory with `args` and extra environment.
