@@ -206,8 +206,39 @@ fn bad_suite_exits_with_2() {
         stderr.contains("sise") && !stderr.contains("panicked"),
         "{stderr}"
     );
+    // The unknown key is located as a scene file's errors are: line 4, column 1.
+    assert!(stderr.contains("regress.toml:4:1: "), "{stderr}");
     let o = sdf_vao(&["regress", "no/such/suite"]);
     assert_eq!(o.status.code(), Some(2));
+    std::fs::remove_dir_all(dir).ok();
+}
+
+/// A tolerance that is negative, NaN or a fraction over 1 is a bad suite (exit 2), located at
+/// its table, and `--bless` writes no golden for it.
+#[test]
+fn bad_tolerances_exit_with_2_before_blessing() {
+    let dir = tiny_suite("tolerance");
+    let text = std::fs::read_to_string(dir.join("regress.toml")).unwrap();
+    for (limit, shown) in [
+        ("max_abs = -1.0", "max_abs = -1"),
+        ("rmse = nan", "rmse = NaN"),
+        ("max_fraction = 2.0", "max_fraction = 2 is over 1"),
+    ] {
+        let suite = format!("{text}tolerance = {{ cpu = {{ {limit} }} }}\n");
+        std::fs::write(dir.join("regress.toml"), suite).unwrap();
+        let o = sdf_vao(&["regress", s(&dir), "--backend", "cpu", "--bless"]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{limit}: {stderr}");
+        // The tolerance is the case's sixth line, its table from column 13.
+        assert!(
+            stderr.contains("regress.toml:6:13: case `ball`: tolerance ") && stderr.contains(shown),
+            "{limit}: {stderr}"
+        );
+        assert!(
+            !dir.join("ball.png").exists(),
+            "{limit}: no golden is blessed"
+        );
+    }
     std::fs::remove_dir_all(dir).ok();
 }
 

@@ -89,7 +89,40 @@ struct PartialTolerance {
     flip_mean: Option<f64>,
 }
 
+impl Tolerances {
+    fn check(&self) -> Result<(), String> {
+        [self.cpu, self.gpu]
+            .iter()
+            .flatten()
+            .try_for_each(PartialTolerance::check)
+    }
+}
+
 impl PartialTolerance {
+    /// Each limit given is a finite number ≥ 0 (a fraction at most 1).
+    fn check(&self) -> Result<(), String> {
+        let limits = [
+            ("max_abs", self.max_abs),
+            ("rmse", self.rmse),
+            ("pixel_threshold", self.pixel_threshold),
+            ("max_fraction", self.max_fraction),
+            ("flip_mean", self.flip_mean),
+        ];
+        for (name, value) in limits {
+            if let Some(v) = value
+                && !(v.is_finite() && v >= 0.0)
+            {
+                return Err(format!(
+                    "tolerance {name} = {v} must be a finite number ≥ 0"
+                ));
+            }
+        }
+        match self.max_fraction {
+            Some(f) if f > 1.0 => Err(format!("tolerance max_fraction = {f} is over 1")),
+            _ => Ok(()),
+        }
+    }
+
     fn over(self, base: Tolerance) -> Tolerance {
         Tolerance {
             max_abs: self.max_abs.unwrap_or(base.max_abs),
@@ -111,14 +144,15 @@ struct Tolerances {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Manifest {
-    tolerance: Option<Tolerances>,
+    tolerance: Option<toml::Spanned<Tolerances>>,
     case: Vec<CaseToml>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CaseToml {
-    name: String,
+    /// Spanned: a case's errors point at its name.
+    name: toml::Spanned<String>,
     scene: String,
     method: Option<String>,
     samples: Option<u32>,
@@ -131,7 +165,7 @@ struct CaseToml {
     pipe_steps: Option<u32>,
     ao_only: Option<bool>,
     backends: Option<Vec<String>>,
-    tolerance: Option<Tolerances>,
+    tolerance: Option<toml::Spanned<Tolerances>>,
 }
 
 impl CaseToml {
@@ -233,29 +267,38 @@ impl Suite {
     /// Reads `dir/regress.toml` and every scene it names.
     pub fn load(dir: &Path) -> Result<Suite, SuiteError> {
         let manifest_path = dir.join("regress.toml");
-        let text = std::fs::read_to_string(&manifest_path)
-            .map_err(|e| SuiteError(format!("cannot read {}: {e}", manifest_path.display())))?;
-        let manifest: Manifest = toml::from_str(&text)
-            .map_err(|e| SuiteError(format!("{}: {e}", manifest_path.display())))?;
-        let base = manifest.tolerance.unwrap_or_default();
+        let file = manifest_path.display().to_string();
+        let bytes = crate::files::read_regular(&manifest_path)
+            .map_err(|e| SuiteError(format!("cannot read {file}: {e}")))?;
+        let text = crate::files::utf8(&file, bytes).map_err(|e| SuiteError(e.to_string()))?;
+        let located = |span: std::ops::Range<usize>, m: String| {
+            SuiteError(crate::scene::SceneError::at(&file, &text, span, m).to_string())
+        };
+        let manifest: Manifest = toml::from_str(&text).map_err(|e| {
+            let message = e.message().trim().replace('\n', "; ");
+            located(e.span().unwrap_or(0..0), message)
+        })?;
+        let base = match &manifest.tolerance {
+            Some(t) => {
+                t.get_ref().check().map_err(|m| located(t.span(), m))?;
+                *t.get_ref()
+            }
+            None => Tolerances::default(),
+        };
         let mut cases = Vec::new();
         for c in manifest.case {
-            let bad = |m: String| {
-                SuiteError(format!(
-                    "{}: case `{}`: {m}",
-                    manifest_path.display(),
-                    c.name
-                ))
-            };
-            if c.name.is_empty()
-                || !c
-                    .name
+            let span = c.name.span();
+            let bad =
+                |m: String| located(span.clone(), format!("case `{}`: {m}", c.name.get_ref()));
+            let name = c.name.get_ref();
+            if name.is_empty()
+                || !name
                     .chars()
                     .all(|ch| ch.is_ascii_alphanumeric() || ch == '-' || ch == '_')
             {
                 return Err(bad("a name is letters, digits, '-' and '_' only".into()));
             }
-            if cases.iter().any(|k: &Case| k.name == c.name) {
+            if cases.iter().any(|k: &Case| &k.name == name) {
                 return Err(bad("the name is used twice".into()));
             }
             let scene_path = dir.join(&c.scene);
@@ -285,14 +328,22 @@ impl Suite {
                     scene.ao.method.name()
                 )));
             }
-            let own = c.tolerance.unwrap_or_default();
+            let own = match &c.tolerance {
+                Some(t) => {
+                    t.get_ref()
+                        .check()
+                        .map_err(|m| located(t.span(), format!("case `{name}`: {m}")))?;
+                    *t.get_ref()
+                }
+                None => Tolerances::default(),
+            };
             let tolerance =
                 |case: Option<PartialTolerance>, suite: Option<PartialTolerance>, default| {
                     case.unwrap_or_default()
                         .over(suite.unwrap_or_default().over(default))
                 };
             cases.push(Case {
-                name: c.name.clone(),
+                name: name.clone(),
                 scene_path,
                 gpu: backends.iter().any(|b| b == "gpu")
                     && crate::codegen::gpu_supports(scene.ao.method),
