@@ -4,7 +4,7 @@
 //! unit vectors, counts are within their limits. Code downstream (the CPU evaluator, codegen)
 //! can rely on that and never re-validates.
 
-mod error;
+pub mod error;
 pub mod options;
 mod parse;
 mod values;

@@ -18,10 +18,14 @@ impl Length {
 
     pub fn new(x: f64) -> Result<Self, String> {
         if !(x.is_finite() && x > 0.0) {
-            Err(format!("must be finite and greater than 0, found {x}"))
+            Err(format!(
+                "must be finite and greater than 0, found {}",
+                super::error::number(x)
+            ))
         } else if !(MIN_LENGTH..=MAX_MAGNITUDE).contains(&x) {
             Err(format!(
-                "must be between {MIN_LENGTH:e} and {MAX_MAGNITUDE:e} to fit the renderer's f32, found {x}"
+                "must be between {MIN_LENGTH:e} and {MAX_MAGNITUDE:e} to fit the renderer's f32, found {}",
+                super::error::number(x)
             ))
         } else {
             Ok(Self(x))
@@ -64,7 +68,8 @@ impl Extent3 {
             Ok(Self(v))
         } else {
             Err(format!(
-                "every component must be finite and greater than 0, found {v}"
+                "every component must be finite and greater than 0, found {}",
+                super::error::vector(v)
             ))
         }
     }

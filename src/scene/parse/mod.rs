@@ -17,6 +17,7 @@ use super::{
     AoSettings, Camera, CsgOp, Direction, Extent3, ImageSize, Length, Lighting, Object, Repeat,
     SampleCount, Scene, SceneError, Shape, Sun, Transform,
 };
+use crate::scene::error::{number, shown, vector};
 use crate::scene::options::{AoMethod, Axis, Membership, Normalization};
 
 /// Largest accepted image side, in pixels.
@@ -287,9 +288,9 @@ fn lighting(t: &Table) -> Result<Lighting> {
         }
         Some((path, span)) => {
             let bytes = (t.ctx.assets)(path)
-                .map_err(|e| t.err(span.clone(), format!("cannot read `{path}`: {e}")))?;
+                .map_err(|e| t.err(span.clone(), format!("cannot read `{}`: {e}", shown(path))))?;
             let env = crate::environment::Environment::decode(&bytes)
-                .map_err(|e| t.err(span, format!("`{path}`: {e}")))?;
+                .map_err(|e| t.err(span, format!("`{}`: {e}", shown(path))))?;
             Some(match intensity {
                 Some(k) => env.scaled(k),
                 None => env,

@@ -180,9 +180,10 @@ fn shape(t: &Table, kind: &str, depth: usize) -> Result<Shape> {
             let height = t.req("height", t.positive("height")?)?;
             let radius = |key: &str| -> Result<f64> {
                 match t.number(key)? {
-                    Some((r, span)) if r < 0.0 => {
-                        Err(t.err(span, format!("`{key}` must not be negative, found {r}")))
-                    }
+                    Some((r, span)) if r < 0.0 => Err(t.err(
+                        span,
+                        format!("`{key}` must not be negative, found {}", number(r)),
+                    )),
                     Some((r, _)) => Ok(r),
                     None => Ok(0.0),
                 }
@@ -292,8 +293,8 @@ pub(super) fn height_map(t: &Table) -> Result<crate::heightmap::HeightMap> {
     match (t.string("image")?, t.table("noise")?) {
         (Some((path, span)), None) => {
             let bytes = (t.ctx.assets)(path)
-                .map_err(|e| t.err(span.clone(), format!("cannot read `{path}`: {e}")))?;
-            HeightMap::from_png(&bytes).map_err(|e| t.err(span, format!("`{path}`: {e}")))
+                .map_err(|e| t.err(span.clone(), format!("cannot read `{}`: {e}", shown(path))))?;
+            HeightMap::from_png(&bytes).map_err(|e| t.err(span, format!("`{}`: {e}", shown(path))))
         }
         (None, Some(n)) => {
             n.check_keys(&[

@@ -22,7 +22,7 @@ impl<'a, 'i> Table<'a, 'i> {
         for (key, _) in self.map.iter() {
             let name: &str = key.get_ref();
             if !allowed.contains(&name) {
-                let mut msg = format!("unknown key `{name}` in {}", self.what);
+                let mut msg = format!("unknown key `{}` in {}", shown(name), self.what);
                 if let Some(best) = did_you_mean(name, allowed) {
                     msg.push_str(&format!("; did you mean `{best}`?"));
                 } else {
@@ -66,7 +66,10 @@ impl<'a, 'i> Table<'a, 'i> {
         };
         let x = number_of(v.get_ref()).ok_or_else(|| self.wrong_type(key, v, "a number"))?;
         if !x.is_finite() {
-            return Err(self.err(v.span(), format!("`{key}` must be finite, found {x}")));
+            return Err(self.err(
+                v.span(),
+                format!("`{key}` must be finite, found {}", number(x)),
+            ));
         }
         if x.abs() > crate::scene::MAX_MAGNITUDE {
             return Err(self.err(v.span(), too_large(key, x)));
@@ -81,9 +84,10 @@ impl<'a, 'i> Table<'a, 'i> {
     pub(super) fn positive(&self, key: &str) -> Result<Option<Length>> {
         match self.number(key)? {
             None => Ok(None),
-            Some((x, span)) if x <= 0.0 => {
-                Err(self.err(span, format!("`{key}` must be greater than 0, found {x}")))
-            }
+            Some((x, span)) if x <= 0.0 => Err(self.err(
+                span,
+                format!("`{key}` must be greater than 0, found {}", number(x)),
+            )),
             Some((x, span)) => Length::new(x)
                 .map(Some)
                 .map_err(|m| self.err(span, format!("`{key}` {m}"))),
@@ -157,7 +161,10 @@ impl<'a, 'i> Table<'a, 'i> {
                 )
             })?;
             if !x.is_finite() {
-                return Err(self.err(item.span(), format!("`{key}` must be finite, found {x}")));
+                return Err(self.err(
+                    item.span(),
+                    format!("`{key}` must be finite, found {}", number(x)),
+                ));
             }
             if x.abs() > crate::scene::MAX_MAGNITUDE {
                 return Err(self.err(item.span(), too_large(key, x)));
@@ -193,7 +200,10 @@ impl<'a, 'i> Table<'a, 'i> {
             Some((v, span)) => Extent3::new(v).map(Some).map_err(|_| {
                 self.err(
                     span,
-                    format!("every component of `{key}` must be greater than 0, found {v}"),
+                    format!(
+                        "every component of `{key}` must be greater than 0, found {}",
+                        vector(v)
+                    ),
                 )
             }),
         }
@@ -207,7 +217,10 @@ impl<'a, 'i> Table<'a, 'i> {
                 if v.min_element() < 0.0 || v.max_element() > max {
                     return Err(self.err(
                         span,
-                        format!("every component of `{key}` must be in [0, {max}], found {v}"),
+                        format!(
+                            "every component of `{key}` must be in [0, {max}], found {}",
+                            vector(v)
+                        ),
                     ));
                 }
                 Ok(Some([v.x as f32, v.y as f32, v.z as f32]))
@@ -233,7 +246,7 @@ impl<'a, 'i> Table<'a, 'i> {
         if let Some(i) = names.iter().position(|n| *n == s) {
             return Ok(Some(i));
         }
-        let mut msg = format!("unknown {key} \"{s}\"");
+        let mut msg = format!("unknown {key} \"{}\"", shown(s));
         match did_you_mean(s, names) {
             Some(best) => msg.push_str(&format!("; did you mean \"{best}\"?")),
             None => msg.push_str(&format!("; expected one of: {}", names.join(", "))),
