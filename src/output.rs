@@ -137,24 +137,75 @@ fn quantize16(v: f32) -> u16 {
     (v * 65535.0 + 0.5) as u16
 }
 
-/// Writes `bytes` to `path` atomically: into a temporary file beside it, then renamed over it,
-/// so a reader never sees a partial file and a failure leaves no file behind.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
+/// The folder a file at `path` is written in.
+fn folder(path: &Path) -> &Path {
+    match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
-    };
+    }
+}
+
+/// The temporary of a write to `path` by process `pid`: `.NAME.PID-N.tmp` beside it.
+fn temporary(path: &Path, pid: u32, n: u64) -> std::io::Result<std::path::PathBuf> {
     let name = path
         .file_name()
         .ok_or_else(|| std::io::Error::other("the output path names no file"))?;
+    Ok(folder(path).join(format!(".{}.{pid}-{n}.tmp", name.to_string_lossy())))
+}
+
+/// Whether `path` can be written, found before the work that makes its bytes: its folder
+/// exists and takes a file (a temporary is created there and removed), and it is not a folder.
+pub fn check_writable(path: &Path) -> std::io::Result<()> {
+    if path.is_dir() {
+        return Err(std::io::Error::other("it is a directory"));
+    }
+    let dir = folder(path);
+    if !dir.is_dir() {
+        return Err(std::io::Error::other(format!(
+            "the folder `{}` does not exist",
+            dir.display()
+        )));
+    }
+    let probe = temporary(path, std::process::id(), u64::MAX)?;
+    std::fs::File::create(&probe)?;
+    std::fs::remove_file(&probe)
+}
+
+/// Removes the temporaries that earlier writes to `path` left when they were killed: those of
+/// processes no longer running. Only Linux says which are (`/proc`); elsewhere none is touched.
+fn sweep_stale_temporaries(path: &Path) {
+    let (Some(name), Ok(entries)) = (path.file_name(), std::fs::read_dir(folder(path))) else {
+        return;
+    };
+    let prefix = format!(".{}.", name.to_string_lossy());
+    for entry in entries.flatten() {
+        let file = entry.file_name().to_string_lossy().into_owned();
+        let Some(pid) = file
+            .strip_prefix(&prefix)
+            .and_then(|rest| rest.strip_suffix(".tmp"))
+            .and_then(|rest| rest.split_once('-'))
+            .and_then(|(pid, n)| n.parse::<u64>().ok().and(pid.parse::<u32>().ok()))
+        else {
+            continue;
+        };
+        let running = pid == std::process::id()
+            || !cfg!(target_os = "linux")
+            || Path::new("/proc").join(pid.to_string()).exists();
+        if !running {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// Writes `bytes` to `path` atomically: into a temporary file beside it, then renamed over it,
+/// so a reader never sees a partial file and a failure leaves no file behind. Temporaries that
+/// killed writers left at the same path are removed first.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    sweep_stale_temporaries(path);
     // The process id and a counter: two writers of one path never share a temporary file.
     static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = dir.join(format!(
-        ".{}.{}-{n}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
+    let tmp = temporary(path, std::process::id(), n)?;
     let result = (|| {
         let mut file = std::fs::File::create(&tmp)?;
         file.write_all(bytes)?;
@@ -194,6 +245,42 @@ mod tests {
             .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
             .collect();
         assert!(leftovers.is_empty());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A killed writer's temporary (of a process id that runs nothing) goes with the next write
+    /// to the same path; a running writer's, and another file's, stay.
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn the_next_write_sweeps_up_a_killed_writers_temporary() {
+        let dir = std::env::temp_dir().join(format!("sdf-vao-stale-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("x.png");
+        // Above the kernel's largest pid (2^22), so no process has it.
+        let dead = temporary(&target, 4_194_305, 0).unwrap();
+        let alive = temporary(&target, 1, 0).unwrap();
+        let other = temporary(&dir.join("y.png"), 4_194_305, 0).unwrap();
+        for f in [&dead, &alive, &other] {
+            std::fs::write(f, b"partial").unwrap();
+        }
+        write_atomic(&target, b"abc").unwrap();
+        assert!(!dead.exists(), "the killed writer's temporary is swept up");
+        assert!(alive.exists() && other.exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_bad_output_path_is_found_before_the_work() {
+        let dir = std::env::temp_dir().join(format!("sdf-vao-writable-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        assert!(check_writable(&dir.join("x.png")).is_ok());
+        assert!(check_writable(&dir.join("missing/x.png")).is_err());
+        assert!(check_writable(&dir).is_err(), "a folder is not a file");
+        assert_eq!(
+            std::fs::read_dir(&dir).unwrap().count(),
+            0,
+            "the probe is removed"
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

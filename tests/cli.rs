@@ -133,7 +133,9 @@ fn bad_input_is_reported() {
         );
     }
     assert!(!out.exists());
-    // An unwritable output is a runtime failure (1), and no partial file appears.
+    // An output folder that does not exist is bad input (2), found before the render by
+    // `output::check_writable`, whose message names the folder (a failed write after the
+    // render would say only "No such file or directory").
     let o = sdf_vao(&[
         "render",
         "scenes/plane.toml",
@@ -142,7 +144,9 @@ fn bad_input_is_reported() {
         "-o",
         path(&dir.join("missing/x.png")),
     ]);
-    assert_eq!(o.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("missing` does not exist"), "{stderr}");
     std::fs::remove_dir_all(dir).ok();
 }
 
@@ -281,4 +285,144 @@ fn volumetric_knob_flags() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--interleave"));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Inputs that are not regular UTF-8 files: a byte that is not UTF-8 is located at its line
+/// and column; a FIFO (as the scene or as a height map it names) is refused before it is
+/// opened, where reading it would block for ever.
+#[test]
+fn files_that_are_not_utf8_text_or_not_regular_are_refused() {
+    let dir = temp_dir("files");
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, b"[camera]\nposition = [0.0, 1.0, \xff4.0]\n").unwrap();
+    let o = sdf_vao(&["check", path(&bad)]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    // Line 2, column 23: the 0xFF after the 22 characters of "position = [0.0, 1.0, ".
+    assert!(
+        stderr.contains("bad.toml:2:23: the file is not UTF-8 text: byte 0xFF"),
+        "{stderr}"
+    );
+
+    let fifo = dir.join("fifo.toml");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        eprintln!("skipped the FIFO cases: no mkfifo");
+        return;
+    }
+    let o = sdf_vao(&["check", path(&fifo)]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("not a regular file"), "{stderr}");
+
+    let scene = dir.join("terrain.toml");
+    std::fs::write(
+        &scene,
+        "[camera]\nposition = [0.0, 3.0, 6.0]\nlook_at = [0.0, 0.0, 0.0]\n\n[[object]]\ntype = \"heightfield\"\nsize = [4.0, 4.0]\nheight = 1.0\nimage = \"fifo.toml\"\n",
+    )
+    .unwrap();
+    let o = sdf_vao(&["check", path(&scene)]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("terrain.toml:9:") && stderr.contains("not a regular file"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
+
+/// `probe` holds its vectors to the scene file's limit on magnitudes (1e30), names a zero
+/// normal as such, and reads a negative radius as a bad radius, not as an unknown flag.
+#[test]
+fn probe_inputs_are_held_to_the_scene_files_limits() {
+    let probe = |point: &str, normal: &str, more: &[&str]| {
+        let mut args = vec!["probe", "scenes/plane.toml", "--point", point];
+        args.extend(["--normal", normal]);
+        args.extend(more);
+        let o = sdf_vao(&args);
+        let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        stderr
+    };
+    for point in ["1e308,0,0", "3e38,0,0", "0,-1e31,0"] {
+        let e = probe(point, "0,1,0", &[]);
+        assert!(e.contains("magnitudes above 1e30"), "{point}: {e}");
+    }
+    let e = probe("0,0,0", "1e308,1e308,0", &[]);
+    assert!(e.contains("magnitudes above 1e30"), "{e}");
+    let e = probe("0,0,0", "0,0,0", &[]);
+    assert!(e.contains("non-zero vector, found [0, 0, 0]"), "{e}");
+    let e = probe("0,0,0", "0,1,0", &["--radius", "-1"]);
+    assert!(
+        e.contains("the radius must be finite and greater than 0, found -1"),
+        "{e}"
+    );
+    // The limit itself is a position the renderer takes.
+    let o = sdf_vao(&[
+        "probe",
+        "scenes/plane.toml",
+        "--point",
+        "1e30,0,0",
+        "--normal",
+        "0,1,0",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// A scene's error quotes at most 40 characters of a value and 160 of its line, keeps to one
+/// line when the value has newlines, and prints numbers in their shortest round-trip form.
+#[test]
+fn messages_cut_long_values_and_print_short_numbers() {
+    let dir = temp_dir("messages");
+    let check = |name: &str, body: String| {
+        let file = dir.join(name);
+        let camera = "[camera]\nposition = [0.0, 1.0, 4.0]\nlook_at = [0.0, 0.0, 0.0]\n";
+        std::fs::write(&file, format!("{camera}{body}")).unwrap();
+        let o = sdf_vao(&["check", path(&file)]);
+        assert_eq!(o.status.code(), Some(2));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let long = "m".repeat(1_000_000);
+    let e = check("long.toml", format!("[ao]\nmethod = \"{long}\"\n"));
+    assert!(e.len() < 2_000, "{} bytes of stderr", e.len());
+    assert!(
+        e.contains("(1000000 characters)"),
+        "{}",
+        &e[..e.len().min(400)]
+    );
+    let e = check("lines.toml", "[ao]\nmethod = \"\"\"a\nb\"\"\"\n".into());
+    assert!(e.contains("unknown method \"a\\nb\""), "{e}");
+    let e = check("tiny.toml", "[ao]\nradius = 1.2e-38\n".into());
+    assert!(e.contains("found 1.2e-38"), "{e}");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+/// Without `XDG_RUNTIME_DIR`, a GPU render prints nothing about it (the Vulkan driver's Wayland
+/// probe would print "XDG_RUNTIME_DIR is invalid or not set" twice), and leaves no folder.
+#[test]
+fn a_missing_runtime_dir_is_not_reported_as_an_error() {
+    let dir = temp_dir("xdg");
+    let out = dir.join("x.png");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_sdf-vao"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "render",
+            "scenes/plane.toml",
+            "--size",
+            "8x8",
+            "-o",
+            path(&out),
+        ])
+        .env_remove("XDG_RUNTIME_DIR")
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pid = o.id();
+    let o = o.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(!stderr.contains("XDG_RUNTIME_DIR"), "{stderr}");
+    let runtime = std::env::temp_dir().join(format!("sdf-vao-runtime-{pid}"));
+    assert!(!runtime.exists(), "{} is left behind", runtime.display());
+    std::fs::remove_dir_all(dir).ok();
 }

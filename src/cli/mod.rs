@@ -6,6 +6,7 @@ pub mod info;
 pub mod probe;
 pub mod regress;
 pub mod render;
+pub mod runtime_dir;
 pub mod sweep;
 pub mod view;
 
@@ -183,6 +184,14 @@ pub(crate) fn parse_vec3(s: &str) -> Result<DVec3, String> {
             .map_err(|_| format!("`{p}` is not a number"))?;
         if !x.is_finite() {
             return Err(format!("`{p}` is not finite"));
+        }
+        // The scene file's own limit: beyond it f32 positions lose every digit.
+        if x.abs() > sdf_vao::scene::MAX_MAGNITUDE {
+            return Err(format!(
+                "`{}` is out of range: magnitudes above {:e} do not fit the renderer's f32",
+                p.trim(),
+                sdf_vao::scene::MAX_MAGNITUDE
+            ));
         }
         *slot = x;
     }

@@ -16,9 +16,9 @@ pub(crate) struct ProbeArgs {
     /// The outward normal there, NX,NY,NZ (normalised here).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     normal: DVec3,
-    #[arg(long, value_parser = parse_radius)]
+    #[arg(long, value_parser = parse_radius, allow_negative_numbers = true)]
     radius: Option<Length>,
-    #[arg(long, value_parser = parse_samples)]
+    #[arg(long, value_parser = parse_samples, allow_negative_numbers = true)]
     samples: Option<SampleCount>,
     /// One JSON object instead of text.
     #[arg(long)]
@@ -36,10 +36,12 @@ pub(crate) fn probe(args: ProbeArgs) -> Result<(), Failure> {
         scene.ao.samples = n;
     }
     args.pipes.apply(&mut scene.ao)?;
-    let normal = args
-        .normal
-        .try_normalize()
-        .ok_or_else(|| Failure::input("--normal must be a non-zero vector"))?;
+    let normal = args.normal.try_normalize().ok_or_else(|| {
+        Failure::input(format!(
+            "--normal must be a non-zero vector, found {}",
+            sdf_vao::scene::error::vector(args.normal)
+        ))
+    })?;
     let report = sdf_vao::probe::probe(&scene, args.point, normal);
     if args.json {
         println!("{}", report.to_json());

@@ -28,10 +28,10 @@ pub(crate) struct RenderArgs {
     #[arg(long, value_parser = option::<AoMethod>(&AoMethod::NAMES))]
     method: Option<AoMethod>,
     /// Sample count n, overriding the scene.
-    #[arg(long, value_parser = parse_samples)]
+    #[arg(long, value_parser = parse_samples, allow_negative_numbers = true)]
     samples: Option<SampleCount>,
     /// AO radius R in scene units, overriding the scene.
-    #[arg(long, value_parser = parse_radius)]
+    #[arg(long, value_parser = parse_radius, allow_negative_numbers = true)]
     radius: Option<Length>,
     /// Image size WxH, overriding the scene, e.g. 800x600.
     #[arg(long, value_parser = parse_size)]
@@ -150,6 +150,8 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
         )),
     };
     let format = FileFormat::from_path(&out).map_err(Failure::input)?;
+    output::check_writable(&out)
+        .map_err(|e| Failure::input(format!("cannot write `{}`: {e}", out.display())))?;
     let scene_name = args.scene.display().to_string();
     let mut gpu = choose_backend(&args, &scene)?;
     let start = Instant::now();

@@ -18,7 +18,7 @@ pub(crate) struct SweepArgs {
     #[arg(long, value_delimiter = ',', value_parser = parse_samples, default_value = "1,2,4,8,16,32")]
     samples: Vec<SampleCount>,
     /// AO radii R (default: the scene's).
-    #[arg(long, value_delimiter = ',', value_parser = parse_radius)]
+    #[arg(long, value_delimiter = ',', value_parser = parse_radius, allow_negative_numbers = true)]
     radius: Vec<Length>,
     /// Image size WxH.
     #[arg(long, value_parser = parse_size, default_value = "160x120")]

@@ -32,6 +32,8 @@ pub(crate) fn view(args: ViewArgs) -> Result<(), Failure> {
     load(&args.scene)?;
     if let Some(p) = &args.screenshot {
         FileFormat::from_path(p).map_err(Failure::input)?;
+        sdf_vao::output::check_writable(p)
+            .map_err(|e| Failure::input(format!("cannot write `{}`: {e}", p.display())))?;
     }
     let script = match &args.script {
         None => Vec::new(),
