@@ -426,3 +426,40 @@ fn a_missing_runtime_dir_is_not_reported_as_an_error() {
     assert!(!runtime.exists(), "{} is left behind", runtime.display());
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// A render that needs more memory than there is is refused before it starts (exit 2), naming
+/// the estimate and the limit; `--force` renders it. The limit is set by SDF_VAO_MEMORY_LIMIT:
+/// 640×480 needs 38.4 MB at the CPU's 125 bytes a pixel, over the 10 MB allowed.
+#[test]
+fn a_render_that_does_not_fit_is_refused_up_front() {
+    let dir = temp_dir("memory");
+    let out = dir.join("x.png");
+    let args = [
+        "render",
+        "scenes/plane.toml",
+        "--backend",
+        "cpu",
+        "--size",
+        "640x480",
+        "--method",
+        "none",
+        "-o",
+        path(&out),
+    ];
+    let limit = [("SDF_VAO_MEMORY_LIMIT", "10000000")];
+    let o = common::run_cli(&args, &limit);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("needs about 38.4 MB")
+            && stderr.contains("10.0 MB of SDF_VAO_MEMORY_LIMIT"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    let mut forced = args.to_vec();
+    forced.push("--force");
+    let o = common::run_cli(&forced, &limit);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.exists());
+    std::fs::remove_dir_all(dir).ok();
+}

@@ -72,6 +72,9 @@ pub(crate) struct RenderArgs {
     /// No progress bar or notices.
     #[arg(short, long)]
     quiet: bool,
+    /// Render even where the memory estimate is over what the machine has free.
+    #[arg(long)]
+    force: bool,
     /// Print milliseconds per pass, the median of --frames frames.
     #[arg(long)]
     timings: bool,
@@ -154,6 +157,12 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
         .map_err(|e| Failure::input(format!("cannot write `{}`: {e}", out.display())))?;
     let scene_name = args.scene.display().to_string();
     let mut gpu = choose_backend(&args, &scene)?;
+    let per_pixel = match gpu {
+        Some(_) => super::budget::GPU_BYTES_PER_PIXEL,
+        None => super::budget::CPU_BYTES_PER_PIXEL,
+    };
+    let pixels = scene.image.width() as u64 * scene.image.height() as u64;
+    super::budget::check_memory(pixels, per_pixel, args.force)?;
     let start = Instant::now();
     let frame = match gpu.as_mut() {
         Some(r) => pollster::block_on(r.render(&scene_name, &scene))
