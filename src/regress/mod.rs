@@ -359,10 +359,7 @@ impl Suite {
             });
         }
         if cases.is_empty() {
-            return Err(SuiteError(format!(
-                "{}: the suite has no [[case]]",
-                manifest_path.display()
-            )));
+            return Err(located(0..0, "the suite has no [[case]]".into()));
         }
         Ok(Suite {
             dir: dir.to_path_buf(),
