@@ -27,7 +27,7 @@
 //!    the wgpu renderer). Beside them: [`frame`], [`output`], [`files`], [`present`] (the
 //!    viewer's composite).
 //! 7. Behind cargo features, on by default: `tools` ([`probe`], [`sweep`], [`regress`],
-//!    [`report`]) and `viewer` ([`viewer`]). Without them the library builds for
+//!    [`report`], [`shard`]) and `viewer` ([`viewer`]). Without them the library builds for
 //!    `wasm32-unknown-unknown`.
 //! 8. The command line, `src/main.rs`.
 
@@ -59,6 +59,8 @@ pub mod probe;
 pub mod regress;
 #[cfg(feature = "tools")]
 pub mod report;
+#[cfg(feature = "tools")]
+pub mod shard;
 #[cfg(feature = "tools")]
 pub mod sweep;
 #[cfg(feature = "viewer")]

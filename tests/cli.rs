@@ -463,3 +463,69 @@ fn a_render_that_does_not_fit_is_refused_up_front() {
     assert!(out.exists());
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// `render --time-range` writes one file per frame; three shards, run as separate processes,
+/// write together the same files as one unsharded run, byte for byte (CPU renders are
+/// deterministic), each frame once.
+#[test]
+fn frame_shards_together_render_the_sequence() {
+    let dir = temp_dir("frames");
+    let render = |out: &Path, shard: Option<usize>| {
+        let pattern = out.join("f-%03d.png");
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_sdf-vao"));
+        c.current_dir(env!("CARGO_MANIFEST_DIR")).args([
+            "render",
+            "scenes/showcase.toml",
+            "--backend",
+            "cpu",
+            "--size",
+            "16x12",
+            "--method",
+            "none",
+            "--time-range",
+            "0:1",
+            "--fps",
+            "7",
+            "-o",
+            path(&pattern),
+        ]);
+        if let Some(i) = shard {
+            c.args(["--shard", &format!("{i}/3")]);
+        }
+        c.stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("runs")
+    };
+    let files = |d: &Path| -> Vec<(String, Vec<u8>)> {
+        let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(d)
+            .unwrap()
+            .flatten()
+            .map(|e| {
+                (
+                    e.file_name().to_string_lossy().into_owned(),
+                    std::fs::read(e.path()).unwrap(),
+                )
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let whole = dir.join("whole");
+    let shards = dir.join("shards");
+    std::fs::create_dir_all(&whole).unwrap();
+    std::fs::create_dir_all(&shards).unwrap();
+    assert!(render(&whole, None).wait().unwrap().success());
+    let children: Vec<_> = (0..3).map(|i| render(&shards, Some(i))).collect();
+    for mut c in children {
+        assert!(c.wait().unwrap().success());
+    }
+    let names: Vec<String> = files(&whole).into_iter().map(|(n, _)| n).collect();
+    let want: Vec<String> = (0..7).map(|k| format!("f-{k:03}.png")).collect();
+    assert_eq!(names, want, "7 frames of 0:1 s at 7 fps");
+    assert_eq!(files(&shards), files(&whole));
+    // The animation moves: not every frame is the same picture.
+    let all = files(&whole);
+    assert!(all.iter().any(|(_, b)| *b != all[0].1));
+    std::fs::remove_dir_all(dir).ok();
+}

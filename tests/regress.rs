@@ -275,3 +275,131 @@ fn backend_sets_are_checked_and_gpu_only_cases_bless() {
     assert!(dir.join("ball.png").exists());
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// Three shards of a suite, run as separate processes, merge into the report of the unsharded
+/// run: the same rows (but their times) in the same order, the same exit code, and the same
+/// failure pictures, byte for byte.
+#[test]
+fn merged_shards_equal_the_unsharded_run() {
+    let dir = temp_dir("shards");
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut manifest = String::new();
+    let cases = [
+        ("plane", "none"),
+        ("sphere_on_plane", "volumetric"),
+        ("sphere_on_plane", "containment"),
+        ("cornell", "none"),
+        ("cornell", "volumetric"),
+        ("csg", "normal_march"),
+        ("pillars", "none"),
+    ];
+    for (i, (scene, method)) in cases.iter().enumerate() {
+        manifest.push_str(&format!(
+            "[[case]]\nname = \"c{i}-{scene}-{method}\"\nscene = {:?}\nmethod = \"{method}\"\nsize = [{}, 18]\nbackends = [\"cpu\"]\n\n",
+            scenes.join(format!("{scene}.toml")).display().to_string(),
+            16 + 4 * i
+        ));
+    }
+    std::fs::write(dir.join("regress.toml"), manifest).unwrap();
+    let bless = sdf_vao(&["regress", s(&dir), "--backend", "cpu", "--bless"]);
+    assert!(
+        bless.status.success(),
+        "{}",
+        String::from_utf8_lossy(&bless.stderr)
+    );
+    // One case fails: its golden is another's (of another size), so it writes a picture.
+    std::fs::copy(
+        dir.join("c0-plane-none.png"),
+        dir.join("c3-cornell-none.png"),
+    )
+    .unwrap();
+
+    let rows = |o: &Output| -> Vec<String> {
+        String::from_utf8_lossy(&o.stdout)
+            .lines()
+            // The seconds, the rows' last column, differ from run to run.
+            .map(|l| {
+                l.rsplit_once(' ')
+                    .map_or(l, |(row, _)| row)
+                    .trim_end()
+                    .to_string()
+            })
+            .collect()
+    };
+    let files = |dirs: &[PathBuf]| -> Vec<(String, Vec<u8>)> {
+        let mut out: Vec<(String, Vec<u8>)> = dirs
+            .iter()
+            .flat_map(|d| std::fs::read_dir(d).unwrap().flatten())
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "png"))
+            .map(|p| {
+                (
+                    p.file_name().unwrap().to_string_lossy().into_owned(),
+                    std::fs::read(&p).unwrap(),
+                )
+            })
+            .collect();
+        out.sort();
+        out
+    };
+    let whole_out = dir.join("out-whole");
+    let whole = sdf_vao(&[
+        "regress",
+        s(&dir),
+        "--backend",
+        "cpu",
+        "--out",
+        s(&whole_out),
+    ]);
+    assert_eq!(whole.status.code(), Some(1), "one case fails");
+
+    let shard_outs: Vec<PathBuf> = (0..3).map(|i| dir.join(format!("out-{i}"))).collect();
+    let children: Vec<std::process::Child> = shard_outs
+        .iter()
+        .enumerate()
+        .map(|(i, out)| {
+            std::process::Command::new(env!("CARGO_BIN_EXE_sdf-vao"))
+                .args([
+                    "regress",
+                    s(&dir),
+                    "--backend",
+                    "cpu",
+                    "--jobs",
+                    "1",
+                    "--out",
+                    s(out),
+                ])
+                .env("SDF_VAO_SHARD", format!("{i}/3"))
+                .arg("--shard")
+                .arg("env")
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for mut c in children {
+        c.wait().unwrap();
+    }
+    let mut merge = vec!["regress", "merge"];
+    merge.extend(shard_outs.iter().map(|p| s(p)));
+    let merged = sdf_vao(&merge);
+    assert_eq!(merged.status.code(), whole.status.code());
+    assert_eq!(rows(&merged), rows(&whole));
+    assert_eq!(
+        rows(&whole).len(),
+        cases.len() + 4,
+        "header, 7 rows, the failure's 2 lines, total"
+    );
+    assert_eq!(files(&shard_outs), files(&[whole_out]));
+    assert!(
+        !files(&shard_outs).is_empty(),
+        "the failing case wrote a picture"
+    );
+
+    // A missing shard is an error, not a smaller report.
+    let o = sdf_vao(&["regress", "merge", s(&shard_outs[0]), s(&shard_outs[2])]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("shard 1/3 is missing"));
+    std::fs::remove_dir_all(dir).ok();
+}

@@ -8,6 +8,7 @@ pub mod probe;
 pub mod regress;
 pub mod render;
 pub mod runtime_dir;
+pub mod sequence;
 pub mod sweep;
 pub mod view;
 
@@ -119,6 +120,15 @@ pub(crate) fn parse_target_error(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
         Ok(e) if e > 0.0 && e < 1.0 => Ok(e),
         _ => Err(format!("`{s}` is not a number strictly between 0 and 1")),
+    }
+}
+
+/// `--shard I/N` (I from 0), or `--shard env` for the one the environment names
+/// ([`sdf_vao::shard::Shard::from_env`]).
+pub(crate) fn parse_shard(s: &str) -> Result<sdf_vao::shard::Shard, String> {
+    match s.trim() {
+        "env" => sdf_vao::shard::Shard::from_env(|k| std::env::var(k).ok()),
+        s => sdf_vao::shard::Shard::parse(s),
     }
 }
 

@@ -18,10 +18,10 @@ use sdf_vao::spec::{AoMethod, Axis, Derivative, Normalization, SampleSetKind};
 
 #[derive(clap::Args)]
 pub(crate) struct RenderArgs {
-    scene: PathBuf,
+    pub(crate) scene: PathBuf,
     /// Output file (.png or .exr); default: the scene's name with .png, here.
     #[arg(short, long)]
-    output: Option<PathBuf>,
+    pub(crate) output: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t = Backend::Auto)]
     backend: Backend,
     /// AO method, overriding the scene's [ao] method.
@@ -63,6 +63,17 @@ pub(crate) struct RenderArgs {
     /// Render animated scenes at this time, in seconds (default 0).
     #[arg(long, value_parser = parse_time, allow_hyphen_values = true)]
     time: Option<f64>,
+    /// Render the frames of T0:T1 seconds (T1 excluded) at --fps, each to -o with its number
+    /// (%04d), e.g. -o frame-%04d.png.
+    #[arg(long, value_parser = super::sequence::parse_time_range, allow_hyphen_values = true, conflicts_with = "time")]
+    time_range: Option<(f64, f64)>,
+    /// Frames a second of --time-range.
+    #[arg(long, default_value_t = 24.0, value_parser = super::sequence::parse_fps, requires = "time_range")]
+    fps: f64,
+    /// With --time-range: render shard I of N of the frames (I from 0); `env` takes it from
+    /// SDF_VAO_SHARD, a Slurm array or a Kubernetes indexed Job.
+    #[arg(long, value_parser = super::parse_shard, requires = "time_range")]
+    shard: Option<sdf_vao::shard::Shard>,
     /// Write the AO term as grey instead of the shaded image.
     #[arg(long)]
     ao_only: bool,
@@ -71,10 +82,10 @@ pub(crate) struct RenderArgs {
     bit_depth: u8,
     /// No progress bar or notices.
     #[arg(short, long)]
-    quiet: bool,
+    pub(crate) quiet: bool,
     /// Render even where the memory estimate is over what the machine has free.
     #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
     /// Print milliseconds per pass, the median of --frames frames.
     #[arg(long)]
     timings: bool,
@@ -94,7 +105,7 @@ pub(crate) struct RenderArgs {
 
 impl RenderArgs {
     /// The flags that override the scene: its image size and its `[ao]` settings.
-    fn apply(&self, scene: &mut Scene) -> Result<(), Failure> {
+    pub(crate) fn apply(&self, scene: &mut Scene) -> Result<(), Failure> {
         if let Some(size) = self.size {
             scene.image = size;
         }
@@ -138,6 +149,9 @@ pub(crate) enum DebugArg {
 }
 
 pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
+    if let Some(range) = args.time_range {
+        return super::sequence::render_sequence(&args, range, args.fps, args.shard);
+    }
     let mut scene = load(&args.scene)?;
     if let Some(t) = args.time {
         scene = scene.at_time(t);
@@ -206,7 +220,7 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
 
 /// The renderer `--backend` asks for: the GPU, the CPU, or the GPU where one exists and the
 /// method runs on it.
-fn choose_backend(
+pub(crate) fn choose_backend(
     args: &RenderArgs,
     scene: &Scene,
 ) -> Result<Option<sdf_vao::gpu::GpuRenderer>, Failure> {

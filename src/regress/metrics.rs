@@ -25,7 +25,7 @@ impl Rgb8 {
 
 /// How an actual image differs from its golden one. Differences are in [0, 1] (8-bit steps
 /// divided by 255), per channel.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Metrics {
     /// The largest channel difference.
     pub max_abs: f64,

@@ -7,18 +7,20 @@
 
 pub mod metrics;
 mod report;
+mod shards;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rayon::prelude::*;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::output::{self, Channel};
 use crate::scene::{ImageSize, Length, SampleCount, Scene};
 use metrics::{Metrics, Rgb8};
 
 pub use report::{junit_xml, table};
+pub use shards::{merge, write_shard};
 
 /// A suite that cannot be run: exit code 2.
 #[derive(Debug)]
@@ -213,7 +215,8 @@ impl CaseToml {
 }
 
 /// Which kind of renderer a result came from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Backend {
     Cpu,
     Vulkan,
@@ -245,6 +248,8 @@ impl Backend {
 /// One case of a suite, validated.
 #[derive(Clone, Debug)]
 pub struct Case {
+    /// Its place in the manifest, which a shard of the suite keeps.
+    pub index: usize,
     pub name: String,
     pub scene_path: PathBuf,
     pub scene: Scene,
@@ -254,6 +259,22 @@ pub struct Case {
     pub cpu: bool,
     pub cpu_tolerance: Tolerance,
     pub gpu_tolerance: Tolerance,
+}
+
+impl Case {
+    /// Its work, relative: pixels, times the method's cost per pixel (measured roughly on
+    /// the project's suite; only the order matters to the split).
+    fn cost(&self) -> f64 {
+        use crate::spec::AoMethod as M;
+        let per_pixel = match self.scene.ao.method {
+            M::Exact => 64.0,
+            M::Raytraced => 8.0,
+            M::Volumetric => 4.0,
+            M::Containment => 2.0,
+            _ => 1.0,
+        };
+        self.scene.image.width() as f64 * self.scene.image.height() as f64 * per_pixel
+    }
 }
 
 /// A loaded suite.
@@ -343,6 +364,7 @@ impl Suite {
                         .over(suite.unwrap_or_default().over(default))
                 };
             cases.push(Case {
+                index: cases.len(),
                 name: name.clone(),
                 scene_path,
                 gpu: backends.iter().any(|b| b == "gpu")
@@ -367,6 +389,20 @@ impl Suite {
         })
     }
 
+    /// Shard `shard` of the suite: its cases balanced by their work, an image's pixels times
+    /// its method's cost.
+    pub fn shard(&self, shard: crate::shard::Shard) -> Suite {
+        let costs: Vec<f64> = self.cases.iter().map(Case::cost).collect();
+        Suite {
+            dir: self.dir.clone(),
+            cases: shard
+                .pick(&costs)
+                .into_iter()
+                .map(|i| self.cases[i].clone())
+                .collect(),
+        }
+    }
+
     fn golden_path(&self, case: &Case) -> PathBuf {
         self.dir.join(format!("{}.png", case.name))
     }
@@ -385,9 +421,13 @@ pub struct Options {
 }
 
 /// The result of one case on one backend.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Outcome {
+    /// The case's index in the suite ([`Case::index`]).
+    pub index: usize,
     pub case: String,
+    /// A failure to write a blessed golden, which comes before the comparisons.
+    pub blessing: bool,
     pub backend: Backend,
     pub metrics: Option<Metrics>,
     /// Why it failed, if it did.
@@ -484,7 +524,9 @@ pub fn run(suite: &Suite, options: &Options) -> Result<Report, SuiteError> {
             match write_png(&path, img) {
                 Ok(()) => report.blessed.push((case.name.clone(), status)),
                 Err(e) => report.outcomes.push(Outcome {
+                    index: case.index,
                     case: case.name.clone(),
+                    blessing: true,
                     backend: Backend::Cpu,
                     metrics: None,
                     failure: Some(format!("blessing failed: {e}")),
@@ -533,7 +575,9 @@ pub fn run(suite: &Suite, options: &Options) -> Result<Report, SuiteError> {
                     options,
                 ),
                 Err(e) => Outcome {
+                    index: case.index,
                     case: case.name.clone(),
+                    blessing: false,
                     backend,
                     metrics: None,
                     failure: Some(e.to_string()),
@@ -561,7 +605,9 @@ fn judge(
         case.gpu_tolerance
     };
     let mut outcome = Outcome {
+        index: case.index,
         case: case.name.clone(),
+        blessing: false,
         backend,
         metrics: None,
         failure: None,
