@@ -174,3 +174,76 @@ fn sweep_rejects_an_unknown_method() {
     assert!(String::from_utf8_lossy(&run.stderr).contains("unknown method `ssao2`"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Three shards of a sweep, run as separate processes, merge into the unsharded sweep: the
+/// same CSV rows (but their times) in the same order, and the same contact sheet, byte for byte
+/// (the errors and AO images do not depend on which machine ran a variant).
+#[test]
+fn merged_sweep_shards_equal_the_unsharded_sweep() {
+    let dir = temp_dir("sweep-shards");
+    let cache = dir.join("cache");
+    let sweep = |out: &std::path::Path, shard: Option<usize>| {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_sdf-vao"));
+        c.current_dir(env!("CARGO_MANIFEST_DIR")).args([
+            "sweep",
+            "scenes/sphere_on_plane.toml",
+            "--size",
+            "24x18",
+            "--samples",
+            "1,4",
+            "--methods",
+            "volumetric,containment,normal_march",
+            "--pipes",
+            "volume",
+            "--frames",
+            "1",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--cache",
+            cache.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        if let Some(i) = shard {
+            c.args(["--shard", &format!("{i}/3")]);
+        }
+        c.stderr(std::process::Stdio::piped());
+        c
+    };
+    let whole = dir.join("whole");
+    let o = sweep(&whole, None).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let parts: Vec<std::path::PathBuf> = (0..3).map(|i| dir.join(format!("part-{i}"))).collect();
+    let children: Vec<_> = parts
+        .iter()
+        .enumerate()
+        .map(|(i, p)| sweep(p, Some(i)).spawn().unwrap())
+        .collect();
+    for c in children {
+        let o = c.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let merged = dir.join("merged");
+    let mut args = vec!["sweep", "merge", "-o", merged.to_str().unwrap()];
+    args.extend(parts.iter().map(|p| p.to_str().unwrap()));
+    let o = run_cli(&args, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Every column but ms_per_frame, the tenth.
+    let rows = |d: &std::path::Path| -> Vec<String> {
+        std::fs::read_to_string(d.join("results.csv"))
+            .unwrap()
+            .lines()
+            .map(|l| {
+                let mut cells: Vec<&str> = l.split(',').collect();
+                cells.remove(9);
+                cells.join(",")
+            })
+            .collect()
+    };
+    assert!(rows(&whole).len() > 6, "{:?}", rows(&whole));
+    assert_eq!(rows(&merged), rows(&whole));
+    let sheet = |d: &std::path::Path| std::fs::read(d.join("grid.png")).unwrap();
+    assert_eq!(sheet(&merged), sheet(&whole));
+    std::fs::remove_dir_all(dir).ok();
+}

@@ -5,12 +5,18 @@ use std::path::PathBuf;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::{Backend, Failure, load, open_gpu, parse_radius, parse_samples, parse_size};
+use super::{
+    Backend, Failure, load, open_gpu, parse_radius, parse_samples, parse_shard, parse_size,
+};
 use sdf_vao::scene::{ImageSize, Length, SampleCount};
 
 #[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub(crate) struct SweepArgs {
-    scene: PathBuf,
+    #[command(subcommand)]
+    merge: Option<SweepCommand>,
+    #[arg(required = true)]
+    scene: Option<PathBuf>,
     /// Methods to sweep, comma-separated (default: every method).
     #[arg(long, value_delimiter = ',')]
     methods: Vec<String>,
@@ -29,8 +35,8 @@ pub(crate) struct SweepArgs {
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
     frames: u32,
     /// The output directory.
-    #[arg(short, long)]
-    output: PathBuf,
+    #[arg(short, long, required = true)]
+    output: Option<PathBuf>,
     /// Where references are cached (default: $XDG_CACHE_HOME/sdf-vao, else ~/.cache/sdf-vao).
     #[arg(long)]
     cache: Option<PathBuf>,
@@ -45,6 +51,23 @@ pub(crate) struct SweepArgs {
     /// target-error families (capped at the largest n), with calibration.md and .png.
     #[arg(long, conflicts_with = "methods")]
     calibrate: bool,
+    /// Run shard I of N of the variants (I from 0), writing sweep-shard-I-of-N.json into -o
+    /// for `sweep merge`; `env` takes it from SDF_VAO_SHARD, a Slurm array or a Kubernetes
+    /// indexed Job (README).
+    #[arg(long, value_parser = parse_shard)]
+    shard: Option<sdf_vao::shard::Shard>,
+}
+
+#[derive(clap::Subcommand)]
+enum SweepCommand {
+    /// Join the parts that `sweep --shard` runs wrote in each DIR and write the sweep's report.
+    Merge {
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// The output directory.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
 }
 
 pub(crate) struct SweepBars {
@@ -95,7 +118,26 @@ pub(crate) fn default_cache_dir() -> PathBuf {
 
 pub(crate) fn sweep(args: SweepArgs) -> Result<(), Failure> {
     use sdf_vao::sweep;
-    let mut scene = load(&args.scene)?;
+    if let Some(SweepCommand::Merge { dirs, output }) = &args.merge {
+        let merged = sweep::merge(dirs).map_err(Failure::input)?;
+        let written = merged.write(output).map_err(Failure::runtime)?;
+        if !args.quiet {
+            eprintln!(
+                "merged {} variants of {}; wrote:",
+                merged.outcomes.len(),
+                merged.scene_name
+            );
+            for p in written {
+                eprintln!("  {}", p.display());
+            }
+        }
+        return Ok(());
+    }
+    // Clap requires both where no subcommand is given.
+    let (Some(scene_path), Some(output)) = (&args.scene, &args.output) else {
+        return Err(Failure::input("sweep needs a SCENE and -o DIR"));
+    };
+    let mut scene = load(scene_path)?;
     scene.image = args.size;
     let known = sweep::method_names();
     for m in &args.methods {
@@ -130,6 +172,7 @@ pub(crate) fn sweep(args: SweepArgs) -> Result<(), Failure> {
         // render of every variant.
         count_evals: !args.calibrate,
         cache_dir: args.cache.clone().unwrap_or_else(default_cache_dir),
+        shard: args.shard.unwrap_or(sdf_vao::shard::Shard::WHOLE),
     };
     let mut gpu = match args.backend {
         Backend::Cpu => None,
@@ -152,10 +195,13 @@ pub(crate) fn sweep(args: SweepArgs) -> Result<(), Failure> {
         bar: std::sync::Mutex::new(None),
         show: !args.quiet && std::io::stderr().is_terminal(),
     };
-    let scene_name = args.scene.display().to_string();
+    let scene_name = scene_path.display().to_string();
     let result = sweep::run(&scene_name, &scene, &options, &mut renderer, &bars)
         .map_err(Failure::runtime)?;
-    let written = result.write(&args.output).map_err(Failure::runtime)?;
+    let written = match args.shard {
+        Some(shard) => vec![sweep::write_shard(&result, shard, output).map_err(Failure::runtime)?],
+        None => result.write(output).map_err(Failure::runtime)?,
+    };
     if !args.quiet {
         eprintln!(
             "swept {} variants of {} on {} ({} references computed, the rest from {}); wrote:",

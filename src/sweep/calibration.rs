@@ -70,7 +70,7 @@ pub fn rows(sweep: &Sweep) -> Vec<Row> {
         .outcomes
         .iter()
         .filter(|o| {
-            let pipes = o.family.options.iter().find(|(k, _)| *k == "pipes");
+            let pipes = o.family.options.iter().find(|(k, _)| k == "pipes");
             let definition =
                 pipes.and_then(|(_, v)| PipeDefinition::ALL.into_iter().find(|d| d.name() == v));
             is_default_estimator(&o.family, definition)
@@ -84,7 +84,7 @@ pub fn rows(sweep: &Sweep) -> Vec<Row> {
                 .family
                 .options
                 .iter()
-                .find(|(k, _)| *k == "target_error")?
+                .find(|(k, _)| k == "target_error")?
                 .1
                 .parse()
                 .ok()?;

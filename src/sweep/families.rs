@@ -7,11 +7,12 @@ use crate::spec::{
 };
 
 /// A family of variants: one method with fixed options, swept over n and R.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Family {
+    #[serde(with = "method_name")]
     pub method: AoMethod,
     /// The options that differ from the method's defaults, as `key=value` pairs.
-    pub options: Vec<(&'static str, String)>,
+    pub options: Vec<(String, String)>,
     /// Whether n means anything to the method (the 5-tap normal march has fixed taps).
     pub uses_samples: bool,
     /// Whether n is only the cap (the target-error mode): the family runs at the largest n.
@@ -22,7 +23,10 @@ impl Family {
     fn new(method: AoMethod, options: &[(&'static str, &str)]) -> Self {
         Self {
             method,
-            options: options.iter().map(|(k, v)| (*k, v.to_string())).collect(),
+            options: options
+                .iter()
+                .map(|(k, v)| (k.to_string(), v.to_string()))
+                .collect(),
             uses_samples: method != AoMethod::NormalMarch,
             cap_only: options.iter().any(|(k, _)| *k == "target_error"),
         }
@@ -72,6 +76,20 @@ impl Family {
         for (key, value) in &self.options {
             set_option(s, key, value);
         }
+    }
+}
+
+/// An AO method by its name, in a shard's file.
+mod method_name {
+    use crate::spec::AoMethod;
+
+    pub fn serialize<S: serde::Serializer>(m: &AoMethod, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(m.name())
+    }
+
+    pub fn deserialize<'de, D: serde::Deserializer<'de>>(d: D) -> Result<AoMethod, D::Error> {
+        let name: String = serde::Deserialize::deserialize(d)?;
+        name.parse().map_err(serde::de::Error::custom)
     }
 }
 

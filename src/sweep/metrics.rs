@@ -7,7 +7,7 @@
 pub const SAME_SURFACE_DEPTH: f32 = 1e-3;
 
 /// Error statistics of an AO image, in AO units (openness, 0 to 1).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AoError {
     pub mae: f64,
     pub rmse: f64,

@@ -11,6 +11,7 @@
 pub mod calibration;
 pub mod families;
 pub mod metrics;
+mod shards;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -24,6 +25,7 @@ pub use families::{
     Family, families, method_names, physical_reference_settings, reference_settings,
 };
 pub use metrics::{AoError, abs_errors, ao_error};
+pub use shards::{merge, write_shard};
 
 /// Where the sweep renders its variants.
 pub enum Renderer<'a> {
@@ -70,11 +72,15 @@ pub struct Options {
     /// when the GPU is the renderer.
     pub count_evals: bool,
     pub cache_dir: PathBuf,
+    /// The slice of the variants to run (`Shard::WHOLE` for all).
+    pub shard: crate::shard::Shard,
 }
 
 /// One variant's scores.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Outcome {
+    /// Its index among the sweep's variants, which a shard keeps.
+    pub variant: usize,
     pub family: Family,
     pub samples: u32,
     pub radius: f64,
@@ -84,7 +90,8 @@ pub struct Outcome {
     pub ms_per_frame: f64,
     /// Counted on the CPU mirror, where the sweep counts them.
     pub sdf_evals_per_pixel: Option<f64>,
-    pub reference: &'static str,
+    /// The reference method's name.
+    pub reference: String,
     pub ao: Vec<f32>,
     pub abs_error: Vec<Option<f32>>,
     /// The target-error mode's pipes a shaded pixel: mean and most (on the CPU mirror).
@@ -93,7 +100,7 @@ pub struct Outcome {
     pub pipe_map: Option<Vec<Option<f32>>>,
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Sweep {
     pub scene_name: String,
     pub width: u32,
@@ -102,6 +109,8 @@ pub struct Sweep {
     pub frames: u32,
     pub samples: Vec<u32>,
     pub outcomes: Vec<Outcome>,
+    /// The variants of the whole sweep (of which a shard ran some).
+    pub variants: usize,
     /// References computed (not found in the cache).
     pub references_computed: usize,
 }
@@ -173,14 +182,34 @@ pub fn run(
     progress: &dyn Progress,
 ) -> Result<Sweep, String> {
     let (w, h) = (scene.image.width(), scene.image.height());
-    let variants = variants(scene, options);
-    let (references, references_computed) = references(scene, &variants, options, progress)?;
+    let all = variants(scene, options);
+    let total = all.len();
+    // A variant's work: its pipes or rays, the method's cost per pixel (the split's order).
+    let costs: Vec<f64> = all
+        .iter()
+        .map(|(f, s)| {
+            let per_sample = match f.method {
+                crate::spec::AoMethod::Volumetric => 4.0,
+                crate::spec::AoMethod::Containment => 2.0,
+                _ => 1.0,
+            };
+            1.0 + per_sample * s.samples.get() as f64
+        })
+        .collect();
+    let variants: Vec<(usize, (Family, AoSettings))> = options
+        .shard
+        .pick(&costs)
+        .into_iter()
+        .map(|i| (i, all[i].clone()))
+        .collect();
+    let settings: Vec<(Family, AoSettings)> = variants.iter().map(|(_, v)| v.clone()).collect();
+    let (references, references_computed) = references(scene, &settings, options, progress)?;
     progress.start(
         &format!("{} variants", variants.len()),
         variants.len() as u64,
     );
     let mut outcomes = Vec::with_capacity(variants.len());
-    for (family, settings) in variants {
+    for (variant, (family, settings)) in variants {
         let variant_scene = with_ao(scene, settings.clone());
         let (frame, ms, counted) = render_variant(scene_name, &variant_scene, options, renderer)?;
         let ref_scene = with_ao(scene, reference_settings(&settings));
@@ -220,6 +249,7 @@ pub fn run(
             (mean, taken.iter().copied().max().unwrap_or(0))
         });
         outcomes.push(Outcome {
+            variant,
             family,
             samples: settings.samples.get(),
             radius: settings.radius.get(),
@@ -227,7 +257,7 @@ pub fn run(
             physical_error,
             ms_per_frame: ms,
             sdf_evals_per_pixel,
-            reference: ref_scene.ao.method.name(),
+            reference: ref_scene.ao.method.name().to_string(),
             ao: frame.ao,
             abs_error: errors,
             pipes,
@@ -244,6 +274,7 @@ pub fn run(
         frames: options.frames,
         samples: options.samples.iter().map(|n| n.get()).collect(),
         outcomes,
+        variants: total,
         references_computed,
     })
 }
