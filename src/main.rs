@@ -48,6 +48,7 @@ fn main() -> ExitCode {
     // Before any other thread starts, since it may set the environment; after parsing, whose
     // errors exit the process without dropping it.
     let _runtime_dir = cli::runtime_dir::RuntimeDir::ensure();
+    cli::interrupt::install();
     let result = match cli.command {
         Command::Render(args) => cli::render::render(*args),
         Command::Check { scenes } => cli::check::check(&scenes),

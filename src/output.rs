@@ -197,6 +197,21 @@ fn sweep_stale_temporaries(path: &Path) {
     }
 }
 
+/// The temporaries being written now, for [`remove_temporaries`].
+static IN_FLIGHT: std::sync::Mutex<Vec<std::path::PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn in_flight() -> std::sync::MutexGuard<'static, Vec<std::path::PathBuf>> {
+    IN_FLIGHT.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Removes the temporaries of the writes in progress: what a command does when it is
+/// interrupted (SIGINT, SIGTERM) before it exits, so that no partial file is left.
+pub fn remove_temporaries() {
+    for tmp in in_flight().drain(..) {
+        let _ = std::fs::remove_file(tmp);
+    }
+}
+
 /// Writes `bytes` to `path` atomically: into a temporary file beside it, then renamed over it,
 /// so a reader never sees a partial file and a failure leaves no file behind. Temporaries that
 /// killed writers left at the same path are removed first.
@@ -206,6 +221,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let tmp = temporary(path, std::process::id(), n)?;
+    in_flight().push(tmp.clone());
     let result = (|| {
         let mut file = std::fs::File::create(&tmp)?;
         file.write_all(bytes)?;
@@ -215,6 +231,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
+    in_flight().retain(|t| *t != tmp);
     result
 }
 
@@ -266,6 +283,22 @@ mod tests {
         write_atomic(&target, b"abc").unwrap();
         assert!(!dead.exists(), "the killed writer's temporary is swept up");
         assert!(alive.exists() && other.exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// An interrupted command removes the temporaries being written, and only those.
+    #[test]
+    fn remove_temporaries_removes_the_writes_in_progress() {
+        let dir = std::env::temp_dir().join(format!("sdf-vao-flight-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let tmp = temporary(&dir.join("x.png"), std::process::id(), 99).unwrap();
+        std::fs::write(&tmp, b"partial").unwrap();
+        in_flight().push(tmp.clone());
+        write_atomic(&dir.join("y.png"), b"whole").unwrap();
+        remove_temporaries();
+        assert!(!tmp.exists(), "the write in progress is removed");
+        assert!(dir.join("y.png").exists(), "a finished write stays");
+        assert!(in_flight().is_empty());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

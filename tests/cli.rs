@@ -529,3 +529,48 @@ fn frame_shards_together_render_the_sequence() {
     assert!(all.iter().any(|(_, b)| *b != all[0].1));
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// SIGTERM and SIGINT are taken by the command itself: it removes the files it is writing and
+/// exits with 128 + the signal (143, 130), where an untaken signal would kill it with no exit
+/// code; it leaves no output and no temporary. (The removal itself is `output`'s unit test.)
+#[test]
+fn an_interrupted_render_exits_cleanly_and_leaves_nothing() {
+    let dir = temp_dir("interrupt");
+    for (signal, code) in [("-TERM", 143), ("-INT", 130)] {
+        let out = dir.join("x.png");
+        // The CPU's exact reference at 160×120: minutes of work, so the signal comes first.
+        let child = std::process::Command::new(env!("CARGO_BIN_EXE_sdf-vao"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args([
+                "render",
+                "scenes/showcase.toml",
+                "--backend",
+                "cpu",
+                "--method",
+                "exact",
+            ])
+            .args(["--size", "160x120", "--quiet", "-o", path(&out)])
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(500));
+        let sent = std::process::Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(code),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_eq!(
+            std::fs::read_dir(&dir).unwrap().count(),
+            0,
+            "nothing is left"
+        );
+    }
+    std::fs::remove_dir_all(dir).ok();
+}

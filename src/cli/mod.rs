@@ -4,6 +4,7 @@
 pub mod budget;
 pub mod check;
 pub mod info;
+pub mod interrupt;
 pub mod probe;
 pub mod regress;
 pub mod render;
