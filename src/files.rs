@@ -28,13 +28,21 @@ impl std::error::Error for LoadError {}
 
 /// Reads and parses the scene at `path`; the files it names are read relative to its folder.
 pub fn load_scene(path: &Path) -> Result<Scene, LoadError> {
+    load_scene_with_progress(path, &crate::scene::NoProgress)
+}
+
+/// [`load_scene`], telling `progress` of the height maps it bakes.
+pub fn load_scene_with_progress(
+    path: &Path,
+    progress: &dyn crate::scene::BakeProgress,
+) -> Result<Scene, LoadError> {
     let bytes = read_regular(path)
         .map_err(|e| LoadError::Read(format!("cannot read scene `{}`: {e}", path.display())))?;
     let file = path.display().to_string();
     let text = utf8(&file, bytes).map_err(LoadError::Scene)?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let assets = |name: &str| read_regular(&dir.join(name));
-    crate::scene::parse_with_assets(&file, &text, &assets).map_err(LoadError::Scene)
+    crate::scene::parse_with_progress(&file, &text, &assets, progress).map_err(LoadError::Scene)
 }
 
 /// The bytes of the regular file at `path`. Anything else is refused before it is opened: a

@@ -93,31 +93,28 @@ impl HeightMap {
     /// Fractal value noise with smoothstep interpolation, stretched to span [0, 1] exactly (so
     /// that a height field's `height` and a displacement's `amplitude` are peak to valley).
     pub fn fbm(p: &Fbm) -> Self {
+        Self::fbm_with_progress(p, &|_| {})
+    }
+
+    /// The work of [`HeightMap::fbm`]: samples times octaves.
+    pub fn fbm_work(p: &Fbm) -> u64 {
+        let n = p.resolution.clamp(2, MAX_SIDE) as u64;
+        n * n * p.octaves as u64
+    }
+
+    /// [`HeightMap::fbm`], its rows in parallel, telling `progress` of each row's work.
+    pub fn fbm_with_progress(p: &Fbm, progress: &(dyn Fn(u64) + Sync)) -> Self {
+        use rayon::prelude::*;
         let n = p.resolution.clamp(2, MAX_SIDE);
-        let mut samples = Vec::with_capacity((n * n) as usize);
         let total: f64 = (0..p.octaves).map(|o| p.gain.powi(o as i32)).sum();
-        for j in 0..n {
-            for i in 0..n {
-                let (u, v) = (i as f64 / (n - 1) as f64, j as f64 / (n - 1) as f64);
-                let mut sum = 0.0;
-                let mut freq = p.frequency;
-                let mut amp = 1.0;
-                for o in 0..p.octaves {
-                    let (x, y) = (u * freq, v * freq);
-                    let (x0, y0) = (x.floor(), y.floor());
-                    let smooth = |t: f64| t * t * (3.0 - 2.0 * t);
-                    let (sx, sy) = (smooth(x - x0), smooth(y - y0));
-                    let (ix, iy) = (x0 as i64, y0 as i64);
-                    let c = |di: i64, dj: i64| lattice(p.seed, o, ix + di, iy + dj);
-                    let top = c(0, 0) + (c(1, 0) - c(0, 0)) * sx;
-                    let bottom = c(0, 1) + (c(1, 1) - c(0, 1)) * sx;
-                    sum += amp * (top + (bottom - top) * sy);
-                    freq *= p.lacunarity;
-                    amp *= p.gain;
-                }
-                samples.push(sum / total.max(1e-12));
-            }
-        }
+        let mut samples = vec![0.0f64; (n * n) as usize];
+        samples
+            .par_chunks_mut(n as usize)
+            .enumerate()
+            .for_each(|(j, row)| {
+                Self::fbm_row(p, n, j as u32, total, row);
+                progress(n as u64 * p.octaves as u64);
+            });
         let lo = samples.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = samples.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let span = if hi > lo { hi - lo } else { 1.0 };
@@ -126,6 +123,31 @@ impl HeightMap {
             width: n,
             height: n,
             samples: samples.into(),
+        }
+    }
+
+    /// Row `j` of an `n`×`n` map of fractal noise into `row`, before the stretch; `total` the
+    /// octaves' summed amplitudes.
+    fn fbm_row(p: &Fbm, n: u32, j: u32, total: f64, row: &mut [f64]) {
+        for (i, sample) in (0..n).zip(row.iter_mut()) {
+            let (u, v) = (i as f64 / (n - 1) as f64, j as f64 / (n - 1) as f64);
+            let mut sum = 0.0;
+            let mut freq = p.frequency;
+            let mut amp = 1.0;
+            for o in 0..p.octaves {
+                let (x, y) = (u * freq, v * freq);
+                let (x0, y0) = (x.floor(), y.floor());
+                let smooth = |t: f64| t * t * (3.0 - 2.0 * t);
+                let (sx, sy) = (smooth(x - x0), smooth(y - y0));
+                let (ix, iy) = (x0 as i64, y0 as i64);
+                let c = |di: i64, dj: i64| lattice(p.seed, o, ix + di, iy + dj);
+                let top = c(0, 0) + (c(1, 0) - c(0, 0)) * sx;
+                let bottom = c(0, 1) + (c(1, 1) - c(0, 1)) * sx;
+                sum += amp * (top + (bottom - top) * sy);
+                freq *= p.lacunarity;
+                amp *= p.gain;
+            }
+            *sample = sum / total.max(1e-12);
         }
     }
 

@@ -41,8 +41,41 @@ impl Failure {
     }
 }
 
+/// Loads a scene, with a progress bar on a terminal where its height maps take long to bake.
 pub(crate) fn load(path: &Path) -> Result<Scene, Failure> {
-    sdf_vao::files::load_scene(path).map_err(|e| Failure::input(e.to_string()))
+    let bar = BakeBar(indicatif::ProgressBar::hidden());
+    let scene = sdf_vao::files::load_scene_with_progress(path, &bar)
+        .map_err(|e| Failure::input(e.to_string()));
+    bar.0.finish_and_clear();
+    scene
+}
+
+/// Samples times octaves of noise above which a bake gets a bar: about 1.5 s on this
+/// project's 2-core machine, where four 4096² maps of 12 octaves (805 million) take 23 s.
+const BAKE_SHOWN: u64 = 50_000_000;
+
+struct BakeBar(indicatif::ProgressBar);
+
+impl sdf_vao::scene::BakeProgress for BakeBar {
+    fn start(&self, total: u64) {
+        use std::io::IsTerminal;
+        if total < BAKE_SHOWN || !std::io::stderr().is_terminal() {
+            return;
+        }
+        self.0.set_length(total);
+        // The template is a constant, so it always parses; without it the bar keeps its default.
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "baking height maps [{bar:40}] {percent}% ({eta} left)",
+        ) {
+            self.0.set_style(style.progress_chars("=> "));
+        }
+        self.0
+            .set_draw_target(indicatif::ProgressDrawTarget::stderr());
+    }
+
+    fn advance(&self, n: u64) {
+        self.0.inc(n);
+    }
 }
 
 pub(crate) fn open_gpu() -> Result<sdf_vao::gpu::GpuRenderer, sdf_vao::gpu::GpuError> {

@@ -12,7 +12,10 @@ mod values;
 use glam::{DMat3, DVec3};
 
 pub use error::SceneError;
-pub use parse::{MAX_IMAGE_SIDE, MAX_NESTING, MAX_RAYS, MAX_SAMPLES, parse, parse_with_assets};
+pub use parse::{
+    BakeProgress, MAX_IMAGE_SIDE, MAX_NESTING, MAX_RAYS, MAX_SAMPLES, NoProgress, parse,
+    parse_with_assets, parse_with_progress,
+};
 pub use values::{Direction, Extent3, Length, MAX_MAGNITUDE, MIN_LENGTH, SampleCount};
 
 use crate::scene::options::{AoMethod, Axis, Membership, Normalization};

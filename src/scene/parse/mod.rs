@@ -47,15 +47,47 @@ pub fn parse(file: &str, text: &str) -> Result<Scene> {
     })
 }
 
+/// What the parser reports while it bakes height maps from noise, for a progress bar: the
+/// whole work first (samples times octaves, over every `noise` table), then the work done,
+/// from rayon's threads.
+pub trait BakeProgress: Sync {
+    fn start(&self, total: u64);
+    fn advance(&self, n: u64);
+}
+
+/// Progress that nobody sees.
+pub struct NoProgress;
+
+impl BakeProgress for NoProgress {
+    fn start(&self, _: u64) {}
+    fn advance(&self, _: u64) {}
+}
+
 /// Parses and validates a scene; `assets` supplies the files it names (resolved however the
 /// caller likes: next to the scene file on disk, or fetched in a browser).
 pub fn parse_with_assets(file: &str, text: &str, assets: Assets) -> Result<Scene> {
-    let ctx = Ctx { file, text, assets };
+    parse_with_progress(file, text, assets, &NoProgress)
+}
+
+/// [`parse_with_assets`], telling `progress` of the height maps it bakes.
+pub fn parse_with_progress(
+    file: &str,
+    text: &str,
+    assets: Assets,
+    progress: &dyn BakeProgress,
+) -> Result<Scene> {
+    let ctx = Ctx {
+        file,
+        text,
+        assets,
+        progress,
+    };
     let root = DeTable::parse(text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
         let message = e.message().trim().replace('\n', "; ");
         ctx.err(span, format!("TOML syntax error: {message}"))
     })?;
+    progress.start(bake_work(root.get_ref()));
     let root = Table {
         ctx: &ctx,
         map: root.get_ref(),
@@ -109,6 +141,45 @@ struct Ctx<'s> {
     file: &'s str,
     text: &'s str,
     assets: Assets<'s>,
+    progress: &'s dyn BakeProgress,
+}
+
+/// The work of baking every `noise` table under `table` ([`HeightMap::fbm_work`]), with the
+/// defaults where a value is missing and the validator's clamps; the validator rejects the
+/// rest later.
+///
+/// [`HeightMap::fbm_work`]: crate::heightmap::HeightMap::fbm_work
+fn bake_work(table: &DeTable<'_>) -> u64 {
+    fn value_work(key: &str, v: &DeValue<'_>) -> u64 {
+        match v {
+            DeValue::Table(t) if key == "noise" => {
+                let d = crate::heightmap::Fbm::default();
+                let int = |k: &str, lo: f64, hi: f64, default: u32| {
+                    t.get(k)
+                        .and_then(|v| number_of(v.get_ref()))
+                        .map_or(default, |x| x.clamp(lo, hi) as u32)
+                };
+                let fbm = crate::heightmap::Fbm {
+                    octaves: int("octaves", 1.0, 12.0, d.octaves),
+                    resolution: int(
+                        "resolution",
+                        2.0,
+                        crate::heightmap::MAX_SIDE as f64,
+                        d.resolution,
+                    ),
+                    ..d
+                };
+                crate::heightmap::HeightMap::fbm_work(&fbm)
+            }
+            DeValue::Table(t) => bake_work(t),
+            DeValue::Array(items) => items.iter().map(|i| value_work("", i.get_ref())).sum(),
+            _ => 0,
+        }
+    }
+    table
+        .iter()
+        .map(|(k, v)| value_work(k.get_ref(), v.get_ref()))
+        .sum()
 }
 
 impl Ctx<'_> {
@@ -326,6 +397,30 @@ fn lighting(t: &Table) -> Result<Lighting> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bake's progress: its total is every noise table's samples times octaves (here
+    /// 33² · 3 and the defaults' 257² · 5, written out from the table below), and the work
+    /// reported done adds up to it.
+    #[test]
+    fn baking_reports_its_whole_work_and_then_all_of_it() {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        struct Count(AtomicU64, AtomicU64);
+        impl BakeProgress for Count {
+            fn start(&self, total: u64) {
+                self.0.store(total, Ordering::Relaxed);
+            }
+            fn advance(&self, n: u64) {
+                self.1.fetch_add(n, Ordering::Relaxed);
+            }
+        }
+        let text = "[camera]\nposition = [0.0, 2.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n\n[[object]]\ntype = \"heightfield\"\nsize = [4.0, 4.0]\nheight = 1.0\nnoise = { octaves = 3, resolution = 33 }\n\n[[object]]\ntype = \"sphere\"\nradius = 0.5\ndisplace = { noise = {}, amplitude = 0.05, tile = 1.0 }\n";
+        let count = Count(AtomicU64::new(0), AtomicU64::new(0));
+        let none = |_: &str| -> std::result::Result<Vec<u8>, String> { Err("no files".into()) };
+        parse_with_progress("bake.toml", text, &none, &count).expect("parses");
+        let want = 33 * 33 * 3 + 257 * 257 * 5;
+        assert_eq!(count.0.load(Ordering::Relaxed), want);
+        assert_eq!(count.1.load(Ordering::Relaxed), want);
+    }
 
     const CORE: &str = r#"
 [camera]
