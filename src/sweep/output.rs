@@ -1,0 +1,273 @@
+//! What a sweep writes: `results.csv`, the Markdown report, the Pareto plots, the contact
+//! sheet and, with target-error variants, the calibration.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::{Outcome, Sweep, calibration};
+use crate::report::{self, grid, plot};
+
+/// The columns of `results.csv`, in order.
+pub const CSV_COLUMNS: [&str; 18] = [
+    "method",
+    "samples",
+    "radius",
+    "options",
+    "mae",
+    "rmse",
+    "max_error",
+    "p99_error",
+    "psnr",
+    "ms_per_frame",
+    "sdf_evals_per_pixel",
+    "reference",
+    "pixels",
+    "raytraced_mae",
+    "raytraced_rmse",
+    "raytraced_p99",
+    "pipes_mean",
+    "pipes_max",
+];
+
+impl Sweep {
+    /// One row per variant. `samples` is the method's own count where n does not apply.
+    pub fn csv(&self) -> String {
+        let mut s = CSV_COLUMNS.join(",");
+        s.push('\n');
+        for o in &self.outcomes {
+            let samples = if o.family.uses_samples { o.samples } else { 5 };
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.4},{},{},{},{:.6},{:.6},{:.6},{},{}",
+                o.family.method.name(),
+                samples,
+                o.radius,
+                o.family.options_text().replace(", ", ";"),
+                o.error.mae,
+                o.error.rmse,
+                o.error.max_error,
+                o.error.p99_error,
+                o.error.psnr,
+                o.ms_per_frame,
+                o.sdf_evals_per_pixel
+                    .map_or(String::new(), |e| format!("{e:.2}")),
+                o.reference,
+                o.error.pixels,
+                o.physical_error.mae,
+                o.physical_error.rmse,
+                o.physical_error.p99_error,
+                o.pipes.map_or(String::new(), |p| format!("{:.2}", p.0)),
+                o.pipes.map_or(String::new(), |p| p.1.to_string())
+            );
+        }
+        s
+    }
+
+    /// The Markdown report: settings, the table, and the pictures.
+    pub fn markdown(&self) -> String {
+        let mut s = format!(
+            "# Sweep of `{}`\n\n{}x{} pixels, {} variants on {}; time is the median of {} frame(s).\n\
+             Errors are in AO units over the pixels the variant and its reference hit on the same surface.\n\
+             Each variant is scored against its own reference (`exact` of its definition, or `raytraced` with its membership)\n\
+             and against the physical target, ray-traced obscurance with the cubic membership (the `raytraced` columns).\n\
+             `sdf_evals_per_pixel` counts the AO pass's distance evaluations per shaded pixel (on the CPU mirror).\n\n",
+            self.scene_name,
+            self.width,
+            self.height,
+            self.outcomes.len(),
+            self.renderer,
+            self.frames
+        );
+        s.push_str("![Pareto plot against each variant's own reference](pareto.png)\n\n![Pareto plot against ray-traced AO](pareto_raytraced.png)\n\n![Contact sheet](grid.png)\n\n");
+        s.push_str("| method | options | n | R | MAE | RMSE | max | p99 | PSNR dB | ms/frame | SDF evals/px | reference | MAE vs raytraced | p99 vs raytraced |\n");
+        s.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|\n");
+        for o in &self.outcomes {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {:.4} | {:.4} | {:.3} | {:.3} | {:.1} | {:.2} | {} | {} | {:.4} | {:.3} |",
+                o.family.method.name(),
+                if o.family.options.is_empty() {
+                    "–".to_string()
+                } else {
+                    o.family.options_text()
+                },
+                if o.family.uses_samples {
+                    o.samples.to_string()
+                } else {
+                    "5 taps".into()
+                },
+                o.radius,
+                o.error.mae,
+                o.error.rmse,
+                o.error.max_error,
+                o.error.p99_error,
+                o.error.psnr,
+                o.ms_per_frame,
+                o.sdf_evals_per_pixel
+                    .map_or("–".into(), |e| format!("{e:.1}")),
+                o.reference,
+                o.physical_error.mae,
+                o.physical_error.p99_error
+            );
+        }
+        s
+    }
+
+    /// Series label: the family, with R when the sweep has several radii.
+    fn series_label(&self, o: &Outcome) -> String {
+        let radii: Vec<f64> = {
+            let mut r: Vec<f64> = self.outcomes.iter().map(|o| o.radius).collect();
+            r.sort_by(f64::total_cmp);
+            r.dedup();
+            r
+        };
+        if radii.len() > 1 {
+            format!("{} R={}", o.family.label(), o.radius)
+        } else {
+            o.family.label()
+        }
+    }
+
+    /// MAE against time per frame, one line per family (and radius), points labelled with n:
+    /// against each variant's own reference, or (`physical`) against ray-traced AO.
+    pub fn pareto(&self, physical: bool) -> Result<tiny_skia::Pixmap, String> {
+        let mut series: Vec<plot::Series> = Vec::new();
+        for o in &self.outcomes {
+            let mae = if physical {
+                o.physical_error.mae
+            } else {
+                o.error.mae
+            };
+            let name = self.series_label(o);
+            let label = if o.family.uses_samples {
+                o.samples.to_string()
+            } else {
+                "5 taps".to_string()
+            };
+            let point = (o.ms_per_frame, mae, label);
+            match series.iter_mut().find(|s| s.name == name) {
+                Some(s) => s.points.push(point),
+                None => series.push(plot::Series {
+                    name,
+                    points: vec![point],
+                }),
+            }
+        }
+        let height = (480 + 14 * series.len() as u32).max(640);
+        plot::draw(
+            &plot::Plot {
+                title: if physical {
+                    format!(
+                        "{}: error against ray-traced AO (cubic) and time",
+                        self.scene_name
+                    )
+                } else {
+                    format!("{}: error against each reference and time", self.scene_name)
+                },
+                x_label: format!(
+                    "ms per frame ({}x{}, {})",
+                    self.width, self.height, self.renderer
+                ),
+                y_label: if physical {
+                    "MAE vs raytraced (cubic)".into()
+                } else {
+                    "MAE vs reference".into()
+                },
+                series,
+                y_floor: 1e-5,
+            },
+            1200,
+            height,
+        )
+    }
+
+    /// The contact sheet: a row per family (and radius), a column per n.
+    pub fn grid(&self) -> Result<tiny_skia::Pixmap, String> {
+        let columns: Vec<String> = self.samples.iter().map(|n| format!("n = {n}")).collect();
+        let mut rows: Vec<grid::Row> = Vec::new();
+        for o in &self.outcomes {
+            let title = self.series_label(o);
+            // A family without n sits in the column of the count nearest its taps.
+            let column = if o.family.uses_samples {
+                self.samples.iter().position(|&n| n == o.samples)
+            } else {
+                (0..self.samples.len()).min_by_key(|&i| self.samples[i].abs_diff(5))
+            };
+            let cell = grid::Cell {
+                width: self.width,
+                height: self.height,
+                ao: o.ao.clone(),
+                error: o.abs_error.clone(),
+                caption: format!("MAE {:.4}", o.error.mae),
+                scale: None,
+            };
+            let index = match rows.iter().position(|r| r.title == title) {
+                Some(i) => i,
+                None => {
+                    rows.push(grid::Row {
+                        title,
+                        cells: vec![None; columns.len()],
+                    });
+                    rows.len() - 1
+                }
+            };
+            if let Some(c) = column {
+                rows[index].cells[c] = Some(cell);
+            }
+            // The target-error mode's n-map, white at the cap, in the row's first empty cell.
+            if let (Some(map), Some((mean, max))) = (&o.pipe_map, o.pipes) {
+                if let Some(free) = rows[index].cells.iter().position(Option::is_none) {
+                    rows[index].cells[free] = Some(grid::Cell {
+                        width: self.width,
+                        height: self.height,
+                        ao: map.iter().map(|s| s.unwrap_or(0.0)).collect(),
+                        error: map.clone(),
+                        caption: format!("n {mean:.0}, max {max}"),
+                        scale: Some(1.0),
+                    });
+                }
+            }
+        }
+        grid::draw(&columns, &rows, ERROR_SCALE)
+    }
+
+    /// Writes results.csv, report.md, pareto.png and grid.png into `dir`, each atomically, and
+    /// with target-error variants calibration.md and calibration.png.
+    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, String> {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+        let files: Vec<(&str, Vec<u8>)> = vec![
+            ("results.csv", self.csv().into_bytes()),
+            ("report.md", self.markdown().into_bytes()),
+            ("pareto.png", report::png_bytes(&self.pareto(false)?)?),
+            (
+                "pareto_raytraced.png",
+                report::png_bytes(&self.pareto(true)?)?,
+            ),
+            ("grid.png", report::png_bytes(&self.grid()?)?),
+        ];
+        let mut files = files;
+        let rows = calibration::rows(self);
+        if !rows.is_empty() {
+            files.push((
+                "calibration.md",
+                calibration::markdown(&self.scene_name, &rows).into_bytes(),
+            ));
+            files.push((
+                "calibration.png",
+                report::png_bytes(&calibration::plot(self, &rows)?)?,
+            ));
+        }
+        let mut written = Vec::new();
+        for (name, bytes) in files {
+            let path = dir.join(name);
+            crate::output::write_atomic(&path, &bytes)
+                .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+            written.push(path);
+        }
+        Ok(written)
+    }
+}
+
+/// The error drawn brightest in the contact sheet's heat maps.
+pub const ERROR_SCALE: f32 = 0.25;
