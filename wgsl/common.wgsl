@@ -25,8 +25,9 @@ struct Params {
     // x: the floor of the derivative step per unit of distance from the camera,
     // y: the slope below which Newton refinement stops, z: chords a side of the exact reference.
     ao_extra: vec4<f32>,
-    // Unused: Newton steps and the derivative are baked in by codegen (a constant, the slope
-    // file), so that code for a knob that is off is not generated.
+    // x: the shadow ray's step budget (StepPolicy::shadow_steps). The AO knobs are not here:
+    // Newton steps and the derivative are baked in by codegen (a constant, the slope file), so
+    // that code for a knob that is off is not generated.
     knobs: vec4<u32>,
     sky: vec4<f32>,
     // xyz: unit vector towards the sun; w: 1 if there is a sun.

@@ -11,6 +11,7 @@ use glam::Vec3;
 
 use crate::scene::Camera;
 use crate::spec::StepPolicy;
+use crate::spec::policy::SHADOW_CLEAR_STEPS;
 
 /// Distance along the ray to the first surface, or `None` for a miss.
 pub fn raymarch(
@@ -87,6 +88,12 @@ pub fn projection_slope(len: f32) -> f32 {
 pub const BOUND_SLOPE: f32 = 0.9;
 
 /// 1 if the sun is visible from surface point `x` (normal `n`) along `to_sun`, else 0.
+///
+/// The ray starts 4 ε off the surface. On a bound (a displaced surface, a height field) the
+/// field there reads as little as k · 4 ε, k the bound's Lipschitz factor, and a ray started
+/// there would stop on the surface it leaves: so the origin moves out along n, 4 ε at a time
+/// (at most [`SHADOW_CLEAR_STEPS`]), until the field reads 2 ε. On a distance field it reads
+/// 4 ε at once, and nothing moves.
 pub fn sun_visibility(
     f: &impl Fn(Vec3) -> f32,
     x: Vec3,
@@ -94,15 +101,24 @@ pub fn sun_visibility(
     to_sun: Vec3,
     policy: &StepPolicy,
 ) -> f32 {
-    let origin = x + n * (4.0 * policy.min_eps);
+    let offset = 4.0 * policy.min_eps;
+    let mut origin = x + n * offset;
     let mut t = 0.0f32;
-    for _ in 0..policy.max_steps {
+    let mut cleared = 0;
+    // The clearing steps and the march share one budget and one evaluation, as on the GPU.
+    for i in 0..policy.shadow_steps + SHADOW_CLEAR_STEPS {
         let d = f(origin + to_sun * t);
+        if t == 0.0 && d < 0.5 * offset && cleared < SHADOW_CLEAR_STEPS {
+            origin += n * offset;
+            cleared += 1;
+            continue;
+        }
         if d < policy.min_eps {
             return 0.0;
         }
         t += d;
-        if t > policy.t_max {
+        // At most `shadow_steps` steps of the march itself.
+        if t > policy.t_max || i + 1 - cleared >= policy.shadow_steps {
             break;
         }
     }

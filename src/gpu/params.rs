@@ -126,7 +126,7 @@ impl GpuParams {
                 0.0,
             ],
             // Newton steps and the derivative are baked into the shader by codegen.
-            knobs: [0; 4],
+            knobs: [policy.shadow_steps, 0, 0, 0],
             sky: [sky[0], sky[1], sky[2], 0.0],
             sun_direction,
             sun_color,

@@ -33,5 +33,9 @@ pub fn wgsl_consts() -> String {
     for (code, name) in Membership::NAMES.iter().enumerate() {
         out += &line("MEMBERSHIP", name, code as u32);
     }
+    out += &format!(
+        "// The shadow ray's clearing steps (spec::policy).\nconst SHADOW_CLEAR_STEPS: u32 = {}u;\n",
+        super::policy::SHADOW_CLEAR_STEPS
+    );
     out
 }

@@ -20,23 +20,40 @@ pub struct StepPolicy {
     /// Whether the field is a bound by construction (the scene has displacement or height
     /// fields): the surface projection then takes Newton steps `f / |∇f|`.
     pub newton_projection: bool,
+    /// The most steps of a shadow ray: `max_steps`, times [`SHADOW_STEPS_PER_STEP`] where the
+    /// field is a bound.
+    pub shadow_steps: u32,
 }
+
+/// The most steps a shadow ray's origin takes out along the normal, 4 ε each, until the field
+/// reads 2 ε: on a bound it reads as little as k · 4 ε at 4 ε, k the bound's Lipschitz factor,
+/// and a ray started there would stop on the surface it leaves (`cpu::raymarch::sun_visibility`).
+pub const SHADOW_CLEAR_STEPS: u32 = 16;
+
+/// A shadow ray's step budget on a bound, in primary rays' budgets ([`StepPolicy::shadow_steps`]):
+/// a low sun's rays graze the surfaces they pass, and on the terrain at dawn 1.9% of the sunlit
+/// pixels' rays ran out of 256 steps (counted as lit) where an f64 trace finds the sun hidden
+/// (`tests/shadows.rs`). A distance field keeps one budget: with four, the showcase's frame on
+/// lavapipe went from 157 to 192 ms in one run (noisy), and none of its pixels changed.
+pub const SHADOW_STEPS_PER_STEP: u32 = 4;
 
 impl StepPolicy {
     pub fn new(camera: &Camera, height: u32) -> Self {
         let scale = camera.scale() as f32;
+        let max_steps = 256;
         Self {
-            max_steps: 256,
+            max_steps,
             t_max: 100.0 * scale,
             min_eps: 1e-5 * scale,
             pixel_cone: (2.0 * (0.5 * camera.fov_y).to_radians().tan() / height as f64) as f32,
             normal_step: 1e-4 * scale,
             newton_projection: false,
+            shadow_steps: max_steps,
         }
     }
 
-    /// The policy for `scene`: [`StepPolicy::new`], with Newton projection where the scene's
-    /// field is a bound by construction.
+    /// The policy for `scene`: [`StepPolicy::new`], with Newton projection and longer shadow
+    /// rays where the scene's field is a bound by construction.
     pub fn for_scene(scene: &crate::scene::Scene) -> Self {
         fn bound(o: &crate::scene::Object) -> bool {
             o.displace.is_some()
@@ -46,9 +63,16 @@ impl StepPolicy {
                     _ => false,
                 }
         }
+        let base = Self::new(&scene.camera, scene.image.height());
+        let bound = scene.objects.iter().any(bound);
         Self {
-            newton_projection: scene.objects.iter().any(bound),
-            ..Self::new(&scene.camera, scene.image.height())
+            newton_projection: bound,
+            shadow_steps: if bound {
+                SHADOW_STEPS_PER_STEP * base.max_steps
+            } else {
+                base.max_steps
+            },
+            ..base
         }
     }
 
