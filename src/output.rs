@@ -197,42 +197,64 @@ fn sweep_stale_temporaries(path: &Path) {
     }
 }
 
-/// The temporaries being written now, for [`remove_temporaries`].
-static IN_FLIGHT: std::sync::Mutex<Vec<std::path::PathBuf>> = std::sync::Mutex::new(Vec::new());
+/// The writes in progress, whose temporaries an interrupted command removes. The program has
+/// one ([`write_atomic`], [`remove_temporaries`]); a test makes its own, so that removing its
+/// temporaries cannot touch another test's write.
+struct Writes {
+    in_flight: std::sync::Mutex<Vec<std::path::PathBuf>>,
+}
 
-fn in_flight() -> std::sync::MutexGuard<'static, Vec<std::path::PathBuf>> {
-    IN_FLIGHT.lock().unwrap_or_else(|e| e.into_inner())
+static WRITES: Writes = Writes::new();
+
+impl Writes {
+    const fn new() -> Self {
+        Writes {
+            in_flight: std::sync::Mutex::new(Vec::new()),
+        }
+    }
+
+    fn in_flight(&self) -> std::sync::MutexGuard<'_, Vec<std::path::PathBuf>> {
+        self.in_flight.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn remove_temporaries(&self) {
+        for tmp in self.in_flight().drain(..) {
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+
+    fn write_atomic(&self, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+        sweep_stale_temporaries(path);
+        // The process id and a counter: two writers of one path never share a temporary file.
+        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let tmp = temporary(path, std::process::id(), n)?;
+        self.in_flight().push(tmp.clone());
+        let result = (|| {
+            let mut file = std::fs::File::create(&tmp)?;
+            file.write_all(bytes)?;
+            file.sync_all()?;
+            std::fs::rename(&tmp, path)
+        })();
+        if result.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        self.in_flight().retain(|t| *t != tmp);
+        result
+    }
 }
 
 /// Removes the temporaries of the writes in progress: what a command does when it is
 /// interrupted (SIGINT, SIGTERM) before it exits, so that no partial file is left.
 pub fn remove_temporaries() {
-    for tmp in in_flight().drain(..) {
-        let _ = std::fs::remove_file(tmp);
-    }
+    WRITES.remove_temporaries();
 }
 
 /// Writes `bytes` to `path` atomically: into a temporary file beside it, then renamed over it,
 /// so a reader never sees a partial file and a failure leaves no file behind. Temporaries that
 /// killed writers left at the same path are removed first.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    sweep_stale_temporaries(path);
-    // The process id and a counter: two writers of one path never share a temporary file.
-    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = temporary(path, std::process::id(), n)?;
-    in_flight().push(tmp.clone());
-    let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    in_flight().retain(|t| *t != tmp);
-    result
+    WRITES.write_atomic(path, bytes)
 }
 
 #[cfg(test)]
@@ -291,14 +313,21 @@ mod tests {
     fn remove_temporaries_removes_the_writes_in_progress() {
         let dir = std::env::temp_dir().join(format!("sdf-vao-flight-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
+        // Its own registry: the program's is shared with the other tests' writes, running now.
+        let writes = Writes::new();
         let tmp = temporary(&dir.join("x.png"), std::process::id(), 99).unwrap();
         std::fs::write(&tmp, b"partial").unwrap();
-        in_flight().push(tmp.clone());
-        write_atomic(&dir.join("y.png"), b"whole").unwrap();
-        remove_temporaries();
+        writes.in_flight().push(tmp.clone());
+        writes.write_atomic(&dir.join("y.png"), b"whole").unwrap();
+        assert_eq!(
+            writes.in_flight().len(),
+            1,
+            "a finished write is no longer tracked"
+        );
+        writes.remove_temporaries();
         assert!(!tmp.exists(), "the write in progress is removed");
         assert!(dir.join("y.png").exists(), "a finished write stays");
-        assert!(in_flight().is_empty());
+        assert!(writes.in_flight().is_empty());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
