@@ -106,9 +106,137 @@ impl std::fmt::Display for Shard {
     }
 }
 
+/// The file of shard `shard`'s part of a run, `{prefix}I-of-N.json` in `dir`.
+pub fn part_path(dir: &std::path::Path, prefix: &str, shard: Shard) -> std::path::PathBuf {
+    dir.join(format!("{prefix}{}-of-{}.json", shard.index, shard.count))
+}
+
+/// Writes shard `shard`'s part `bytes` into `dir` (created if need be), whole or not at all;
+/// returns its path.
+pub fn write_part(
+    dir: &std::path::Path,
+    prefix: &str,
+    shard: Shard,
+    bytes: &[u8],
+) -> Result<std::path::PathBuf, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    let path = part_path(dir, prefix, shard);
+    crate::output::write_atomic(&path, bytes)
+        .map_err(|e| format!("cannot write `{}`: {e}", path.display()))?;
+    Ok(path)
+}
+
+/// The parts `{prefix}*.json` in `dirs` (sorted within each folder), each read by `parse`,
+/// whose shards (`shard_of`: index and count) are those of one run, each once: refused if
+/// there are none, if the counts differ, or if a shard is out of range, repeated or missing.
+pub fn read_parts<T>(
+    dirs: &[std::path::PathBuf],
+    prefix: &str,
+    parse: impl Fn(&[u8]) -> Result<T, String>,
+    shard_of: impl Fn(&T) -> (usize, usize),
+) -> Result<Vec<(std::path::PathBuf, T)>, String> {
+    let mut parts = Vec::new();
+    for dir in dirs {
+        let entries =
+            std::fs::read_dir(dir).map_err(|e| format!("cannot read `{}`: {e}", dir.display()))?;
+        let mut paths: Vec<std::path::PathBuf> = entries
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| {
+                p.file_name().is_some_and(|n| {
+                    let n = n.to_string_lossy();
+                    n.starts_with(prefix) && n.ends_with(".json")
+                })
+            })
+            .collect();
+        paths.sort();
+        for path in paths {
+            let bytes = crate::files::read_regular(&path)
+                .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+            let part = parse(&bytes).map_err(|e| format!("`{}`: {e}", path.display()))?;
+            parts.push((path, part));
+        }
+    }
+    let Some((first_path, first)) = parts.first() else {
+        return Err(format!("no {prefix}*.json in the folders given"));
+    };
+    let count = shard_of(first).1;
+    let mut seen: Vec<Option<&std::path::Path>> = vec![None; count];
+    for (path, part) in &parts {
+        let (index, n) = shard_of(part);
+        if n != count {
+            return Err(format!(
+                "`{}` and `{}` are shards of runs of {count} and {n} shards",
+                first_path.display(),
+                path.display()
+            ));
+        }
+        match seen.get_mut(index) {
+            Some(Some(other)) => {
+                return Err(format!(
+                    "shard {index}/{count} is there twice: `{}` and `{}`",
+                    path.display(),
+                    other.display()
+                ));
+            }
+            Some(slot) => *slot = Some(path),
+            None => return Err(format!("`{}`: shard index out of range", path.display())),
+        }
+    }
+    if let Some(missing) = seen.iter().position(Option::is_none) {
+        return Err(format!("shard {missing}/{count} is missing"));
+    }
+    Ok(parts)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Parts are refused when a shard is missing, repeated, out of range or of another count,
+    /// and read in order when each of one run's shards is there once.
+    #[test]
+    fn parts_cover_each_shard_once() {
+        let dir = std::env::temp_dir().join(format!("sdf-vao-parts-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let (a, b) = (dir.join("a"), dir.join("b"));
+        let write = |d: &std::path::Path, i: usize, n: usize| {
+            write_part(
+                d,
+                "p-",
+                Shard { index: i, count: n },
+                format!("{i} {n}").as_bytes(),
+            )
+            .unwrap()
+        };
+        let read = |dirs: &[std::path::PathBuf]| {
+            read_parts(
+                dirs,
+                "p-",
+                |b| {
+                    let t = String::from_utf8_lossy(b).into_owned();
+                    let (i, n) = t.split_once(' ').ok_or("no space")?;
+                    Ok((i.parse::<usize>().unwrap(), n.parse::<usize>().unwrap()))
+                },
+                |&p| p,
+            )
+        };
+        write(&a, 0, 3);
+        write(&b, 2, 3);
+        let dirs = [a.clone(), b.clone()];
+        assert!(read(&dirs).unwrap_err().contains("shard 1/3 is missing"));
+        write(&a, 1, 3);
+        let parts = read(&dirs).unwrap();
+        let shards: Vec<_> = parts.iter().map(|(_, p)| *p).collect();
+        assert_eq!(shards, [(0, 3), (1, 3), (2, 3)]);
+        write(&b, 1, 3);
+        assert!(read(&dirs).unwrap_err().contains("there twice"));
+        std::fs::remove_file(part_path(&b, "p-", Shard { index: 1, count: 3 })).unwrap();
+        write(&b, 0, 2);
+        assert!(read(&dirs).unwrap_err().contains("runs of 3 and 2 shards"));
+        assert!(read(&[dir.join("none")]).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     /// The shards of any count partition the items: each item in exactly one, and the
     /// largest shard's work within the largest item of the mean (the greedy bound).

@@ -22,13 +22,8 @@ struct ShardFile {
     skipped: Vec<(Backend, String)>,
 }
 
-/// The file shard `shard` writes in `dir`.
-fn shard_path(dir: &Path, shard: Shard) -> PathBuf {
-    dir.join(format!(
-        "regress-shard-{}-of-{}.json",
-        shard.index, shard.count
-    ))
-}
+/// The parts' file names: `regress-shard-I-of-N.json`.
+const PREFIX: &str = "regress-shard-";
 
 /// Writes `report`, of `suite` (shard `shard` of a suite) run on `backends`, into `dir`;
 /// returns the file's path.
@@ -60,11 +55,7 @@ pub fn write_shard(
         skipped: report.skipped.clone(),
     };
     let json = serde_json::to_string_pretty(&file).map_err(|e| e.to_string())?;
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let path = shard_path(dir, shard);
-    crate::output::write_atomic(&path, json.as_bytes())
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    Ok(path)
+    crate::shard::write_part(dir, PREFIX, shard, json.as_bytes())
 }
 
 /// Joins the shard files found in `dirs` (each holding one or more `regress-shard-*.json`)
@@ -72,65 +63,26 @@ pub fn write_shard(
 /// backend's comparisons, case by case. Refuses shards of different runs, and missing or
 /// repeated ones. Returns the report and the suite's directory.
 pub fn merge(dirs: &[PathBuf]) -> Result<(Report, String), SuiteError> {
-    let mut shards: Vec<(PathBuf, ShardFile)> = Vec::new();
-    for dir in dirs {
-        let entries = std::fs::read_dir(dir)
-            .map_err(|e| SuiteError(format!("cannot read {}: {e}", dir.display())))?;
-        let mut paths: Vec<PathBuf> = entries
-            .flatten()
-            .map(|e| e.path())
-            .filter(|p| {
-                p.file_name().is_some_and(|n| {
-                    let n = n.to_string_lossy();
-                    n.starts_with("regress-shard-") && n.ends_with(".json")
-                })
-            })
-            .collect();
-        paths.sort();
-        for path in paths {
-            let bytes = crate::files::read_regular(&path)
-                .map_err(|e| SuiteError(format!("cannot read {}: {e}", path.display())))?;
-            let file: ShardFile = serde_json::from_slice(&bytes).map_err(|e| {
-                SuiteError(format!("{}: not a shard's report: {e}", path.display()))
-            })?;
-            shards.push((path, file));
-        }
-    }
-    let Some((first_path, first)) = shards.first() else {
-        return Err(SuiteError(
-            "no regress-shard-*.json in the folders given".into(),
-        ));
-    };
-    let (count, suite, backends) = (first.count, first.suite.clone(), first.backends.clone());
-    let mut seen: Vec<Option<PathBuf>> = vec![None; count];
+    let shards = crate::shard::read_parts(
+        dirs,
+        PREFIX,
+        |bytes| {
+            serde_json::from_slice::<ShardFile>(bytes)
+                .map_err(|e| format!("not a shard's report: {e}"))
+        },
+        |s| (s.index, s.count),
+    )
+    .map_err(SuiteError)?;
+    let (first_path, first) = &shards[0];
+    let (suite, backends) = (first.suite.clone(), first.backends.clone());
     for (path, s) in &shards {
-        if (s.count, &s.suite, &s.backends) != (count, &suite, &backends) {
+        if (&s.suite, &s.backends) != (&suite, &backends) {
             return Err(SuiteError(format!(
-                "{} and {} are shards of different runs (suite, backends or shard count)",
+                "{} and {} are shards of different runs (suite or backends)",
                 first_path.display(),
                 path.display()
             )));
         }
-        match seen.get_mut(s.index) {
-            Some(Some(other)) => {
-                return Err(SuiteError(format!(
-                    "shard {}/{count} is there twice: {} and {}",
-                    s.index,
-                    path.display(),
-                    other.display()
-                )));
-            }
-            Some(slot) => *slot = Some(path.clone()),
-            None => {
-                return Err(SuiteError(format!(
-                    "{}: shard index out of range",
-                    path.display()
-                )));
-            }
-        }
-    }
-    if let Some(missing) = seen.iter().position(Option::is_none) {
-        return Err(SuiteError(format!("shard {missing}/{count} is missing")));
     }
     let rank = |o: &Outcome| {
         let b = backends
