@@ -237,6 +237,7 @@ fn uniform_displacement_is_still_a_plane() {
                 },
                 dp.amplitude,
                 dp.tile,
+                dp.projection,
             );
         }
         let frame = sdf_vao::cpu::render(&scene, &|_| {});
@@ -268,6 +269,65 @@ fn displaced_distance_is_a_bound() {
         // 1e-9: f64 rounding of the bilinear interpolation.
         assert!((f(p) - f(q)).abs() <= (p - q).length() + 1e-9, "{p} {q}");
     }
+}
+
+/// A displaced box, by `projection` (`""` for the default).
+fn displaced_box(projection: &str) -> Scene {
+    let text = format!(
+        "[camera]\nposition = [0.0, 1.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n\
+         [[object]]\ntype = \"round_box\"\ncenter = [0.0, 0.0, 0.0]\nhalf_extents = [0.4, 0.15, 0.3]\n\
+         radius = 0.05\nrotate = [10.0, 30.0, 0.0]\n\
+         displace = {{ noise = {{ octaves = 3, frequency = 4.0, seed = 2, resolution = 129 }}, \
+         amplitude = 0.08, tile = 0.5{projection} }}\n"
+    );
+    sdf_vao::parse("box.toml", &text).unwrap()
+}
+
+/// Triplanar displacement does not stretch: on a box's side face (local normal x) the height
+/// varies along the face's vertical (y) about as much as along its width (z), where the
+/// planar projection is constant along y. RMS of the height's differences over a 40×40 grid
+/// of the face, step 0.005.
+#[test]
+fn triplanar_displacement_does_not_stretch_the_sides() {
+    let rms = |scene: &Scene| {
+        let dp = scene.objects[0].displace.as_ref().unwrap();
+        let h = |y: f64, z: f64| sdf_vao::sdf::relief_height(dp, DVec3::new(0.4, y, z));
+        let (mut along_y, mut along_z) = (0.0, 0.0);
+        for i in 0..40 {
+            for j in 0..40 {
+                let (y, z) = (-0.1 + 0.2 * i as f64 / 39.0, -0.25 + 0.5 * j as f64 / 39.0);
+                along_y += (h(y + 0.005, z) - h(y, z)).powi(2);
+                along_z += (h(y, z + 0.005) - h(y, z)).powi(2);
+            }
+        }
+        (along_y / 1600.0).sqrt() / (along_z / 1600.0).sqrt()
+    };
+    let triplanar = rms(&displaced_box(""));
+    let planar = rms(&displaced_box(", projection = \"planar\""));
+    eprintln!("side face RMS ratio y/z: triplanar {triplanar:.3}, planar {planar:.3}");
+    assert_eq!(planar, 0.0, "planar is constant along y on the side");
+    assert!((0.5..2.0).contains(&triplanar), "{triplanar}");
+}
+
+/// The triplanar displaced distance is a bound too, with the blend's share in its Lipschitz
+/// constant: 20 000 random pairs around a displaced box. (Measured: the field changes by at
+/// most 0.35 of the distance; 0.59 with the planar divisor. The bound is safe, not tight.)
+#[test]
+fn triplanar_distance_is_a_bound() {
+    let scene = displaced_box("");
+    let program = sdf_vao::sdf::Program::new(&scene.objects);
+    let mut rng = sdf_vao::numeric::SplitMix64(9);
+    let mut r = || rng.next_f64();
+    let mut worst = 0.0f64;
+    for _ in 0..20_000 {
+        let p = DVec3::new(r() - 0.5, r() - 0.5, r() - 0.5) * 1.2;
+        let q = p + DVec3::new(r() - 0.5, r() - 0.5, r() - 0.5) * 0.02;
+        let ratio = (program.distance(p) - program.distance(q)).abs() / (p - q).length();
+        // 1e-9: f64 rounding of the bilinear interpolation.
+        assert!(ratio <= 1.0 + 1e-9, "{p} {q}: {ratio}");
+        worst = worst.max(ratio);
+    }
+    eprintln!("largest change per length {worst:.3}");
 }
 
 /// Displaced surfaces occlude themselves in their crevices: with the relief factor the AO of a

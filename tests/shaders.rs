@@ -231,6 +231,38 @@ fn only_the_chosen_knobs_are_generated() {
     );
 }
 
+/// The soft shadow's march is generated only for a sun with an angle, and each displacement
+/// projection's code only where an object uses it; the shaders with them validate.
+#[test]
+fn soft_shadows_and_projections_are_generated_only_when_used() {
+    let mut scene = common::shipped("stones.toml");
+    let source = |s: &sdf_vao::Scene, stage| assemble(s, stage, Positions::Baked).source;
+    for stage in [Stage::Shade, Stage::Fused] {
+        assert!(!source(&scene, stage).contains("fn sun_penumbra"));
+    }
+    // The floor is planar (a plane has no box), the stones triplanar.
+    let stones = source(&scene, Stage::Fused);
+    assert!(stones.contains("fn relief_height_triplanar(") && stones.contains("fn relief_height("));
+    if let Some(sun) = scene.lighting.sun.as_mut() {
+        sun.angle = 4.0;
+    }
+    for stage in [Stage::Shade, Stage::Fused] {
+        let wgsl = source(&scene, stage);
+        assert!(
+            wgsl.contains("return sun_penumbra(x, n, to_sun, 0.03492"),
+            "{wgsl}"
+        );
+        validate("stones.toml", stage, &wgsl).unwrap_or_else(|e| panic!("{e}"));
+    }
+    for o in &mut scene.objects {
+        if let Some(d) = o.displace.as_mut() {
+            d.projection = sdf_vao::scene::Projection::Planar;
+        }
+    }
+    let planar = source(&scene, Stage::Fused);
+    assert!(planar.contains("fn relief_height(") && !planar.contains("triplanar"));
+}
+
 /// A struct's members as naga lays them out in WGSL's uniform address space: names and byte
 /// offsets, and the struct's size.
 fn naga_layout(module: &naga::Module, name: &str) -> (Vec<(String, usize)>, usize) {

@@ -127,7 +127,8 @@ fn shadow_disagreements(scene: &sdf_vao::Scene, w: u32, h: u32) -> Disagreement 
 /// The stones and the terrain at 640×480: the sunlit pixels whose shaded colour the renderer's
 /// shadow moves by more than 8/255 from the f64 reference's, at most 0.5% (the picture-quality
 /// issue's target). Before the shadow ray cleared the bound and had four budgets of steps they
-/// were 1.008% and 11.52%; now 0.005% and 0.169% (docs/shadows.md).
+/// were 1.008% and 11.52%; then 0.005% and 0.169%; with the triplanar stones and the terrain
+/// at 1025 samples a side, 0.011% and 0.103% (docs/shadows.md).
 #[test]
 fn shadow_rays_on_bound_fields_agree_with_the_f64_reference() {
     for (name, most) in [("stones.toml", 0.005), ("terrain.toml", 0.005)] {
@@ -139,5 +140,150 @@ fn shadow_rays_on_bound_fields_agree_with_the_f64_reference() {
             100.0 * share
         );
         assert!(share <= most, "{name}: {d:?}");
+    }
+}
+
+/// The hits' projection onto bound surfaces never lands deeper inside than a shadow ray's
+/// origin gets out of (its 4 ε offset and its clearing steps, 4 ε each): from deeper, a sunlit
+/// point reads as shadowed. Newton steps along a fixed normal jumped far past the surface
+/// where the bound is nearly flat (|∇f| down to 0.07 between bumps) or its slope changes: on
+/// the stones at 320×240, 205 of 76 800 hits lay deeper than 4 ε, the deepest at 902 ε, which
+/// showed as dark specks on the sunlit stones. With |∇f| floored at the bound's smallest slope
+/// and regula falsi after a crossing: deepest 2.0 ε (stones) and 18.6 ε (terrain).
+#[test]
+fn hits_project_onto_bound_surfaces() {
+    for name in ["stones.toml", "terrain.toml"] {
+        let mut scene = common::shipped(name).camera_relative();
+        let (w, h) = (320, 240);
+        scene.image = sdf_vao::scene::ImageSize::new(w, h).unwrap();
+        let policy = StepPolicy::for_scene(&scene);
+        let program = Program::new(&scene.objects);
+        let field = |p: Vec3| program.distance(p);
+        let mut deepest = 0.0f64;
+        for y in 0..h {
+            for x in 0..w {
+                let (o, dir) = camera_ray(&scene.camera, w, h, x, y);
+                let Some(t) = raymarch(&field, o, dir, &policy) else {
+                    continue;
+                };
+                let (p, _) = surface_point(&field, o + dir * t, dir, &policy);
+                let depth = -program.distance(p.as_dvec3()) / f64::from(policy.min_eps);
+                deepest = deepest.max(depth);
+            }
+        }
+        let escape = 4.0 * f64::from(1 + sdf_vao::spec::policy::SHADOW_CLEAR_STEPS);
+        eprintln!("{name}: the deepest hit lies {deepest:.1} eps inside (escape: {escape} eps)");
+        assert!(deepest <= escape, "{name}");
+    }
+}
+
+/// The share of the sun's disk (angular radius θ about `to_sun`) visible from `x`: the mean of
+/// `rings` × `4 rings` hard shadow rays traced by `reference_visibility`, stratified over the
+/// disk in equal solid angles (cos α uniform in [cos θ, 1], the azimuth uniform).
+fn disk_average(
+    f: &impl Fn(DVec3) -> f64,
+    x: DVec3,
+    n: DVec3,
+    to_sun: DVec3,
+    theta: f64,
+    scale: f64,
+    rings: u32,
+) -> f64 {
+    let (u, v) = sdf_vao::cpu::tangent_frame(to_sun);
+    let mut sum = 0.0;
+    for i in 0..rings {
+        let cos_a = 1.0 - (1.0 - theta.cos()) * (f64::from(i) + 0.5) / f64::from(rings);
+        let sin_a = (1.0 - cos_a * cos_a).sqrt();
+        for j in 0..4 * rings {
+            // Each ring turned by half a step from the last: no spokes.
+            let phi = std::f64::consts::TAU * (f64::from(j) + 0.5 * f64::from(i % 2))
+                / f64::from(4 * rings);
+            let dir = to_sun * cos_a + (u * phi.cos() + v * phi.sin()) * sin_a;
+            sum += f64::from(reference_visibility(f, x, n, dir, scale));
+        }
+    }
+    sum / f64::from(4 * rings * rings)
+}
+
+/// Where, moving outward along a transect of `values` (sampled every `step`), the values
+/// first reach `level` after `from`: linear interpolation between samples.
+fn crossing(values: &[f64], step: f64, from: usize, level: f64) -> f64 {
+    for i in from..values.len() - 1 {
+        let (a, b) = (values[i], values[i + 1]);
+        if (a - level) * (b - level) <= 0.0 && a != b {
+            return step * (i as f64 + (level - a) / (b - a));
+        }
+    }
+    panic!("the transect never reaches {level}");
+}
+
+/// The soft shadow (iq's closest approach, `sun_penumbra`) of a ball over a floor under a sun
+/// 8° across, against the average of 1024 hard shadow rays over the sun's disk, on the floor
+/// around the shadow: the mean |Δ| of the shadow factor over the penumbra (where the reference
+/// is in (0.01, 0.99)) is at most 0.02, and the penumbra's width (0.1 to 0.9) on a transect
+/// through the shadow is within 20% of the reference's on both sides (the issue's targets).
+/// Measured: 340 penumbra points, mean |Δ| 0.0113, largest 0.028; widths 0.0737 against
+/// 0.0732 and 0.1125 against 0.1121 (docs/shadows.md).
+#[test]
+fn soft_shadow_matches_the_sun_disk_average() {
+    let scene = sdf_vao::parse("penumbra.toml", include_str!("regress/penumbra.toml")).unwrap();
+    let policy = StepPolicy::for_scene(&scene);
+    let program = Program::new(&scene.objects);
+    let f32_field = |p: Vec3| program.distance(p);
+    let f64_field = |p: DVec3| program.distance(p);
+    let sun = scene.lighting.sun.as_ref().unwrap();
+    let to_sun = sun.direction.get();
+    let theta = (0.5 * sun.angle).to_radians();
+    let (tan, scale) = (sun.tan_radius() as f32, scene.camera.scale());
+    let up = DVec3::Y;
+    let estimate = |x: DVec3| {
+        let v = sdf_vao::cpu::raymarch::sun_penumbra(
+            &f32_field,
+            x.as_vec3(),
+            up.as_vec3(),
+            to_sun.as_vec3(),
+            tan,
+            &policy,
+        );
+        f64::from(v)
+    };
+    let reference = |x: DVec3| disk_average(&f64_field, x, up, to_sun, theta, scale, 16);
+    // The ball's centre (0, 0.7, 0) cast along the sun onto the floor.
+    let centre = DVec3::new(0.0, 0.7, 0.0) - to_sun * (0.7 / to_sun.y);
+    let (mut sum, mut count, mut worst) = (0.0, 0, 0.0f64);
+    for i in 0..41 {
+        for j in 0..41 {
+            let x = centre + DVec3::new(f64::from(i) - 20.0, 0.0, f64::from(j) - 20.0) * 0.03;
+            let r = reference(x);
+            if r > 0.01 && r < 0.99 {
+                let d = (estimate(x) - r).abs();
+                sum += d;
+                count += 1;
+                worst = worst.max(d);
+            }
+        }
+    }
+    let mean = sum / f64::from(count);
+    // Along x through the shadow's centre, out to both sides.
+    let step = 0.002;
+    let transect = |g: &dyn Fn(DVec3) -> f64, side: f64| -> Vec<f64> {
+        (0..400)
+            .map(|k| g(centre + DVec3::X * (side * step * f64::from(k))))
+            .collect()
+    };
+    let mut widths = Vec::new();
+    for side in [1.0, -1.0] {
+        let (e, r) = (transect(&estimate, side), transect(&reference, side));
+        let width = |v: &[f64]| crossing(v, step, 0, 0.9) - crossing(v, step, 0, 0.1);
+        widths.push((width(&e), width(&r)));
+    }
+    eprintln!(
+        "penumbra: {count} points, mean |Δ| {mean:.4}, largest {worst:.3}; widths (estimate, \
+         reference) {widths:.4?}"
+    );
+    assert!(count > 50, "the grid crosses the penumbra");
+    assert!(mean <= 0.02, "mean |Δ| {mean}");
+    for (e, r) in widths {
+        assert!((e / r - 1.0).abs() <= 0.2, "width {e} against {r}");
     }
 }

@@ -9,7 +9,8 @@ struct Params {
     camera_right: vec4<f32>,
     camera_up: vec4<f32>,
     camera_forward: vec4<f32>,
-    // x: width, y: height (pixels); z: 1 where the surface projection takes Newton steps.
+    // x: width, y: height (pixels); z: the smallest slope of the Newton steps of the surface
+    // projection, 0 for none (StepPolicy::newton_floor).
     size: vec4<f32>,
     // x: t_max, y: min_eps, z: pixel_cone, w: normal_step (see raymarch.wgsl).
     march: vec4<f32>,

@@ -52,19 +52,37 @@ fn surface_point(p: vec3<f32>, dir: vec3<f32>) -> SurfacePoint {
         n = g / len;
     }
     // A Newton step f / |grad f| where the field is a bound with a short gradient (a displaced
-    // surface's), else f. CPU twin: `raymarch::projection_slope`.
+    // surface's), |grad f| no smaller than the bound's floor params.size.z (0: not a bound),
+    // else f. CPU twin: `raymarch::projection_slope`.
     var slope = 1.0;
     if params.size.z > 0.0 && len > 0.0 && len < 0.9 {
-        slope = len;
+        slope = max(len, params.size.z);
     }
-    var x = p - n * (map(p) / slope);
-    if slope < 1.0 {
-        // Two more Newton steps along the same normal (CPU twin: BOUND_PROJECTION_STEPS).
-        for (var i = 0u; i < 2u; i++) {
-            x = x - n * (map(x) / slope);
+    let f0 = map(p);
+    if slope == 1.0 {
+        return SurfacePoint(p - n * f0, n);
+    }
+    // Newton steps along the same normal; once one crosses the surface, regula falsi between
+    // the last points on either side (CPU twin: BOUND_PROJECTION_STEPS).
+    var same = vec2<f32>(0.0, f0);
+    var other = vec2<f32>(0.0, 0.0);
+    var crossed = false;
+    var s = f0 / slope;
+    for (var i = 0u; i < 2u; i++) {
+        let fs = map(p - n * s);
+        if (fs < 0.0) == (same.y < 0.0) {
+            same = vec2<f32>(s, fs);
+        } else {
+            other = vec2<f32>(s, fs);
+            crossed = true;
+        }
+        if crossed {
+            s = same.x + (other.x - same.x) * same.y / (same.y - other.y);
+        } else {
+            s = s + fs / slope;
         }
     }
-    return SurfacePoint(x, n);
+    return SurfacePoint(p - n * s, n);
 }
 
 // 1 if the sun is visible from x along to_sun, else 0. The origin moves out along n, 4 eps at

@@ -1,6 +1,6 @@
 // Shading: albedo * sky * AO, or albedo * irradiance(N) / pi * AO under an environment map,
 // plus the sun with a hard shadow. CPU twin: `src/cpu/shade.rs`; the environment's, in
-// `src/environment.rs`. Needs: sun_visibility and camera_ray (raymarch.wgsl), the G-buffer
+// `src/environment.rs`. Needs: sun_light (generated), camera_ray (raymarch.wgsl), the G-buffer
 // (gbuffer.wgsl).
 
 @group(0) @binding(11) var<storage, read> environment_pixels: array<vec4<f32>>;
@@ -74,7 +74,7 @@ fn background(dir: vec3<f32>) -> vec3<f32> {
 fn shade_surface(x: vec3<f32>, n: vec3<f32>, albedo: vec3<f32>, ao_bent: vec4<f32>) -> vec3<f32> {
     var visibility = 1.0;
     if params.sun_direction.w > 0.0 {
-        visibility = sun_visibility(x, n, params.sun_direction.xyz);
+        visibility = sun_light(x, n, params.sun_direction.xyz);
     }
     return shade(albedo, n, ao_bent.x, visibility, ao_bent.yzw);
 }

@@ -174,6 +174,16 @@ pub(crate) fn parse_radius(s: &str) -> Result<Length, String> {
     Length::new(r).map_err(|m| format!("the radius {m}"))
 }
 
+pub(crate) fn parse_sun_angle(s: &str) -> Result<f64, String> {
+    let max = sdf_vao::scene::MAX_SUN_ANGLE;
+    match s.trim().parse::<f64>() {
+        Ok(a) if (0.0..=max).contains(&a) => Ok(a),
+        _ => Err(format!(
+            "`{s}` is not an angle in [0, {max}] degrees (the sun's angular diameter)"
+        )),
+    }
+}
+
 pub(crate) fn parse_samples(s: &str) -> Result<SampleCount, String> {
     let n: u32 = s
         .trim()

@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::{
     Backend, Failure, PipeArgs, load, open_gpu, option, parse_bit_depth, parse_on_off,
-    parse_radius, parse_samples, parse_size, parse_time,
+    parse_radius, parse_samples, parse_size, parse_sun_angle, parse_time,
 };
 use sdf_vao::output::{self, BitDepth, Channel, FileFormat};
 use sdf_vao::scene::{ImageSize, Length, SampleCount, Scene};
@@ -33,6 +33,10 @@ pub(crate) struct RenderArgs {
     /// AO radius R in scene units, overriding the scene.
     #[arg(long, value_parser = parse_radius, allow_negative_numbers = true)]
     radius: Option<Length>,
+    /// The sun's angular diameter in degrees (0..=20; 0: hard shadows), overriding the scene's
+    /// sun.angle; the scene needs a sun.
+    #[arg(long, value_parser = parse_sun_angle, allow_negative_numbers = true)]
+    sun_angle: Option<f64>,
     /// Image size WxH, overriding the scene, e.g. 800x600.
     #[arg(long, value_parser = parse_size)]
     size: Option<ImageSize>,
@@ -108,6 +112,16 @@ impl RenderArgs {
     pub(crate) fn apply(&self, scene: &mut Scene) -> Result<(), Failure> {
         if let Some(size) = self.size {
             scene.image = size;
+        }
+        if let Some(angle) = self.sun_angle {
+            match scene.lighting.sun.as_mut() {
+                Some(sun) => sun.angle = angle,
+                None => {
+                    return Err(Failure::input(
+                        "--sun-angle sets the sun's angle, and the scene has no [lighting] sun",
+                    ));
+                }
+            }
         }
         let ao = &mut scene.ao;
         fn set<T>(slot: &mut T, flag: Option<T>) {

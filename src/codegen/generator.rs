@@ -155,16 +155,16 @@ impl Generator {
                 self.out,
                 "fn obj_{id}_base{suffix}{signature} {{\n{local}    var d = {body};\n{modifiers}    return d{scale};\n}}\n\n"
             );
-            let args = displace_args(dp, at);
+            let (relief, args) = displace_call(dp, at);
             if d == Dialect::F32 {
                 let _ = write!(
                     self.out,
-                    "fn relief_height_{id}(p: vec3<f32>) -> f32 {{\n{local}    return relief_height(q, {args}){scale};\n}}\n\n"
+                    "fn relief_height_{id}(p: vec3<f32>) -> f32 {{\n{local}    return {relief}(q, {args}){scale};\n}}\n\n"
                 );
             }
             let _ = writeln!(
                 finish,
-                "    d = (d - relief_height{suffix}(q, {args})) * {};",
+                "    d = (d - {relief}{suffix}(q, {args})) * {};",
                 lit(dp.inv_bound())
             );
         }

@@ -2,6 +2,7 @@
 //! primitives and operators a scene uses.
 
 use super::*;
+use crate::scene::Projection;
 
 /// One library file: its name, its text, and the library files it calls.
 pub(super) struct LibraryFile {
@@ -73,9 +74,19 @@ pub(super) const LIBRARY: &[LibraryFile] = &[
         needs: &["heights", "sdf_box"],
     },
     LibraryFile {
+        name: "sdf_mirror",
+        source: include_str!("../../wgsl/sdf_mirror.wgsl"),
+        needs: &[],
+    },
+    LibraryFile {
         name: "sdf_displace",
         source: include_str!("../../wgsl/sdf_displace.wgsl"),
-        needs: &["heights"],
+        needs: &["heights", "sdf_mirror"],
+    },
+    LibraryFile {
+        name: "sdf_displace_triplanar",
+        source: include_str!("../../wgsl/sdf_displace_triplanar.wgsl"),
+        needs: &["heights", "sdf_mirror"],
     },
     // The dual-number twins, for the analytic derivative only.
     LibraryFile {
@@ -89,9 +100,19 @@ pub(super) const LIBRARY: &[LibraryFile] = &[
         needs: &["heights_dual", "sdf_box_dual", "dual"],
     },
     LibraryFile {
+        name: "sdf_mirror_dual",
+        source: include_str!("../../wgsl/sdf_mirror_dual.wgsl"),
+        needs: &["dual"],
+    },
+    LibraryFile {
         name: "sdf_displace_dual",
         source: include_str!("../../wgsl/sdf_displace_dual.wgsl"),
-        needs: &["heights_dual", "dual"],
+        needs: &["heights_dual", "sdf_mirror_dual", "dual"],
+    },
+    LibraryFile {
+        name: "sdf_displace_triplanar_dual",
+        source: include_str!("../../wgsl/sdf_displace_triplanar_dual.wgsl"),
+        needs: &["heights_dual", "sdf_mirror_dual", "dual"],
     },
     LibraryFile {
         name: "dual",
@@ -178,6 +199,7 @@ pub(super) const PIPES: &str = include_str!("../../wgsl/pipes.wgsl");
 pub(super) const DEPTH_BUFFER: &str = include_str!("../../wgsl/depth_buffer.wgsl");
 pub(super) const INTERLEAVE: &str = include_str!("../../wgsl/interleave.wgsl");
 pub(super) const SHADE: &str = include_str!("../../wgsl/shade.wgsl");
+pub(super) const SOFT_SHADOW: &str = include_str!("../../wgsl/soft_shadow.wgsl");
 pub(super) const GBUFFER: &str = include_str!("../../wgsl/gbuffer.wgsl");
 pub(super) const FUSED: &str = include_str!("../../wgsl/fused.wgsl");
 
@@ -193,8 +215,10 @@ pub(super) fn library_used(objects: &[Object], dual: bool) -> Vec<&'static str> 
         if o.repeat.is_some() {
             add("sdf_repeat");
         }
-        if o.displace.is_some() {
-            add("sdf_displace");
+        match o.displace.as_ref().map(|d| d.projection) {
+            Some(Projection::Planar) => add("sdf_displace"),
+            Some(Projection::Triplanar { .. }) => add("sdf_displace_triplanar"),
+            None => {}
         }
         match &o.shape {
             Shape::Plane { .. } => add("sdf_plane"),

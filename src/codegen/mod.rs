@@ -160,6 +160,10 @@ pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
         out.push('\n');
         out.push_str(s);
     }
+    if matches!(stage, Stage::Shade | Stage::Fused) {
+        out.push('\n');
+        out.push_str(&sun_light(scene));
+    }
     if matches!(stage, Stage::Ao | Stage::AoPoints | Stage::Fused) {
         out.push('\n');
         out.push_str(&ao_estimate(scene));
@@ -167,6 +171,22 @@ pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
     Shader {
         source: out,
         values,
+    }
+}
+
+/// `sun_light`, the sun's share at a point that shade.wgsl lights by: the soft shadow with the
+/// sun's angle baked in where it has one (`soft_shadow.wgsl`, only then), else the hard one.
+/// CPU twin: `cpu::raymarch::sun_light`.
+fn sun_light(scene: &Scene) -> String {
+    match &scene.lighting.sun {
+        Some(sun) if sun.angle > 0.0 => format!(
+            "{SOFT_SHADOW}\n// The sun's disk is {}° across (sun.angle).\nfn sun_light(x: vec3<f32>, n: vec3<f32>, to_sun: vec3<f32>) -> f32 {{\n    return sun_penumbra(x, n, to_sun, {});\n}}\n",
+            sun.angle,
+            lit(sun.tan_radius())
+        ),
+        _ => String::from(
+            "fn sun_light(x: vec3<f32>, n: vec3<f32>, to_sun: vec3<f32>) -> f32 {\n    return sun_visibility(x, n, to_sun);\n}\n",
+        ),
     }
 }
 

@@ -92,15 +92,28 @@ pub(super) fn heightfield_args(hf: &crate::scene::Heightfield, offset: u32) -> S
     )
 }
 
-/// The arguments after the point of `relief_height` for `dp`, whose samples start at `offset`.
-pub(super) fn displace_args(dp: &crate::scene::Displace, offset: u32) -> String {
-    format!(
+/// The displacement function of `dp` (`relief_height` or `relief_height_triplanar`, before
+/// the dialect's suffix) and its arguments after the point; its samples start at `offset`.
+pub(super) fn displace_call(dp: &crate::scene::Displace, offset: u32) -> (&'static str, String) {
+    let planar = format!(
         "{}, {}, {offset}u, vec2<u32>({}u, {}u)",
         lit(dp.amplitude.get()),
         lit(dp.tile.get()),
         dp.map.width,
         dp.map.height
-    )
+    );
+    match dp.projection {
+        crate::scene::Projection::Planar => ("relief_height", planar),
+        crate::scene::Projection::Triplanar { center, half } => (
+            "relief_height_triplanar",
+            format!(
+                "{planar}, {}, {}, {}",
+                vec3(center),
+                vec3(half.recip()),
+                lit(crate::scene::TRIPLANAR_DELTA)
+            ),
+        ),
+    }
 }
 
 /// The `heights` storage buffer: every height map's samples (height fields, then each

@@ -601,13 +601,7 @@ fn shade_pass(
                 return shade::background(&scene.lighting, dir);
             }
             let visibility = match &scene.lighting.sun {
-                Some(sun) => raymarch::sun_visibility(
-                    &field,
-                    s.position,
-                    s.normal,
-                    sun.direction.get().as_vec3(),
-                    policy,
-                ),
+                Some(sun) => raymarch::sun_light(&field, s.position, s.normal, sun, policy),
                 None => 1.0,
             };
             shade::shade(

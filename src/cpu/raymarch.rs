@@ -51,34 +51,52 @@ pub fn surface_point(
     } else {
         -dir
     };
-    let slope = if policy.newton_projection {
-        projection_slope(len)
+    let slope = if policy.newton_floor > 0.0 {
+        projection_slope(len, policy.newton_floor)
     } else {
         1.0
     };
-    let mut x = p - normal * (f(p) / slope);
-    if slope < 1.0 {
-        // A bound stops the march up to eps / |∇f| short of the surface: two more Newton steps
-        // along the same normal bring the point onto it.
-        for _ in 0..BOUND_PROJECTION_STEPS {
-            x = x - normal * (f(x) / slope);
-        }
+    let f0 = f(p);
+    if slope == 1.0 {
+        return (p - normal * f0, normal);
     }
-    (x, normal)
+    // A bound stops the march up to eps / |∇f| short of the surface: Newton steps along the
+    // same normal bring the point onto it. Where the slope changes along the way a step can
+    // cross the surface; from then on the steps stay between the last points on either side
+    // (regula falsi), so the point never lands deeper than the step that crossed.
+    let mut same = (0.0f32, f0);
+    let mut other: Option<(f32, f32)> = None;
+    let mut s = f0 / slope;
+    for _ in 0..BOUND_PROJECTION_STEPS {
+        let fs = f(p - normal * s);
+        if (fs < 0.0) == (same.1 < 0.0) {
+            same = (s, fs);
+        } else {
+            other = Some((s, fs));
+        }
+        s = match other {
+            Some(o) => same.0 + (o.0 - same.0) * same.1 / (same.1 - o.1),
+            None => s + fs / slope,
+        };
+    }
+    (p - normal * s, normal)
 }
 
-/// Extra Newton steps of the surface projection where the field is a bound.
+/// Extra steps of the surface projection where the field is a bound (Newton, then regula
+/// falsi once a step crosses the surface).
 pub const BOUND_PROJECTION_STEPS: u32 = 2;
 
 /// |∇f| as the surface projection divides by it in a scene whose field is a bound by
 /// construction: a Newton step `f / |∇f|` where the gradient is clearly shorter than 1 (a
 /// displaced surface's is down to 1 / (1 + amplitude · slope)), so that the point lands on the
 /// surface rather than a fraction of the way; 1 where it is 1 up to the difference's rounding.
-/// Other scenes project by f alone: at the kinks of CSG bounds the central difference's
-/// gradient is short too, and a Newton step there would overshoot the edge.
-pub fn projection_slope(len: f32) -> f32 {
+/// Never below `floor` ([`StepPolicy::newton_floor`]): where the bound is nearly flat (between
+/// bumps of a relief) a step f / |∇f| would jump far past the surface. Other scenes project by
+/// f alone: at the kinks of CSG bounds the central difference's gradient is short too, and a
+/// Newton step there would overshoot the edge.
+pub fn projection_slope(len: f32, floor: f32) -> f32 {
     if len > 0.0 && len < BOUND_SLOPE {
-        len
+        len.max(floor)
     } else {
         1.0
     }
@@ -101,11 +119,35 @@ pub fn sun_visibility(
     to_sun: Vec3,
     policy: &StepPolicy,
 ) -> f32 {
+    let mut lit = 1.0;
+    shadow_march(f, x, n, to_sun, policy, |_, d| {
+        if d < policy.min_eps {
+            lit = 0.0;
+            return None;
+        }
+        Some(d)
+    });
+    lit
+}
+
+/// The march of a shadow ray from `x`: its origin clears the surface first (see
+/// [`sun_visibility`]), then `step(t, d)` takes each distance t along the ray with the field d
+/// there, and says how far to step on, or `None` to stop. At most `shadow_steps` steps, and no
+/// further than t_max. The clearing and the march share one budget and one evaluation, as in
+/// each of the GPU's twins (one loop each there: a shared one, inlined twice, slowed every
+/// pipeline's compilation).
+fn shadow_march(
+    f: &impl Fn(Vec3) -> f32,
+    x: Vec3,
+    n: Vec3,
+    to_sun: Vec3,
+    policy: &StepPolicy,
+    mut step: impl FnMut(f32, f32) -> Option<f32>,
+) {
     let offset = 4.0 * policy.min_eps;
     let mut origin = x + n * offset;
     let mut t = 0.0f32;
     let mut cleared = 0;
-    // The clearing steps and the march share one budget and one evaluation, as on the GPU.
     for i in 0..policy.shadow_steps + SHADOW_CLEAR_STEPS {
         let d = f(origin + to_sun * t);
         if t == 0.0 && d < 0.5 * offset && cleared < SHADOW_CLEAR_STEPS {
@@ -113,16 +155,66 @@ pub fn sun_visibility(
             cleared += 1;
             continue;
         }
-        if d < policy.min_eps {
-            return 0.0;
-        }
-        t += d;
-        // At most `shadow_steps` steps of the march itself.
+        let Some(s) = step(t, d) else {
+            return;
+        };
+        t += s;
         if t > policy.t_max || i + 1 - cleared >= policy.shadow_steps {
-            break;
+            return;
         }
     }
-    1.0
+}
+
+/// The sun's light reaching `x` (normal `n`), as a share: [`sun_penumbra`] for a sun with an
+/// angle, else [`sun_visibility`] (0 or 1). The GPU's twin is codegen's `sun_light`.
+pub fn sun_light(
+    f: &impl Fn(Vec3) -> f32,
+    x: Vec3,
+    n: Vec3,
+    sun: &crate::scene::Sun,
+    policy: &StepPolicy,
+) -> f32 {
+    let to_sun = sun.direction.get().as_vec3();
+    if sun.angle > 0.0 {
+        sun_penumbra(f, x, n, to_sun, sun.tan_radius() as f32, policy)
+    } else {
+        sun_visibility(f, x, n, to_sun, policy)
+    }
+}
+
+/// The share of the sun's disk visible from `x` (normal `n`) along `to_sun`, the sun's angular
+/// radius θ given by `tan_radius` = tan θ > 0: iq's soft shadow from the closest approach.
+///
+/// The ray leaves the surface as [`sun_visibility`]'s does. At each step the field d at
+/// distance t puts an occluder's edge at about d / t from the ray; r = min d / (t tan θ) is the
+/// closest, in disk radii (negative once the ray runs inside an occluder), and the result is
+/// the share of a disk that a straight edge at r from its centre leaves ([`disk_visible`]).
+/// The ray steps through occluders by |d|, and by at least a quarter of the penumbra's width
+/// t tan θ, until r reaches −1 (the disk hidden) or the march ends.
+pub fn sun_penumbra(
+    f: &impl Fn(Vec3) -> f32,
+    x: Vec3,
+    n: Vec3,
+    to_sun: Vec3,
+    tan_radius: f32,
+    policy: &StepPolicy,
+) -> f32 {
+    let mut r = 1.0f32;
+    shadow_march(f, x, n, to_sun, policy, |t, d| {
+        if t > 0.0 {
+            r = r.min(d / (tan_radius * t));
+        }
+        (r > -1.0).then(|| d.abs().max(policy.min_eps.max(0.25 * tan_radius * t)))
+    });
+    disk_visible(r)
+}
+
+/// The share of a disk that a straight edge at signed distance r from its centre (in radii,
+/// positive on the open side) leaves visible: `1/2 + (r sqrt(1 − r²) + asin r) / π`, clamped
+/// to r in [−1, 1].
+pub fn disk_visible(r: f32) -> f32 {
+    let c = r.clamp(-1.0, 1.0);
+    0.5 + (c * (1.0 - c * c).sqrt() + c.asin()) / std::f32::consts::PI
 }
 
 /// The primary ray through the centre of pixel (x, y), in f32 from the f64 camera.

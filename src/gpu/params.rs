@@ -82,12 +82,7 @@ impl GpuParams {
             camera_right: v4(right, w as f32 / h as f32),
             camera_up: v4(up, 0.0),
             camera_forward: v4(forward, 0.0),
-            size: [
-                w as f32,
-                h as f32,
-                if policy.newton_projection { 1.0 } else { 0.0 },
-                0.0,
-            ],
+            size: [w as f32, h as f32, policy.newton_floor, 0.0],
             march: [
                 policy.t_max,
                 policy.min_eps,

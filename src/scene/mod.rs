@@ -5,6 +5,7 @@
 //! can rely on that and never re-validates.
 
 pub mod error;
+mod extent;
 pub mod options;
 mod parse;
 mod values;
@@ -12,6 +13,7 @@ mod values;
 use glam::{DMat3, DVec3};
 
 pub use error::SceneError;
+pub use extent::LocalBox;
 pub use parse::{
     BakeProgress, MAX_IMAGE_SIDE, MAX_NESTING, MAX_RAYS, MAX_SAMPLES, NoProgress, parse,
     parse_with_assets, parse_with_progress,
@@ -214,12 +216,27 @@ impl Default for Lighting {
     }
 }
 
-/// A directional light with hard shadows.
+/// A directional light: a disk of angular diameter `angle` in the sky.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sun {
     /// Towards the sun.
     pub direction: Direction,
     pub color: [f32; 3],
+    /// The disk's angular diameter in degrees, in `[0, MAX_SUN_ANGLE]`; 0 for a point and
+    /// hard shadows.
+    pub angle: f64,
+}
+
+/// The largest `sun.angle`, in degrees: wider, the closest-approach penumbra is no longer an
+/// estimate of a small disk.
+pub const MAX_SUN_ANGLE: f64 = 20.0;
+
+impl Sun {
+    /// tan of the disk's angular radius, the penumbra's width per unit of distance; 0 for
+    /// hard shadows.
+    pub fn tan_radius(&self) -> f64 {
+        (0.5 * self.angle).to_radians().tan()
+    }
 }
 
 /// One node of the scene tree: a shape, where it is, and what modifies its distance.
@@ -268,11 +285,10 @@ impl Animation {
     }
 }
 
-/// Displacement: the surface moves out by `amplitude · H(u, v)`, H a height map in [0, 1]
-/// projected along the object's local y axis (u = x / tile, v = z / tile, mirrored so that the
-/// map repeats without seams): its own parametrisation for floors, terrain and stones seen from
-/// above. The distance becomes the bound `(d − amplitude · H) / (1 + amplitude · L)`, L the
-/// map's largest slope per unit length.
+/// Displacement: the surface moves out by `amplitude · H`, H a height map in [0, 1] read by
+/// its [`Projection`] (mirrored, so that the map repeats without seams). The distance becomes
+/// the bound `(d − amplitude · H) / (1 + amplitude · L)`, L the Lipschitz constant of H per
+/// unit of local length ([`Displace::lipschitz`], derived in `docs/scene-format.md`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Displace {
     pub map: crate::heightmap::HeightMap,
@@ -280,22 +296,56 @@ pub struct Displace {
     pub tile: Length,
     /// The map's largest slope per unit of local length, `sqrt(du² + dv²) / tile`.
     pub slope: f64,
+    pub projection: Projection,
 }
 
+/// How a displacement map covers an object.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Along the local y axis, u = x / tile, v = z / tile: floors and terrain. Steep sides
+    /// show the map stretched.
+    Planar,
+    /// Three planar maps, along x, y and z, blended by weights `w_i = (p_i⁴ + δ) / Σ (p_j⁴ +
+    /// δ)` of the point `p = (q − center) / half` in the object's box (δ =
+    /// [`TRIPLANAR_DELTA`]): each face of a box-like object takes the map that faces it.
+    Triplanar { center: DVec3, half: DVec3 },
+}
+
+/// The triplanar weights' floor δ = (1/2)⁴: inside the box's inner half the three maps blend
+/// evenly, which keeps the weights' gradient, and so the bound's divisor, finite.
+pub const TRIPLANAR_DELTA: f64 = 0.0625;
+
 impl Displace {
-    pub fn new(map: crate::heightmap::HeightMap, amplitude: Length, tile: Length) -> Self {
+    pub fn new(
+        map: crate::heightmap::HeightMap,
+        amplitude: Length,
+        tile: Length,
+        projection: Projection,
+    ) -> Self {
         let (du, dv) = map.slope_bounds();
         Self {
             slope: (du * du + dv * dv).sqrt() / tile.get(),
             map,
             amplitude,
             tile,
+            projection,
         }
     }
 
-    /// 1 / (1 + amplitude · slope): what keeps the displaced distance a bound.
+    /// The Lipschitz constant of H per unit of local length. Planar: the map's slope L.
+    /// Triplanar: L + √3 / (δ^¼ · min half), the blend's share (`docs/scene-format.md`).
+    pub fn lipschitz(&self) -> f64 {
+        match self.projection {
+            Projection::Planar => self.slope,
+            Projection::Triplanar { half, .. } => {
+                self.slope + 3f64.sqrt() / (TRIPLANAR_DELTA.powf(0.25) * half.min_element())
+            }
+        }
+    }
+
+    /// 1 / (1 + amplitude · lipschitz): what keeps the displaced distance a bound.
     pub fn inv_bound(&self) -> f64 {
-        1.0 / (1.0 + self.amplitude.get() * self.slope)
+        1.0 / (1.0 + self.amplitude.get() * self.lipschitz())
     }
 }
 

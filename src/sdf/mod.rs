@@ -169,12 +169,39 @@ pub fn mirror_repeat<S: Real>(u: S) -> S {
     if s > S::lit(1.0) { S::lit(2.0) - s } else { s }
 }
 
-/// The displacement height `amplitude · H(u, v)` at the local point q, in local units.
+/// The displacement height `amplitude · H` at the local point q, in local units, by the
+/// displacement's projection (`scene::Projection`).
 pub fn relief_height<V: Vector>(dp: &crate::scene::Displace, q: V) -> V::S {
     let tile = V::S::lit(dp.tile.get());
-    let u = mirror_repeat(q.x() / tile);
-    let v = mirror_repeat(q.z() / tile);
-    V::S::lit(dp.amplitude.get()) * dp.map.bilinear(u, v)
+    let h = |u: V::S, v: V::S| {
+        dp.map
+            .bilinear(mirror_repeat(u / tile), mirror_repeat(v / tile))
+    };
+    let amplitude = V::S::lit(dp.amplitude.get());
+    match dp.projection {
+        crate::scene::Projection::Planar => amplitude * h(q.x(), q.z()),
+        crate::scene::Projection::Triplanar { center, half } => {
+            let [wx, wy, wz] = triplanar_weights(q - V::lit(center), half);
+            let blend = wx * h(q.z(), q.y()) + wy * h(q.x(), q.z()) + wz * h(q.x(), q.y());
+            amplitude * blend / (wx + wy + wz)
+        }
+    }
+}
+
+/// The unnormalised triplanar weights `(p_i / half_i)⁴ + δ` at `p`, relative to the box's
+/// centre (`scene::Projection::Triplanar`).
+pub fn triplanar_weights<V: Vector>(p: V, half: glam::DVec3) -> [V::S; 3] {
+    let delta = V::S::lit(crate::scene::TRIPLANAR_DELTA);
+    let weight = |x: V::S, half: f64| {
+        let x = x * V::S::lit(1.0 / half);
+        let x2 = x * x;
+        x2 * x2 + delta
+    };
+    [
+        weight(p.x(), half.x),
+        weight(p.y(), half.y),
+        weight(p.z(), half.z),
+    ]
 }
 
 /// Central-difference gradient of `f` at `p` with step `h`: six evaluations.
@@ -195,6 +222,35 @@ pub fn gradient<V: Vector>(f: impl Fn(V) -> V::S, p: V, h: V::S) -> V {
 mod tests {
     use super::*;
     use glam::{DVec3, Vec3};
+
+    /// The blend's share of the triplanar Lipschitz constant (docs/scene-format.md): for maps
+    /// of values h_i in [0, 1], |∇ Σ w_i h_i / Σ w_i| ≤ √3 / (δ^¼ · min half). Checked by
+    /// central differences at random points and corner values. The largest gradient found is
+    /// 0.40 of the bound (measured), so the bound costs the march at most a factor 2.5 on the
+    /// blend's share; below a third of it the derivation would have lost a factor.
+    #[test]
+    fn triplanar_blend_gradient_is_bounded() {
+        let half = DVec3::new(0.4, 0.25, 0.3);
+        let bound = 3f64.sqrt() / (crate::scene::TRIPLANAR_DELTA.powf(0.25) * half.min_element());
+        let mut rng = crate::numeric::SplitMix64(17);
+        let mut worst = 0.0f64;
+        for _ in 0..200_000 {
+            let mut r = || rng.next_f64();
+            let p = DVec3::new(r() - 0.5, r() - 0.5, r() - 0.5) * 2.0 * half;
+            let h = [r().round(), r().round(), r().round()];
+            let blend = |q: DVec3| {
+                let w = triplanar_weights(q, half);
+                (w[0] * h[0] + w[1] * h[1] + w[2] * h[2]) / (w[0] + w[1] + w[2])
+            };
+            let g = gradient(blend, p, 1e-6).length();
+            assert!(g <= bound * (1.0 + 1e-6), "{g} > {bound} at {p}");
+            worst = worst.max(g);
+        }
+        assert!(
+            worst >= bound / 3.0,
+            "largest gradient {worst}, bound {bound}"
+        );
+    }
 
     /// Distances checked against points whose nearest feature is known by construction.
     #[test]

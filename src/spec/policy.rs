@@ -17,9 +17,12 @@ pub struct StepPolicy {
     pub pixel_cone: f32,
     /// Step of the central differences for the normal, 1e-4 L.
     pub normal_step: f32,
-    /// Whether the field is a bound by construction (the scene has displacement or height
-    /// fields): the surface projection then takes Newton steps `f / |∇f|`.
-    pub newton_projection: bool,
+    /// Where the field is a bound by construction (the scene has displacement or height
+    /// fields), the smallest slope its bounds divide by, `min 1 / (1 + amplitude · L)` and
+    /// `1 / sqrt(1 + L²)`: the surface projection then takes Newton steps `f / |∇f|`, with
+    /// |∇f| no smaller than this (a Newton step goes no further than f times the largest
+    /// divisor). 0 where the field is not a bound: steps of f.
+    pub newton_floor: f32,
     /// The most steps of a shadow ray: `max_steps`, times [`SHADOW_STEPS_PER_STEP`] where the
     /// field is a bound.
     pub shadow_steps: u32,
@@ -47,7 +50,7 @@ impl StepPolicy {
             min_eps: 1e-5 * scale,
             pixel_cone: (2.0 * (0.5 * camera.fov_y).to_radians().tan() / height as f64) as f32,
             normal_step: 1e-4 * scale,
-            newton_projection: false,
+            newton_floor: 0.0,
             shadow_steps: max_steps,
         }
     }
@@ -55,18 +58,25 @@ impl StepPolicy {
     /// The policy for `scene`: [`StepPolicy::new`], with Newton projection and longer shadow
     /// rays where the scene's field is a bound by construction.
     pub fn for_scene(scene: &crate::scene::Scene) -> Self {
-        fn bound(o: &crate::scene::Object) -> bool {
-            o.displace.is_some()
-                || match &o.shape {
-                    crate::scene::Shape::Heightfield(_) => true,
-                    crate::scene::Shape::Csg { children, .. } => children.iter().any(bound),
-                    _ => false,
+        /// The smallest slope of the bounds in `o`, 1 where it has none.
+        fn floor(o: &crate::scene::Object) -> f64 {
+            let own = o.displace.as_ref().map_or(1.0, |d| d.inv_bound());
+            own.min(match &o.shape {
+                crate::scene::Shape::Heightfield(hf) => 1.0 / (1.0 + hf.lipschitz.powi(2)).sqrt(),
+                crate::scene::Shape::Csg { children, .. } => {
+                    children.iter().map(floor).fold(1.0, f64::min)
                 }
+                _ => 1.0,
+            })
         }
         let base = Self::new(&scene.camera, scene.image.height());
-        let bound = scene.objects.iter().any(bound);
+        let bound = scene.objects.iter().any(|o| floor(o) < 1.0);
         Self {
-            newton_projection: bound,
+            newton_floor: if bound {
+                scene.objects.iter().map(floor).fold(1.0, f64::min) as f32
+            } else {
+                0.0
+            },
             shadow_steps: if bound {
                 SHADOW_STEPS_PER_STEP * base.max_steps
             } else {

@@ -379,10 +379,26 @@ fn lighting(t: &Table) -> Result<Lighting> {
     let sun = match t.table("sun")? {
         None => None,
         Some(s) => {
-            s.check_keys(&["direction", "color"])?;
+            s.check_keys(&["direction", "color", "angle"])?;
+            let angle = match s.number("angle")? {
+                None => 0.0,
+                Some((a, _)) if (0.0..=crate::scene::MAX_SUN_ANGLE).contains(&a) => a,
+                Some((a, span)) => {
+                    return Err(s.err(
+                        span,
+                        format!(
+                            "`angle` is the sun's angular diameter in degrees, in [0, {}]; \
+                             found {}",
+                            crate::scene::MAX_SUN_ANGLE,
+                            crate::scene::error::number(a)
+                        ),
+                    ));
+                }
+            };
             Some(Sun {
                 direction: s.req("direction", s.direction("direction")?)?,
                 color: s.color("color", 1e4)?.unwrap_or([1.0; 3]),
+                angle,
             })
         }
     };

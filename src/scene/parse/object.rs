@@ -96,16 +96,18 @@ pub(super) fn object(t: &Table, depth: usize) -> Result<Object> {
         spin,
         oscillate,
     });
-    Ok(Object {
+    let mut object = Object {
         shape,
         animation,
         transform: Transform::new(translate, rotate, scale),
         repeat,
         round: t.positive("round")?,
         shell: t.positive("shell")?,
-        displace: displace(&t)?,
+        displace: None,
         albedo: t.color("albedo", 1.0)?,
-    })
+    };
+    object.displace = displace(&t, &object)?;
+    Ok(object)
 }
 
 /// The shape of an object of type `kind` (its keys checked), children parsed `depth` deep.
@@ -270,18 +272,42 @@ fn repeat(t: &Table) -> Result<Option<Repeat>> {
     })
 }
 
-/// `displace = { image | noise, amplitude, tile }`: a height map along the surface normal.
-fn displace(t: &Table) -> Result<Option<crate::scene::Displace>> {
+/// `displace = { image | noise, amplitude, tile, projection }` of `object`: a height map along
+/// the surface normal. The projection is triplanar by default on an object with a box (other
+/// than a height field), planar otherwise.
+fn displace(t: &Table, object: &Object) -> Result<Option<crate::scene::Displace>> {
+    use crate::scene::Projection;
     Ok(match t.table("displace")? {
         None => None,
         Some(d) => {
-            d.check_keys(&["image", "noise", "amplitude", "tile"])?;
+            d.check_keys(&["image", "noise", "amplitude", "tile", "projection"])?;
             let amplitude = d.req("amplitude", d.positive("amplitude")?)?;
             let tile = d.positive("tile")?.unwrap_or(Length::ONE);
+            let frame = object.local_box();
+            let triplanar = |b: crate::scene::LocalBox| Projection::Triplanar {
+                center: b.center(),
+                half: b.half(),
+            };
+            let projection = match (d.choice("projection", &["planar", "triplanar"])?, frame) {
+                (Some(0), _) => Projection::Planar,
+                (Some(_), Some(b)) => triplanar(b),
+                (Some(_), None) => {
+                    let span = d.string("projection")?.map(|(_, span)| span);
+                    return Err(d.err(
+                        span.unwrap_or_else(|| d.span.clone()),
+                        "`triplanar` needs a bounded object to centre its blend on; this one \
+                         is unbounded (a plane, or a union holding one): use `planar`"
+                            .to_string(),
+                    ));
+                }
+                (None, Some(b)) if !matches!(object.shape, Shape::Heightfield(_)) => triplanar(b),
+                (None, _) => Projection::Planar,
+            };
             Some(crate::scene::Displace::new(
                 height_map(&d)?,
                 amplitude,
                 tile,
+                projection,
             ))
         }
     })
