@@ -161,23 +161,20 @@ pub(super) fn unpad(bytes: &[u8], w: u32, h: u32, bytes_per_pixel: u32, row: u32
 }
 
 pub(super) async fn map_read(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
-    let result: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>> = Arc::new(Mutex::new(None));
-    let slot = result.clone();
-    buffer.map_async(wgpu::MapMode::Read, .., move |r| {
-        if let Ok(mut s) = slot.lock() {
-            *s = Some(r);
-        }
-    });
+    let mapped = Mapped::default();
+    let slot = mapped.clone();
+    buffer.map_async(wgpu::MapMode::Read, .., move |r| slot.complete(r));
+    // Natively the poll waits for the callback; on the web it returns at once, and the
+    // callback comes from the browser's event loop, which the await below yields to.
     ctx.wait()?;
-    let status = result.lock().ok().and_then(|mut s| s.take());
-    match status {
-        Some(Ok(())) => {}
-        Some(Err(e)) => return Err(GpuError::Wgpu(format!("reading back: {e}"))),
-        None => {
-            return Err(GpuError::Wgpu(
-                "reading back: the buffer was never mapped".into(),
-            ));
-        }
+    if cfg!(not(target_arch = "wasm32")) && !mapped.is_complete() {
+        return Err(GpuError::Wgpu(
+            "reading back: the buffer was never mapped".into(),
+        ));
+    }
+    match mapped.await {
+        Ok(()) => {}
+        Err(e) => return Err(GpuError::Wgpu(format!("reading back: {e}"))),
     }
     let bytes = buffer
         .get_mapped_range(..)
@@ -185,4 +182,48 @@ pub(super) async fn map_read(ctx: &GpuContext, buffer: &wgpu::Buffer) -> Result<
         .to_vec();
     buffer.unmap();
     Ok(bytes)
+}
+
+/// The end of a `map_async`, as a future: ready once wgpu's callback has run. No thread and no
+/// blocking: natively `Device::poll` has run the callback before the first poll of this
+/// future; in a browser the callback wakes it from the event loop.
+#[derive(Clone, Default)]
+struct Mapped(Arc<Mutex<MapState>>);
+
+#[derive(Default)]
+struct MapState {
+    result: Option<Result<(), wgpu::BufferAsyncError>>,
+    waker: Option<std::task::Waker>,
+}
+
+impl Mapped {
+    fn is_complete(&self) -> bool {
+        self.0.lock().is_ok_and(|s| s.result.is_some())
+    }
+
+    fn complete(&self, r: Result<(), wgpu::BufferAsyncError>) {
+        let mut state = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        state.result = Some(r);
+        if let Some(w) = state.waker.take() {
+            w.wake();
+        }
+    }
+}
+
+impl std::future::Future for Mapped {
+    type Output = Result<(), wgpu::BufferAsyncError>;
+
+    fn poll(
+        self: std::pin::Pin<&mut Self>,
+        cx: &mut std::task::Context<'_>,
+    ) -> std::task::Poll<Self::Output> {
+        let mut state = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        match state.result.take() {
+            Some(r) => std::task::Poll::Ready(r),
+            None => {
+                state.waker = Some(cx.waker().clone());
+                std::task::Poll::Pending
+            }
+        }
+    }
 }
