@@ -1,0 +1,148 @@
+// The page: a scene's TOML in an editor, rendered on WebGPU by the renderer compiled to wasm
+// (sdf_vao_web.js). Test contract (web/test/browser.mjs): `?scene=URL&size=WxH&method=M&samples=N`,
+// the canvas's `data-frames` counts the frames drawn, and errors go into #errors.
+import init, { start, render, methods, View } from './sdf_vao_web.js';
+
+const $ = (id) => document.getElementById(id);
+const params = new URLSearchParams(location.search);
+const [width, height] = (params.get('size') || '480x360').split('x').map(Number);
+const canvas = $('canvas');
+canvas.width = width;
+canvas.height = height;
+const context = canvas.getContext('2d');
+const orbit = { yaw: 0, pitch: 0, zoom: 1, panX: 0, panY: 0 };
+let sceneName = 'scene.toml';
+let busy = false;
+let again = false;
+
+function view() {
+  const v = new View();
+  v.width = width;
+  v.height = height;
+  v.method = Number($('method').value);
+  v.samples = Number($('samples').value) || 0;
+  v.radius = Number($('radius').value) || 0;
+  v.ao_only = $('ao-only').checked;
+  v.yaw = orbit.yaw;
+  v.pitch = orbit.pitch;
+  v.zoom = orbit.zoom;
+  v.pan_x = orbit.panX;
+  v.pan_y = orbit.panY;
+  return v;
+}
+
+// Renders the editor's text; one frame at a time, the latest edit last.
+async function draw() {
+  if (busy) {
+    again = true;
+    return;
+  }
+  busy = true;
+  const t0 = performance.now();
+  try {
+    const rgba = await render(sceneName, $('editor').value, view());
+    context.putImageData(new ImageData(new Uint8ClampedArray(rgba), width, height), 0, 0);
+    const ms = performance.now() - t0;
+    canvas.dataset.frames = String(Number(canvas.dataset.frames) + 1);
+    $('errors').textContent = '';
+    $('hud').textContent = `${width}×${height} · ${ms.toFixed(1)} ms wall time (render and read-back)`;
+  } catch (e) {
+    // The last good picture stays.
+    $('errors').textContent = String(e);
+  }
+  busy = false;
+  if (again) {
+    again = false;
+    draw();
+  }
+}
+
+let debounce = 0;
+function edited() {
+  clearTimeout(debounce);
+  debounce = setTimeout(draw, 250);
+}
+
+async function load(url) {
+  const response = await fetch(url);
+  if (!response.ok) {
+    throw new Error(`cannot fetch ${url}: ${response.status}`);
+  }
+  sceneName = url.split('/').pop();
+  $('editor').value = await response.text();
+  const example = [...$('example').options].find((o) => o.value.endsWith(`/${sceneName}`));
+  if (example) {
+    $('example').value = example.value;
+  }
+}
+
+function controls() {
+  methods().forEach((name, i) => $('method').add(new Option(name, String(i))));
+  const method = params.get('method');
+  if (method) {
+    $('method').value = String(methods().indexOf(method));
+  }
+  if (params.get('samples')) {
+    $('samples').value = params.get('samples');
+  }
+  for (const id of ['method', 'samples', 'radius', 'ao-only']) {
+    $(id).addEventListener('change', draw);
+  }
+  $('editor').addEventListener('input', edited);
+  let drag = null;
+  canvas.addEventListener('pointerdown', (e) => {
+    drag = { x: e.clientX, y: e.clientY, pan: e.shiftKey };
+    canvas.setPointerCapture(e.pointerId);
+  });
+  canvas.addEventListener('pointerup', () => { drag = null; });
+  canvas.addEventListener('pointermove', (e) => {
+    if (!drag) return;
+    const dx = e.clientX - drag.x;
+    const dy = e.clientY - drag.y;
+    drag.x = e.clientX;
+    drag.y = e.clientY;
+    if (drag.pan) {
+      orbit.panX -= dx / canvas.clientWidth;
+      orbit.panY += dy / canvas.clientHeight;
+    } else {
+      orbit.yaw -= dx * 0.4;
+      orbit.pitch += dy * 0.4;
+    }
+    draw();
+  });
+  canvas.addEventListener('wheel', (e) => {
+    e.preventDefault();
+    orbit.zoom *= Math.exp(e.deltaY * 0.001);
+    draw();
+  }, { passive: false });
+  canvas.addEventListener('dblclick', () => {
+    Object.assign(orbit, { yaw: 0, pitch: 0, zoom: 1, panX: 0, panY: 0 });
+    draw();
+  });
+}
+
+async function examples() {
+  const names = await (await fetch('examples.json')).json();
+  for (const name of names) {
+    $('example').add(new Option(name, `scenes/${name}.toml`));
+  }
+  $('example').addEventListener('change', async () => {
+    await load($('example').value);
+    draw();
+  });
+}
+
+async function main() {
+  try {
+    await init();
+    $('adapter').textContent = await start();
+    controls();
+    await examples();
+    await load(params.get('scene') || 'scenes/showcase.toml');
+    await draw();
+  } catch (e) {
+    $('errors').textContent = String(e);
+  }
+}
+
+main();
