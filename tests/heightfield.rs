@@ -271,6 +271,39 @@ fn displaced_distance_is_a_bound() {
     }
 }
 
+/// The box triplanar displacement blends in holds the object: every point of a grid around a
+/// rounded union of a ball and a turned capsule, and around a turned torus, where the field is
+/// inside lies in the object's box.
+#[test]
+fn the_solid_lies_in_its_box() {
+    let camera = "[camera]\nposition = [0.0, 1.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n";
+    let text = format!(
+        "{camera}[[object]]\ntype = \"union\"\nround = 0.05\nchildren = [\n\
+         {{ type = \"sphere\", center = [0.3, 0.0, 0.0], radius = 0.2 }},\n\
+         {{ type = \"capsule\", a = [-0.3, 0.0, 0.0], b = [0.0, 0.3, 0.1], radius = 0.1, rotate = [20.0, 0.0, 0.0] }},\n]\n\
+         [[object]]\ntype = \"torus\"\ncenter = [0.0, 0.5, 0.0]\nmajor_radius = 0.3\nminor_radius = 0.05\nrotate = [30.0, 10.0, 0.0]\n"
+    );
+    let o = sdf_vao::parse("box.toml", &text).unwrap().objects;
+    let program = sdf_vao::sdf::Program::new(&o);
+    for (i, object) in o.iter().enumerate() {
+        let b = object.box_in_parent().unwrap();
+        let id = program.top[i];
+        let mut inside = 0;
+        for x in 0..40 {
+            for y in 0..40 {
+                for z in 0..40 {
+                    let p = DVec3::new(x as f64, y as f64, z as f64) / 39.0 * 2.0 - 1.0;
+                    if program.function_distance(id, p) < 0.0 {
+                        inside += 1;
+                        assert!(p.cmpge(b.lo - 1e-9).all() && p.cmple(b.hi + 1e-9).all());
+                    }
+                }
+            }
+        }
+        assert!(inside > 20, "object {i}: {inside} grid points inside");
+    }
+}
+
 /// A displaced box, by `projection` (`""` for the default).
 fn displaced_box(projection: &str) -> Scene {
     let text = format!(

@@ -184,34 +184,4 @@ mod tests {
         assert!((b.half() - DVec3::new(0.4, 0.2, 0.6)).length() < 1e-12);
         assert_eq!(o[1].box_in_parent(), None);
     }
-
-    /// Every point where the field is inside lies in the box: sampled on a grid around a
-    /// union, a difference and a torus.
-    #[test]
-    fn the_solid_lies_in_its_box() {
-        let o = objects(
-            "[[object]]\ntype = \"union\"\nround = 0.05\nchildren = [\n\
-             { type = \"sphere\", center = [0.3, 0.0, 0.0], radius = 0.2 },\n\
-             { type = \"capsule\", a = [-0.3, 0.0, 0.0], b = [0.0, 0.3, 0.1], radius = 0.1, rotate = [20.0, 0.0, 0.0] },\n]\n\
-             [[object]]\ntype = \"torus\"\ncenter = [0.0, 0.5, 0.0]\nmajor_radius = 0.3\nminor_radius = 0.05\nrotate = [30.0, 10.0, 0.0]\n",
-        );
-        let program = crate::sdf::Program::new(&o);
-        for (i, object) in o.iter().enumerate() {
-            let b = object.box_in_parent().unwrap();
-            let id = program.top[i];
-            let mut inside = 0;
-            for x in 0..40 {
-                for y in 0..40 {
-                    for z in 0..40 {
-                        let p = DVec3::new(x as f64, y as f64, z as f64) / 39.0 * 2.0 - 1.0;
-                        if program.function_distance(id, p) < 0.0 {
-                            inside += 1;
-                            assert!(p.cmpge(b.lo - 1e-9).all() && p.cmple(b.hi + 1e-9).all());
-                        }
-                    }
-                }
-            }
-            assert!(inside > 20, "object {i}: {inside} grid points inside");
-        }
-    }
 }
