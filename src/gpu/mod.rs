@@ -161,6 +161,19 @@ impl GpuContext {
     }
 }
 
+/// The reference the shown scene's AO is compared with in a viewer's compare mode: the sweep's
+/// (`exact` for estimates of the free volume, `raytraced` with the same membership for the
+/// containment test), on the GPU, so `exact` is its f32 twin at
+/// `codegen::GPU_EXACT_MAX_CHORDS` chords a side.
+pub fn reference_scene(shown: &Scene) -> Scene {
+    let mut r = shown.clone();
+    r.ao = crate::spec::reference_settings(&shown.ao);
+    if r.ao.method == crate::spec::AoMethod::Exact {
+        r.ao.chords = codegen::GPU_EXACT_MAX_CHORDS;
+    }
+    r
+}
+
 /// Milliseconds per pass of one frame; 0 for a pass that did not run: `interleave` without
 /// the filter, `fused` for a frame of separate passes, and the other four for a fused one.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

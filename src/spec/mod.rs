@@ -7,6 +7,7 @@
 pub mod codes;
 pub mod params;
 pub mod policy;
+pub mod reference;
 pub mod samples;
 
 pub use crate::scene::options::{
@@ -15,3 +16,4 @@ pub use crate::scene::options::{
 };
 pub use params::*;
 pub use policy::StepPolicy;
+pub use reference::{physical_reference_settings, reference_settings};

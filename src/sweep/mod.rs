@@ -20,9 +20,8 @@ use std::time::Instant;
 use crate::frame::Frame;
 use crate::scene::{AoSettings, Length, SampleCount, Scene};
 
-pub use families::{
-    Family, families, method_names, physical_reference_settings, reference_settings,
-};
+pub use crate::spec::{physical_reference_settings, reference_settings};
+pub use families::{Family, families, method_names};
 pub use metrics::{AoError, abs_errors, ao_error};
 pub use output::{CSV_COLUMNS, ERROR_SCALE};
 pub use shards::{merge, write_shard};

@@ -110,17 +110,7 @@ pub enum RightHalf {
     Method(AoMethod),
 }
 
-/// The reference the shown scene's AO is compared with: the sweep's (`exact` for estimates of
-/// the free volume, `raytraced` with the same membership for the containment test), on the GPU,
-/// so `exact` is its f32 twin at `codegen::GPU_EXACT_MAX_CHORDS` chords a side.
-pub fn reference_scene(shown: &Scene) -> Scene {
-    let mut r = shown.clone();
-    r.ao = crate::sweep::reference_settings(&shown.ao);
-    if r.ao.method == AoMethod::Exact {
-        r.ao.chords = crate::codegen::GPU_EXACT_MAX_CHORDS;
-    }
-    r
-}
+pub use crate::gpu::reference_scene;
 
 /// The camera as a `[camera]` table that can be pasted into a scene file.
 pub fn camera_toml(c: &crate::scene::Camera) -> String {

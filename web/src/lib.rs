@@ -1,18 +1,47 @@
-//! The browser's entry points: parse a scene's text, render it on the page's WebGPU device with
-//! the same codegen and renderer as the native GPU backend, and hand back its 8-bit pixels for a
-//! canvas. The page (`web/static/main.js`) owns the editor, the controls and the canvas.
+//! The browser's entry points: parse a scene's text (with the files it names, which the page
+//! fetches by URL relative to the scene), render it on the page's WebGPU device with the same
+//! codegen and renderer as the native GPU backend, and compose it as the native viewer does
+//! (`gpu::Presenter`: compare split, AO only, heat map against the reference) into 8-bit pixels
+//! for a canvas. The page (`web/static/main.js`) owns the editor, the controls and the canvas.
 
 use std::cell::RefCell;
+use std::collections::HashMap;
 
-use sdf_vao::gpu::{GpuContext, GpuRenderer};
-use sdf_vao::output::Channel;
+use sdf_vao::gpu::{GpuContext, GpuFrame, GpuRenderer, Panels, Presenter, reference_scene};
+use sdf_vao::present::{Composite, Show};
 use sdf_vao::scene::{Length, SampleCount, Scene};
 use sdf_vao::spec::AoMethod;
 use wasm_bindgen::prelude::*;
 
+/// The error drawn as the brightest colour of the heat map: the native viewer's scale.
+const HEAT_SCALE: f32 = 0.1;
+
+/// What the page renders with: one device, its pipelines, and compare mode's last reference.
+struct Viewer {
+    renderer: GpuRenderer,
+    presenter: Presenter,
+    /// The reference of the last frame that wanted one, and the scene it was rendered for.
+    reference: Option<(Scene, GpuFrame)>,
+}
+
+/// The scene the page shows: its name in messages, its text, and the scene parsed from it.
+struct Parsed {
+    name: String,
+    text: String,
+    scene: Scene,
+}
+
 thread_local! {
-    /// The renderer, opened once by [`start`]; taken out while a frame renders.
-    static RENDERER: RefCell<Option<GpuRenderer>> = const { RefCell::new(None) };
+    /// The viewer, opened once by [`start`]; taken out while a frame renders.
+    static VIEWER: RefCell<Option<Viewer>> = const { RefCell::new(None) };
+    static PARSED: RefCell<Option<Parsed>> = const { RefCell::new(None) };
+    /// The files scenes name, by the path as written, as the page fetched them (or why not).
+    static ASSETS: RefCell<HashMap<String, Result<Vec<u8>, String>>> =
+        RefCell::new(HashMap::new());
+}
+
+fn js_error(e: impl std::fmt::Display) -> JsValue {
+    JsValue::from_str(&e.to_string())
 }
 
 /// Opens the browser's WebGPU adapter; returns its name.
@@ -20,16 +49,79 @@ thread_local! {
 pub async fn start() -> Result<String, JsValue> {
     let context = GpuContext::new(wgpu::Backends::BROWSER_WEBGPU)
         .await
-        .map_err(|e| JsValue::from_str(&format!("WebGPU: {e}")))?;
-    let name = match context.info.name.as_str() {
+        .map_err(|e| js_error(format!("WebGPU: {e}")))?;
+    let mut name = match context.info.name.as_str() {
         "" => "WebGPU".to_string(),
         adapter => format!("WebGPU: {adapter}"),
     };
-    RENDERER.with(|r| *r.borrow_mut() = Some(GpuRenderer::new(context)));
+    if !context.timestamps {
+        name.push_str(" (no timestamp queries)");
+    }
+    let presenter = Presenter::new(&context).map_err(js_error)?;
+    VIEWER.with(|v| {
+        *v.borrow_mut() = Some(Viewer {
+            renderer: GpuRenderer::new(context),
+            presenter,
+            reference: None,
+        })
+    });
     Ok(name)
 }
 
-/// How the page renders a scene: its own settings, and the view's orbit about `look_at`.
+/// Parses the scene `text` (named `name` in messages) for the next [`render`]s. Returns the
+/// path of a file the scene names that the page has not fetched yet ([`add_asset`] it, or
+/// [`asset_failed`], and parse again), or nothing once the scene is parsed. A scene error is
+/// thrown as its located message (`file:line:col: message` and the line).
+#[wasm_bindgen]
+pub fn parse(name: String, text: String) -> Result<Option<String>, JsValue> {
+    let current = PARSED.with(|p| {
+        p.borrow()
+            .as_ref()
+            .is_some_and(|p| p.name == name && p.text == text)
+    });
+    if current {
+        return Ok(None);
+    }
+    let missing = RefCell::new(None);
+    let lookup = |path: &str| {
+        ASSETS.with(|a| match a.borrow().get(path) {
+            Some(file) => file.clone(),
+            None => {
+                *missing.borrow_mut() = Some(path.to_string());
+                Err("not fetched yet".to_string())
+            }
+        })
+    };
+    let result = sdf_vao::scene::parse_with_assets(&name, &text, &lookup);
+    if let Some(path) = missing.into_inner() {
+        return Ok(Some(path));
+    }
+    let scene = result.map_err(js_error)?;
+    PARSED.with(|p| *p.borrow_mut() = Some(Parsed { name, text, scene }));
+    Ok(None)
+}
+
+/// The file at `path` (as the scene writes it), fetched by the page.
+#[wasm_bindgen]
+pub fn add_asset(path: String, bytes: Vec<u8>) {
+    ASSETS.with(|a| a.borrow_mut().insert(path, Ok(bytes)));
+}
+
+/// Why the page could not fetch `path`: the parse reports it at the scene's line.
+#[wasm_bindgen]
+pub fn asset_failed(path: String, message: String) {
+    ASSETS.with(|a| a.borrow_mut().insert(path, Err(message)));
+}
+
+/// Forgets the fetched files: a scene from another URL names its own.
+#[wasm_bindgen]
+pub fn forget_assets() {
+    ASSETS.with(|a| a.borrow_mut().clear());
+    PARSED.with(|p| *p.borrow_mut() = None);
+}
+
+/// How the page renders the parsed scene: its own settings, the view's orbit about `look_at`,
+/// and the native viewer's compare mode.
 #[wasm_bindgen]
 #[derive(Clone, Copy, Default)]
 pub struct View {
@@ -50,6 +142,12 @@ pub struct View {
     /// The look-at point's shift, in units of that distance, along the camera's right and up.
     pub pan_x: f64,
     pub pan_y: f64,
+    /// Compare mode: the canvas split down the middle, its right half showing the method
+    /// `right_method` (an index into `methods()`) or, for −1, the reference.
+    pub split: bool,
+    pub right_method: i32,
+    /// Each half whose reference is the one drawn shows |AO − reference| on magma, 0 to 0.1.
+    pub heat: bool,
 }
 
 #[wasm_bindgen]
@@ -58,6 +156,7 @@ impl View {
     pub fn new() -> View {
         View {
             method: -1,
+            right_method: -1,
             zoom: 1.0,
             ..View::default()
         }
@@ -70,10 +169,59 @@ pub fn methods() -> Vec<String> {
     AoMethod::ALL.iter().map(|m| m.name().to_string()).collect()
 }
 
-/// Parses `text` (named `name` in messages) and applies the view: the scene to render, or the
-/// located message (`file:line:col: message` and the line).
-fn scene_for(name: &str, text: &str, view: &View) -> Result<Scene, String> {
-    let mut scene = sdf_vao::parse(name, text).map_err(|e| e.to_string())?;
+fn method(index: i32) -> Option<AoMethod> {
+    usize::try_from(index)
+        .ok()
+        .and_then(|i| AoMethod::ALL.get(i).copied())
+}
+
+/// A composed frame: RGBA pixels, and what the HUD reports of it.
+#[wasm_bindgen]
+pub struct Picture {
+    pixels: Vec<u8>,
+    passes: Vec<String>,
+    pass_ms: Vec<f64>,
+    right_label: String,
+    reference_rendered: bool,
+}
+
+#[wasm_bindgen]
+impl Picture {
+    /// RGBA, 8 bits, sRGB: what the native viewer's screenshot holds.
+    #[wasm_bindgen(getter)]
+    pub fn pixels(&self) -> Vec<u8> {
+        self.pixels.clone()
+    }
+
+    /// The left half's passes, and each one's GPU milliseconds from timestamp queries; empty
+    /// when the adapter has none.
+    #[wasm_bindgen(getter)]
+    pub fn passes(&self) -> Vec<String> {
+        self.passes.clone()
+    }
+
+    #[wasm_bindgen(getter)]
+    pub fn pass_ms(&self) -> Vec<f64> {
+        self.pass_ms.clone()
+    }
+
+    /// What the right half shows in compare mode.
+    #[wasm_bindgen(getter)]
+    pub fn right_label(&self) -> String {
+        self.right_label.clone()
+    }
+
+    /// Whether this frame rendered the reference (its wall time holds it), rather than keeping
+    /// the last one.
+    #[wasm_bindgen(getter)]
+    pub fn reference_rendered(&self) -> bool {
+        self.reference_rendered
+    }
+}
+
+/// The parsed scene with the view's settings and orbit.
+fn shown_scene(scene: &Scene, view: &View) -> Result<Scene, String> {
+    let mut scene = scene.clone();
     if view.width > 0 && view.height > 0 {
         scene.image = sdf_vao::scene::ImageSize::new(view.width, view.height)?;
     }
@@ -83,10 +231,7 @@ fn scene_for(name: &str, text: &str, view: &View) -> Result<Scene, String> {
     if view.radius > 0.0 {
         scene.ao.radius = Length::new(view.radius)?;
     }
-    if let Some(&m) = usize::try_from(view.method)
-        .ok()
-        .and_then(|i| AoMethod::ALL.get(i))
-    {
+    if let Some(m) = method(view.method) {
         scene.ao.method = m;
     }
     orbit(&mut scene, view);
@@ -114,27 +259,130 @@ fn orbit(scene: &mut Scene, view: &View) {
     camera.position = target + direction * distance * view.zoom.clamp(0.05, 20.0);
 }
 
-/// Renders the scene `text` (named `name` in messages) with `view`, and returns its pixels as
-/// RGBA, 8 bits, sRGB: what the native `render` writes to an 8-bit PNG. A scene error is
-/// thrown as its located message; the page keeps its last picture.
+/// Renders the parsed scene with `view` and composes it as the native viewer does. Throws a
+/// settings error or the GPU's message; the page keeps its last picture.
 #[wasm_bindgen]
-pub async fn render(name: String, text: String, view: View) -> Result<Vec<u8>, JsValue> {
-    let scene = scene_for(&name, &text, &view).map_err(|e| JsValue::from_str(&e))?;
-    let mut renderer = RENDERER
-        .with(|r| r.borrow_mut().take())
-        .ok_or_else(|| JsValue::from_str("the renderer is not started, or busy"))?;
-    let frame = renderer.render(&name, &scene).await;
-    RENDERER.with(|r| *r.borrow_mut() = Some(renderer));
-    let frame = frame.map_err(|e| JsValue::from_str(&e.to_string()))?;
-    let channel = if view.ao_only {
-        Channel::AoOnly
-    } else {
-        Channel::Color
-    };
-    let rgb = sdf_vao::output::rgb8(&frame, channel);
-    let mut rgba = Vec::with_capacity(rgb.len() / 3 * 4);
-    for px in rgb.chunks_exact(3) {
-        rgba.extend_from_slice(&[px[0], px[1], px[2], 255]);
+pub async fn render(view: View) -> Result<Picture, JsValue> {
+    let (name, scene) = PARSED
+        .with(|p| {
+            p.borrow()
+                .as_ref()
+                .map(|p| (p.name.clone(), shown_scene(&p.scene, &view)))
+        })
+        .ok_or_else(|| js_error("no scene is parsed"))?;
+    let scene = scene.map_err(js_error)?;
+    let mut viewer = VIEWER
+        .with(|v| v.borrow_mut().take())
+        .ok_or_else(|| js_error("the renderer is not started, or busy"))?;
+    let picture = compose(&mut viewer, &name, &scene, &view).await;
+    VIEWER.with(|v| *v.borrow_mut() = Some(viewer));
+    picture.map_err(js_error)
+}
+
+/// The frame of `shown`, compare mode's right half and reference, and their composite.
+async fn compose(
+    viewer: &mut Viewer,
+    name: &str,
+    shown: &Scene,
+    view: &View,
+) -> Result<Picture, String> {
+    let gpu = |e: sdf_vao::gpu::GpuError| e.to_string();
+    let left = viewer
+        .renderer
+        .render_on_gpu(name, shown, true)
+        .await
+        .map_err(gpu)?;
+    let reference_for = reference_scene(shown);
+    let wants_reference = view.heat || (view.split && method(view.right_method).is_none());
+    let kept = matches!(&viewer.reference, Some((s, _)) if *s == reference_for);
+    if wants_reference && !kept {
+        // Rendered in one band, on a preparation of its own that no later frame draws over.
+        let mut banded = viewer.renderer.begin_banded(name, &reference_for);
+        viewer
+            .renderer
+            .advance(&mut banded, reference_for.image.height())
+            .await
+            .map_err(gpu)?;
+        viewer.reference = banded.into_frame().map(|f| (reference_for.clone(), f));
     }
-    Ok(rgba)
+    let reference_rendered = wants_reference && !kept;
+    let reference = viewer
+        .reference
+        .as_ref()
+        .filter(|_| wants_reference)
+        .map(|(_, f)| f.clone());
+    let plain = if view.ao_only { Show::Ao } else { Show::Color };
+    // A half shows its heat map when the reference drawn is its own (containment's is
+    // `raytraced`, the other methods' `exact`).
+    let own = |half: &Scene| {
+        if view.heat && reference.is_some() && reference_scene(half) == reference_for {
+            Show::Heat
+        } else {
+            plain
+        }
+    };
+    let (right, right_show, right_label) = match (view.split, method(view.right_method)) {
+        (false, _) => (None, plain, String::new()),
+        (true, None) => (reference.clone(), plain, reference_label(&reference_for)),
+        (true, Some(m)) => {
+            let mut other = shown.clone();
+            other.ao.method = m;
+            let frame = viewer
+                .renderer
+                .render_on_gpu(name, &other, false)
+                .await
+                .map_err(gpu)?;
+            let show = own(&other);
+            (
+                Some(frame),
+                show,
+                format!("{} n={}", m.name(), other.ao.samples.get()),
+            )
+        }
+    };
+    let layout = Composite {
+        split: view.split.then_some(left.width / 2),
+        left: own(shown),
+        right: right_show,
+        heat_scale: HEAT_SCALE,
+    };
+    let panels = Panels {
+        left: &left,
+        right: right.as_ref(),
+        reference: reference.as_ref(),
+    };
+    let rgb = viewer
+        .presenter
+        .read_back(&viewer.renderer.context, &panels, &layout)
+        .await
+        .map_err(gpu)?;
+    let mut pixels = Vec::with_capacity(rgb.len() / 3 * 4);
+    for px in rgb.chunks_exact(3) {
+        pixels.extend_from_slice(&[px[0], px[1], px[2], 255]);
+    }
+    let (passes, pass_ms) = left
+        .times
+        .map(|t| t.passes())
+        .unwrap_or_default()
+        .into_iter()
+        .map(|(name, ms)| (name.to_string(), ms))
+        .unzip();
+    Ok(Picture {
+        pixels,
+        passes,
+        pass_ms,
+        right_label,
+        reference_rendered,
+    })
+}
+
+/// The right half's label when it shows the reference.
+fn reference_label(reference: &Scene) -> String {
+    let method = reference.ao.method;
+    if method == AoMethod::Exact {
+        let c = reference.ao.chords;
+        format!("reference: {} ({c}×{c} chords, f32)", method.name())
+    } else {
+        format!("reference: {} ({} rays)", method.name(), reference.ao.rays)
+    }
 }

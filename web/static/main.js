@@ -1,7 +1,12 @@
 // The page: a scene's TOML in an editor, rendered on WebGPU by the renderer compiled to wasm
-// (sdf_vao_web.js). Test contract (web/test/browser.mjs): `?scene=URL&size=WxH&method=M&samples=N`,
-// the canvas's `data-frames` counts the frames drawn, and errors go into #errors.
-import init, { start, render, methods, View } from './sdf_vao_web.js';
+// (sdf_vao_web.js), composed as the native viewer does (compare split, AO only, heat map). Files a
+// scene names (height maps, environment maps) are fetched relative to the scene's URL. Test
+// contract (web/test/browser.mjs): `?scene=URL&size=WxH&method=M&samples=N&split=R&heat=1`
+// (R: a method, or `reference`), the canvas's `data-frames` counts the frames drawn, and errors
+// go into #errors.
+import init, {
+  start, parse, render, methods, View, add_asset, asset_failed, forget_assets,
+} from './sdf_vao_web.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -9,9 +14,10 @@ const [width, height] = (params.get('size') || '480x360').split('x').map(Number)
 const canvas = $('canvas');
 canvas.width = width;
 canvas.height = height;
-const context = canvas.getContext('2d');
+const context = canvas.getContext('2d', { willReadFrequently: true });
 const orbit = { yaw: 0, pitch: 0, zoom: 1, panX: 0, panY: 0 };
 let sceneName = 'scene.toml';
+let sceneUrl = new URL('scenes/scene.toml', location.href);
 let busy = false;
 let again = false;
 
@@ -28,7 +34,43 @@ function view() {
   v.zoom = orbit.zoom;
   v.pan_x = orbit.panX;
   v.pan_y = orbit.panY;
+  const right = $('compare').value;
+  v.split = right !== 'off';
+  v.right_method = right === 'off' || right === 'reference' ? -1 : Number(right);
+  v.heat = $('heat').checked;
   return v;
+}
+
+// Parses the editor's text, fetching the files it names (relative to the scene's URL) until
+// the parse needs none it lacks; a file that cannot be fetched becomes the parse's located error.
+async function parseEditor() {
+  for (;;) {
+    const path = parse(sceneName, $('editor').value);
+    if (path === undefined) return;
+    const url = new URL(path, sceneUrl);
+    try {
+      const response = await fetch(url);
+      if (!response.ok) throw new Error(`HTTP ${response.status} for ${url}`);
+      add_asset(path, new Uint8Array(await response.arrayBuffer()));
+    } catch (e) {
+      asset_failed(path, String(e.message || e));
+    }
+  }
+}
+
+// The HUD: GPU ms per pass from timestamp queries, when the adapter has them, and the frame's
+// wall time, labelled as such.
+function hud(picture, ms) {
+  const names = picture.passes;
+  const times = picture.pass_ms;
+  const gpu = names.length > 0
+    ? `GPU ms (timestamps): ${names.map((n, i) => `${n} ${times[i].toFixed(1)}`).join(' · ')}`
+    : 'GPU ms per pass: this adapter has no timestamp queries';
+  const lines = [gpu, `${width}×${height} · ${ms.toFixed(1)} ms wall time (render, compose, read-back)`];
+  if (picture.right_label) lines.push(`right half: ${picture.right_label}`);
+  if (picture.reference_rendered) lines.push('this frame rendered the reference (kept until the view changes)');
+  if ($('heat').checked) lines.push('heat: |AO − reference| on magma, 0 to 0.1');
+  return lines.join('\n');
 }
 
 // Renders the editor's text; one frame at a time, the latest edit last.
@@ -40,12 +82,14 @@ async function draw() {
   busy = true;
   const t0 = performance.now();
   try {
-    const rgba = await render(sceneName, $('editor').value, view());
-    context.putImageData(new ImageData(new Uint8ClampedArray(rgba), width, height), 0, 0);
+    await parseEditor();
+    const picture = await render(view());
+    context.putImageData(new ImageData(new Uint8ClampedArray(picture.pixels), width, height), 0, 0);
     const ms = performance.now() - t0;
     canvas.dataset.frames = String(Number(canvas.dataset.frames) + 1);
     $('errors').textContent = '';
-    $('hud').textContent = `${width}×${height} · ${ms.toFixed(1)} ms wall time (render and read-back)`;
+    $('hud').textContent = hud(picture, ms);
+    picture.free();
   } catch (e) {
     // The last good picture stays.
     $('errors').textContent = String(e);
@@ -69,6 +113,8 @@ async function load(url) {
     throw new Error(`cannot fetch ${url}: ${response.status}`);
   }
   sceneName = url.split('/').pop();
+  sceneUrl = new URL(url, location.href);
+  forget_assets();
   $('editor').value = await response.text();
   const example = [...$('example').options].find((o) => o.value.endsWith(`/${sceneName}`));
   if (example) {
@@ -85,7 +131,13 @@ function controls() {
   if (params.get('samples')) {
     $('samples').value = params.get('samples');
   }
-  for (const id of ['method', 'samples', 'radius', 'ao-only']) {
+  methods().forEach((name, i) => $('compare').add(new Option(`right: ${name}`, String(i))));
+  const split = params.get('split');
+  if (split) {
+    $('compare').value = split === 'reference' ? split : String(methods().indexOf(split));
+  }
+  $('heat').checked = params.get('heat') === '1';
+  for (const id of ['method', 'samples', 'radius', 'ao-only', 'compare', 'heat']) {
     $(id).addEventListener('change', draw);
   }
   $('editor').addEventListener('input', edited);

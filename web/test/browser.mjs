@@ -1,14 +1,93 @@
 // The browser viewer in headless Chromium, WebGPU on its SwiftShader adapter: the showcase at
 // 160×120 against the native GPU render, a broken scene's located error over the last picture,
-// and an edit's re-render with its latency. Usage: node browser.mjs REPO OUT NATIVE_PNG.
+// an edit's re-render with its latency, compare mode's split and heat map against native renders
+// of the reference, the HUD's GPU times, and a scene whose environment map is fetched by URL.
+// Usage: node browser.mjs REPO OUT NATIVE_DIR (the PNGs run.sh renders natively).
 // Writes OUT/browser.json and screenshots; exits 1 on a failed check.
 import fs from 'node:fs';
+import zlib from 'node:zlib';
 import http from 'node:http';
 import os from 'node:os';
 import path from 'node:path';
 import puppeteer from 'puppeteer-core';
 
-const [repo, out, native] = process.argv.slice(2);
+const [repo, out, nativeDir] = process.argv.slice(2);
+const native = path.join(nativeDir, 'native-gpu.png');
+
+// PNG's Paeth predictor.
+function paeth(a, b, c) {
+  const p = a + b - c;
+  const [pa, pb, pc] = [Math.abs(p - a), Math.abs(p - b), Math.abs(p - c)];
+  if (pa <= pb && pa <= pc) return a;
+  return pb <= pc ? b : c;
+}
+
+// A PNG (8 or 16 bits, grey or RGB, not interlaced, as `sdf-vao render` writes them) as
+// { width, height, channels, max, data } with one number a sample.
+function readPng(file) {
+  const bytes = fs.readFileSync(file);
+  let pos = 8;
+  let header;
+  const idat = [];
+  while (pos < bytes.length) {
+    const length = bytes.readUInt32BE(pos);
+    const type = bytes.toString('ascii', pos + 4, pos + 8);
+    const body = bytes.subarray(pos + 8, pos + 8 + length);
+    if (type === 'IHDR') header = body;
+    if (type === 'IDAT') idat.push(body);
+    pos += 12 + length;
+  }
+  const width = header.readUInt32BE(0);
+  const height = header.readUInt32BE(4);
+  const depth = header[8];
+  const channels = { 0: 1, 2: 3, 4: 2, 6: 4 }[header[9]];
+  const bpp = channels * depth / 8;
+  const stride = width * bpp;
+  const raw = zlib.inflateSync(Buffer.concat(idat));
+  const rows = Buffer.alloc(stride * height);
+  for (let y = 0; y < height; y++) {
+    const filter = raw[y * (stride + 1)];
+    const line = raw.subarray(y * (stride + 1) + 1, (y + 1) * (stride + 1));
+    for (let i = 0; i < stride; i++) {
+      const a = i >= bpp ? rows[y * stride + i - bpp] : 0;
+      const b = y > 0 ? rows[(y - 1) * stride + i] : 0;
+      const c = i >= bpp && y > 0 ? rows[(y - 1) * stride + i - bpp] : 0;
+      rows[y * stride + i] = (line[i] + [0, a, b, (a + b) >> 1, paeth(a, b, c)][filter]) & 255;
+    }
+  }
+  const data = [];
+  for (let i = 0; i < rows.length; i += depth / 8) {
+    data.push(depth === 16 ? rows.readUInt16BE(i) : rows[i]);
+  }
+  return { width, height, channels, max: depth === 16 ? 65535 : 255, data };
+}
+
+// Pixels of `a` (RGBA, 8 bits: the canvas) and `b` (a native PNG) in columns [x0, x1) within
+// 2/255 on every channel: the GPU's own tolerance against the CPU mirror (docs/regress.md).
+function agreement(a, b, x0, x1) {
+  let within = 0;
+  let largest = 0;
+  let pixels = 0;
+  for (let y = 0; y < b.height; y++) {
+    for (let x = x0; x < x1; x++) {
+      const i = y * b.width + x;
+      let d = 0;
+      for (let c = 0; c < 3; c++) d = Math.max(d, Math.abs(a[4 * i + c] - b.data[3 * i + c]));
+      largest = Math.max(largest, d);
+      within += d <= 2;
+      pixels += 1;
+    }
+  }
+  return { pixels, within: within / pixels, largest };
+}
+
+// FLIP's magma ramp as `magma::magma()` writes it in 8 bits, read from src/magma.rs.
+function magma() {
+  const text = fs.readFileSync(path.join(repo, 'src/magma.rs'), 'utf8');
+  const table = text.slice(text.indexOf('pub const MAGMA'));
+  return [...table.matchAll(/\[([-\d.e]+), ([-\d.e]+), ([-\d.e]+)\]/g)].slice(0, 256)
+    .map((m) => [1, 2, 3].map((k) => Math.floor(Math.min(1, Math.max(0, Number(m[k]))) * 255 + 0.5)));
+}
 fs.mkdirSync(out, { recursive: true });
 const types = { '.html': 'text/html', '.js': 'text/javascript', '.wasm': 'application/wasm',
   '.css': 'text/css', '.json': 'application/json', '.png': 'image/png', '.toml': 'text/plain' };
@@ -46,6 +125,13 @@ try {
   const started = Date.now();
   await page.goto(`${base}/web/dist/index.html?scene=scenes/showcase.toml&size=160x120`);
   const frames = () => page.$eval('#canvas', (c) => Number(c.dataset.frames));
+  const pixelsOf = async () => page.$eval('#canvas',
+    (c) => Array.from(c.getContext('2d').getImageData(0, 0, c.width, c.height).data));
+  // Waits for the frame after `n`, or a new error.
+  const nextFrame = (n) => page.waitForFunction((k) => Number(document.querySelector('#canvas')
+    .dataset.frames) > k || document.querySelector('#errors').textContent !== '',
+  { timeout: 180000 }, n);
+
   await page.waitForFunction(
     () => Number(document.querySelector('#canvas').dataset.frames) >= 1
       || document.querySelector('#errors').textContent !== '',
@@ -60,30 +146,7 @@ try {
   // Against the native GPU render: |Δ| ≤ 2/255 on ≥ 99.5% of the pixels (the GPU's own
   // tolerance against the CPU mirror, docs/regress.md).
   fs.copyFileSync(native, path.join(out, 'native.png'));
-  const nativeUrl = `/${path.relative(repo, path.join(out, 'native.png'))}`;
-  const diff = await page.evaluate(async (url) => {
-    const img = new Image();
-    img.src = url;
-    await img.decode();
-    const c = document.createElement('canvas');
-    c.width = img.width;
-    c.height = img.height;
-    const g = c.getContext('2d');
-    g.drawImage(img, 0, 0);
-    const a = g.getImageData(0, 0, c.width, c.height).data;
-    const canvas = document.querySelector('#canvas');
-    const b = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
-    if (a.length !== b.length) return { sizes: [a.length, b.length] };
-    let within = 0;
-    let largest = 0;
-    for (let i = 0; i < a.length; i += 4) {
-      const d = Math.max(Math.abs(a[i] - b[i]), Math.abs(a[i + 1] - b[i + 1]),
-        Math.abs(a[i + 2] - b[i + 2]));
-      largest = Math.max(largest, d);
-      if (d <= 2) within += 1;
-    }
-    return { pixels: a.length / 4, within: within / (a.length / 4), largest };
-  }, nativeUrl);
+  const diff = agreement(await pixelsOf(), readPng(native), 0, 160);
   results.diff = diff;
   check('matches the native GPU render', diff.within >= 0.995, diff);
 
@@ -113,6 +176,90 @@ try {
   const changed = (await page.$eval('#canvas', (c) => c.toDataURL())) !== before;
   check('an edit re-renders', changed, { edit_to_frame_ms: results.edit_to_frame_ms });
   await page.screenshot({ path: path.join(out, 'edited.png') });
+
+  // The HUD: GPU ms per pass from timestamp queries where the adapter has them, else said so.
+  const hud = await page.$eval('#hud', (e) => e.textContent);
+  results.hud = hud;
+  results.timestamps = /GPU ms \(timestamps\): \w+ \d/.test(hud);
+  check('the HUD gives GPU ms per pass, or says why not', results.timestamps
+    || /no timestamp queries/.test(hud), hud);
+
+  // Compare mode: the left half the scene's method, the right half the reference (exact with
+  // 16 chords a side, f32, on the GPU), a white column between.
+  let count2 = await frames();
+  await setText(good);
+  await nextFrame(count2);
+  count2 = await frames();
+  await page.select('#compare', 'reference');
+  await nextFrame(count2);
+  const split = await pixelsOf();
+  await page.screenshot({ path: path.join(out, 'split.png') });
+  const half = 80;
+  const left = agreement(split, readPng(native), 0, half);
+  const right = agreement(split, readPng(path.join(nativeDir, 'native-exact.png')), half + 1, 160);
+  let white = 0;
+  for (let y = 0; y < 120; y++) white += [0, 1, 2].every((c) => split[4 * (y * 160 + half) + c] === 255);
+  results.split = { left, right, white_rows: white };
+  check('split: the left half is the scene\'s render', left.within >= 0.995, left);
+  check('split: the right half is the native exact reference', right.within >= 0.995, right);
+  check('split: a white column at the middle', white === 120, white);
+
+  // The heat map: |AO - reference| on magma, 0 to 0.1, against the two native AO renders
+  // (16-bit PNGs). Each pixel's magma index from the canvas and from the native AO may differ
+  // by one, the index being a rounding of a continuous value the two GPUs compute in f32; on
+  // 99.5% of pixels (the GPU tolerance's share).
+  count2 = await frames();
+  await page.select('#compare', 'off');
+  await nextFrame(count2);
+  count2 = await frames();
+  await page.click('#heat');
+  await nextFrame(count2);
+  const heat = await pixelsOf();
+  await page.screenshot({ path: path.join(out, 'heat.png') });
+  const ramp = magma();
+  const ao = readPng(path.join(nativeDir, 'native-ao.png'));
+  const exact = readPng(path.join(nativeDir, 'native-exact-ao.png'));
+  let close = 0;
+  let largestStep = 0;
+  let offRamp = 0;
+  for (let i = 0; i < 160 * 120; i++) {
+    const e = Math.abs(ao.data[i] - exact.data[i]) / ao.max;
+    const want = Math.min(255, Math.floor(Math.min(1, e / 0.1) * 255 + 0.5));
+    const px = [0, 1, 2].map((c) => heat[4 * i + c]);
+    let got = 0;
+    let best = Infinity;
+    ramp.forEach((m, k) => {
+      const d = Math.max(...m.map((v, c) => Math.abs(v - px[c])));
+      if (d < best) { best = d; got = k; }
+    });
+    offRamp += best > 0;
+    largestStep = Math.max(largestStep, Math.abs(got - want));
+    close += Math.abs(got - want) <= 1;
+  }
+  results.heat = { within_one_step: close / (160 * 120), largest_step: largestStep, off_ramp: offRamp };
+  check('heat: magma of |AO - reference| as the native renders give it',
+    close / (160 * 120) >= 0.995 && offRamp === 0, results.heat);
+
+  // A scene that names a file: the environment map, fetched relative to the scene's URL.
+  count2 = await frames();
+  await page.click('#heat');
+  await nextFrame(count2);
+  count2 = await frames();
+  await page.select('#example', 'scenes/showcase_env.toml');
+  await nextFrame(count2);
+  const envError = await page.$eval('#errors', (e) => e.textContent);
+  const env = agreement(await pixelsOf(), readPng(path.join(nativeDir, 'native-env.png')), 0, 160);
+  await page.screenshot({ path: path.join(out, 'environment.png') });
+  results.environment = env;
+  check('a fetched environment map: matches the native render', envError === ''
+    && env.within >= 0.995, { error: envError, ...env });
+  const envText = await page.$eval('#editor', (e) => e.value);
+  await setText(envText.replace('"assets/sky.png"', '"assets/missing.png"'));
+  await page.waitForFunction(() => document.querySelector('#errors').textContent !== '',
+    { timeout: 60000 });
+  const missing = await page.$eval('#errors', (e) => e.textContent);
+  check('a file that cannot be fetched is a located error',
+    /showcase_env\.toml:\d+:\d+: cannot read `assets\/missing\.png`: HTTP 404/.test(missing), missing);
 } catch (e) {
   check('the page ran', false, String(e));
 } finally {

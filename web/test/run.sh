@@ -17,5 +17,14 @@ fi
 ../build.sh
 rm -rf out
 mkdir -p out
-"$binary" render "$repo/scenes/showcase.toml" --size 160x120 --backend gpu -q -o out/native-gpu.png
-node browser.mjs "$repo" "$repo/web/test/out" "$repo/web/test/out/native-gpu.png"
+# The native GPU renders the page is held to: the showcase, its compare-mode reference (exact,
+# 16 chords a side, as gpu::reference_scene sets it), both AO terms in 16 bits for the heat map,
+# and the showcase under its environment map.
+native() { "$binary" render "$1" --size 160x120 --backend gpu -q "${@:3}" -o "out/$2"; }
+native "$repo/scenes/showcase.toml" native-gpu.png
+native "$repo/scenes/showcase.toml" native-ao.png --ao-only --bit-depth 16
+exact=(--method exact --chords 16 --interleave off)
+native "$repo/scenes/showcase.toml" native-exact.png "${exact[@]}"
+native "$repo/scenes/showcase.toml" native-exact-ao.png "${exact[@]}" --ao-only --bit-depth 16
+native "$repo/scenes/showcase_env.toml" native-env.png
+node browser.mjs "$repo" "$repo/web/test/out" "$repo/web/test/out"
