@@ -112,6 +112,61 @@ pub(super) fn readback_buffer(device: &wgpu::Device, size: u64) -> wgpu::Buffer 
     })
 }
 
+/// Timestamp queries around a frame's passes: two a pass, resolved into a buffer that is read
+/// back after the frame.
+pub(super) struct Timestamps {
+    queries: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    passes: u32,
+}
+
+impl Timestamps {
+    /// Queries for up to `passes` passes.
+    pub(super) fn new(device: &wgpu::Device, passes: u32) -> Self {
+        let bytes = 16 * u64::from(passes);
+        Self {
+            queries: device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("pass timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count: 2 * passes,
+            }),
+            resolve: device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("timestamps"),
+                size: bytes,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            }),
+            readback: readback_buffer(device, bytes),
+            passes,
+        }
+    }
+
+    /// The writes that time pass `i`.
+    pub(super) fn writes(&self, i: usize) -> wgpu::RenderPassTimestampWrites<'_> {
+        wgpu::RenderPassTimestampWrites {
+            query_set: &self.queries,
+            beginning_of_pass_write_index: Some(2 * i as u32),
+            end_of_pass_write_index: Some(2 * i as u32 + 1),
+        }
+    }
+
+    /// Records the resolve and the copy to the read-back buffer, after the frame's passes.
+    pub(super) fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.resolve_query_set(&self.queries, 0..2 * self.passes, &self.resolve, 0);
+        encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.readback, 0, None);
+    }
+
+    /// Each of the first `n` passes' GPU milliseconds, once the submitted frame is done.
+    pub(super) async fn read(&self, ctx: &GpuContext, n: usize) -> Result<Vec<f64>, GpuError> {
+        let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&map_read(ctx, &self.readback).await?);
+        let period = f64::from(ctx.queue.get_timestamp_period()) * 1e-6;
+        Ok((0..n.min(self.passes as usize))
+            .map(|i| ticks[2 * i + 1].saturating_sub(ticks[2 * i]) as f64 * period)
+            .collect())
+    }
+}
+
 /// Copies a texture into a buffer with rows padded to wgpu's alignment; returns the buffer and
 /// its padded row length.
 pub(super) fn copy_texture(

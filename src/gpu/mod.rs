@@ -19,10 +19,7 @@ use std::sync::{Arc, Mutex};
 use crate::codegen::{self, ShaderError, Stage};
 use crate::frame::Frame;
 use crate::scene::Scene;
-use encode::{
-    buffer_init, copy_texture, draw_fullscreen, fullscreen_pipeline, map_read, readback_buffer,
-    unpad,
-};
+use encode::{buffer_init, copy_texture, draw_fullscreen, fullscreen_pipeline, map_read, unpad};
 use prepared::FrameInputs;
 
 pub use params::{GpuParams, ray_buffer, sample_buffer};

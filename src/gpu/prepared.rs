@@ -9,8 +9,9 @@ use std::time::Instant;
 use super::reflect::{self, Resource};
 use super::{
     GpuContext, GpuError, PassTimes, Pipelines, buffer_init, copy_texture, draw_fullscreen,
-    map_read, params, readback_buffer, set_time, unpad,
+    map_read, params, set_time, unpad,
 };
+use super::encode::Timestamps;
 use crate::codegen::{self, Positions, Shader, Stage};
 use crate::frame::Frame;
 use crate::scene::{AoSettings, Scene};
@@ -281,16 +282,6 @@ struct Pass {
     outputs: Vec<wgpu::TextureView>,
 }
 
-/// Timestamp queries for each pass, and the buffers their ticks come back through.
-struct Timestamps {
-    queries: wgpu::QuerySet,
-    resolve: wgpu::Buffer,
-    readback: wgpu::Buffer,
-}
-
-/// Two queries a pass, at most four passes.
-const TIMESTAMP_BYTES: u64 = 8 * 8;
-
 /// A scene ready to render (see the module's doc).
 pub struct PreparedScene {
     fingerprint: Fingerprint,
@@ -369,20 +360,8 @@ impl PreparedScene {
                 outputs,
             });
         }
-        let timestamps = ctx.timestamps.then(|| Timestamps {
-            queries: device.create_query_set(&wgpu::QuerySetDescriptor {
-                label: Some("pass timestamps"),
-                ty: wgpu::QueryType::Timestamp,
-                count: 8,
-            }),
-            resolve: device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("timestamps"),
-                size: TIMESTAMP_BYTES,
-                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            }),
-            readback: readback_buffer(device, TIMESTAMP_BYTES),
-        });
+        // Two queries a pass, at most four passes.
+        let timestamps = ctx.timestamps.then(|| Timestamps::new(device, 4));
         if let Some(e) = oom_scope.pop().await {
             return Err(GpuError::Wgpu(e.to_string()));
         }
@@ -441,11 +420,7 @@ impl PreparedScene {
         let mut wall = Vec::new();
         let mut encoder = device.create_command_encoder(&Default::default());
         for (i, pass) in self.passes.iter().enumerate() {
-            let timestamp_writes = stamps.map(|t| wgpu::RenderPassTimestampWrites {
-                query_set: &t.queries,
-                beginning_of_pass_write_index: Some(2 * i as u32),
-                end_of_pass_write_index: Some(2 * i as u32 + 1),
-            });
+            let timestamp_writes = stamps.map(|t| t.writes(i));
             let outputs: Vec<&wgpu::TextureView> = pass.outputs.iter().collect();
             draw_fullscreen(
                 &mut encoder,
@@ -468,8 +443,7 @@ impl PreparedScene {
             }
         }
         if let Some(t) = stamps {
-            encoder.resolve_query_set(&t.queries, 0..2 * self.passes.len() as u32, &t.resolve, 0);
-            encoder.copy_buffer_to_buffer(&t.resolve, 0, &t.readback, 0, TIMESTAMP_BYTES);
+            t.resolve(&mut encoder);
         }
         let t = &self.targets;
         let readbacks = read_back.then(|| {
@@ -489,10 +463,8 @@ impl PreparedScene {
         }
         let mut times = PassTimes::default();
         if let Some(t) = stamps {
-            let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&map_read(ctx, &t.readback).await?);
-            let period = ctx.queue.get_timestamp_period() as f64 * 1e-6;
-            for (i, pass) in self.passes.iter().enumerate() {
-                let ms = ticks[2 * i + 1].saturating_sub(ticks[2 * i]) as f64 * period;
+            let ms = t.read(ctx, self.passes.len()).await?;
+            for (pass, ms) in self.passes.iter().zip(ms) {
                 set_time(&mut times, pass.stage, ms);
             }
         } else {

@@ -4,6 +4,7 @@
 
 use std::collections::HashMap;
 
+use super::encode::Timestamps;
 use super::reflect::{self, BindingSlot, Resource, used_bindings};
 use super::{
     GpuContext, GpuError, GpuFrame, buffer_init, copy_texture, draw_fullscreen,
@@ -30,6 +31,9 @@ pub struct Presenter {
     pipelines: HashMap<wgpu::TextureFormat, wgpu::RenderPipeline>,
     magma: wgpu::Buffer,
     hud: Option<(wgpu::Texture, u32, u32)>,
+    /// Where the adapter has timestamp queries: the composite's GPU time, for the viewer's
+    /// frame − passes figure (the composite is a full-window pass on a software GPU).
+    timestamps: Option<Timestamps>,
 }
 
 /// The frames one composite draws.
@@ -78,6 +82,7 @@ impl Presenter {
             pipelines: HashMap::new(),
             magma,
             hud: None,
+            timestamps: context.timestamps.then(|| Timestamps::new(device, 1)),
         })
     }
 
@@ -131,7 +136,8 @@ impl Presenter {
             .clone()
     }
 
-    /// Draws the composite into `target` (of `format`, the frames' size) and submits it.
+    /// Draws the composite into `target` (of `format`, the frames' size) and submits it. With
+    /// `timed`, where the adapter has timestamp queries, waits for it and returns its GPU ms.
     pub async fn draw(
         &mut self,
         context: &GpuContext,
@@ -139,7 +145,8 @@ impl Presenter {
         layout: &Composite,
         target: &wgpu::TextureView,
         format: wgpu::TextureFormat,
-    ) -> Result<(), GpuError> {
+        timed: bool,
+    ) -> Result<Option<f64>, GpuError> {
         let device = &context.device;
         let (w, h) = (panels.left.width, panels.left.height);
         if !matches!(&self.hud, Some((_, hw, hh)) if (*hw, *hh) == (w, h)) {
@@ -192,6 +199,7 @@ impl Presenter {
             },
         )
         .map_err(GpuError::Wgpu)?;
+        let stamps = self.timestamps.as_ref().filter(|_| timed);
         let mut encoder = device.create_command_encoder(&Default::default());
         draw_fullscreen(
             &mut encoder,
@@ -199,13 +207,19 @@ impl Presenter {
             &[target],
             &pipeline,
             &bind_group,
-            None,
+            stamps.map(|t| t.writes(0)),
             None,
         );
+        if let Some(t) = stamps {
+            t.resolve(&mut encoder);
+        }
         context.queue.submit([encoder.finish()]);
-        match scope.pop().await {
-            Some(e) => Err(GpuError::Wgpu(format!("drawing the composite: {e}"))),
-            None => Ok(()),
+        if let Some(e) = scope.pop().await {
+            return Err(GpuError::Wgpu(format!("drawing the composite: {e}")));
+        }
+        match stamps {
+            Some(t) => Ok(t.read(context, 1).await?.first().copied()),
+            None => Ok(None),
         }
     }
 
@@ -234,6 +248,7 @@ impl Presenter {
             layout,
             &texture.create_view(&Default::default()),
             format,
+            false,
         )
         .await?;
         let mut encoder = context.device.create_command_encoder(&Default::default());

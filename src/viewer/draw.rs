@@ -8,6 +8,7 @@ impl App {
     /// map (`h`) and the last reload error.
     pub(super) fn hud_text(&self, s: &Scene, right_label: Option<(u32, String)>) -> HudText {
         let v = &self.view;
+        let f = &v.hud_figures;
         let mut lines = vec![
             format!(
                 "{}  n={}{}  R={}  axis={}  interleave={}  pipes={}  model={}",
@@ -21,29 +22,26 @@ impl App {
                 s.ao.pipes,
                 s.ao.pipe_model
             ),
-            match &v.pass_ms {
+            match &f.pass_ms {
                 Some(t) => format!(
-                    "GPU ms: {}  (timestamps)",
+                    "GPU ms: {}{}  (timestamps)",
                     t.passes()
                         .iter()
                         .map(|(name, ms)| format!("{name} {ms:.1}"))
                         .collect::<Vec<_>>()
-                        .join("  ")
+                        .join("  "),
+                    f.composite_ms
+                        .map_or(String::new(), |ms| format!("  composite {ms:.1}"))
                 ),
                 None => "GPU ms per pass: this adapter has no timestamp queries".to_string(),
             },
             format!(
                 "{}  t={:.2} s{}  (h: keys)",
-                if v.frame_times.is_empty() {
-                    "first frame".to_string()
-                } else {
-                    format!(
-                        "{:.1} ms/frame  {:.1} FPS",
-                        v.frame_ms,
-                        1e3 / v.frame_ms.max(1e-3)
-                    )
+                match f.frame_ms {
+                    None => "first frame".to_string(),
+                    Some(ms) => format!("{ms:.1} ms/frame  {:.1} FPS", 1e3 / ms.max(1e-3)),
                 },
-                self.time(),
+                f.time,
                 if v.paused_at.is_some() { " paused" } else { "" }
             ),
         ];
@@ -142,6 +140,19 @@ impl App {
         };
         self.view.reference_status = status;
         self.view.pass_ms = left.times;
+        let due = self
+            .view
+            .hud_taken
+            .is_none_or(|t| t.elapsed().as_secs_f64() >= HUD_REFRESH_S);
+        if due {
+            self.view.hud_figures = HudFigures {
+                frame_ms: (!self.view.frame_times.is_empty()).then_some(self.view.frame_ms),
+                pass_ms: self.view.pass_ms,
+                composite_ms: self.view.composite_ms,
+                time: self.time(),
+            };
+            self.view.hud_taken = Some(std::time::Instant::now());
+        }
         let hud = self.hud_text(&shown, self.view.split.then_some((w / 2, label)));
         let Some(state) = self.state.as_mut() else {
             return Ok(());
@@ -164,17 +175,23 @@ impl App {
                 None
             }
         };
+        let mut composite_ms = None;
         if let Some(texture) = texture {
-            let pixels = crate::present::draw_hud(w, h, &drawn.hud).ok_or("the HUD has no size")?;
             let context = &state.renderer.context;
-            state.presenter.set_hud(context, &pixels, w, h);
+            if state.hud_uploaded.as_ref() != Some(&drawn.hud) {
+                let pixels =
+                    crate::present::draw_hud(w, h, &drawn.hud).ok_or("the HUD has no size")?;
+                state.presenter.set_hud(context, &pixels, w, h);
+                state.hud_uploaded = Some(drawn.hud.clone());
+            }
             let target = texture.texture.create_view(&Default::default());
-            pollster::block_on(state.presenter.draw(
+            composite_ms = pollster::block_on(state.presenter.draw(
                 context,
                 &panels(&drawn),
                 &drawn.layout,
                 &target,
                 state.config.format,
+                true,
             ))
             .map_err(gpu)?;
             state.window.pre_present_notify();
@@ -183,8 +200,9 @@ impl App {
         state.last = Some(drawn);
         self.view.frame_ms = start.elapsed().as_secs_f64() * 1e3;
         self.view.frame_times.push(self.view.frame_ms);
-        if let Some(t) = self.view.pass_ms {
-            self.view.pass_history.push((t, self.view.frame_ms));
+        self.view.composite_ms = composite_ms;
+        if let (Some(t), Some(c)) = (self.view.pass_ms, composite_ms) {
+            self.view.pass_history.push((t, c, self.view.frame_ms));
         }
         Ok(())
     }
@@ -216,6 +234,7 @@ impl App {
                 let pixels = crate::present::draw_hud(w, h, &text).ok_or("the HUD has no size")?;
                 let context = &state.renderer.context;
                 state.presenter.set_hud(context, &pixels, w, h);
+                state.hud_uploaded = Some(text);
                 let rgb = pollster::block_on(state.presenter.read_back(
                     context,
                     &panels(drawn),

@@ -227,19 +227,25 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
     let passes = &app.view.pass_history;
     if !passes.is_empty() {
         let of = |f: fn(&crate::gpu::PassTimes) -> f64| {
-            median(passes.iter().map(|(t, _)| f(t)).collect())
+            median(passes.iter().map(|(t, _, _)| f(t)).collect())
         };
         eprintln!(
-            "median GPU ms per pass (timestamps): raymarch {:.1}, ao {:.1}, filter {:.1}, shade {:.1}, fused {:.1}",
+            "median GPU ms per pass (timestamps): raymarch {:.1}, ao {:.1}, filter {:.1}, shade {:.1}, fused {:.1}, composite {:.1}",
             of(|t| t.raymarch),
             of(|t| t.ao),
             of(|t| t.interleave),
             of(|t| t.shade),
-            of(|t| t.fused)
+            of(|t| t.fused),
+            median(passes.iter().map(|(_, c, _)| *c).collect())
         );
-        let overhead = median(passes.iter().map(|(t, frame)| frame - t.total()).collect());
+        let overhead = median(
+            passes
+                .iter()
+                .map(|(t, composite, frame)| frame - t.total() - composite)
+                .collect(),
+        );
         eprintln!(
-            "median ms a frame beyond its passes' GPU time: {overhead:.1} (composite, HUD, uniforms, submission)"
+            "median ms a frame beyond its passes' and its composite's GPU time: {overhead:.1} (HUD, uniforms, submission, presentation)"
         );
     }
     app.result
@@ -275,6 +281,8 @@ struct State {
     band_rows: u32,
     /// How long the last band took (0 once the reference is done).
     band_ms: f64,
+    /// The HUD text whose raster the presenter holds.
+    hud_uploaded: Option<HudText>,
 }
 
 /// One composite: its frames, layout and HUD, and the scene shown.
@@ -357,6 +365,21 @@ struct App {
     view: ViewState,
 }
 
+/// How often the HUD's figures refresh (frame time, GPU ms, animation time), in seconds; a
+/// frame in between draws the HUD already uploaded (its raster and upload took 5–6 ms of a
+/// 1280×720 frame on lavapipe, docs/performance.md).
+const HUD_REFRESH_S: f64 = 0.25;
+
+/// The HUD's changing figures, as last taken.
+#[derive(Clone, Copy, Default)]
+struct HudFigures {
+    /// The last frame's time; `None` before the first.
+    frame_ms: Option<f64>,
+    pass_ms: Option<crate::gpu::PassTimes>,
+    composite_ms: Option<f64>,
+    time: f64,
+}
+
 /// What the user changed since the scene loaded: the camera and the knobs survive reloads.
 #[derive(Default)]
 struct ViewState {
@@ -370,9 +393,9 @@ struct ViewState {
     frame_ms: f64,
     /// Every frame's time, for the summary printed at exit.
     frame_times: Vec<f64>,
-    /// Every timed frame's GPU ms per pass, for the same summary.
-    /// Each timed frame's passes and its whole time.
-    pass_history: Vec<(crate::gpu::PassTimes, f64)>,
+    /// Each timed frame's passes, its composite's GPU ms and its whole time, for the same
+    /// summary.
+    pass_history: Vec<(crate::gpu::PassTimes, f64, f64)>,
     /// Animation time: seconds played, and whether it is paused.
     paused_at: Option<f64>,
     time_offset: f64,
@@ -382,8 +405,14 @@ struct ViewState {
     heat: bool,
     /// The last reload's error, shown until a good file is saved.
     reload_error: Option<String>,
-    /// The GPU's milliseconds per pass of the last frame (timestamp queries), if it has them.
+    /// The GPU's milliseconds per pass of the last frame (timestamp queries), if it has them,
+    /// and of its composite.
     pass_ms: Option<crate::gpu::PassTimes>,
+    composite_ms: Option<f64>,
+    /// The figures the HUD shows, and when they were taken: they refresh every
+    /// [`HUD_REFRESH_S`], so that the HUD is rasterised and uploaded only then.
+    hud_figures: HudFigures,
+    hud_taken: Option<std::time::Instant>,
     /// The reference's state, for the HUD: rendered fraction, or why there is none.
     reference_status: Option<String>,
     /// The settings overridden by keys, applied over each reloaded scene.

@@ -72,6 +72,7 @@ impl App {
             pending: None,
             band_rows: 8,
             band_ms: 0.0,
+            hud_uploaded: None,
         })
     }
 
