@@ -26,7 +26,8 @@ struct Params {
     // x: the floor of the derivative step per unit of distance from the camera,
     // y: the slope below which Newton refinement stops, z: chords a side of the exact reference.
     ao_extra: vec4<f32>,
-    // x: the shadow ray's step budget (StepPolicy::shadow_steps). The AO knobs are not here:
+    // x: the shadow ray's step budget (StepPolicy::shadow_steps), y: the reach's planes. The
+    // AO knobs are not here:
     // Newton steps and the derivative are baked in by codegen (a constant, the slope file), so
     // that code for a knob that is off is not generated.
     knobs: vec4<u32>,
@@ -41,6 +42,15 @@ struct Params {
     environment: vec4<f32>,
     // rgb: irradiance over pi per SH basis function (src/environment.rs).
     environment_sh: array<vec4<f32>, 9>,
+    // The reach (spec::Reach): xyz the centre of the sphere around the bounded objects, w its
+    // radius (0: none; -1: no reach, rays march to t_max).
+    reach: vec4<f32>,
+    // The planes' slabs, knobs.y of them: xyz the unit normal out of the solid, w the offset
+    // below which all is solid; and each one's top, above which its surface never is.
+    reach_planes: array<vec4<f32>, MAX_REACH_PLANES>,
+    reach_tops: vec4<f32>,
+    // The slabs' margin at distance t, x + y t.
+    reach_margin: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;

@@ -6,8 +6,43 @@ fn hit_eps(t: f32) -> f32 {
     return max(params.march.y, 0.5 * params.march.z * t);
 }
 
+// How far along origin + t dir the march can stop on a surface: to where the ray leaves the
+// sphere around the bounded objects, or each plane's slab with its margin, whichever is
+// farther; t_max where the scene has no reach. CPU twin: `raymarch::ray_reach`.
+fn ray_reach(origin: vec3<f32>, dir: vec3<f32>) -> f32 {
+    if params.reach.w < 0.0 {
+        return params.march.x;
+    }
+    let oc = origin - params.reach.xyz;
+    let b = dot(oc, dir);
+    let c = dot(oc, oc) - params.reach.w * params.reach.w;
+    let disc = b * b - c;
+    var far = 0.0;
+    if disc > 0.0 {
+        far = max(sqrt(disc) - b, 0.0);
+    }
+    let m0 = params.reach_margin.x;
+    let m1 = params.reach_margin.y;
+    for (var i = 0u; i < params.knobs.y; i++) {
+        let plane = params.reach_planes[i];
+        let h = dot(plane.xyz, origin);
+        let along = dot(plane.xyz, dir);
+        if -along > m1 {
+            // Toward the solid: all is solid once below the slab and its margin.
+            far = max(far, (h - plane.w + m0) / (-along - m1));
+        } else if along > m1 {
+            // Away from it: nothing is left once above the slab and its margin.
+            far = max(far, (params.reach_tops[i] - h + m0) / (along - m1));
+        } else {
+            far = params.march.x;
+        }
+    }
+    return min(far, params.march.x);
+}
+
 // Distance along the ray to the first surface, or -1 for a miss.
 fn raymarch(origin: vec3<f32>, dir: vec3<f32>) -> f32 {
+    let t_far = ray_reach(origin, dir);
     var t = 0.0;
     var d = 1e30;
     for (var i = 0u; i < params.counts.x; i++) {
@@ -16,7 +51,7 @@ fn raymarch(origin: vec3<f32>, dir: vec3<f32>) -> f32 {
             return t;
         }
         t += d;
-        if t > params.march.x {
+        if t > t_far {
             return -1.0;
         }
     }
@@ -95,6 +130,8 @@ fn sun_visibility(x: vec3<f32>, n: vec3<f32>, to_sun: vec3<f32>) -> f32 {
     var origin = x + n * offset;
     var t = 0.0;
     var cleared = 0u;
+    // The reach from x, longer by the clearing's most (CPU twin: sun_visibility).
+    let t_far = ray_reach(x, to_sun) + f32(SHADOW_CLEAR_STEPS) * offset;
     // One loop, one call of map: inlined twice more, it slowed every pipeline's compilation.
     for (var i = 0u; i < params.knobs.x + SHADOW_CLEAR_STEPS; i++) {
         let d = map(origin + to_sun * t);
@@ -108,7 +145,7 @@ fn sun_visibility(x: vec3<f32>, n: vec3<f32>, to_sun: vec3<f32>) -> f32 {
         }
         t += d;
         // At most knobs.x steps of the march itself.
-        if t > params.march.x || i + 1u - cleared >= params.knobs.x {
+        if t > t_far || i + 1u - cleared >= params.knobs.x {
             break;
         }
     }

@@ -3,7 +3,8 @@
 //! Step and epsilon policy (documented in `docs/scene-format.md`): the scene's length scale is
 //! the camera's framing distance L = |look_at - position|. A ray stops as a hit when
 //! f < max(1e-5 L, t · pixel_cone / 2), i.e. when the surface is closer than half a pixel's
-//! footprint; it is a miss past t_max = 100 L or after 256 steps with f still above 10 ε.
+//! footprint; it is a miss past t_max = 100 L or after 256 steps with f still above 10 ε, or
+//! once it is past the scene's reach ([`ray_reach`]), beyond which no surface lies.
 //! The hit is then projected onto the surface along the normal (x ← x - f(x) N), so that AO
 //! is evaluated at the surface and not half a pixel above it.
 
@@ -13,6 +14,46 @@ use crate::scene::Camera;
 use crate::spec::StepPolicy;
 use crate::spec::policy::SHADOW_CLEAR_STEPS;
 
+/// How far along `origin + t dir` (`dir` a unit vector) the march can stop on a surface: to
+/// where the ray leaves the sphere around the bounded objects, or each plane's slab with its
+/// margin (`spec::Reach`), whichever is farther; t_max where the policy has no reach. The GPU's twin is `ray_reach` in
+/// `wgsl/raymarch.wgsl`.
+pub fn ray_reach(origin: Vec3, dir: Vec3, policy: &StepPolicy) -> f32 {
+    let Some(reach) = &policy.reach else {
+        return policy.t_max;
+    };
+    let oc = origin - reach.center;
+    let b = oc.dot(dir);
+    let c = oc.dot(oc) - reach.radius * reach.radius;
+    let disc = b * b - c;
+    let mut far = if disc > 0.0 {
+        (disc.sqrt() - b).max(0.0)
+    } else {
+        0.0
+    };
+    let [m0, m1] = reach.margin;
+    for (p, top) in reach
+        .planes
+        .iter()
+        .zip(reach.tops)
+        .take(reach.plane_count as usize)
+    {
+        let n = Vec3::new(p[0], p[1], p[2]);
+        let (h, along) = (n.dot(origin), n.dot(dir));
+        far = far.max(if -along > m1 {
+            // Toward the solid: all is solid once n · x is below the slab and its margin.
+            (h - p[3] + m0) / (-along - m1)
+        } else if along > m1 {
+            // Away from it: nothing is left once above the slab and its margin.
+            (top - h + m0) / (along - m1)
+        } else {
+            // Along it: the margin may keep pace with the ray.
+            policy.t_max
+        });
+    }
+    far.min(policy.t_max)
+}
+
 /// Distance along the ray to the first surface, or `None` for a miss.
 pub fn raymarch(
     f: &impl Fn(Vec3) -> f32,
@@ -20,6 +61,7 @@ pub fn raymarch(
     dir: Vec3,
     policy: &StepPolicy,
 ) -> Option<f32> {
+    let t_far = ray_reach(origin, dir, policy);
     let mut t = 0.0f32;
     let mut d = f32::INFINITY;
     for _ in 0..policy.max_steps {
@@ -28,7 +70,7 @@ pub fn raymarch(
             return Some(t);
         }
         t += d;
-        if t > policy.t_max {
+        if t > t_far {
             return None;
         }
     }
@@ -120,7 +162,10 @@ pub fn sun_visibility(
     policy: &StepPolicy,
 ) -> f32 {
     let mut lit = 1.0;
-    shadow_march(f, x, n, to_sun, policy, |_, d| {
+    // The origin clears the surface by at most SHADOW_CLEAR_STEPS offsets along n: the reach
+    // from x, longer by as much, holds from there.
+    let t_far = ray_reach(x, to_sun, policy) + SHADOW_CLEAR_STEPS as f32 * 4.0 * policy.min_eps;
+    shadow_march(f, x, n, to_sun, policy, t_far, |_, d| {
         if d < policy.min_eps {
             lit = 0.0;
             return None;
@@ -133,7 +178,7 @@ pub fn sun_visibility(
 /// The march of a shadow ray from `x`: its origin clears the surface first (see
 /// [`sun_visibility`]), then `step(t, d)` takes each distance t along the ray with the field d
 /// there, and says how far to step on, or `None` to stop. At most `shadow_steps` steps, and no
-/// further than t_max. The clearing and the march share one budget and one evaluation, as in
+/// further than `t_far`. The clearing and the march share one budget and one evaluation, as in
 /// each of the GPU's twins (one loop each there: a shared one, inlined twice, slowed every
 /// pipeline's compilation).
 fn shadow_march(
@@ -142,6 +187,7 @@ fn shadow_march(
     n: Vec3,
     to_sun: Vec3,
     policy: &StepPolicy,
+    t_far: f32,
     mut step: impl FnMut(f32, f32) -> Option<f32>,
 ) {
     let offset = 4.0 * policy.min_eps;
@@ -159,7 +205,7 @@ fn shadow_march(
             return;
         };
         t += s;
-        if t > policy.t_max || i + 1 - cleared >= policy.shadow_steps {
+        if t > t_far || i + 1 - cleared >= policy.shadow_steps {
             return;
         }
     }
@@ -200,7 +246,9 @@ pub fn sun_penumbra(
     policy: &StepPolicy,
 ) -> f32 {
     let mut r = 1.0f32;
-    shadow_march(f, x, n, to_sun, policy, |t, d| {
+    // To t_max, not the reach: an occluder near the ray just past the reach's sphere still
+    // softens the shadow (d / (t tan θ) < 1 there).
+    shadow_march(f, x, n, to_sun, policy, policy.t_max, |t, d| {
         if t > 0.0 {
             r = r.min(d / (tan_radius * t));
         }

@@ -5,6 +5,7 @@ use bytemuck::{Pod, Zeroable};
 
 use crate::scene::Scene;
 use crate::spec::StepPolicy;
+use crate::spec::reach::MAX_REACH_PLANES;
 use crate::spec::samples::fibonacci_disk;
 use crate::spec::{AoParams, Membership, codes};
 
@@ -48,6 +49,10 @@ uniform_block! {
         pub rotations: [[f32; 4]; 16],
         pub environment: [f32; 4],
         pub environment_sh: [[f32; 4]; 9],
+        pub reach: [f32; 4],
+        pub reach_planes: [[f32; 4]; MAX_REACH_PLANES],
+        pub reach_tops: [f32; MAX_REACH_PLANES],
+        pub reach_margin: [f32; 4],
     }
 }
 
@@ -121,7 +126,12 @@ impl GpuParams {
                 0.0,
             ],
             // Newton steps and the derivative are baked into the shader by codegen.
-            knobs: [policy.shadow_steps, 0, 0, 0],
+            knobs: [
+                policy.shadow_steps,
+                policy.reach.map_or(0, |r| r.plane_count),
+                0,
+                0,
+            ],
             sky: [sky[0], sky[1], sky[2], 0.0],
             sun_direction,
             sun_color,
@@ -139,6 +149,17 @@ impl GpuParams {
                 Some(env) => env.sh.map(|c| [c[0], c[1], c[2], 0.0]),
                 None => [[0.0; 4]; 9],
             },
+            reach: match &policy.reach {
+                Some(r) => [r.center.x, r.center.y, r.center.z, r.radius],
+                None => [0.0, 0.0, 0.0, -1.0],
+            },
+            reach_planes: policy
+                .reach
+                .map_or([[0.0; 4]; MAX_REACH_PLANES], |r| r.planes),
+            reach_tops: policy.reach.map_or([0.0; MAX_REACH_PLANES], |r| r.tops),
+            reach_margin: policy
+                .reach
+                .map_or([0.0; 4], |r| [r.margin[0], r.margin[1], 0.0, 0.0]),
         }
     }
 }

@@ -6,12 +6,12 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+use super::encode::Timestamps;
 use super::reflect::{self, Resource};
 use super::{
     GpuContext, GpuError, PassTimes, Pipelines, buffer_init, copy_texture, draw_fullscreen,
     map_read, params, set_time, unpad,
 };
-use super::encode::Timestamps;
 use crate::codegen::{self, Positions, Shader, Stage};
 use crate::frame::Frame;
 use crate::scene::{AoSettings, Scene};

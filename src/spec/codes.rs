@@ -37,5 +37,9 @@ pub fn wgsl_consts() -> String {
         "// The shadow ray's clearing steps (spec::policy).\nconst SHADOW_CLEAR_STEPS: u32 = {}u;\n",
         super::policy::SHADOW_CLEAR_STEPS
     );
+    out += &format!(
+        "// The planes a reach holds (spec::reach).\nconst MAX_REACH_PLANES: u32 = {}u;\n",
+        super::reach::MAX_REACH_PLANES
+    );
     out
 }

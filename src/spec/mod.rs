@@ -7,6 +7,7 @@
 pub mod codes;
 pub mod params;
 pub mod policy;
+pub mod reach;
 pub mod reference;
 pub mod samples;
 
@@ -16,4 +17,5 @@ pub use crate::scene::options::{
 };
 pub use params::*;
 pub use policy::StepPolicy;
+pub use reach::Reach;
 pub use reference::{physical_reference_settings, reference_settings};

@@ -4,6 +4,7 @@
 //! when the surface is closer than half a pixel's footprint; it is a miss past t_max = 100 L or
 //! after 256 steps with f still above 10 ε.
 
+use super::Reach;
 use crate::scene::Camera;
 
 /// The step and epsilon policy of one render, derived from the camera and image height.
@@ -26,6 +27,9 @@ pub struct StepPolicy {
     /// The most steps of a shadow ray: `max_steps`, times [`SHADOW_STEPS_PER_STEP`] where the
     /// field is a bound.
     pub shadow_steps: u32,
+    /// Where a ray can still meet a surface ([`Reach`]): primary and hard shadow rays stop
+    /// there rather than at t_max. `None`: they march to t_max.
+    pub reach: Option<Reach>,
 }
 
 /// The most steps a shadow ray's origin takes out along the normal, 4 ε each, until the field
@@ -52,10 +56,12 @@ impl StepPolicy {
             normal_step: 1e-4 * scale,
             newton_floor: 0.0,
             shadow_steps: max_steps,
+            reach: None,
         }
     }
 
-    /// The policy for `scene`: [`StepPolicy::new`], with Newton projection and longer shadow
+    /// The policy for `scene` (camera-relative, as the renderers evaluate it):
+    /// [`StepPolicy::new`], with the scene's reach, and Newton projection and longer shadow
     /// rays where the scene's field is a bound by construction.
     pub fn for_scene(scene: &crate::scene::Scene) -> Self {
         /// The smallest slope of the bounds in `o`, 1 where it has none.
@@ -70,18 +76,21 @@ impl StepPolicy {
             })
         }
         let base = Self::new(&scene.camera, scene.image.height());
-        let bound = scene.objects.iter().any(|o| floor(o) < 1.0);
+        let smallest = scene.objects.iter().map(floor).fold(1.0, f64::min);
+        let bound = smallest < 1.0;
         Self {
-            newton_floor: if bound {
-                scene.objects.iter().map(floor).fold(1.0, f64::min) as f32
-            } else {
-                0.0
-            },
+            newton_floor: if bound { smallest as f32 } else { 0.0 },
             shadow_steps: if bound {
                 SHADOW_STEPS_PER_STEP * base.max_steps
             } else {
                 base.max_steps
             },
+            reach: Reach::of(
+                scene,
+                f64::from(base.min_eps),
+                f64::from(base.pixel_cone),
+                1.0 / smallest,
+            ),
             ..base
         }
     }
