@@ -5,7 +5,7 @@
 use std::cell::Cell;
 
 use glam::{DVec3, Vec3};
-use sdf_vao::cpu::raymarch::{ray_reach, raymarch, sun_visibility};
+use sdf_vao::cpu::raymarch::{ray_reach, raymarch};
 use sdf_vao::scene::Scene;
 use sdf_vao::sdf::Program;
 use sdf_vao::spec::StepPolicy;
@@ -165,72 +165,109 @@ fn no_surface_lies_beyond_a_rays_reach() {
     );
 }
 
-/// The showcase's field evaluations, its primary rays and hard shadow rays at 80×60, with and
-/// without the reach: the hits and the light are the same, and the reach saves evaluations
-/// (a sky ray stops where it leaves the sphere, a sunlit floor's shadow ray too).
+/// The field evaluations a pixel of the showcase takes, by phase, counted on the CPU mirror
+/// (whose passes run the GPU's algorithms step for step), at 160×120: primary ray, normal and
+/// projection, material, hard shadow, with and without the reach; and the AO pass of three
+/// methods at n = 8. The reach changes no hit and no light, and saves primary and shadow
+/// evaluations (a sky ray stops where it leaves the sphere, a sunlit floor's shadow ray too).
+/// `cargo test --test reach -- --nocapture` prints the table of docs/performance.md.
 #[test]
-fn the_reach_saves_evaluations_and_changes_nothing() {
+fn evaluations_per_pixel_by_phase() {
+    let (w, h) = (160u32, 120u32);
     let scene = sdf_vao::files::load_scene(std::path::Path::new("scenes/showcase.toml"))
         .expect("the showcase parses");
-    let mut scene = scene.camera_relative();
-    scene.image = sdf_vao::scene::ImageSize::new(80, 60).expect("a size");
-    let program = Program::new(&scene.objects);
+    let mut scene = scene;
+    scene.image = sdf_vao::scene::ImageSize::new(w, h).expect("a size");
+    let relative = scene.camera_relative();
+    let program = Program::new(&relative.objects);
     let evals = Cell::new(0u64);
     let f = |p: Vec3| {
         evals.set(evals.get() + 1);
         program.distance(p)
     };
-    let sun = scene
-        .lighting
-        .sun
-        .as_ref()
-        .expect("a sun")
-        .direction
-        .get()
-        .as_vec3();
-    let with = StepPolicy::for_scene(&scene);
+    let counted = |phase: &mut u64, run: &mut dyn FnMut()| {
+        let before = evals.get();
+        run();
+        *phase += evals.get() - before;
+    };
+    let sun = relative.lighting.sun.as_ref().expect("a sun");
+    let with = StepPolicy::for_scene(&relative);
     assert!(with.reach.is_some(), "the showcase has a reach");
     let without = StepPolicy {
         reach: None,
         ..with
     };
-    let camera = &scene.camera;
-    let (right, up, forward) = camera.frame();
-    let tan_half = (0.5 * camera.fov_y).to_radians().tan();
+    // Per phase: primary, normal and projection, material, shadow; and what each pixel got.
     let run = |policy: &StepPolicy| {
-        evals.set(0);
-        let mut primary = 0;
+        let mut phases = [0u64; 4];
         let mut out = Vec::new();
-        for y in 0..60 {
-            for x in 0..80 {
-                let sx = (2.0 * (x as f64 + 0.5) / 80.0 - 1.0) * (80.0 / 60.0) * tan_half;
-                let sy = (1.0 - 2.0 * (y as f64 + 0.5) / 60.0) * tan_half;
-                let dir = (forward + right * sx + up * sy).normalize().as_vec3();
-                let before = evals.get();
-                let hit = raymarch(&f, Vec3::ZERO, dir, policy);
-                primary += evals.get() - before;
+        for y in 0..h {
+            for x in 0..w {
+                let (o, dir) = sdf_vao::cpu::raymarch::camera_ray(&relative.camera, w, h, x, y);
+                let mut hit = None;
+                counted(&mut phases[0], &mut || hit = raymarch(&f, o, dir, policy));
                 let light = hit.map(|t| {
-                    let p = dir * t;
-                    let n = sdf_vao::sdf::gradient(&f, p, policy.normal_step).normalize();
-                    sun_visibility(&f, p, n, sun, policy)
+                    let mut surface = (Vec3::ZERO, Vec3::ZERO);
+                    counted(&mut phases[1], &mut || {
+                        surface =
+                            sdf_vao::cpu::raymarch::surface_point(&f, o + dir * t, dir, policy)
+                    });
+                    // material() walks the scene once more for the albedo.
+                    phases[2] += 1;
+                    let mut light = 0.0;
+                    counted(&mut phases[3], &mut || {
+                        light =
+                            sdf_vao::cpu::raymarch::sun_light(&f, surface.0, surface.1, sun, policy)
+                    });
+                    light
                 });
                 out.push((hit, light));
             }
         }
-        (out, primary, evals.get())
+        (out, phases)
     };
-    let (cut, cut_primary, cut_all) = run(&with);
-    let (full, full_primary, full_all) = run(&without);
+    let (cut, cut_phases) = run(&with);
+    let (full, full_phases) = run(&without);
     let changed = cut.iter().zip(&full).filter(|(a, b)| a != b).count();
-    eprintln!(
-        "showcase 80×60, field evaluations with the reach / without: primary rays {cut_primary} / {full_primary}, with normals and shadows {cut_all} / {full_all}"
-    );
     assert_eq!(
         changed, 0,
         "the reach changed {changed} pixels' hits or light"
     );
     assert!(
-        cut_primary < full_primary && cut_all < full_all,
-        "no evaluations saved"
+        cut_phases[0] < full_phases[0] && cut_phases[3] < full_phases[3],
+        "no evaluations saved: {cut_phases:?} against {full_phases:?}"
     );
+    assert_eq!(
+        cut_phases[1..3],
+        full_phases[1..3],
+        "normals and materials are the same work"
+    );
+    let pixels = f64::from(w * h);
+    let per = |n: u64| format!("{:.1}", n as f64 / pixels);
+    eprintln!("| phase | without the reach | with the reach |\n| --- | --- | --- |");
+    for (i, phase) in [
+        "primary ray",
+        "normal and projection",
+        "material",
+        "hard shadow",
+    ]
+    .iter()
+    .enumerate()
+    {
+        eprintln!(
+            "| {phase} | {} | {} |",
+            per(full_phases[i]),
+            per(cut_phases[i])
+        );
+    }
+    for method in ["volumetric", "containment", "normal_march"] {
+        let mut s = scene.clone();
+        s.ao.method = method.parse().expect("a method");
+        s.ao.samples = sdf_vao::scene::SampleCount::new(8).expect("n");
+        s.ao.interleave = false;
+        let frame = sdf_vao::cpu::render(&s, &|_| {});
+        let ao = frame.sdf_evals.expect("the CPU counts the AO pass");
+        assert!(ao > 0, "{method}: no AO evaluations counted");
+        eprintln!("| AO, {method} n = 8 | {} | {} |", per(ao), per(ao));
+    }
 }
