@@ -8,8 +8,8 @@ rustup target add wasm32-unknown-unknown >/dev/null
 # wasm-bindgen-cli must be the version of the wasm-bindgen crate in the lock.
 version=$(awk '$0 == "name = \"wasm-bindgen\"" { getline; gsub(/"/, "", $3); print $3 }' Cargo.lock)
 if ! command -v wasm-bindgen >/dev/null || [ "$(wasm-bindgen --version | cut -d' ' -f2)" != "$version" ]; then
-  # A debug build, of the one binary used: the debug build of all three took 2 min 38 s here
-  # against 7 min for the release build, and writes the same output (in 3 s rather than 0.5).
+  # A debug build of the one binary used: 3 min to install here against 7 for the release
+  # build of all three, and the same output (written in 3 s rather than 0.5).
   echo "installing wasm-bindgen-cli $version" >&2
   cargo install wasm-bindgen-cli --version "$version" --debug --bin wasm-bindgen
 fi
