@@ -42,6 +42,10 @@ impl Show {
     }
 }
 
+/// The error drawn as the brightest colour of the heat map, in the native viewer and the
+/// browser's page.
+pub const HEAT_SCALE: f32 = 0.1;
+
 /// How the window is laid out.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Composite {

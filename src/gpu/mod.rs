@@ -171,6 +171,18 @@ pub fn reference_scene(shown: &Scene) -> Scene {
     r
 }
 
+/// What a [`reference_scene`] is, for a compare mode's label: `reference: exact (16x16 chords,
+/// f32)`, or the rays of `raytraced`.
+pub fn reference_label(reference: &Scene) -> String {
+    let method = reference.ao.method;
+    let detail = if method == crate::spec::AoMethod::Exact {
+        format!(" ({0}x{0} chords, f32)", reference.ao.chords)
+    } else {
+        format!(" ({} rays)", reference.ao.rays)
+    };
+    format!("reference: {}{detail}", method.name())
+}
+
 /// Milliseconds per pass of one frame; 0 for a pass that did not run: `interleave` without
 /// the filter, `fused` for a frame of separate passes, and the other four for a fused one.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -307,11 +307,5 @@ fn reference_label(reference_scene: &Scene, ready: bool) -> String {
     if !ready {
         return "reference: not ready (the left frame meanwhile)".to_string();
     }
-    let method = reference_scene.ao.method;
-    let detail = if method == AoMethod::Exact {
-        format!(" ({0}x{0} chords, f32)", reference_scene.ao.chords)
-    } else {
-        format!(" ({} rays)", reference_scene.ao.rays)
-    };
-    format!("reference: {}{detail}", method.name())
+    crate::gpu::reference_label(reference_scene)
 }

@@ -89,8 +89,7 @@ fn next_of<T: Copy + PartialEq>(all: &[T], current: T) -> T {
 /// The target error `t` switches on.
 const DEFAULT_TARGET_ERROR: f64 = 0.01;
 
-/// The error drawn as the brightest colour of the heat map.
-pub const HEAT_SCALE: f32 = 0.1;
+pub use crate::present::HEAT_SCALE;
 
 /// A band of the reference takes about this fraction of a frame's time (at least
 /// `MIN_BAND_MS`): frames keep coming at two thirds of their rate while it renders (on

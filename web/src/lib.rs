@@ -7,14 +7,13 @@
 use std::cell::RefCell;
 use std::collections::HashMap;
 
-use sdf_vao::gpu::{GpuContext, GpuFrame, GpuRenderer, Panels, Presenter, reference_scene};
-use sdf_vao::present::{Composite, Show};
+use sdf_vao::gpu::{
+    GpuContext, GpuFrame, GpuRenderer, Panels, Presenter, reference_label, reference_scene,
+};
+use sdf_vao::present::{Composite, HEAT_SCALE, Show};
 use sdf_vao::scene::{Length, SampleCount, Scene};
 use sdf_vao::spec::AoMethod;
 use wasm_bindgen::prelude::*;
-
-/// The error drawn as the brightest colour of the heat map: the native viewer's scale.
-const HEAT_SCALE: f32 = 0.1;
 
 /// What the page renders with: one device, its pipelines, and compare mode's last reference.
 struct Viewer {
@@ -374,15 +373,4 @@ async fn compose(
         right_label,
         reference_rendered,
     })
-}
-
-/// The right half's label when it shows the reference.
-fn reference_label(reference: &Scene) -> String {
-    let method = reference.ao.method;
-    if method == AoMethod::Exact {
-        let c = reference.ao.chords;
-        format!("reference: {} ({c}×{c} chords, f32)", method.name())
-    } else {
-        format!("reference: {} ({} rays)", method.name(), reference.ao.rays)
-    }
 }
