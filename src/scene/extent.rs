@@ -33,7 +33,8 @@ impl LocalBox {
         LocalBox::around(self.center(), self.half() + DVec3::splat(by))
     }
 
-    fn hull(self, o: Self) -> Self {
+    /// The smallest box holding both.
+    pub fn hull(self, o: Self) -> Self {
         LocalBox {
             lo: self.lo.min(o.lo),
             hi: self.hi.max(o.hi),

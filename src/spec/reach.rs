@@ -11,7 +11,7 @@
 
 use glam::{DVec3, Vec3};
 
-use crate::scene::{Object, Scene, Shape};
+use crate::scene::{LocalBox, Object, Scene, Shape};
 
 /// The most planes a reach holds: the uniform block's `reach_planes`. A scene with more
 /// marches to t_max.
@@ -40,16 +40,11 @@ impl Reach {
     /// `None` where an object is neither bounded nor a plain plane (a union holding a plane, a
     /// hollowed or repeated plane), or the scene has more than [`MAX_REACH_PLANES`] planes.
     pub fn of(scene: &Scene, min_eps: f64, pixel_cone: f64, k: f64) -> Option<Reach> {
-        let mut hull: Option<(DVec3, DVec3)> = None;
+        let mut hull: Option<LocalBox> = None;
         let mut slabs = Vec::new();
         for o in &scene.objects {
             match o.box_in_parent() {
-                Some(b) => {
-                    hull = Some(match hull {
-                        None => (b.lo, b.hi),
-                        Some((lo, hi)) => (lo.min(b.lo), hi.max(b.hi)),
-                    })
-                }
+                Some(b) => hull = Some(hull.map_or(b, |h| h.hull(b))),
                 None => slabs.push(slab_of(o)?),
             }
         }
@@ -59,8 +54,8 @@ impl Reach {
         let margin = [2.0 * k * min_eps, k * pixel_cone];
         let (center, radius) = match hull {
             None => (DVec3::ZERO, 0.0),
-            Some((lo, hi)) => {
-                let (center, radius) = (0.5 * (lo + hi), 0.5 * (hi - lo).length());
+            Some(b) => {
+                let (center, radius) = (b.center(), b.half().length());
                 // No primary ray meets the sphere farther than its far side from the camera
                 // (the origin); shadow rays test against min_eps alone.
                 let far = center.length() + radius;
