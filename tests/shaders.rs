@@ -231,6 +231,54 @@ fn only_the_chosen_knobs_are_generated() {
     );
 }
 
+/// The frame's shading holds only the lighting and the surface projection the scene has: no
+/// environment lookups without an environment map, no shadow ray without a sun, and the Newton
+/// steps of the projection only where the field is a bound. Each shader validates.
+#[test]
+fn only_the_scenes_lighting_and_projection_are_generated() {
+    let frame = |name: &str| {
+        [Stage::Shade, Stage::Fused].map(|stage| {
+            let wgsl = assemble(&common::shipped(name), stage, Positions::Baked).source;
+            validate(name, stage, &wgsl).unwrap_or_else(|e| panic!("{e}"));
+            wgsl
+        })
+    };
+    let projection_steps = "BOUND_PROJECTION_STEPS; i++";
+    // A distance field under a sun and a sky: the hard shadow, one projection step.
+    for wgsl in frame("showcase.toml") {
+        assert!(wgsl.contains("fn sun_visibility") && wgsl.contains("return sun_visibility("));
+        for absent in [
+            "environment_pixels",
+            "fn env_irradiance",
+            "fn sh9",
+            projection_steps,
+        ] {
+            assert!(
+                !wgsl.contains(absent),
+                "the showcase's frame holds `{absent}`"
+            );
+        }
+    }
+    // An environment map brings its lookups.
+    for wgsl in frame("showcase_env.toml") {
+        assert!(wgsl.contains("fn env_irradiance") && wgsl.contains("return env_radiance(dir)"));
+    }
+    // No sun: no shadow ray of either kind.
+    for wgsl in frame("cornell.toml") {
+        assert!(!wgsl.contains("fn sun_visibility") && !wgsl.contains("fn sun_penumbra"));
+    }
+    // A displaced surface is a bound: Newton steps project onto it.
+    for wgsl in frame("stones.toml") {
+        assert!(wgsl.contains(projection_steps));
+    }
+    let raymarch = assemble(
+        &common::shipped("stones.toml"),
+        Stage::Raymarch,
+        Positions::Baked,
+    );
+    assert!(raymarch.source.contains(projection_steps));
+}
+
 /// The soft shadow's march is generated only for a sun with an angle, and each displacement
 /// projection's code only where an object uses it; the shaders with them validate.
 #[test]

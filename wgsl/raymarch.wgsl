@@ -1,4 +1,5 @@
-// Sphere tracing of primary and shadow rays, and the G-buffer pass.
+// Sphere tracing of primary rays, the reach that primary and shadow rays stop at, and the
+// G-buffer pass. The shadow rays are in hard_shadow.wgsl and soft_shadow.wgsl.
 // CPU twin: `src/cpu/raymarch.rs` (the step and epsilon policy is documented there).
 // Needs: map(p) and material(p) from the scene's generated code.
 
@@ -76,8 +77,10 @@ struct SurfacePoint {
     normal: vec3<f32>,
 }
 
-// The unit normal at p and p projected onto the surface, x <- x - f(x) N. Where the gradient
-// vanishes the normal faces the viewer.
+// The unit normal at p and p projected onto the surface (`project_to_surface`: one step of f
+// on a distance field, projection_distance.wgsl; Newton steps on a bound, projection_bound.wgsl;
+// codegen includes the scene's one). Where the gradient vanishes the normal faces the viewer.
+// CPU twin: `raymarch::surface_point`.
 fn surface_point(p: vec3<f32>, dir: vec3<f32>) -> SurfacePoint {
     let g = gradient(p, params.march.w);
     let len = length(g);
@@ -86,70 +89,7 @@ fn surface_point(p: vec3<f32>, dir: vec3<f32>) -> SurfacePoint {
     if len > 0.0 && len == len && len < 3.0e38 {
         n = g / len;
     }
-    // A Newton step f / |grad f| where the field is a bound with a short gradient (a displaced
-    // surface's), |grad f| no smaller than the bound's floor params.size.z (0: not a bound),
-    // else f. CPU twin: `raymarch::projection_slope`.
-    var slope = 1.0;
-    if params.size.z > 0.0 && len > 0.0 && len < 0.9 {
-        slope = max(len, params.size.z);
-    }
-    let f0 = map(p);
-    if slope == 1.0 {
-        return SurfacePoint(p - n * f0, n);
-    }
-    // Newton steps along the same normal; once one crosses the surface, regula falsi between
-    // the last points on either side (CPU twin: BOUND_PROJECTION_STEPS).
-    var same = vec2<f32>(0.0, f0);
-    var other = vec2<f32>(0.0, 0.0);
-    var crossed = false;
-    var s = f0 / slope;
-    for (var i = 0u; i < 2u; i++) {
-        let fs = map(p - n * s);
-        if (fs < 0.0) == (same.y < 0.0) {
-            same = vec2<f32>(s, fs);
-        } else {
-            other = vec2<f32>(s, fs);
-            crossed = true;
-        }
-        if crossed {
-            s = same.x + (other.x - same.x) * same.y / (same.y - other.y);
-        } else {
-            s = s + fs / slope;
-        }
-    }
-    return SurfacePoint(p - n * s, n);
-}
-
-// 1 if the sun is visible from x along to_sun, else 0. The origin moves out along n, 4 eps at
-// a time (at most SHADOW_CLEAR_STEPS), until the field reads 2 eps: on a bound it reads less
-// than the offset, and a ray started there would stop on the surface it leaves. The march
-// takes at most params.knobs.x steps (StepPolicy::shadow_steps). CPU twin:
-// `raymarch::sun_visibility`.
-fn sun_visibility(x: vec3<f32>, n: vec3<f32>, to_sun: vec3<f32>) -> f32 {
-    let offset = 4.0 * params.march.y;
-    var origin = x + n * offset;
-    var t = 0.0;
-    var cleared = 0u;
-    // The reach from x, longer by the clearing's most (CPU twin: sun_visibility).
-    let t_far = ray_reach(x, to_sun) + f32(SHADOW_CLEAR_STEPS) * offset;
-    // One loop, one call of map: inlined twice more, it slowed every pipeline's compilation.
-    for (var i = 0u; i < params.knobs.x + SHADOW_CLEAR_STEPS; i++) {
-        let d = map(origin + to_sun * t);
-        if t == 0.0 && d < 0.5 * offset && cleared < SHADOW_CLEAR_STEPS {
-            origin += n * offset;
-            cleared += 1u;
-            continue;
-        }
-        if d < params.march.y {
-            return 0.0;
-        }
-        t += d;
-        // At most knobs.x steps of the march itself.
-        if t > t_far || i + 1u - cleared >= params.knobs.x {
-            break;
-        }
-    }
-    return 1.0;
+    return SurfacePoint(project_to_surface(p, n, len), n);
 }
 
 // The primary ray through the centre of pixel (x, y).

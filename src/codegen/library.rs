@@ -200,6 +200,11 @@ pub(super) const DEPTH_BUFFER: &str = include_str!("../../wgsl/depth_buffer.wgsl
 pub(super) const INTERLEAVE: &str = include_str!("../../wgsl/interleave.wgsl");
 pub(super) const SHADE: &str = include_str!("../../wgsl/shade.wgsl");
 pub(super) const SOFT_SHADOW: &str = include_str!("../../wgsl/soft_shadow.wgsl");
+pub(super) const HARD_SHADOW: &str = include_str!("../../wgsl/hard_shadow.wgsl");
+pub(super) const SKY: &str = include_str!("../../wgsl/sky.wgsl");
+pub(super) const ENVIRONMENT: &str = include_str!("../../wgsl/environment.wgsl");
+pub(super) const PROJECTION_DISTANCE: &str = include_str!("../../wgsl/projection_distance.wgsl");
+pub(super) const PROJECTION_BOUND: &str = include_str!("../../wgsl/projection_bound.wgsl");
 pub(super) const GBUFFER: &str = include_str!("../../wgsl/gbuffer.wgsl");
 pub(super) const FUSED: &str = include_str!("../../wgsl/fused.wgsl");
 

@@ -144,15 +144,27 @@ pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
         out.push_str(&part);
         values = v;
     }
+    // The surface projection and the sky the scene needs, and only those (the Newton steps
+    // of a bound, an environment map's lookups).
+    let projection = if crate::spec::policy::bound_floor(scene) < 1.0 {
+        PROJECTION_BOUND
+    } else {
+        PROJECTION_DISTANCE
+    };
+    let sky = if scene.lighting.environment.is_some() {
+        ENVIRONMENT
+    } else {
+        SKY
+    };
     let stage_files: Vec<&str> = match stage {
-        Stage::Raymarch => vec![RAYMARCH],
+        Stage::Raymarch => vec![RAYMARCH, projection],
         Stage::Ao | Stage::AoPoints => [vec![GBUFFER], ao_files(scene, dual)].concat(),
         Stage::Interleave => vec![INTERLEAVE],
-        Stage::Shade => vec![RAYMARCH, GBUFFER, SHADE],
+        Stage::Shade => vec![RAYMARCH, projection, GBUFFER, SHADE, sky],
         Stage::Fused => [
-            vec![RAYMARCH, GBUFFER],
+            vec![RAYMARCH, projection, GBUFFER],
             ao_files(scene, dual),
-            vec![SHADE, FUSED],
+            vec![SHADE, sky, FUSED],
         ]
         .concat(),
     };
@@ -174,19 +186,24 @@ pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
     }
 }
 
-/// `sun_light`, the sun's share at a point that shade.wgsl lights by: the soft shadow with the
-/// sun's angle baked in where it has one (`soft_shadow.wgsl`, only then), else the hard one.
+/// `sun_light`, the sun's share at a point that shade.wgsl lights by: none where the sun is
+/// behind the surface, else the soft shadow with the sun's angle baked in where it has one
+/// (`soft_shadow.wgsl`, only then), else the hard one (`hard_shadow.wgsl`); without a sun, no
+/// shadow ray at all.
 /// CPU twin: `cpu::raymarch::sun_light`.
 fn sun_light(scene: &Scene) -> String {
+    let head = "fn sun_light(x: vec3<f32>, n: vec3<f32>) -> f32 {\n";
+    let facing = "    let to_sun = params.sun_direction.xyz;\n    if dot(n, to_sun) <= 0.0 {\n        return 0.0;\n    }\n";
     match &scene.lighting.sun {
         Some(sun) if sun.angle > 0.0 => format!(
-            "{SOFT_SHADOW}\n// The sun's disk is {}° across (sun.angle).\nfn sun_light(x: vec3<f32>, n: vec3<f32>, to_sun: vec3<f32>) -> f32 {{\n    return sun_penumbra(x, n, to_sun, {});\n}}\n",
+            "{SOFT_SHADOW}\n// The sun's disk is {}° across (sun.angle).\n{head}{facing}    return sun_penumbra(x, n, to_sun, {});\n}}\n",
             sun.angle,
             lit(sun.tan_radius())
         ),
-        _ => String::from(
-            "fn sun_light(x: vec3<f32>, n: vec3<f32>, to_sun: vec3<f32>) -> f32 {\n    return sun_visibility(x, n, to_sun);\n}\n",
-        ),
+        Some(_) => {
+            format!("{HARD_SHADOW}\n{head}{facing}    return sun_visibility(x, n, to_sun);\n}}\n")
+        }
+        None => format!("// The scene has no sun.\n{head}    return 0.0;\n}}\n"),
     }
 }
 

@@ -12,7 +12,7 @@ use glam::Vec3;
 
 use crate::scene::Camera;
 use crate::spec::StepPolicy;
-use crate::spec::policy::SHADOW_CLEAR_STEPS;
+use crate::spec::policy::{BOUND_PROJECTION_STEPS, BOUND_SLOPE, SHADOW_CLEAR_STEPS};
 
 /// How far along `origin + t dir` (`dir` a unit vector) the march can stop on a surface: to
 /// where the ray leaves the sphere around the bounded objects, or each plane's slab with its
@@ -124,10 +124,6 @@ pub fn surface_point(
     (p - normal * s, normal)
 }
 
-/// Extra steps of the surface projection where the field is a bound (Newton, then regula
-/// falsi once a step crosses the surface).
-pub const BOUND_PROJECTION_STEPS: u32 = 2;
-
 /// |∇f| as the surface projection divides by it in a scene whose field is a bound by
 /// construction: a Newton step `f / |∇f|` where the gradient is clearly shorter than 1 (a
 /// displaced surface's is down to 1 / (1 + amplitude · slope)), so that the point lands on the
@@ -143,9 +139,6 @@ pub fn projection_slope(len: f32, floor: f32) -> f32 {
         1.0
     }
 }
-
-/// Below this |∇f| the field is a bound, not a distance.
-pub const BOUND_SLOPE: f32 = 0.9;
 
 /// 1 if the sun is visible from surface point `x` (normal `n`) along `to_sun`, else 0.
 ///
@@ -212,7 +205,9 @@ fn shadow_march(
 }
 
 /// The sun's light reaching `x` (normal `n`), as a share: [`sun_penumbra`] for a sun with an
-/// angle, else [`sun_visibility`] (0 or 1). The GPU's twin is codegen's `sun_light`.
+/// angle, else [`sun_visibility`] (0 or 1); 0 without a shadow ray where the sun is behind the
+/// surface (n · L ≤ 0), where the shading's max(n · L, 0) takes none of it. The GPU's twin is
+/// codegen's `sun_light`.
 pub fn sun_light(
     f: &impl Fn(Vec3) -> f32,
     x: Vec3,
@@ -221,6 +216,9 @@ pub fn sun_light(
     policy: &StepPolicy,
 ) -> f32 {
     let to_sun = sun.direction.get().as_vec3();
+    if n.dot(to_sun) <= 0.0 {
+        return 0.0;
+    }
     if sun.angle > 0.0 {
         sun_penumbra(f, x, n, to_sun, sun.tan_radius() as f32, policy)
     } else {

@@ -38,6 +38,11 @@ pub fn wgsl_consts() -> String {
         super::policy::SHADOW_CLEAR_STEPS
     );
     out += &format!(
+        "// The surface projection on a bound (spec::policy).\nconst BOUND_SLOPE: f32 = {:?};\nconst BOUND_PROJECTION_STEPS: u32 = {}u;\n",
+        super::policy::BOUND_SLOPE,
+        super::policy::BOUND_PROJECTION_STEPS
+    );
+    out += &format!(
         "// The planes a reach holds (spec::reach).\nconst MAX_REACH_PLANES: u32 = {}u;\n",
         super::reach::MAX_REACH_PLANES
     );

@@ -37,12 +37,37 @@ pub struct StepPolicy {
 /// and a ray started there would stop on the surface it leaves (`cpu::raymarch::sun_visibility`).
 pub const SHADOW_CLEAR_STEPS: u32 = 16;
 
+/// Extra steps of the surface projection where the field is a bound (Newton, then regula
+/// falsi once a step crosses the surface).
+pub const BOUND_PROJECTION_STEPS: u32 = 2;
+
+/// Below this |∇f| the field is a bound, not a distance.
+pub const BOUND_SLOPE: f32 = 0.9;
+
 /// A shadow ray's step budget on a bound, in primary rays' budgets ([`StepPolicy::shadow_steps`]):
 /// a low sun's rays graze the surfaces they pass, and on the terrain at dawn 1.9% of the sunlit
 /// pixels' rays ran out of 256 steps (counted as lit) where an f64 trace finds the sun hidden
 /// (`tests/shadows.rs`). A distance field keeps one budget: with four, the showcase's frame on
 /// lavapipe went from 157 to 192 ms in one run (noisy), and none of its pixels changed.
 pub const SHADOW_STEPS_PER_STEP: u32 = 4;
+
+/// The smallest slope |∇f| of the scene's bounds (a displacement's 1 / (1 + amplitude ·
+/// slope), a height field's 1 / √(1 + Lipschitz²)), 1 where its field is a distance. Below 1 the
+/// field is a bound by construction: the surface projection takes Newton steps
+/// ([`StepPolicy::newton_floor`]) and the shadow rays a longer budget.
+pub fn bound_floor(scene: &crate::scene::Scene) -> f64 {
+    fn floor(o: &crate::scene::Object) -> f64 {
+        let own = o.displace.as_ref().map_or(1.0, |d| d.inv_bound());
+        own.min(match &o.shape {
+            crate::scene::Shape::Heightfield(hf) => 1.0 / (1.0 + hf.lipschitz.powi(2)).sqrt(),
+            crate::scene::Shape::Csg { children, .. } => {
+                children.iter().map(floor).fold(1.0, f64::min)
+            }
+            _ => 1.0,
+        })
+    }
+    scene.objects.iter().map(floor).fold(1.0, f64::min)
+}
 
 impl StepPolicy {
     pub fn new(camera: &Camera, height: u32) -> Self {
@@ -64,19 +89,8 @@ impl StepPolicy {
     /// [`StepPolicy::new`], with the scene's reach, and Newton projection and longer shadow
     /// rays where the scene's field is a bound by construction.
     pub fn for_scene(scene: &crate::scene::Scene) -> Self {
-        /// The smallest slope of the bounds in `o`, 1 where it has none.
-        fn floor(o: &crate::scene::Object) -> f64 {
-            let own = o.displace.as_ref().map_or(1.0, |d| d.inv_bound());
-            own.min(match &o.shape {
-                crate::scene::Shape::Heightfield(hf) => 1.0 / (1.0 + hf.lipschitz.powi(2)).sqrt(),
-                crate::scene::Shape::Csg { children, .. } => {
-                    children.iter().map(floor).fold(1.0, f64::min)
-                }
-                _ => 1.0,
-            })
-        }
         let base = Self::new(&scene.camera, scene.image.height());
-        let smallest = scene.objects.iter().map(floor).fold(1.0, f64::min);
+        let smallest = bound_floor(scene);
         let bound = smallest < 1.0;
         Self {
             newton_floor: if bound { smallest as f32 } else { 0.0 },
