@@ -125,51 +125,145 @@ pub struct HudText {
     pub error: Vec<String>,
 }
 
-/// The HUD as a premultiplied RGBA image of `width × height` (transparent where there is no
-/// text), drawn with tiny-skia and the embedded bitmap font of `text`.
-pub fn draw_hud(width: u32, height: u32, text: &HudText) -> Option<Vec<u8>> {
-    let mut pixmap = tiny_skia::Pixmap::new(width, height)?;
-    let band = |pixmap: &mut tiny_skia::Pixmap, x: f32, y: f32, lines: &[String]| {
-        let widest = lines
-            .iter()
-            .map(|l| crate::text::width(l, 1))
-            .max()
-            .unwrap_or(0);
-        if let Some(rect) =
-            tiny_skia::Rect::from_xywh(x, y, widest as f32 + 8.0, 10.0 * lines.len() as f32 + 6.0)
-        {
-            let mut paint = tiny_skia::Paint::default();
-            paint.set_color_rgba8(0, 0, 0, 150);
-            pixmap.fill_rect(rect, &paint, tiny_skia::Transform::identity(), None);
+/// One stretch of the HUD: premultiplied RGBA rows of `width` pixels, at (`x`, `y`) in the
+/// window.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HudBand {
+    pub x: u32,
+    pub y: u32,
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+}
+
+/// The HUD of a `width × height` window: its bands of text, transparent everywhere else. Only
+/// the bands are rasterised and uploaded: the whole window's image took 4–5 ms a change at
+/// 1280×720 (docs/performance.md).
+#[derive(Clone, Debug, PartialEq)]
+pub struct HudImage {
+    pub width: u32,
+    pub height: u32,
+    pub bands: Vec<HudBand>,
+}
+
+impl HudImage {
+    /// The whole window's premultiplied RGBA image (screenshots, tests).
+    pub fn to_rgba(&self) -> Vec<u8> {
+        let row = 4 * self.width as usize;
+        let mut out = vec![0; row * self.height as usize];
+        for band in &self.bands {
+            let line = 4 * band.width as usize;
+            for (i, src) in band.rgba.chunks_exact(line).enumerate() {
+                let at = row * (band.y as usize + i) + 4 * band.x as usize;
+                out[at..at + line].copy_from_slice(src);
+            }
         }
-    };
-    let write = |pixmap: &mut tiny_skia::Pixmap, x: f32, y: f32, lines: &[String], colour| {
-        for (i, line) in lines.iter().enumerate() {
-            crate::text::draw(pixmap, line, x + 4.0, y + 3.0 + 10.0 * i as f32, 1, colour);
-        }
-    };
-    if !text.lines.is_empty() {
-        band(&mut pixmap, 0.0, 0.0, &text.lines);
-        write(&mut pixmap, 0.0, 0.0, &text.lines, tiny_skia::Color::WHITE);
+        out
     }
-    if let Some((x, label)) = &text.right_label {
-        let lines = [label.clone()];
-        band(&mut pixmap, *x as f32 + 1.0, 0.0, &lines);
-        write(
-            &mut pixmap,
-            *x as f32 + 1.0,
-            0.0,
-            &lines,
-            tiny_skia::Color::WHITE,
-        );
+}
+
+/// The HUD drawn with tiny-skia and the embedded bitmap font of `text`: each block of lines
+/// over a dark band, rasterised over the rows it covers (blocks whose rows meet share a band),
+/// from the left edge to the band's right.
+/// None for a window without pixels.
+pub fn draw_hud(width: u32, height: u32, text: &HudText) -> Option<HudImage> {
+    /// Lines at (x, y) of the window in a colour; their dark band is 10 px a line and 6 more.
+    struct Block<'a> {
+        x: f32,
+        y: f32,
+        lines: &'a [String],
+        colour: tiny_skia::Color,
+    }
+    let tall = |lines: &[String]| 10.0 * lines.len() as f32 + 6.0;
+    let red = tiny_skia::Color::from_rgba8(255, 110, 100, 255);
+    let label = text.right_label.as_ref().map(|(x, l)| (*x, [l.clone()]));
+    let mut blocks = Vec::new();
+    if !text.lines.is_empty() {
+        blocks.push(Block {
+            x: 0.0,
+            y: 0.0,
+            lines: &text.lines,
+            colour: tiny_skia::Color::WHITE,
+        });
+    }
+    if let Some((x, lines)) = &label {
+        blocks.push(Block {
+            x: *x as f32 + 1.0,
+            y: 0.0,
+            lines,
+            colour: tiny_skia::Color::WHITE,
+        });
     }
     if !text.error.is_empty() {
-        let y = height as f32 - 10.0 * text.error.len() as f32 - 6.0;
-        band(&mut pixmap, 0.0, y, &text.error);
-        let red = tiny_skia::Color::from_rgba8(255, 110, 100, 255);
-        write(&mut pixmap, 0.0, y, &text.error, red);
+        blocks.push(Block {
+            x: 0.0,
+            y: height as f32 - tall(&text.error),
+            lines: &text.error,
+            colour: red,
+        });
     }
-    Some(pixmap.take())
+    // The rows each block covers, in the window; blocks whose rows meet go into one band.
+    let rows = |b: &Block| {
+        let top = b.y.max(0.0) as u32;
+        (
+            top.min(height),
+            ((b.y + tall(b.lines)).ceil().max(0.0) as u32).min(height),
+        )
+    };
+    let mut spans: Vec<((u32, u32), Vec<&Block>)> = Vec::new();
+    for block in &blocks {
+        let (lo, hi) = rows(block);
+        match spans.last_mut() {
+            Some(((_, end), members)) if lo <= *end => {
+                *end = (*end).max(hi);
+                members.push(block);
+            }
+            _ => spans.push(((lo, hi), vec![block])),
+        }
+    }
+    let mut bands = Vec::new();
+    for ((lo, hi), members) in spans {
+        if hi <= lo {
+            continue;
+        }
+        let wide = |b: &Block| {
+            let widest = b.lines.iter().map(|l| crate::text::width(l, 1)).max();
+            widest.unwrap_or(0) as f32 + 8.0
+        };
+        let right = members.iter().map(|b| b.x + wide(b)).fold(0.0, f32::max);
+        let band_width = (right.ceil() as u32).clamp(1, width);
+        let mut pixmap = tiny_skia::Pixmap::new(band_width, hi - lo)?;
+        for b in members {
+            let y = b.y - lo as f32;
+            if let Some(rect) = tiny_skia::Rect::from_xywh(b.x, y, wide(b), tall(b.lines)) {
+                let mut paint = tiny_skia::Paint::default();
+                paint.set_color_rgba8(0, 0, 0, 150);
+                pixmap.fill_rect(rect, &paint, tiny_skia::Transform::identity(), None);
+            }
+            for (i, line) in b.lines.iter().enumerate() {
+                crate::text::draw(
+                    &mut pixmap,
+                    line,
+                    b.x + 4.0,
+                    y + 3.0 + 10.0 * i as f32,
+                    1,
+                    b.colour,
+                );
+            }
+        }
+        bands.push(HudBand {
+            x: 0,
+            y: lo,
+            width: band_width,
+            height: hi - lo,
+            rgba: pixmap.take(),
+        });
+    }
+    (width > 0 && height > 0).then_some(HudImage {
+        width,
+        height,
+        bands,
+    })
 }
 
 #[cfg(test)]
@@ -226,7 +320,17 @@ mod tests {
             right_label: None,
             error: vec!["scene.toml:3:5: bad".into()],
         };
-        let hud = draw_hud(120, 60, &text).unwrap();
+        let image = draw_hud(120, 60, &text).unwrap();
+        // Only the two blocks' rows are drawn: a line is 10 rows and its band 6 more, and the
+        // error's band ends at the bottom.
+        let rows: Vec<(u32, u32)> = image.bands.iter().map(|b| (b.y, b.height)).collect();
+        assert_eq!(rows, [(0, 16), (44, 16)]);
+        // Each from the left edge to its text's width and 8 pixels of margin, within the window.
+        let widths: Vec<u32> = image.bands.iter().map(|b| b.width).collect();
+        let text_widths =
+            [&text.lines[0], &text.error[0]].map(|l| (crate::text::width(l, 1) + 8).min(120));
+        assert_eq!(widths, text_widths);
+        let hud = image.to_rgba();
         assert!(hud.chunks_exact(4).any(|p| p == [255, 255, 255, 255]));
         assert!(hud.chunks_exact(4).any(|p| p[0] == 255 && p[1] == 110));
         assert_eq!(&hud[4 * (119 + 30 * 120)..][..4], &[0, 0, 0, 0]);

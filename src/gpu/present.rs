@@ -30,7 +30,9 @@ pub struct Presenter {
     module: wgpu::ShaderModule,
     pipelines: HashMap<wgpu::TextureFormat, wgpu::RenderPipeline>,
     magma: wgpu::Buffer,
-    hud: Option<(wgpu::Texture, u32, u32)>,
+    /// The HUD's texture, its size, and the rectangles (x, y, width, height) its last bands
+    /// covered.
+    hud: Option<(wgpu::Texture, u32, u32, Vec<[u32; 4]>)>,
     /// Where the adapter has timestamp queries: the composite's GPU time, for the viewer's
     /// frame − passes figure (the composite is a full-window pass on a software GPU).
     timestamps: Option<Timestamps>,
@@ -86,9 +88,12 @@ impl Presenter {
         })
     }
 
-    /// Uploads the HUD: premultiplied RGBA8 rows of `width × height` (`present::draw_hud`).
-    pub fn set_hud(&mut self, context: &GpuContext, rgba: &[u8], width: u32, height: u32) {
-        let stale = !matches!(&self.hud, Some((_, w, h)) if (*w, *h) == (width, height));
+    /// Uploads the HUD (`present::draw_hud`): its bands, and transparent pixels over the last
+    /// upload's bands that these do not rewrite. The texture, of the window's size, is
+    /// made (transparent) when that size changes.
+    pub fn set_hud(&mut self, context: &GpuContext, hud: &crate::present::HudImage) {
+        let (width, height) = (hud.width, hud.height);
+        let stale = !matches!(&self.hud, Some((_, w, h, _)) if (*w, *h) == (width, height));
         if stale {
             let texture = context.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("hud"),
@@ -100,20 +105,40 @@ impl Presenter {
                 usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
                 view_formats: &[],
             });
-            self.hud = Some((texture, width, height));
+            self.hud = Some((texture, width, height, Vec::new()));
         }
-        if let Some((texture, _, _)) = &self.hud {
+        let Some((texture, _, _, drawn)) = &mut self.hud else {
+            return;
+        };
+        let write = |[x, y, w, rows]: [u32; 4], rgba: &[u8]| {
             context.queue.write_texture(
-                texture.as_image_copy(),
+                wgpu::TexelCopyTextureInfo {
+                    texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x, y, z: 0 },
+                    aspect: wgpu::TextureAspect::All,
+                },
                 rgba,
                 wgpu::TexelCopyBufferLayout {
                     offset: 0,
-                    bytes_per_row: Some(4 * width),
-                    rows_per_image: Some(height),
+                    bytes_per_row: Some(4 * w),
+                    rows_per_image: Some(rows),
                 },
-                extent(width, height),
+                extent(w, rows),
             );
+        };
+        let now: Vec<[u32; 4]> = hud
+            .bands
+            .iter()
+            .map(|b| [b.x, b.y, b.width, b.height])
+            .collect();
+        for &r in drawn.iter().filter(|r| !now.contains(r)) {
+            write(r, &vec![0; 4 * r[2] as usize * r[3] as usize]);
         }
+        for (band, &r) in hud.bands.iter().zip(&now) {
+            write(r, &band.rgba);
+        }
+        *drawn = now;
     }
 
     fn pipeline(
@@ -149,8 +174,13 @@ impl Presenter {
     ) -> Result<Option<f64>, GpuError> {
         let device = &context.device;
         let (w, h) = (panels.left.width, panels.left.height);
-        if !matches!(&self.hud, Some((_, hw, hh)) if (*hw, *hh) == (w, h)) {
-            self.set_hud(context, &vec![0; 4 * w as usize * h as usize], w, h);
+        if !matches!(&self.hud, Some((_, hw, hh, _)) if (*hw, *hh) == (w, h)) {
+            let clear = crate::present::HudImage {
+                width: w,
+                height: h,
+                bands: Vec::new(),
+            };
+            self.set_hud(context, &clear);
         }
         let pipeline = self.pipeline(device, format);
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -172,7 +202,7 @@ impl Presenter {
         );
         let right = panels.right.unwrap_or(panels.left);
         let reference = panels.reference.unwrap_or(panels.left);
-        let Some((hud, _, _)) = &self.hud else {
+        let Some((hud, _, _, _)) = &self.hud else {
             return Err(GpuError::Wgpu("the HUD texture is missing".into()));
         };
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());

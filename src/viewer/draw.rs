@@ -179,9 +179,9 @@ impl App {
         if let Some(texture) = texture {
             let context = &state.renderer.context;
             if state.hud_uploaded.as_ref() != Some(&drawn.hud) {
-                let pixels =
+                let hud =
                     crate::present::draw_hud(w, h, &drawn.hud).ok_or("the HUD has no size")?;
-                state.presenter.set_hud(context, &pixels, w, h);
+                state.presenter.set_hud(context, &hud);
                 state.hud_uploaded = Some(drawn.hud.clone());
             }
             let target = texture.texture.create_view(&Default::default());
@@ -231,9 +231,9 @@ impl App {
                 } else {
                     HudText::default()
                 };
-                let pixels = crate::present::draw_hud(w, h, &text).ok_or("the HUD has no size")?;
+                let hud = crate::present::draw_hud(w, h, &text).ok_or("the HUD has no size")?;
                 let context = &state.renderer.context;
-                state.presenter.set_hud(context, &pixels, w, h);
+                state.presenter.set_hud(context, &hud);
                 state.hud_uploaded = Some(text);
                 let rgb = pollster::block_on(state.presenter.read_back(
                     context,
