@@ -147,7 +147,8 @@ pub struct HudImage {
 }
 
 impl HudImage {
-    /// The whole window's premultiplied RGBA image (screenshots, tests).
+    /// The whole window's premultiplied RGBA image: what `gpu::Presenter::set_hud` leaves in
+    /// its texture (the HUD's test reads it).
     pub fn to_rgba(&self) -> Vec<u8> {
         let row = 4 * self.width as usize;
         let mut out = vec![0; row * self.height as usize];
