@@ -1,4 +1,5 @@
-//! Per-pass GPU times of the showcase: AO none, volumetric and containment at n = 1…32.
+//! Per-pass GPU times of the showcase: AO none, volumetric and containment at n = 1…32, and
+//! the volumetric AO pass with the paper's Taylor pipes at n = 8.
 //! `cargo bench --bench gpu_passes` (800×600 by default; `SDF_VAO_BENCH_SIZE=1920x1080`,
 //! `SDF_VAO_BENCH_FRAMES=K`, `WGPU_BACKEND=vulkan|gl`). Prints a markdown table.
 
@@ -64,10 +65,24 @@ fn main() {
             t.ao / t.raymarch
         );
     }
-    println!("\n| n | volumetric / containment (AO pass) |\n| --- | --- |");
+    // The default pipes are certified (subdivided where a surface is near); the paper's
+    // estimator takes one Taylor step a pipe.
+    scene.ao.method = AoMethod::Volumetric;
+    scene.ao.samples = sdf_vao::scene::SampleCount::new(8).expect("n is in 1..=32");
+    scene.ao.set_pipe_model(sdf_vao::spec::PipeModel::Taylor);
+    let (taylor, _) =
+        pollster::block_on(renderer.time_passes("showcase.toml", &scene, frames)).expect("renders");
+    println!(
+        "\n| n | volumetric / containment (AO pass) | volumetric with Taylor pipes / containment |\n| --- | --- | --- |"
+    );
     for n in [1, 4, 8, 16, 32] {
         let v = ao_ms[&(AoMethod::Volumetric, n)];
         let c = ao_ms[&(AoMethod::Containment, n)];
-        println!("| {n} | {:.2} |", v / c);
+        let paper = if n == 8 {
+            format!("{:.2}", taylor.ao / c)
+        } else {
+            "-".into()
+        };
+        println!("| {n} | {:.2} | {paper} |", v / c);
     }
 }
