@@ -59,17 +59,16 @@ fn raymarch(origin: vec3<f32>, dir: vec3<f32>) -> f32 {
     return select(-1.0, t, d < 10.0 * hit_eps(t));
 }
 
-// Central-difference gradient with step h. CPU twin: `sdf::gradient`.
+// The gradient from four taps at the corners h k of a tetrahedron, sum k f(p + h k) / 4h (the
+// sum of k k^T is 4 I). CPU twin: `sdf::tetrahedral_gradient`, whose corners these are, in
+// its order.
 fn gradient(p: vec3<f32>, h: f32) -> vec3<f32> {
-    let inv = 0.5 / h;
-    let dx = vec3<f32>(h, 0.0, 0.0);
-    let dy = vec3<f32>(0.0, h, 0.0);
-    let dz = vec3<f32>(0.0, 0.0, h);
-    return vec3<f32>(
-        (map(p + dx) - map(p - dx)) * inv,
-        (map(p + dy) - map(p - dy)) * inv,
-        (map(p + dz) - map(p - dz)) * inv,
-    );
+    let k0 = vec3<f32>(1.0, -1.0, -1.0);
+    let k1 = vec3<f32>(-1.0, -1.0, 1.0);
+    let k2 = vec3<f32>(-1.0, 1.0, -1.0);
+    let k3 = vec3<f32>(1.0, 1.0, 1.0);
+    let sum = k0 * map(p + k0 * h) + k1 * map(p + k1 * h) + k2 * map(p + k2 * h) + k3 * map(p + k3 * h);
+    return sum * (0.25 / h);
 }
 
 struct SurfacePoint {

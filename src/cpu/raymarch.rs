@@ -77,16 +77,16 @@ pub fn raymarch(
     (d < 10.0 * policy.eps(t)).then_some(t)
 }
 
-/// The unit normal ∇f/|∇f| at `p` by central differences, and `p` projected onto the surface.
-/// Where the gradient vanishes (a symmetric crease, a medial axis) the normal faces the viewer,
-/// against the ray direction `dir`.
+/// The unit normal ∇f/|∇f| at `p` by the tetrahedral gradient (four taps), and `p` projected
+/// onto the surface. Where the gradient vanishes (a symmetric crease, a medial axis) the normal
+/// faces the viewer, against the ray direction `dir`.
 pub fn surface_point(
     f: &impl Fn(Vec3) -> f32,
     p: Vec3,
     dir: Vec3,
     policy: &StepPolicy,
 ) -> (Vec3, Vec3) {
-    let g = crate::sdf::gradient(f, p, policy.normal_step);
+    let g = crate::sdf::tetrahedral_gradient(f, p, policy.normal_step);
     let len = g.length();
     let normal = if len > 0.0 && len.is_finite() {
         g / len

@@ -218,10 +218,72 @@ pub fn gradient<V: Vector>(f: impl Fn(V) -> V::S, p: V, h: V::S) -> V {
     )
 }
 
+/// The corners k of the tetrahedron whose taps [`tetrahedral_gradient`] takes; their sum is
+/// 0 and the sum of k kᵀ is 4 I.
+pub const TETRAHEDRON: [[f64; 3]; 4] = [
+    [1.0, -1.0, -1.0],
+    [-1.0, -1.0, 1.0],
+    [-1.0, 1.0, -1.0],
+    [1.0, 1.0, 1.0],
+];
+
+/// The gradient of `f` at `p` from four taps at the corners h k of a tetrahedron (Quilez's
+/// normal): Σ k f(p + h k) / 4h, since Σ k kᵀ = 4 I. Exact for a linear f; otherwise off by
+/// h (∂²f/∂y∂z, ∂²f/∂x∂z, ∂²f/∂x∂y) + O(h²), where central differences are off by O(h²) but
+/// take six evaluations. Summed in corner order, as the GPU's `gradient` (raymarch.wgsl).
+pub fn tetrahedral_gradient<V: Vector>(f: impl Fn(V) -> V::S, p: V, h: V::S) -> V {
+    let mut sum = V::lit(glam::DVec3::ZERO);
+    for k in TETRAHEDRON {
+        let k = V::lit(glam::DVec3::from(k));
+        sum = sum + k * f(p + k * h);
+    }
+    sum * (V::S::lit(0.25) / h)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use glam::{DVec3, Vec3};
+
+    /// The corners' sum is 0 and their k kᵀ sum to 4 I, which makes the four taps a gradient.
+    #[test]
+    fn the_tetrahedron_sums_to_four_times_the_identity() {
+        let mut sum = DVec3::ZERO;
+        let mut second = [[0.0f64; 3]; 3];
+        for k in TETRAHEDRON {
+            sum += DVec3::from(k);
+            for (a, row) in second.iter_mut().enumerate() {
+                for (b, cell) in row.iter_mut().enumerate() {
+                    *cell += k[a] * k[b];
+                }
+            }
+        }
+        assert_eq!(sum, DVec3::ZERO);
+        for (a, row) in second.iter().enumerate() {
+            for (b, cell) in row.iter().enumerate() {
+                assert_eq!(*cell, if a == b { 4.0 } else { 0.0 }, "({a}, {b})");
+            }
+        }
+    }
+
+    /// Exact on a linear field; on a quadratic one off by exactly h times the mixed second
+    /// derivatives (the Taylor expansion of the four taps stops at h², and the corners' third
+    /// moments vanish but for k_x k_y k_z, which sums to 4): for f = y z at p, ∇f = (0, z, y)
+    /// and the taps give (h, z, y).
+    #[test]
+    fn the_tetrahedral_gradient_is_exact_on_planes_and_first_order_on_saddles() {
+        let a = DVec3::new(0.3, -0.8, 0.52);
+        let p = DVec3::new(0.7, -1.2, 2.5);
+        let h = 1e-3;
+        let plane = tetrahedral_gradient(|q: DVec3| a.dot(q) - 0.4, p, h);
+        assert!((plane - a).length() < 1e-12, "{plane:?}");
+        let saddle = tetrahedral_gradient(|q: DVec3| q.y * q.z, p, h);
+        let want = DVec3::new(h, p.z, p.y);
+        assert!(
+            (saddle - want).length() < 1e-12,
+            "{saddle:?} against {want:?}"
+        );
+    }
 
     /// The blend's share of the triplanar Lipschitz constant (docs/scene-format.md): for maps
     /// of values h_i in [0, 1], |∇ Σ w_i h_i / Σ w_i| ≤ √3 / (δ^¼ · min half). Checked by

@@ -16,7 +16,7 @@ pub struct StepPolicy {
     pub min_eps: f32,
     /// Footprint of one pixel per unit of distance: 2 tan(fov_y / 2) / height.
     pub pixel_cone: f32,
-    /// Step of the central differences for the normal, 1e-4 L.
+    /// Step of the normal's tetrahedral taps (`sdf::tetrahedral_gradient`), 1e-4 L.
     pub normal_step: f32,
     /// Where the field is a bound by construction (the scene has displacement or height
     /// fields), the smallest slope its bounds divide by, `min 1 / (1 + amplitude · L)` and
