@@ -59,14 +59,14 @@ fn raymarch(origin: vec3<f32>, dir: vec3<f32>) -> f32 {
     return select(-1.0, t, d < 10.0 * hit_eps(t));
 }
 
-// The gradient from four taps at the corners h k of a tetrahedron, sum k f(p + h k) / 4h (the
-// sum of k k^T is 4 I). CPU twin: `sdf::tetrahedral_gradient`, whose corners these are, in
-// its order.
+// The gradient from four taps at the corners h k of a tetrahedron (TETRAHEDRON, emitted from
+// spec::codes), sum k f(p + h k) / 4h: the sum of k k^T is 4 I. CPU twin:
+// `sdf::tetrahedral_gradient`, which sums in the same order.
 fn gradient(p: vec3<f32>, h: f32) -> vec3<f32> {
-    let k0 = vec3<f32>(1.0, -1.0, -1.0);
-    let k1 = vec3<f32>(-1.0, -1.0, 1.0);
-    let k2 = vec3<f32>(-1.0, 1.0, -1.0);
-    let k3 = vec3<f32>(1.0, 1.0, 1.0);
+    let k0 = TETRAHEDRON[0];
+    let k1 = TETRAHEDRON[1];
+    let k2 = TETRAHEDRON[2];
+    let k3 = TETRAHEDRON[3];
     let sum = k0 * map(p + k0 * h) + k1 * map(p + k1 * h) + k2 * map(p + k2 * h) + k3 * map(p + k3 * h);
     return sum * (0.25 / h);
 }

@@ -46,5 +46,13 @@ pub fn wgsl_consts() -> String {
         "// The planes a reach holds (spec::reach).\nconst MAX_REACH_PLANES: u32 = {}u;\n",
         super::reach::MAX_REACH_PLANES
     );
+    let corners: Vec<String> = crate::sdf::TETRAHEDRON
+        .iter()
+        .map(|[x, y, z]| format!("vec3<f32>({x:?}, {y:?}, {z:?})"))
+        .collect();
+    out += &format!(
+        "// The corners of the normal's taps (sdf::TETRAHEDRON).\nconst TETRAHEDRON = array<vec3<f32>, 4>({});\n",
+        corners.join(", ")
+    );
     out
 }
