@@ -22,7 +22,7 @@ pub struct Frame {
 /// counted; everything else should be finite.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct NonFinite {
-    /// G-buffer of hits: position, depth, normal, albedo.
+    /// G-buffer of hits: position, depth, normal.
     pub raymarch: usize,
     pub ao: usize,
     pub interleave: usize,

@@ -4,5 +4,4 @@
 
 @group(0) @binding(2) var gbuf_position: texture_2d<u32>;
 @group(0) @binding(3) var gbuf_normal: texture_2d<u32>;
-@group(0) @binding(6) var gbuf_albedo: texture_2d<u32>;
 @group(0) @binding(7) var ao_final: texture_2d<u32>;

@@ -107,15 +107,14 @@ struct GBuffer {
     @location(0) position_depth: vec4<u32>,
     // xyz: unit normal; w: 1 for a hit.
     @location(1) normal_hit: vec4<u32>,
-    @location(2) albedo: vec4<u32>,
 }
 
 // The first hit through `pixel`, as the G-buffer holds it: xyz the surface point and w its view
-// depth (-1 for a miss), the unit normal and the albedo. CPU twin: `cpu::raymarch_pass`.
+// depth (-1 for a miss), and the unit normal. The albedo is not in it: the shading takes
+// `material` at the point, where it is read. CPU twin: `cpu::raymarch_pass`.
 struct PrimaryHit {
     position_depth: vec4<f32>,
     normal: vec3<f32>,
-    albedo: vec3<f32>,
 }
 
 fn primary_hit(pixel: vec2<u32>) -> PrimaryHit {
@@ -123,13 +122,13 @@ fn primary_hit(pixel: vec2<u32>) -> PrimaryHit {
     let dir = camera_ray(pixel);
     let t = raymarch(origin, dir);
     if t < 0.0 {
-        return PrimaryHit(vec4<f32>(0.0, 0.0, 0.0, -1.0), vec3<f32>(0.0), vec3<f32>(0.0));
+        return PrimaryHit(vec4<f32>(0.0, 0.0, 0.0, -1.0), vec3<f32>(0.0));
     }
     let s = surface_point(origin + dir * t, dir);
     // A hit's depth is at least 0 (a camera inside a solid hits at t = 0, and the projection
     // can move the point behind it); -1 marks a miss. CPU twin: the same clamp.
     let depth = max(dot(s.position - origin, params.camera_forward.xyz), 0.0);
-    return PrimaryHit(vec4<f32>(s.position, depth), s.normal, material(s.position));
+    return PrimaryHit(vec4<f32>(s.position, depth), s.normal);
 }
 
 @fragment
@@ -140,10 +139,8 @@ fn fs_raymarch(@builtin(position) frag: vec4<f32>) -> GBuffer {
     out.position_depth = bitcast<vec4<u32>>(hit.position_depth);
     if hit.position_depth.w < 0.0 {
         out.normal_hit = vec4<u32>(0u);
-        out.albedo = vec4<u32>(0u);
         return out;
     }
     out.normal_hit = bitcast<vec4<u32>>(vec4<f32>(hit.normal, 1.0));
-    out.albedo = bitcast<vec4<u32>>(vec4<f32>(hit.albedo, 1.0));
     return out;
 }

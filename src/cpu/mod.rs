@@ -375,14 +375,12 @@ struct Sample {
     depth: f32,
     position: Vec3,
     normal: Vec3,
-    albedo: [f32; 3],
 }
 
 const MISS: Sample = Sample {
     depth: f32::INFINITY,
     position: Vec3::ZERO,
     normal: Vec3::ZERO,
-    albedo: [0.0; 3],
 };
 
 /// The rectangles that rayon renders in parallel, as (x0, y0) corners.
@@ -414,7 +412,7 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     let mut non_finite = crate::frame::NonFinite {
         raymarch: hits()
             .map(|s| {
-                let values = [s.position.to_array(), s.normal.to_array(), s.albedo];
+                let values = [s.position.to_array(), s.normal.to_array()];
                 crate::frame::count_non_finite(values.iter().flatten())
             })
             .sum(),
@@ -441,8 +439,8 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     }
 }
 
-/// The G-buffer pass: each pixel's first hit, projected onto the surface, with its normal and
-/// albedo. GPU twin: `fs_raymarch` (wgsl/raymarch.wgsl).
+/// The G-buffer pass: each pixel's first hit, projected onto the surface, with its normal. The
+/// albedo is the shade pass's, at the point. GPU twin: `fs_raymarch` (wgsl/raymarch.wgsl).
 fn raymarch_pass(scene: &Scene, policy: &StepPolicy) -> Vec<Sample> {
     let (w, h) = (scene.image.width(), scene.image.height());
     let forward = scene.camera.frame().2.as_vec3();
@@ -464,7 +462,6 @@ fn raymarch_pass(scene: &Scene, policy: &StepPolicy) -> Vec<Sample> {
                                 depth: (position - o).dot(forward).max(0.0),
                                 position,
                                 normal,
-                                albedo: program.material(position).1,
                             }
                         }
                     };
@@ -605,7 +602,7 @@ fn shade_pass(
                 None => 1.0,
             };
             shade::shade(
-                s.albedo,
+                program.material(s.position).1,
                 s.normal,
                 ao,
                 &scene.lighting,

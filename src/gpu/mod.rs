@@ -239,7 +239,7 @@ pub struct GpuRenderer {
 }
 
 /// How many prepared scenes a renderer keeps: the viewer draws two a frame (its halves in
-/// compare mode), and each holds a frame's six targets.
+/// compare mode), and each holds a frame's five targets.
 const PREPARED_KEPT: usize = 2;
 
 /// A pipeline and the bindings its entry points use, with their layout (from naga's

@@ -28,7 +28,7 @@ pub(super) const POINT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uin
 /// The colour targets each stage writes, in `@location` order.
 pub(super) fn stage_targets(stage: Stage) -> &'static [wgpu::TextureFormat] {
     match stage {
-        Stage::Raymarch => &[GBUFFER_FORMAT, GBUFFER_FORMAT, GBUFFER_FORMAT],
+        Stage::Raymarch => &[GBUFFER_FORMAT, GBUFFER_FORMAT],
         Stage::Ao | Stage::Interleave => &[AO_FORMAT],
         Stage::AoPoints => &[POINT_FORMAT],
         Stage::Shade => &[GBUFFER_FORMAT],
@@ -146,7 +146,6 @@ pub(super) fn values_buffer(ctx: &GpuContext, shader: &Shader) -> Result<wgpu::B
 pub(super) struct Targets {
     pub position: wgpu::Texture,
     pub normal: wgpu::Texture,
-    pub albedo: wgpu::Texture,
     pub ao_raw: wgpu::Texture,
     pub ao_final: wgpu::Texture,
     pub color: wgpu::Texture,
@@ -175,7 +174,6 @@ impl Targets {
         Self {
             position: texture("gbuffer position", GBUFFER_FORMAT),
             normal: texture("gbuffer normal", GBUFFER_FORMAT),
-            albedo: texture("gbuffer albedo", GBUFFER_FORMAT),
             ao_raw: texture("ao raw", AO_FORMAT),
             ao_final: texture("ao filtered", AO_FORMAT),
             color: texture("color", GBUFFER_FORMAT),
@@ -187,7 +185,6 @@ impl Targets {
         Some(match name {
             "gbuf_position" => &self.position,
             "gbuf_normal" => &self.normal,
-            "gbuf_albedo" => &self.albedo,
             "ao_raw" => &self.ao_raw,
             "ao_final" if filtered => &self.ao_final,
             "ao_final" => &self.ao_raw,
@@ -198,7 +195,7 @@ impl Targets {
     /// The targets `stage` writes, in `@location` order.
     fn outputs(&self, stage: Stage) -> Vec<&wgpu::Texture> {
         match stage {
-            Stage::Raymarch => vec![&self.position, &self.normal, &self.albedo],
+            Stage::Raymarch => vec![&self.position, &self.normal],
             Stage::Ao => vec![&self.ao_raw],
             Stage::Interleave => vec![&self.ao_final],
             Stage::Shade => vec![&self.color],
@@ -453,7 +450,6 @@ impl PreparedScene {
                 &t.color,
                 &t.position,
                 &t.normal,
-                &t.albedo,
             ]
             .map(|tex| copy_texture(device, &mut encoder, tex, w, h, 16))
         });
@@ -487,10 +483,10 @@ impl PreparedScene {
         Ok((frame, times))
     }
 
-    /// The frame read back from the AO, raw AO, colour, position, normal and albedo targets.
+    /// The frame read back from the AO, raw AO, colour, position and normal targets.
     fn frame_of(&self, w: u32, h: u32, texels: &[Vec<[f32; 4]>]) -> Frame {
-        let [ao, raw, color, pos, normal, albedo] = texels else {
-            unreachable!("draw reads six targets back")
+        let [ao, raw, color, pos, normal] = texels else {
+            unreachable!("draw reads five targets back")
         };
         // The AO is each texel's first channel; the bent normal stays on the GPU.
         let first = |t: &[[f32; 4]]| -> Vec<f32> { t.iter().map(|t| t[0]).collect() };
@@ -499,7 +495,7 @@ impl PreparedScene {
         let non_finite = crate::frame::NonFinite {
             raymarch: (0..pos.len())
                 .filter(|&i| pos[i][3] >= 0.0)
-                .map(|i| count(pos[i].iter().chain(&normal[i]).chain(&albedo[i])))
+                .map(|i| count(pos[i].iter().chain(&normal[i])))
                 .sum(),
             ao: count(&first(raw)),
             interleave: if self.ao.interleave {
