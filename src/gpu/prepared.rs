@@ -472,8 +472,10 @@ impl PreparedScene {
             None => None,
             Some(buffers) => {
                 let mut texels: Vec<Vec<[f32; 4]>> = Vec::with_capacity(buffers.len());
-                for (buffer, row) in &buffers {
-                    let bytes = unpad(&map_read(ctx, buffer).await?, w, h, 16, *row);
+                // Each staging buffer is dropped once read, so that at most one is alive beside
+                // the texels (the memory estimate, cli::budget).
+                for (buffer, row) in buffers {
+                    let bytes = unpad(&map_read(ctx, &buffer).await?, w, h, 16, row);
                     // Copied into typed vectors: a Vec<u8> need not be aligned for f32.
                     texels.push(bytemuck::pod_collect_to_vec(&bytes));
                 }
