@@ -2,15 +2,16 @@
 //!
 //! The per-pixel figures are measured (README, "Memory grows with the image"): the CPU's
 //! G-buffer, AO and shade buffers and the frame take about 125 bytes a pixel; the GPU path
-//! about 175 (five targets, their texels read back, one staging buffer at a time and the
-//! frame), all of it host memory on a software adapter.
+//! about 200 (five targets, their texels read back, one staging buffer at a time and the
+//! frame: 171 measured on lavapipe, 192 on llvmpipe GL), all of it host memory on a software
+//! adapter.
 
 use super::Failure;
 
 /// Bytes a pixel of a CPU render.
 pub(crate) const CPU_BYTES_PER_PIXEL: u64 = 125;
 /// Bytes a pixel of a GPU render.
-pub(crate) const GPU_BYTES_PER_PIXEL: u64 = 175;
+pub(crate) const GPU_BYTES_PER_PIXEL: u64 = 200;
 
 /// The memory this process may use: `SDF_VAO_MEMORY_LIMIT` (bytes) where set, else Linux's
 /// `MemAvailable`; `None` where neither says.
