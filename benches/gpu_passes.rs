@@ -1,5 +1,6 @@
-//! Per-pass GPU times of the showcase: AO none, volumetric and containment at n = 1…32, and
-//! the volumetric AO pass with the paper's Taylor pipes at n = 8.
+//! Per-pass GPU times of the showcase: AO none, volumetric and containment at n = 1…32, the
+//! volumetric AO pass with the paper's Taylor pipes at n = 8, and at n = 8 each pattern and
+//! filter against one sample set for all without a filter (the default until issue 29).
 //! `cargo bench --bench gpu_passes` (800×600 by default; `SDF_VAO_BENCH_SIZE=1920x1080`,
 //! `SDF_VAO_BENCH_FRAMES=K`, `WGPU_BACKEND=vulkan|gl`). Prints a markdown table.
 
@@ -33,7 +34,7 @@ fn main() {
     // Each pass timed on its own: no fused frame.
     renderer.fuse = false;
     println!(
-        "| method | n | raymarch ms | ao ms | interleave ms | shade ms | total ms | ao / raymarch |"
+        "| method | n | raymarch ms | ao ms | denoise ms | shade ms | total ms | ao / raymarch |"
     );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
     let mut ao_ms = std::collections::HashMap::new();
@@ -59,7 +60,7 @@ fn main() {
             },
             t.raymarch,
             t.ao,
-            t.interleave,
+            t.denoise,
             t.shade,
             t.total(),
             t.ao / t.raymarch
@@ -84,5 +85,33 @@ fn main() {
             "-".into()
         };
         println!("| {n} | {:.2} | {paper} |", v / c);
+    }
+    // The pattern and the filter: the AO pass and its filter at n = 8 over the AO pass of one
+    // sample set for every pixel and no filter.
+    use sdf_vao::spec::{Decorrelation, Denoise};
+    scene
+        .ao
+        .set_pipe_model(sdf_vao::scene::AoSettings::default().pipe_model);
+    println!(
+        "\n| n = 8 | ao ms | denoise ms | (ao + denoise) / ao of one set, no filter |\n| --- | --- | --- | --- |"
+    );
+    let mut shared_ao = None;
+    for (decorrelation, denoise) in [
+        (Decorrelation::None, Denoise::None),
+        (Decorrelation::PerPixel, Denoise::None),
+        (Decorrelation::PerPixel, Denoise::EdgeAware),
+        (Decorrelation::Tile4, Denoise::Box4),
+    ] {
+        scene.ao.decorrelation = decorrelation;
+        scene.ao.denoise = Some(denoise);
+        let (t, _) = pollster::block_on(renderer.time_passes("showcase.toml", &scene, frames))
+            .expect("renders");
+        let base = *shared_ao.get_or_insert(t.ao);
+        println!(
+            "| {decorrelation}, {denoise} | {:.2} | {:.2} | {:.2} |",
+            t.ao,
+            t.denoise,
+            (t.ao + t.denoise) / base
+        );
     }
 }

@@ -50,12 +50,13 @@ fn main() {
         ("none", HandAo::None, |_| {}),
         ("normal_march", HandAo::NormalMarch, |_| {}),
         (
-            "volumetric n = 8, interleave off",
+            "volumetric n = 8, one set, no filter",
             HandAo::Volumetric,
             |_| {},
         ),
-        ("volumetric n = 8, interleave on", HandAo::Volumetric, |s| {
-            s.ao.interleave = true
+        ("volumetric n = 8, tile4 + box4", HandAo::Volumetric, |s| {
+            s.ao.decorrelation = sdf_vao::spec::Decorrelation::Tile4;
+            s.ao.denoise = Some(sdf_vao::spec::Denoise::Box4);
         }),
         (
             "volumetric n = 8, analytic derivative",

@@ -25,13 +25,14 @@ pub struct NonFinite {
     /// G-buffer of hits: position, depth, normal.
     pub raymarch: usize,
     pub ao: usize,
-    pub interleave: usize,
+    /// The AO filter's output.
+    pub denoise: usize,
     pub shade: usize,
 }
 
 impl NonFinite {
     pub fn total(&self) -> usize {
-        self.raymarch + self.ao + self.interleave + self.shade
+        self.raymarch + self.ao + self.denoise + self.shade
     }
 }
 

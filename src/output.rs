@@ -129,7 +129,8 @@ pub fn rgb8(frame: &Frame, channel: Channel) -> Vec<u8> {
     }
 }
 
-fn quantize8(v: f32) -> u8 {
+/// A value in [0, 1] as the nearest 8-bit level.
+pub fn quantize8(v: f32) -> u8 {
     (v * 255.0 + 0.5) as u8
 }
 

@@ -32,7 +32,8 @@ pub struct ProbeReport {
 }
 
 /// Evaluates every method at `point` with unit `normal`, using the scene's `[ao]` settings
-/// (radius, samples, membership, rays, chords). No interleaving rotation is applied.
+/// (radius, samples, membership, rays, chords). No pixel's pattern applies: the sample sets are
+/// taken as they are (`decorrelation = "none"`).
 pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
     let program = Program::new(&scene.objects);
     let f = |p: DVec3| program.distance(p);
@@ -41,7 +42,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         position: point,
         normal,
         view: (point - scene.camera.position).normalize_or(-normal),
-        rotation: [1.0, 0.0],
+        jitter: crate::spec::Jitter::NONE,
     };
     // The f32 estimators evaluate as the renderers do: camera-relative.
     let run = |method: AoMethod, normalization: Normalization, axis: Axis| {
@@ -49,6 +50,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         settings.method = method;
         settings.normalization = normalization;
         settings.axis = axis;
+        settings.decorrelation = crate::spec::Decorrelation::None;
         let params = AoParams::new(&settings);
         ao_at_points(scene, &params, &[at])[0] as f64
     };
@@ -61,7 +63,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         normal,
         radius,
         scene.ao.membership,
-        scene.ao.rays,
+        &crate::cpu::decorrelate::PixelRays::unturned(scene.ao.rays),
     );
     let exact = crate::cpu::ao_exact(&f, point, normal, radius, scene.ao.chords, scene.ao.pipes);
     ProbeReport {
@@ -82,6 +84,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
             settings.method = Volumetric;
             settings.normalization = Normalization::Wis;
             settings.axis = Axis::Normal;
+            settings.decorrelation = crate::spec::Decorrelation::None;
             let v = crate::cpu::volumetric_at_point(scene, &AoParams::new(&settings), &at);
             (e, v.pipes, v.error_estimate as f64)
         }),

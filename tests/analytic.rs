@@ -402,7 +402,7 @@ fn zbuffer_vao_darkens_the_contact_like_the_implicit_estimator() {
     let mean = |method| {
         let mut s = scene.clone();
         s.ao.method = method;
-        s.ao.interleave = false;
+        s.ao.denoise = Some(sdf_vao::spec::Denoise::None);
         let f = sdf_vao::cpu::render(&s, &|_| {});
         let hits: Vec<f32> = (0..f.ao.len())
             .filter(|&i| f.hit(i))

@@ -172,7 +172,7 @@ fn check_finite_reports_every_pass() {
     std::fs::remove_dir_all(dir).ok();
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
-        stdout.contains("non-finite values: raymarch 0, ao 0, interleave 0, shade 0"),
+        stdout.contains("non-finite values: raymarch 0, ao 0, denoise 0, shade 0"),
         "{stdout}"
     );
 }
@@ -254,8 +254,12 @@ fn volumetric_knob_flags() {
             "analytic",
             "--axis",
             "up",
-            "--interleave",
-            "off",
+            "--decorrelation",
+            "per_pixel",
+            "--denoise",
+            "edge_aware",
+            "--accumulate",
+            "2",
             "--relief-occlusion",
             "off",
             "--derivative",
@@ -271,19 +275,36 @@ fn volumetric_knob_flags() {
         String::from_utf8_lossy(&run.stderr)
     );
     assert!(out.exists());
-    let bad = common::run_cli(
-        &[
-            "render",
-            "scenes/plane.toml",
-            "--interleave",
-            "maybe",
-            "-o",
-            out.to_str().unwrap(),
-        ],
-        &[],
-    );
-    assert_eq!(bad.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("--interleave"));
+    // Bad settings of the pattern, the filter and accumulation: exit 2, naming the flag and
+    // why, before anything renders.
+    for (flags, says) in [
+        (&["--denoise", "fuzzy"][..], "--denoise"),
+        (&["--decorrelation", "sometimes"], "--decorrelation"),
+        (&["--accumulate", "0"], "--accumulate"),
+        (&["--accumulate", "1025"], "--accumulate"),
+        (
+            &["--accumulate", "4", "--decorrelation", "none"],
+            "needs decorrelation = \"per_pixel\"",
+        ),
+        (
+            &[
+                "--accumulate",
+                "4",
+                "--decorrelation",
+                "per_pixel",
+                "--method",
+                "normal_march",
+            ],
+            "no samples to vary",
+        ),
+    ] {
+        let mut args = vec!["render", "scenes/plane.toml", "-o", out.to_str().unwrap()];
+        args.extend_from_slice(flags);
+        let bad = common::run_cli(&args, &[]);
+        let stderr = String::from_utf8_lossy(&bad.stderr);
+        assert_eq!(bad.status.code(), Some(2), "{flags:?}: {stderr}");
+        assert!(stderr.contains(says), "{flags:?}: {stderr}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -80,8 +80,10 @@ fn max_ao_bound(method: AoMethod, n: u32) -> Option<f32> {
         AoMethod::Volumetric => Some(1.0 / n as f32 + 2.0 / 255.0),
         // Measured 0.0013 (table).
         AoMethod::NormalMarch => Some(0.003),
-        // Measured 0.0057 (showcase_env).
-        AoMethod::Crytek => Some(0.012),
+        // A kernel point within f32 rounding of the depth buffer's depth is hidden on one backend
+        // only: 1/n before the filter, whose weights sum to 1, and at most that after it
+        // (measured: 0.0132, stones on GL, through the edge-aware filter), with the 2/255 above.
+        AoMethod::Crytek => Some(1.0 / n as f32 + 2.0 / 255.0),
         // Measured 0.076 (pillars): a depth sample at a silhouette of the depth buffer.
         AoMethod::ZBuffer => Some(0.15),
         // A sample point within f32 rounding of the surface is inside on one backend and outside
@@ -108,7 +110,7 @@ fn gpu_matches_cpu_mirror_on_every_scene() {
         // Every method the GPU renders with its default settings (all but `exact`).
         for method in AoMethod::ALL
             .into_iter()
-            .filter(|&m| sdf_vao::codegen::gpu_supports(m))
+            .filter(|&m| sdf_vao::spec::capability::gpu_supports(m))
         {
             let mut s = scene.clone();
             s.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
@@ -145,6 +147,51 @@ fn gpu_matches_cpu_mirror_on_every_scene() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Each pixel's pattern, each filter and accumulation are twins: the per-pixel pattern with the
+/// edge-aware filter, the paper's tile with its box, and four frames of the per-pixel pattern
+/// accumulated, unfiltered, for every sampled method on three scenes with thin and contact
+/// occluders, match the CPU mirror to the bounds of `gpu_matches_cpu_mirror_on_every_scene`.
+#[test]
+fn patterns_filters_and_accumulation_match_the_cpu_mirror() {
+    use sdf_vao::spec::{Decorrelation, Denoise};
+    let mut renderers = renderers();
+    if renderers.is_empty() {
+        return;
+    }
+    for name in ["table.toml", "cornell.toml", "shelves.toml"] {
+        for method in AoMethod::ALL.into_iter().filter(|m| m.is_sampled()) {
+            for (decorrelation, denoise, accumulate) in [
+                (Decorrelation::PerPixel, Denoise::EdgeAware, 1),
+                (Decorrelation::Tile4, Denoise::Box4, 1),
+                (Decorrelation::PerPixel, Denoise::None, 4),
+            ] {
+                let mut s = common::shipped(name);
+                s.image = sdf_vao::scene::ImageSize::new(80, 60).unwrap();
+                s.ao.method = method;
+                s.ao.rays = 64;
+                s.ao.decorrelation = decorrelation;
+                s.ao.denoise = Some(denoise);
+                s.ao.accumulate = accumulate;
+                let cpu = sdf_vao::cpu::render(&s, &|_| {});
+                for (backend, r) in renderers.iter_mut() {
+                    let gpu = pollster::block_on(r.render(name, &s)).expect("renders");
+                    let a = agreement(&gpu, &cpu);
+                    eprintln!(
+                        "{backend:6} {name:14} {method} {decorrelation} {denoise} x{accumulate} {a:?}"
+                    );
+                    assert!(
+                        a.ao_off as f64 <= 0.005 * a.same_surface as f64
+                            && a.silhouette as f64 <= 0.01 * cpu.ao.len() as f64
+                            && max_ao_bound(method, s.ao.samples.get())
+                                .is_none_or(|bound| a.max_ao_diff <= bound),
+                        "{backend} {name} {method} {decorrelation} {denoise} x{accumulate}: {a:?}"
+                    );
+                }
+            }
+        }
+    }
 }
 
 /// The GPU frame of `scene` on every backend agrees with the CPU mirror to the tolerance of
@@ -302,27 +349,43 @@ fn target_error_takes_the_same_pipes_on_both_backends() {
     }
 }
 
-/// Rendering the same scene twice builds no new pipeline. A default frame (interleaving off)
-/// is one fused pass, and another method one more; with the passes apart, three (raymarch,
-/// ao, shade), and another method builds only its AO pass.
+/// Rendering the same scene twice builds no new pipeline. A frame without a filter is one fused
+/// pass, and another method one more; with the passes apart, three (raymarch, ao, shade); the
+/// default edge-aware filter adds its iterations' passes; another method builds only its AO
+/// pass.
 #[test]
 fn pipelines_are_cached_by_their_wgsl() {
-    for fuse in [true, false] {
-        let Some((_, mut r)) = renderers().into_iter().next() else {
-            return;
-        };
-        r.fuse = fuse;
-        let name = "sphere_on_plane.toml";
-        let mut scene = common::shipped(name);
-        scene.image = sdf_vao::scene::ImageSize::new(32, 24).unwrap();
-        pollster::block_on(r.render(name, &scene)).unwrap();
-        let built = r.cached_pipelines();
-        assert_eq!(built, if fuse { 1 } else { 3 }, "fuse {fuse}");
-        pollster::block_on(r.render(name, &scene)).unwrap();
-        assert_eq!(r.cached_pipelines(), built);
-        scene.ao.method = AoMethod::Containment;
-        pollster::block_on(r.render(name, &scene)).unwrap();
-        assert_eq!(r.cached_pipelines(), built + 1, "fuse {fuse}");
+    use sdf_vao::spec::{Denoise, EDGE_AWARE_ITERATIONS};
+    // Without a filter a frame fuses, or runs raymarch, AO and shade apart; the edge-aware
+    // filter adds one pass an iteration, and a frame with it never fuses.
+    let filtered = 3 + EDGE_AWARE_ITERATIONS as usize;
+    for (denoise, fused, apart) in [
+        (Denoise::None, 1, 3),
+        (Denoise::EdgeAware, filtered, filtered),
+    ] {
+        for fuse in [true, false] {
+            let Some((_, mut r)) = renderers().into_iter().next() else {
+                return;
+            };
+            r.fuse = fuse;
+            let name = "sphere_on_plane.toml";
+            let mut scene = common::shipped(name);
+            scene.image = sdf_vao::scene::ImageSize::new(32, 24).unwrap();
+            scene.ao.denoise = Some(denoise);
+            pollster::block_on(r.render(name, &scene)).unwrap();
+            let built = r.cached_pipelines();
+            assert_eq!(
+                built,
+                if fuse { fused } else { apart },
+                "{denoise:?}, fuse {fuse}"
+            );
+            pollster::block_on(r.render(name, &scene)).unwrap();
+            assert_eq!(r.cached_pipelines(), built);
+            // Another method: another AO pass (or fused pass), the same filter and shading.
+            scene.ao.method = AoMethod::Containment;
+            pollster::block_on(r.render(name, &scene)).unwrap();
+            assert_eq!(r.cached_pipelines(), built + 1, "{denoise:?}, fuse {fuse}");
+        }
     }
 }
 
@@ -339,7 +402,7 @@ fn the_fused_frame_is_the_frame_of_the_passes() {
                 let mut s = scene.clone();
                 s.image = sdf_vao::scene::ImageSize::new(80, 60).unwrap();
                 s.ao.method = method;
-                s.ao.interleave = false;
+                s.ao.denoise = Some(sdf_vao::spec::Denoise::None);
                 r.fuse = true;
                 let fused = pollster::block_on(r.render(&name, &s)).unwrap();
                 r.fuse = false;
@@ -427,8 +490,8 @@ fn gpu_exact_matches_the_cpu_reference() {
             let mut s = scene.clone();
             s.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
             s.ao.method = AoMethod::Exact;
-            s.ao.interleave = false;
-            s.ao.chords = sdf_vao::codegen::GPU_EXACT_MAX_CHORDS;
+            s.ao.denoise = Some(sdf_vao::spec::Denoise::None);
+            s.ao.chords = sdf_vao::spec::capability::GPU_EXACT_MAX_CHORDS;
             s.ao.pipes = definition;
             let cpu = sdf_vao::cpu::render(&s, &|_| {});
             for (backend, r) in renderers.iter_mut() {

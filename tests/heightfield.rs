@@ -40,10 +40,19 @@ fn ao_dense(scene: &Scene, method: AoMethod, axis: Axis, x: DVec3, n: DVec3) -> 
     let mut settings = scene.ao.clone();
     settings.method = method;
     settings.axis = axis;
+    // The dense disk's points, taken as they are.
+    settings.decorrelation = sdf_vao::spec::Decorrelation::None;
     let mut params = AoParams::new(&settings);
     params.samples.disk = common::dense_disk(60);
     let view = (x - scene.camera.position).normalize().as_vec3();
-    sdf_vao::cpu::ao_at(scene, &params, x.as_vec3(), n.as_vec3(), view, [1.0, 0.0]) as f64
+    sdf_vao::cpu::ao_at(
+        scene,
+        &params,
+        x.as_vec3(),
+        n.as_vec3(),
+        view,
+        sdf_vao::spec::Jitter::NONE,
+    ) as f64
 }
 
 /// A flat height field is a plane: every estimator and the reference give 1 on it.
@@ -178,6 +187,7 @@ fn gpu_height_field_factor_matches_cpu() {
     let scene = sine_scene(1.0);
     let mut settings = scene.ao.clone();
     settings.axis = Axis::Up;
+    settings.decorrelation = sdf_vao::spec::Decorrelation::None;
     let params = AoParams::new(&settings);
     let points: Vec<sdf_vao::spec::AoPoint> = (0..32)
         .map(|i| {
@@ -187,7 +197,7 @@ fn gpu_height_field_factor_matches_cpu() {
                 position: DVec3::new(x0, sine_height(x0), 0.1),
                 normal: DVec3::new(-slope, 1.0, 0.0).normalize(),
                 view: DVec3::new(0.0, -0.6, -0.8),
-                rotation: [1.0, 0.0],
+                jitter: sdf_vao::spec::Jitter::NONE,
             }
         })
         .collect();

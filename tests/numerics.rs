@@ -21,6 +21,7 @@ fn gpus() -> Vec<(&'static str, GpuRenderer)> {
 fn params(scene: &Scene, method: AoMethod) -> AoParams {
     let mut s = scene.ao.clone();
     s.method = method;
+    s.decorrelation = sdf_vao::spec::Decorrelation::None;
     AoParams::new(&s)
 }
 
@@ -29,7 +30,7 @@ fn point(scene: &Scene, position: DVec3, normal: DVec3) -> AoPoint {
         position,
         normal,
         view: (position - scene.camera.position).normalize(),
-        rotation: [1.0, 0.0],
+        jitter: sdf_vao::spec::Jitter::NONE,
     }
 }
 
@@ -63,11 +64,7 @@ fn parallel_pipes_and_zero_over_zero() {
     let scene = common::wedge(1.0);
     let mut p = params(&scene, AoMethod::Volumetric);
     // One pipe at disk point (-0.5, 0): its centre is at x = 0.25 - 0.5 * 0.5 = 0, in the wall.
-    p.samples = SampleSet {
-        disk: vec![[-0.5, 0.0]],
-        radius_xi: vec![0.5],
-        ball: vec![[0.0; 3]],
-    };
+    p.samples = SampleSet::from_parts(vec![[-0.5, 0.0]], vec![0.5], vec![[0.0; 3]]);
     p.containment_radii = vec![0.5];
     let v = cpu_and_gpus(
         &scene,
@@ -91,11 +88,11 @@ fn parallel_pipes_and_zero_over_zero() {
 fn rim_samples() {
     let scene = common::ball_on_floor(0.5, 1.0);
     let mut p = params(&scene, AoMethod::Volumetric);
-    p.samples = SampleSet {
-        disk: vec![[1.0, 0.0], [0.0, -1.0], [0.0, 1.0 - 1e-7], [0.6, 0.8]],
-        radius_xi: vec![0.5; 4],
-        ball: vec![[0.0; 3]; 4],
-    };
+    p.samples = SampleSet::from_parts(
+        vec![[1.0, 0.0], [0.0, -1.0], [0.0, 1.0 - 1e-7], [0.6, 0.8]],
+        vec![0.5; 4],
+        vec![[0.0; 3]; 4],
+    );
     p.containment_radii = vec![0.5; 4];
     let x = point(&scene, DVec3::new(0.3, 0.0, 0.0), DVec3::Y);
     let v = cpu_and_gpus(&scene, &p, &[x]);

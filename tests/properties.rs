@@ -72,7 +72,10 @@ fn random_points(rng: &mut SplitMix64, scene: &Scene, n: usize) -> Vec<AoPoint> 
                 position,
                 normal: random_unit(rng),
                 view: (position - scene.camera.position).normalize(),
-                rotation: rot,
+                jitter: sdf_vao::spec::Jitter {
+                    rotation: rot,
+                    shift: [0.0, 0.0],
+                },
             }
         })
         .collect()
@@ -82,6 +85,8 @@ fn params(scene: &Scene, method: AoMethod, axis: Axis) -> AoParams {
     let mut s = scene.ao.clone();
     s.method = method;
     s.axis = axis;
+    // The points are turned by the tile's rotations and take no shifts.
+    s.decorrelation = sdf_vao::spec::Decorrelation::Tile4;
     AoParams::new(&s)
 }
 
@@ -128,7 +133,7 @@ proptest! {
             10f64.powf(log_r), n.x, n.y, n.z
         );
         let scene = sdf_vao::parse("plane.toml", &text).expect("valid scene");
-        let point = AoPoint { position: x, normal: n, view: (x - camera).normalize(), rotation: [1.0, 0.0] };
+        let point = AoPoint { position: x, normal: n, view: (x - camera).normalize(), jitter: sdf_vao::spec::Jitter::NONE };
         for (method, axis, bound) in [
             (AoMethod::Volumetric, Axis::Normal, 1e-3),
             (AoMethod::Volumetric, Axis::View, 1e-3),

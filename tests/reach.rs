@@ -264,7 +264,7 @@ fn evaluations_per_pixel_by_phase() {
         let mut s = scene.clone();
         s.ao.method = method.parse().expect("a method");
         s.ao.samples = sdf_vao::scene::SampleCount::new(8).expect("n");
-        s.ao.interleave = false;
+        s.ao.denoise = Some(sdf_vao::spec::Denoise::None);
         let frame = sdf_vao::cpu::render(&s, &|_| {});
         let ao = frame.sdf_evals.expect("the CPU counts the AO pass");
         assert!(ao > 0, "{method}: no AO evaluations counted");

@@ -3,8 +3,13 @@
 
 mod common;
 
-use sdf_vao::codegen::{Positions, Stage, assemble, validate};
-use sdf_vao::spec::{AoMethod, Axis, Membership, Normalization};
+use sdf_vao::codegen::{Positions, Shader, Stage, validate};
+use sdf_vao::spec::{AoMethod, AoParams, Axis, Decorrelation, Denoise, Membership, Normalization};
+
+/// The shader of `stage` for `s` with the contract of its own settings.
+fn assemble(s: &sdf_vao::Scene, stage: Stage, positions: Positions) -> Shader {
+    sdf_vao::codegen::assemble(s, &AoParams::for_scene(s), stage, positions)
+}
 
 fn shipped_scenes() -> Vec<(String, sdf_vao::Scene)> {
     common::shipped_scenes()
@@ -16,22 +21,41 @@ fn every_generated_shader_validates() {
     for (name, scene) in shipped_scenes() {
         // `exact` too: its f32 twin is the viewer's reference.
         for method in AoMethod::ALL {
-            for (normalization, axis, membership, interleave) in [
-                (Normalization::Wis, Axis::Normal, Membership::Cubic, true),
+            for (normalization, axis, membership, decorrelation, accumulate) in [
+                (
+                    Normalization::Wis,
+                    Axis::Normal,
+                    Membership::Cubic,
+                    Decorrelation::PerPixel,
+                    4,
+                ),
                 (
                     Normalization::Analytic,
                     Axis::View,
                     Membership::Exponential { tau: 2.0 },
-                    false,
+                    Decorrelation::None,
+                    1,
                 ),
-                (Normalization::Wis, Axis::View, Membership::Step, true),
+                (
+                    Normalization::Wis,
+                    Axis::View,
+                    Membership::Step,
+                    Decorrelation::Tile4,
+                    1,
+                ),
             ] {
                 let mut s = scene.clone();
                 s.ao.method = method;
                 s.ao.normalization = normalization;
                 s.ao.axis = axis;
                 s.ao.membership = membership;
-                s.ao.interleave = interleave;
+                s.ao.decorrelation = decorrelation;
+                s.ao.denoise = Some(if accumulate > 1 {
+                    Denoise::EdgeAware
+                } else {
+                    Denoise::Box4
+                });
+                s.ao.accumulate = if method.is_sampled() { accumulate } else { 1 };
                 for stage in Stage::ALL {
                     for positions in [Positions::Baked, Positions::Uniform] {
                         let wgsl = assemble(&s, stage, positions).source;
@@ -44,7 +68,7 @@ fn every_generated_shader_validates() {
             }
         }
     }
-    assert!(checked >= 8 * 4 * 3 * 6 * 2);
+    assert!(checked >= 8 * 3 * 15 * 7 * 2);
 }
 
 /// The volumetric AO pass with the analytic derivative evaluates each scene on dual numbers:
@@ -169,7 +193,7 @@ fn only_the_chosen_knobs_are_generated() {
         assemble(&settings(f), Stage::Ao, Positions::Baked).source
     };
     let default = wgsl(&|_| {});
-    // The default frame is one fused pass; it holds the AO pass's code and no more knobs.
+    // A frame without a filter is one fused pass; it holds the AO pass's code and no more knobs.
     let fused = assemble(&settings(&|_| {}), Stage::Fused, Positions::Baked).source;
     for absent in [
         "NEWTON_STEPS",
@@ -182,7 +206,7 @@ fn only_the_chosen_knobs_are_generated() {
         "pipe_standard_error",
         "UNIFORM_PIPES",
         "map_implicit(p + axis * delta)",
-        "modes.y",
+        "ao_history",
     ] {
         assert!(
             !default.contains(absent) && !fused.contains(absent),
@@ -190,6 +214,40 @@ fn only_the_chosen_knobs_are_generated() {
         );
     }
     assert!(default.contains("fn subdivide") && default.contains("const PIPE_DEPTH: u32 = 2u;"));
+    // The pattern: the per-pixel jitter and shifted samples; one set for all has neither the
+    // jitter's curve nor the shifts; the tile only its rotations; accumulation alone reads the
+    // history.
+    let per_pixel = wgsl(&|a| a.decorrelation = Decorrelation::PerPixel);
+    assert!(per_pixel.contains("fn hilbert_index") && per_pixel.contains("fract(s.area"));
+    let shared = wgsl(&|a| a.decorrelation = Decorrelation::None);
+    let tile = wgsl(&|a| a.decorrelation = Decorrelation::Tile4);
+    for (wgsl, name) in [(&shared, "none"), (&tile, "tile4")] {
+        assert!(
+            !wgsl.contains("fn hilbert_index")
+                && !wgsl.contains("pattern_rotations")
+                && !wgsl.contains("fract(s.area"),
+            "decorrelation = {name}"
+        );
+    }
+    assert!(tile.contains("params.rotations[") && !shared.contains("params.rotations["));
+    let accumulated = wgsl(&|a| {
+        a.decorrelation = Decorrelation::PerPixel;
+        a.accumulate = 8;
+    });
+    assert!(accumulated.contains("ao_history") && accumulated.contains("params.ao_extra.w"));
+    for (denoise, stages) in [
+        (Denoise::None, 3),
+        (Denoise::Box4, 4),
+        (
+            Denoise::EdgeAware,
+            2 + sdf_vao::spec::EDGE_AWARE_ITERATIONS as usize + 1,
+        ),
+    ] {
+        let s = settings(&|a| a.denoise = Some(denoise));
+        let frame = Stage::frame(&AoParams::for_scene(&s));
+        assert_eq!(frame.len(), stages, "{denoise:?}: {frame:?}");
+        assert_eq!(frame.iter().filter(|s| s.filters()).count(), stages - 3);
+    }
     assert!(default.contains("(*c).started") && default.contains("fn map_implicit_dual"));
     let taylor = wgsl(&|a| {
         a.pipe_model = PipeModel::Taylor;
@@ -339,11 +397,20 @@ fn rust_layout(fields: &[(&str, usize)]) -> Vec<(String, usize)> {
 /// WGSL pads to 16 bytes, fails here rather than as a garbled frame.
 #[test]
 fn uniform_blocks_match_nagas_layout() {
-    use sdf_vao::gpu::{GpuParams, PresentParams};
+    use sdf_vao::gpu::{GpuParams, GpuSample, PresentParams};
     let scene = common::shipped("sphere_on_plane.toml");
     for stage in Stage::ALL {
         let wgsl = assemble(&scene, stage, Positions::Baked).source;
         let (module, _) = validate("sphere_on_plane.toml", stage, &wgsl).expect("valid");
+        if matches!(stage, Stage::Ao | Stage::AoPoints | Stage::Fused) {
+            let (fields, size) = naga_layout(&module, "Sample");
+            let rust: Vec<(String, usize)> = rust_layout(GpuSample::FIELDS)
+                .into_iter()
+                .filter(|(n, _)| !n.starts_with("pad"))
+                .collect();
+            assert_eq!(fields, rust, "{stage:?}: struct Sample");
+            assert_eq!(size, std::mem::size_of::<GpuSample>(), "{stage:?}");
+        }
         let (fields, size) = naga_layout(&module, "Params");
         assert_eq!(fields, rust_layout(GpuParams::FIELDS), "{stage:?}");
         assert_eq!(size, std::mem::size_of::<GpuParams>(), "{stage:?}");
@@ -368,7 +435,8 @@ fn a_binding_name_has_one_number_in_every_pass() {
         for method in AoMethod::ALL {
             let mut s = scene.clone();
             s.ao.method = method;
-            s.ao.interleave = true;
+            s.ao.decorrelation = Decorrelation::PerPixel;
+            s.ao.accumulate = if method.is_sampled() { 2 } else { 1 };
             for stage in Stage::ALL {
                 let wgsl = assemble(&s, stage, Positions::Uniform).source;
                 let (module, info) = validate(&name, stage, &wgsl).expect("valid");

@@ -63,8 +63,9 @@ fn shaded(
     view: Vec3,
     v: f32,
 ) -> [u8; 3] {
-    let params = sdf_vao::spec::AoParams::new(&scene.ao);
-    let ao = sdf_vao::cpu::ao_at(scene, &params, p, n, view, [1.0, 0.0]);
+    let mut params = sdf_vao::spec::AoParams::new(&scene.ao);
+    params.decorrelation = sdf_vao::spec::Decorrelation::None;
+    let ao = sdf_vao::cpu::ao_at(scene, &params, p, n, view, sdf_vao::spec::Jitter::NONE);
     let albedo = program.material(p).1;
     let c = sdf_vao::cpu::shade::shade(albedo, n, ao, &scene.lighting, v, n);
     c.map(|x| (sdf_vao::output::srgb_encode(x) * 255.0 + 0.5) as u8)

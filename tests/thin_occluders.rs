@@ -335,13 +335,20 @@ fn rotation_averaged(scene: &Scene) -> f64 {
     settings.method = AoMethod::Volumetric;
     settings.samples = sdf_vao::scene::SampleCount::new(32).expect("in range");
     settings.axis = sdf_vao::spec::Axis::Normal;
+    settings.decorrelation = sdf_vao::spec::Decorrelation::Tile4;
     let params = sdf_vao::spec::AoParams::new(&settings);
     let y = glam::Vec3::Y;
     let view = (-scene.camera.position).normalize().as_vec3();
     let rotations = sdf_vao::spec::samples::rotation_table();
     rotations
         .iter()
-        .map(|&r| sdf_vao::cpu::ao_at(scene, &params, glam::Vec3::ZERO, y, view, r) as f64)
+        .map(|&rotation| {
+            let jitter = sdf_vao::spec::Jitter {
+                rotation,
+                shift: [0.0, 0.0],
+            };
+            sdf_vao::cpu::ao_at(scene, &params, glam::Vec3::ZERO, y, view, jitter) as f64
+        })
         .sum::<f64>()
         / rotations.len() as f64
 }
@@ -425,12 +432,13 @@ fn target_error_takes_pipes_by_the_estimate() {
         let mut settings = scene.ao.clone();
         settings.samples = sdf_vao::scene::SampleCount::new(32).expect("in range");
         settings.target_error = Some(e);
+        settings.decorrelation = sdf_vao::spec::Decorrelation::None;
         let params = sdf_vao::spec::AoParams::new(&settings);
         let at = sdf_vao::spec::AoPoint {
             position: DVec3::ZERO,
             normal: DVec3::Y,
             view: -DVec3::Y,
-            rotation: [1.0, 0.0],
+            jitter: sdf_vao::spec::Jitter::NONE,
         };
         sdf_vao::cpu::volumetric_at_point(scene, &params, &at)
     };

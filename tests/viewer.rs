@@ -117,6 +117,69 @@ fn screenshot_matches_an_offscreen_render() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A still view accumulates: with the per-pixel pattern each frame takes the next frame index
+/// and blends into the ones before it, so the viewer's 16th picture is an offline
+/// `--accumulate 16` (within the GPU tolerance), and it is closer to the exact reference than
+/// the first: its FLIP against the GPU's exact render (16 chords) is lower.
+#[test]
+fn still_frames_accumulate_and_converge() {
+    if !display_or_skip("accumulation in the viewer") {
+        return;
+    }
+    let dir = temp_dir("viewer-accumulate");
+    let scene = dir.join("scene.toml");
+    let text = std::fs::read_to_string("scenes/sphere_on_plane.toml").unwrap();
+    std::fs::write(
+        &scene,
+        text.replace(
+            "[ao]\n",
+            "[ao]\ndecorrelation = \"per_pixel\"\ndenoise = \"edge_aware\"\n",
+        ),
+    )
+    .unwrap();
+    let scene = scene.to_str().unwrap();
+    let shot = |frames: &str| {
+        let path = dir.join(format!("view-{frames}.png"));
+        view_ok(&[
+            "view",
+            scene,
+            "--size",
+            "160x120",
+            "--frames",
+            frames,
+            "--screenshot",
+            path.to_str().unwrap(),
+        ]);
+        pixels(&path)
+    };
+    let (one, sixteen) = (shot("1"), shot("16"));
+    let offline = offscreen_render(
+        scene,
+        "160x120",
+        &["--accumulate", "16"],
+        &dir.join("accumulated.png"),
+    );
+    assert_within_gpu_tolerance(&sixteen, &offline);
+    let exact = offscreen_render(
+        scene,
+        "160x120",
+        &["--method", "exact", "--chords", "16"],
+        &dir.join("exact.png"),
+    );
+    let rgb8 = |i: &image::RgbImage| {
+        sdf_vao::regress::metrics::Rgb8::new(i.width(), i.height(), i.as_raw().clone())
+    };
+    let flip = |i: &image::RgbImage| {
+        sdf_vao::regress::metrics::compare(&rgb8(&exact), &rgb8(i), 2.0 / 255.0)
+            .unwrap()
+            .flip_mean
+    };
+    let (first, last) = (flip(&one), flip(&sixteen));
+    eprintln!("FLIP against exact: 1 frame {first:.4}, 16 frames {last:.4}");
+    assert!(last < first, "1 frame {first}, 16 frames {last}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Saving a broken scene keeps the viewer running on the last good one and reports the error
 /// with its location; saving a fixed one shows it. Driven by a `--script` of timed actions.
 #[test]

@@ -1,16 +1,42 @@
 // The AO pass: reads the G-buffer and writes the raw AO term and the bent normal (f32 bits, see
 // raymarch.wgsl): x = AO, yzw = the average open direction (the normal where the estimator has
-// none). The scene's generated code supplies ao_estimate(x, normal, view, rotation) -> vec4,
-// which calls the chosen estimator.
+// none). The scene's generated code supplies ao_estimate(x, normal, view, jitter) -> vec4,
+// which calls the chosen estimator, pixel_jitter (pattern_*.wgsl), the pixel's turn and
+// shifts of the sample set, and ao_output, which stores the estimate or blends it into the
+// accumulated frames (accumulate.wgsl).
 
-@group(0) @binding(1) var<storage, read> samples: array<vec4<f32>>;
+// One sample of the set, filled by `gpu::params::sample_buffer` from spec::samples (a test
+// holds the fields to naga's layout).
+struct Sample {
+    // (x_i, y_i) in the unit disk (Eqs. 7-8).
+    disk: vec2<f32>,
+    // The containment test's r_i = mu^-1(xi_i), and xi_i on its lattice.
+    radius: f32,
+    xi: f32,
+    // The per-pixel pattern's view of the disk point: its direction, and its r^2 on the lattice
+    // of one point per equal-area ring (spec::samples::DiskStrata).
+    direction: vec2<f32>,
+    area: f32,
+    // Crytek's kernel point's height zeta_i on its lattice.
+    ball_height: f32,
+    // Crytek's kernel point in the unit ball, and its azimuth's (cos, sin).
+    ball: vec3<f32>,
+    ball_direction: vec2<f32>,
+}
+
+// How the pixel turns and shifts its samples (spec::Jitter): (cos, sin) about the axis, and
+// the Cranley-Patterson shifts of the stratified coordinates.
+struct Jitter {
+    rotation: vec2<f32>,
+    shift: vec2<f32>,
+}
+
+@group(0) @binding(1) var<storage, read> samples: array<Sample>;
 @group(0) @binding(4) var<storage, read> ray_dirs: array<vec4<f32>>;
 
-fn rotation_at(pixel: vec2<u32>) -> vec2<f32> {
-    if params.counts.w == 0u {
-        return vec2<f32>(1.0, 0.0);
-    }
-    return params.rotations[(pixel.x % 4u) + 4u * (pixel.y % 4u)].xy;
+// p turned by (cos, sin).
+fn turn(p: vec2<f32>, rotation: vec2<f32>) -> vec2<f32> {
+    return vec2<f32>(rotation.x * p.x - rotation.y * p.y, rotation.y * p.x + rotation.x * p.y);
 }
 
 @fragment
@@ -28,7 +54,7 @@ fn fs_ao(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
     }
     let n = gbuffer_load(gbuf_normal, pixel).xyz;
     let view = normalize(pd.xyz - params.camera_position.xyz);
-    return bitcast<vec4<u32>>(ao_estimate(pd.xyz, n, view, rotation_at(pixel)));
+    return bitcast<vec4<u32>>(ao_output(pixel, ao_estimate(pd.xyz, n, view, pixel_jitter(pixel))));
 }
 
 // The probe: AO at given points instead of G-buffer pixels, one point per pixel of a 1-row
@@ -37,8 +63,8 @@ struct ProbePoint {
     position: vec4<f32>,
     normal: vec4<f32>,
     view: vec4<f32>,
-    // xy: (cos, sin) of the sample set's rotation.
-    rotation: vec4<f32>,
+    // xy: (cos, sin) of the sample set's rotation; zw: its shifts.
+    jitter: vec4<f32>,
 }
 
 @group(0) @binding(8) var<storage, read> probe_points: array<ProbePoint>;
@@ -55,6 +81,6 @@ fn fs_ao_points(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
         return vec4<u32>(0u);
     }
     let p = probe_points[index];
-    let ao = ao_estimate(p.position.xyz, p.normal.xyz, p.view.xyz, p.rotation.xy).x;
+    let ao = ao_estimate(p.position.xyz, p.normal.xyz, p.view.xyz, Jitter(p.jitter.xy, p.jitter.zw)).x;
     return vec4<u32>(bitcast<u32>(ao));
 }

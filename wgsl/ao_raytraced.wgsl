@@ -1,5 +1,5 @@
 // Classical AO and obscurances by ray tracing (Eq. 2), in f32. CPU twin (f64):
-// `src/cpu/ao_raytraced.rs`. Needs: map(p), the `ray_dirs` buffer (xy: Fibonacci disk point).
+// `src/cpu/ao_raytraced.rs`. Needs: map(p), ray_point (samples_*.wgsl: the pixel's rays).
 
 const RAY_MAX_STEPS: u32 = 512u;
 
@@ -36,7 +36,7 @@ fn first_hit(o: vec3<f32>, dir: vec3<f32>, max_t: f32, eps: f32) -> f32 {
     return t;
 }
 
-fn ao_raytraced(x: vec3<f32>, normal: vec3<f32>) -> f32 {
+fn ao_raytraced(x: vec3<f32>, normal: vec3<f32>, jitter: Jitter) -> f32 {
     let radius = params.ao.x;
     let frame = tangent_frame(normal);
     let max_t = params.membership.y;
@@ -52,7 +52,7 @@ fn ao_raytraced(x: vec3<f32>, normal: vec3<f32>) -> f32 {
     let rays = params.counts.z;
     var sum = 0.0;
     for (var i = 0u; i < rays; i++) {
-        let d = ray_dirs[i].xy;
+        let d = ray_point(i, jitter);
         let dz = sqrt(max(1.0 - d.x * d.x - d.y * d.y, 0.0));
         let dir = frame[0] * d.x + frame[1] * d.y + normal * dz;
         let t = first_hit(origin, dir, max_t, eps);

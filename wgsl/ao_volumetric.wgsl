@@ -12,7 +12,7 @@ struct PipeFrame {
     frame: array<vec3<f32>, 2>,
     // The pipes' axis, pointing from their tangent-plane end (the first hit's start).
     walk: vec3<f32>,
-    rotation: vec2<f32>,
+    jitter: Jitter,
 }
 
 // The running sums over the pipes taken.
@@ -28,7 +28,7 @@ var<private> pipes_taken: u32 = 0u;
 
 // Pipe i's free length and chord length, added to the sums.
 fn add_pipe(f: PipeFrame, i: u32, s: ptr<function, PipeSums>) -> vec2<f32> {
-    let pipe = pipe_at(i, f.rotation, f.centre, f.frame, f.r);
+    let pipe = pipe_at(i, f.jitter, f.centre, f.frame, f.r);
     var chord = chord_new(chord_clip(pipe.q, f.walk, pipe.h), pipe.h);
     pipe_free(pipe.q, f.walk, pipe.h, &chord);
     let w = 2.0 * pipe.h;
@@ -43,9 +43,9 @@ fn add_pipe(f: PipeFrame, i: u32, s: ptr<function, PipeSums>) -> vec2<f32> {
 // V(x) and the bent normal: the direction from x to the free volume's centroid, estimated as
 // N r plus how far the free parts' centroid lies from the chords' centroid (so an open point
 // gets exactly N, whatever the sample set's asymmetry).
-fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, rotation: vec2<f32>) -> vec4<f32> {
+fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, jitter: Jitter) -> vec4<f32> {
     let r = 0.5 * params.ao.x;
-    let f = PipeFrame(x + normal * r, r, tangent_frame(axis), select(-axis, axis, dot(axis, normal) >= 0.0), rotation);
+    let f = PipeFrame(x + normal * r, r, tangent_frame(axis), select(-axis, axis, dot(axis, normal) >= 0.0), jitter);
     chord_factors_at(x);
     var s = PipeSums(0.0, 0.0, vec3<f32>(0.0), vec3<f32>(0.0));
     let n = volumetric_pipes(f, &s);

@@ -2,7 +2,7 @@
 // CPU twin: `src/cpu/ao_zbuffer.rs`. Needs: the `samples` buffer (ao_pass.wgsl),
 // stored_depth / view_depth (depth_buffer.wgsl), free_length_beyond / pipe_openness (pipes.wgsl).
 
-fn ao_zbuffer(x: vec3<f32>, normal: vec3<f32>, view: vec3<f32>, rotation: vec2<f32>) -> f32 {
+fn ao_zbuffer(x: vec3<f32>, normal: vec3<f32>, view: vec3<f32>, jitter: Jitter) -> f32 {
     let r = 0.5 * params.ao.x;
     let tangent_sphere_centre = x + normal * r;
     let frame = tangent_frame(view);
@@ -12,7 +12,7 @@ fn ao_zbuffer(x: vec3<f32>, normal: vec3<f32>, view: vec3<f32>, rotation: vec2<f
     var chords = 0.0;
     let n = params.counts.y;
     for (var i = 0u; i < n; i++) {
-        let pipe = pipe_at(i, rotation, tangent_sphere_centre, frame, r);
+        let pipe = pipe_at(i, jitter, tangent_sphere_centre, frame, r);
         let q = pipe.q;
         let h = pipe.h;
         let z_star = (stored_depth(q) - view_depth(q)) / rate;

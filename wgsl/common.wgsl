@@ -16,16 +16,21 @@ struct Params {
     march: vec4<f32>,
     // x: R, y: derivative step, z: parallel eps, w: filter depth limit.
     ao: vec4<f32>,
-    // x: max raymarch steps, y: n samples, z: rays, w: interleave (0 or 1).
+    // x: max raymarch steps, y: n samples, z: rays, w: unused.
     counts: vec4<u32>,
-    // x: normalization (NORMALIZATION_*), y: unused (the pipes' axis is baked in by codegen),
-    // z: membership (MEMBERSHIP_*); the codes are emitted before this file (spec::codes).
+    // x: normalization (NORMALIZATION_*), y: the frame index of the per-pixel pattern
+    // (pattern_per_pixel.wgsl), z: membership (MEMBERSHIP_*); the codes are emitted before this
+    // file (spec::codes).
     modes: vec4<u32>,
     // x: tau, y: the membership's cut-off distance.
     membership: vec4<f32>,
     // x: the floor of the derivative step per unit of distance from the camera,
-    // y: the slope below which Newton refinement stops, z: chords a side of the exact reference.
+    // y: the slope below which Newton refinement stops, z: chords a side of the exact reference,
+    // w: the weight of this frame in the accumulated mean, 1 / (k + 1) (accumulate.wgsl).
     ao_extra: vec4<f32>,
+    // The edge-aware filter's scales (denoise.wgsl): x the tangent plane's, y its cut-off,
+    // z the distance's, w the least cosine between the normals of a tap that counts.
+    denoise: vec4<f32>,
     // x: the shadow ray's step budget (StepPolicy::shadow_steps), y: the reach's planes. The
     // AO knobs are not here:
     // Newton steps and the derivative are baked in by codegen (a constant, the slope file), so
@@ -35,7 +40,7 @@ struct Params {
     // xyz: unit vector towards the sun; w: 1 if there is a sun.
     sun_direction: vec4<f32>,
     sun_color: vec4<f32>,
-    // xy: (cos, sin) of the 16 interleaving rotations.
+    // xy: (cos, sin) of the 16 rotations of the 4x4 tile (pattern_tile4.wgsl).
     rotations: array<vec4<f32>, 16>,
     // x, y: the environment map's kept size; z: 1 if there is one; w: 1 to light by the bent
     // normal.

@@ -32,7 +32,7 @@ fn fs_fused(@builtin(position) frag: vec4<f32>) -> FusedOut {
     let x = hit.position_depth.xyz;
     out.position_depth = bitcast<vec4<u32>>(hit.position_depth);
     let view = normalize(x - params.camera_position.xyz);
-    let ao_bent = ao_estimate(x, hit.normal, view, rotation_at(pixel));
+    let ao_bent = ao_estimate(x, hit.normal, view, pixel_jitter(pixel));
     out.ao = bitcast<vec4<u32>>(ao_bent);
     let c = shade_surface(x, hit.normal, material(x), ao_bent);
     out.color = bitcast<vec4<u32>>(vec4<f32>(c, 1.0));

@@ -9,19 +9,17 @@ fn free_length_beyond(z_star: f32, g: f32, h: f32) -> f32 {
 }
 
 // Pipe i of the tangent sphere (centre c, radius r, frame perpendicular to the axis): its
-// centre q, through the disk point turned by `rotation`, and its chord's half length h.
-// CPU twin: `pipes::pipe_at`.
+// centre q, through the pixel's disk point i (disk_point, samples_*.wgsl), and its chord's half
+// length h. CPU twin: `pipes::pipe_at`.
 struct Pipe {
     q: vec3<f32>,
     h: f32,
 }
 
-fn pipe_at(i: u32, rotation: vec2<f32>, c: vec3<f32>, frame: array<vec3<f32>, 2>, r: f32) -> Pipe {
-    let d = samples[i].xy;
-    let px = rotation.x * d.x - rotation.y * d.y;
-    let py = rotation.y * d.x + rotation.x * d.y;
-    let h = r * sqrt(max(1.0 - px * px - py * py, 0.0));
-    return Pipe(c + (frame[0] * px + frame[1] * py) * r, h);
+fn pipe_at(i: u32, jitter: Jitter, c: vec3<f32>, frame: array<vec3<f32>, 2>, r: f32) -> Pipe {
+    let p = disk_point(i, jitter);
+    let h = r * sqrt(max(1.0 - p.x * p.x - p.y * p.y, 0.0));
+    return Pipe(c + (frame[0] * p.x + frame[1] * p.y) * r, h);
 }
 
 // |a . up| at or above this: a pipe runs along a height field's up axis (or a relief's base

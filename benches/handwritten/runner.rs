@@ -24,7 +24,8 @@ impl HandAo {
     }
 
     /// The project's settings that compute the same AO: 8 Taylor pipes along the normal
-    /// with WIS, interleaving off (the hand-written shader has neither rotations nor filter).
+    /// with WIS, one sample set for every pixel and no filter (the hand-written shader has
+    /// neither rotations nor a filter).
     pub fn project_scene(self, scene: &sdf_vao::Scene) -> sdf_vao::Scene {
         let mut s = scene.clone();
         s.ao.method = match self {
@@ -33,7 +34,8 @@ impl HandAo {
             HandAo::Volumetric => AoMethod::Volumetric,
         };
         s.ao.samples = sdf_vao::scene::SampleCount::new(8).expect("8 is a sample count");
-        s.ao.interleave = false;
+        s.ao.decorrelation = sdf_vao::spec::Decorrelation::None;
+        s.ao.denoise = Some(sdf_vao::spec::Denoise::None);
         s.ao.axis = sdf_vao::spec::Axis::Normal;
         s.ao.derivative = sdf_vao::spec::Derivative::Central;
         s.ao.set_pipe_model(sdf_vao::spec::PipeModel::Taylor);

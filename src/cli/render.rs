@@ -14,7 +14,9 @@ use super::{
 };
 use sdf_vao::output::{self, BitDepth, Channel, FileFormat};
 use sdf_vao::scene::{ImageSize, Length, SampleCount, Scene};
-use sdf_vao::spec::{AoMethod, Axis, Derivative, Normalization, SampleSetKind};
+use sdf_vao::spec::{
+    AoMethod, Axis, Decorrelation, Denoise, Derivative, Normalization, SampleSetKind,
+};
 
 #[derive(clap::Args)]
 pub(crate) struct RenderArgs {
@@ -55,9 +57,16 @@ pub(crate) struct RenderArgs {
     /// The direction of the volumetric estimator's pipes.
     #[arg(long, value_parser = option::<Axis>(&Axis::NAMES))]
     axis: Option<Axis>,
-    /// Interleaved sampling and the depth-aware filter, on or off.
-    #[arg(long, value_parser = parse_on_off)]
-    interleave: Option<bool>,
+    /// How each pixel's samples are turned and shifted: none (one set for all), tile4 (the
+    /// paper's interleaved sampling) or per_pixel.
+    #[arg(long, value_parser = option::<Decorrelation>(&Decorrelation::NAMES))]
+    decorrelation: Option<Decorrelation>,
+    /// The filter of the AO term: none, box4 (the paper's) or edge_aware.
+    #[arg(long, value_parser = option::<Denoise>(&Denoise::NAMES))]
+    denoise: Option<Denoise>,
+    /// Average K frames, each with the next frame index of the per-pixel pattern (1..=1024).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=sdf_vao::spec::MAX_ACCUMULATE as i64))]
+    accumulate: Option<u32>,
     /// Displaced objects' relief as its own height-field factor, on or off.
     #[arg(long, value_parser = parse_on_off)]
     relief_occlusion: Option<bool>,
@@ -136,7 +145,11 @@ impl RenderArgs {
         set(&mut ao.derivative, self.derivative);
         set(&mut ao.normalization, self.normalization);
         set(&mut ao.axis, self.axis);
-        set(&mut ao.interleave, self.interleave);
+        set(&mut ao.decorrelation, self.decorrelation);
+        if self.denoise.is_some() {
+            ao.denoise = self.denoise;
+        }
+        set(&mut ao.accumulate, self.accumulate);
         set(&mut ao.relief_occlusion, self.relief_occlusion);
         set(&mut ao.chords, self.chords);
         set(&mut ao.sample_set, self.sample_set);
@@ -148,11 +161,11 @@ impl RenderArgs {
                     ao.method.name()
                 )));
             }
+            // The map shows each pixel's own count: the contract leaves out the filter.
             ao.debug_pipes = true;
-            // The map shows each pixel's own count, not the filter's blend of its neighbours'.
-            ao.interleave = false;
         }
-        Ok(())
+        ao.check_accumulate()
+            .map_err(|m| Failure::input(format!("--accumulate: {m}")))
     }
 }
 
@@ -219,8 +232,8 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     if args.check_finite {
         let n = frame.non_finite;
         println!(
-            "non-finite values: raymarch {}, ao {}, interleave {}, shade {}",
-            n.raymarch, n.ao, n.interleave, n.shade
+            "non-finite values: raymarch {}, ao {}, denoise {}, shade {}",
+            n.raymarch, n.ao, n.denoise, n.shade
         );
         if n.total() > 0 {
             return Err(Failure::runtime("the render produced non-finite values"));
@@ -241,7 +254,7 @@ pub(crate) fn choose_backend(
     Ok(match args.backend {
         Backend::Cpu => None,
         Backend::Gpu => Some(open_gpu().map_err(|e| Failure::runtime(e.to_string()))?),
-        Backend::Auto if !sdf_vao::codegen::gpu_supports(scene.ao.method) => {
+        Backend::Auto if !sdf_vao::spec::capability::gpu_supports(scene.ao.method) => {
             notice(
                 args,
                 &format!(
@@ -314,7 +327,9 @@ pub(crate) fn print_timings(
 }
 
 pub(crate) fn render_cpu(scene: &Scene, quiet: bool) -> sdf_vao::Frame {
-    let total = scene.image.width() as u64 * scene.image.height() as u64;
+    // Every accumulated frame's AO pass reports its pixels.
+    let total =
+        scene.image.width() as u64 * scene.image.height() as u64 * scene.ao.accumulate as u64;
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
     // The template is a constant, so it always parses; without it the bar keeps its default.
     if let Ok(style) =

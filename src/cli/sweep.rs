@@ -51,6 +51,12 @@ pub(crate) struct SweepArgs {
     /// target-error families (capped at the largest n), with calibration.md and .png.
     #[arg(long, conflicts_with = "methods")]
     calibrate: bool,
+    /// Choose the pattern and the filter: the volumetric estimator with one set for all, the
+    /// paper's tile, the per-pixel pattern under each filter, sample set, 16 accumulated frames
+    /// and the target-error mode; the containment test and the ray tracer decorrelated and
+    /// denoised. Scored by FLIP and structure beside MAE.
+    #[arg(long, conflicts_with_all = ["methods", "calibrate"])]
+    pictures: bool,
     /// Run shard I of N of the variants (I from 0), writing sweep-shard-I-of-N.json into -o
     /// for `sweep merge`; `env` takes it from SDF_VAO_SHARD, a Slurm array or a Kubernetes
     /// indexed Job (README).
@@ -150,6 +156,8 @@ pub(crate) fn sweep(args: SweepArgs) -> Result<(), Failure> {
     }
     let families: Vec<sweep::Family> = if args.calibrate {
         sweep::calibration::families(args.pipes)
+    } else if args.pictures {
+        sweep::families::pictures(args.pipes)
     } else {
         sweep::families(args.pipes)
             .into_iter()
@@ -170,7 +178,7 @@ pub(crate) fn sweep(args: SweepArgs) -> Result<(), Failure> {
         frames: args.frames,
         // The calibration reads errors, pipes and times; the evaluation count costs a CPU
         // render of every variant.
-        count_evals: !args.calibrate,
+        count_evals: !args.calibrate && !args.pictures,
         cache_dir: args.cache.clone().unwrap_or_else(default_cache_dir),
         shard: args.shard.unwrap_or(sdf_vao::shard::Shard::WHOLE),
     };

@@ -6,7 +6,9 @@
 use std::fmt::Write as _;
 
 use crate::scene::{CsgOp, DEFAULT_ALBEDO, Length, Object, Scene, Shape};
-use crate::spec::{AoMethod, Axis, Derivative, PipeDefinition, PipeModel};
+use crate::spec::{
+    AoMethod, AoParams, Axis, Decorrelation, Denoise, Derivative, PipeDefinition, PipeModel,
+};
 
 mod generator;
 mod library;
@@ -24,8 +26,10 @@ pub enum Stage {
     Raymarch,
     /// The AO estimator.
     Ao,
-    /// The interleaving filter.
+    /// The 4×4 box filter of interleaved sampling (`denoise = "box4"`).
     Interleave,
+    /// One iteration of the edge-aware à-trous filter, its taps `step` pixels apart.
+    Denoise { step: u32 },
     /// Compose and shade.
     Shade,
     /// The AO estimator at given points (the probe): the AO module's other entry point.
@@ -37,22 +41,41 @@ pub enum Stage {
 
 impl Stage {
     /// Every shader entry, for validation.
-    pub const ALL: [Stage; 6] = [
+    pub const ALL: [Stage; 7] = [
         Stage::Raymarch,
         Stage::Ao,
         Stage::Interleave,
+        Stage::Denoise { step: 1 },
         Stage::Shade,
         Stage::AoPoints,
         Stage::Fused,
     ];
-    /// The passes of one frame, in order, where they run apart.
-    pub const FRAME: [Stage; 4] = [Stage::Raymarch, Stage::Ao, Stage::Interleave, Stage::Shade];
 
     /// Whether a frame with these settings can run as the one [`Stage::Fused`] pass: its AO
-    /// reads neither the depth buffer (Crytek, the z-buffer VAO) nor the interleaving
-    /// filter's neighbours.
-    pub fn fuses(ao: &crate::scene::AoSettings) -> bool {
-        !ao.method.is_screen_space() && !ao.method.interleaves(ao.interleave)
+    /// reads neither the depth buffer (Crytek, the z-buffer VAO), nor a filter's neighbours, nor
+    /// the frames accumulated before it.
+    pub fn fuses(params: &AoParams) -> bool {
+        !params.method.is_screen_space() && !params.denoises() && !params.accumulates()
+    }
+
+    /// The passes of one frame with these settings, in order, where they run apart: the AO
+    /// pass's filter, if any (the box, or the à-trous iterations), between the AO pass and
+    /// shading.
+    pub fn frame(params: &AoParams) -> Vec<Stage> {
+        let mut stages = vec![Stage::Raymarch, Stage::Ao];
+        match params.denoise {
+            Denoise::None => {}
+            Denoise::Box4 => stages.push(Stage::Interleave),
+            Denoise::EdgeAware => stages
+                .extend((0..params.edge_aware.iterations).map(|i| Stage::Denoise { step: 1 << i })),
+        }
+        stages.push(Stage::Shade);
+        stages
+    }
+
+    /// Whether the stage filters the AO term (reads the last AO target and writes the next).
+    pub fn filters(self) -> bool {
+        matches!(self, Stage::Interleave | Stage::Denoise { .. })
     }
 
     pub fn name(self) -> &'static str {
@@ -60,6 +83,7 @@ impl Stage {
             Stage::Raymarch => "raymarch",
             Stage::Ao => "ao",
             Stage::Interleave => "interleave",
+            Stage::Denoise { .. } => "denoise",
             Stage::Shade => "shade",
             Stage::AoPoints => "ao_points",
             Stage::Fused => "fused",
@@ -71,6 +95,7 @@ impl Stage {
             Stage::Raymarch => "fs_raymarch",
             Stage::Ao => "fs_ao",
             Stage::Interleave => "fs_interleave",
+            Stage::Denoise { .. } => "fs_denoise",
             Stage::Shade => "fs_shade",
             Stage::AoPoints => "fs_ao_points",
             Stage::Fused => "fs_fused",
@@ -78,30 +103,13 @@ impl Stage {
     }
 }
 
-/// The AO methods the GPU renders with their default settings. `exact` is the CPU's f64 ground
-/// truth; the GPU has an f32 twin of it for the viewer's reference, with at most
-/// [`GPU_EXACT_MAX_CHORDS`] chords a side ([`gpu_supports_settings`]).
-pub fn gpu_supports(method: AoMethod) -> bool {
-    method != AoMethod::Exact
-}
-
-/// The most chords a side of the GPU's exact reference (`wgsl/ao_exact.wgsl`): 16² chords of at
-/// most 64 steps stay within llvmpipe's budget of 65535 iterations a loop (docs/numerics.md).
-pub const GPU_EXACT_MAX_CHORDS: u32 = 16;
-
-/// Whether the GPU renders these settings: every method but `exact` (the default's 64² chords
-/// are the CPU's), and `exact` with at most [`GPU_EXACT_MAX_CHORDS`] chords a side.
-pub fn gpu_supports_settings(method: AoMethod, chords: u32) -> bool {
-    gpu_supports(method) || chords <= GPU_EXACT_MAX_CHORDS
-}
-
 /// Whether the pass evaluates the scene on dual numbers: the volumetric AO pass with the
 /// analytic derivative, for a pipe model that takes slopes (`march` takes values only).
-fn needs_dual(scene: &Scene, stage: Stage) -> bool {
+fn needs_dual(params: &AoParams, stage: Stage) -> bool {
     matches!(stage, Stage::Ao | Stage::AoPoints | Stage::Fused)
-        && scene.ao.method == AoMethod::Volumetric
-        && scene.ao.derivative == Derivative::Analytic
-        && scene.ao.pipe_model != PipeModel::March
+        && params.method == AoMethod::Volumetric
+        && params.derivative == Derivative::Analytic
+        && params.pipe_model != PipeModel::March
 }
 
 /// Where the generated WGSL takes the scene's positions from (`Values`).
@@ -122,15 +130,17 @@ pub struct Shader {
     pub values: Values,
 }
 
-/// The whole WGSL of one pass for `scene` with its `[ao]` method.
-pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
+/// The whole WGSL of one pass for `scene`'s geometry and lighting with the AO estimator that
+/// `params` describes: the contract ([`AoParams::for_scene`]) is the only door by which the
+/// AO settings reach the shader.
+pub fn assemble(scene: &Scene, params: &AoParams, stage: Stage, positions: Positions) -> Shader {
     let mut out = format!(
         "{FULLSCREEN}\n{}\n{COMMON}",
         crate::spec::codes::wgsl_consts()
     );
     let mut values = Values::default();
-    let needs_scene = stage != Stage::Interleave;
-    let dual = needs_dual(scene, stage);
+    let needs_scene = !stage.filters();
+    let dual = needs_dual(params, stage);
     if needs_scene {
         let used = library_used(&scene.objects, dual);
         for file in LIBRARY.iter().filter(|f| used.contains(&f.name)) {
@@ -139,8 +149,8 @@ pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
         }
         out.push('\n');
         let volumetric = matches!(stage, Stage::Ao | Stage::AoPoints | Stage::Fused)
-            && scene.ao.method == AoMethod::Volumetric;
-        let (part, v) = scene_part(scene, dual, volumetric, positions);
+            && params.method == AoMethod::Volumetric;
+        let (part, v) = scene_part(scene, params, dual, volumetric, positions);
         out.push_str(&part);
         values = v;
     }
@@ -158,13 +168,21 @@ pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
     };
     let stage_files: Vec<&str> = match stage {
         Stage::Raymarch => vec![RAYMARCH, projection],
-        Stage::Ao | Stage::AoPoints => [vec![GBUFFER], ao_files(scene, dual)].concat(),
+        Stage::Ao | Stage::AoPoints => {
+            let store = if params.accumulates() {
+                ACCUMULATE
+            } else {
+                AO_STORE
+            };
+            [vec![GBUFFER], ao_files(scene, params, dual), vec![store]].concat()
+        }
         Stage::Interleave => vec![INTERLEAVE],
+        Stage::Denoise { .. } => vec![DENOISE],
         Stage::Shade => vec![RAYMARCH, projection, GBUFFER, SHADE, sky],
         Stage::Fused => [
             vec![RAYMARCH, projection, GBUFFER],
-            ao_files(scene, dual),
-            vec![SHADE, sky, FUSED],
+            ao_files(scene, params, dual),
+            vec![AO_STORE, SHADE, sky, FUSED],
         ]
         .concat(),
     };
@@ -178,7 +196,14 @@ pub fn assemble(scene: &Scene, stage: Stage, positions: Positions) -> Shader {
     }
     if matches!(stage, Stage::Ao | Stage::AoPoints | Stage::Fused) {
         out.push('\n');
-        out.push_str(&ao_estimate(scene));
+        out.push_str(&ao_estimate(params));
+    }
+    if let Stage::Denoise { step } = stage {
+        let _ = write!(
+            out,
+            "\n// This iteration's step and the power of the normals' cosine (spec::EdgeAware).\nconst DENOISE_STEP: i32 = {step};\nconst DENOISE_NORMAL_POWER: f32 = {};\n",
+            lit(params.edge_aware.normal_power)
+        );
     }
     Shader {
         source: out,
@@ -208,9 +233,32 @@ fn sun_light(scene: &Scene) -> String {
 }
 
 /// The stage files of the AO pass for the scene's method and settings: only the derivative,
-/// pipe model, definition and factors they use.
-fn ao_files(scene: &Scene, dual: bool) -> Vec<&'static str> {
-    let ao = &scene.ao;
+/// pipe model, definition and factors they use, and the pixel's pattern and samples.
+fn ao_files(scene: &Scene, params: &AoParams, dual: bool) -> Vec<&'static str> {
+    let pattern = if params.method.is_sampled() {
+        params.decorrelation
+    } else {
+        Decorrelation::None
+    };
+    let mut files = vec![match pattern {
+        Decorrelation::None => PATTERN_NONE,
+        Decorrelation::Tile4 => PATTERN_TILE4,
+        Decorrelation::PerPixel => PATTERN_PER_PIXEL,
+    }];
+    if params.method.is_sampled() {
+        files.push(if pattern == Decorrelation::PerPixel {
+            SAMPLES_SHIFTED
+        } else {
+            SAMPLES_TURNED
+        });
+    }
+    files.extend(estimator_files(scene, params, dual));
+    files
+}
+
+/// The estimator's own files.
+fn estimator_files(scene: &Scene, params: &AoParams, dual: bool) -> Vec<&'static str> {
+    let ao = params;
     let definition = match ao.pipes {
         PipeDefinition::Volume => CHORD_VOLUME,
         PipeDefinition::FirstHit => CHORD_FIRST_HIT,
@@ -226,7 +274,7 @@ fn ao_files(scene: &Scene, dual: bool) -> Vec<&'static str> {
             if scene.objects.iter().any(|o| o.is_height_field_factor()) {
                 files.push(AO_HEIGHTFIELD);
             }
-            if relief_is_a_factor(scene) {
+            if relief_is_a_factor(scene, params) {
                 files.push(AO_RELIEF);
             }
             files.extend([CHORD, definition]);
@@ -257,8 +305,8 @@ fn ao_files(scene: &Scene, dual: bool) -> Vec<&'static str> {
 }
 
 /// Whether displaced objects carry their own relief factor in the volumetric estimator.
-fn relief_is_a_factor(scene: &Scene) -> bool {
-    scene.ao.relief_occlusion && scene.objects.iter().any(|o| o.is_relief_factor())
+fn relief_is_a_factor(scene: &Scene, params: &AoParams) -> bool {
+    params.relief_occlusion && scene.objects.iter().any(|o| o.is_relief_factor())
 }
 
 /// A naga error in an assembled shader, with the scene, the stage and naga's located text.
@@ -358,10 +406,11 @@ mod tests {
         let mut moved = scene.at_time(1.5);
         moved.camera.position += glam::DVec3::new(0.3, -0.2, 4.0);
         for stage in Stage::ALL {
-            let a = assemble(&scene.camera_relative(), stage, Positions::Uniform);
-            let b = assemble(&moved.camera_relative(), stage, Positions::Uniform);
+            let params = AoParams::for_scene(&scene);
+            let a = assemble(&scene.camera_relative(), &params, stage, Positions::Uniform);
+            let b = assemble(&moved.camera_relative(), &params, stage, Positions::Uniform);
             assert_eq!(a.source, b.source, "{stage:?}");
-            if stage != Stage::Interleave {
+            if !stage.filters() {
                 assert_ne!(a.values, b.values, "{stage:?}: the values carry the change");
             }
         }
@@ -374,7 +423,8 @@ mod tests {
             "[camera]\nposition = [0.0, 1.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n[[object]]\ntype = \"round_box\"\nhalf_extents = [1.0, 1.0, 1.0]\nradius = 0.1\n",
         )
         .unwrap();
-        let wgsl = assemble(&scene, Stage::Raymarch, Positions::Baked).source;
+        let params = AoParams::for_scene(&scene);
+        let wgsl = assemble(&scene, &params, Stage::Raymarch, Positions::Baked).source;
         assert!(wgsl.contains("fn sd_round_box") && wgsl.contains("fn sd_box"));
         assert!(!wgsl.contains("fn sd_sphere") && !wgsl.contains("fn op_smooth_union"));
         validate("t.toml", Stage::Raymarch, &wgsl).expect("valid");

@@ -2,31 +2,28 @@
 
 use glam::Vec3;
 
+use crate::cpu::decorrelate::PixelSamples;
 use crate::cpu::tangent_frame;
 
 /// Obscurance O(x) ≈ (1/n) Σ I(x + r_i ω_i) (Eq. 5): the fraction of sample points in the
-/// hemisphere that lie in free space (`f ≥ 0`). ω_i is the disk point `(x_i, y_i)`, rotated by
-/// `rotation` and lifted to the hemisphere (Malley's method, so cosine-distributed), and
-/// `r_i = μ⁻¹(ξ_i)` places it at the membership's distance.
+/// hemisphere that lie in free space (`f ≥ 0`). ω_i is the pixel's disk point `(x_i, y_i)`
+/// (turned and shifted by its jitter) lifted to the hemisphere (Malley's method, so
+/// cosine-distributed), and `r_i = μ⁻¹(ξ_i)` places it at the membership's distance.
 pub fn ao_containment(
     f: &impl Fn(Vec3) -> f32,
     x: Vec3,
     normal: Vec3,
-    disk: &[[f32; 2]],
-    radii: &[f32],
-    rotation: [f32; 2],
+    samples: &PixelSamples,
 ) -> f32 {
     let (t, b) = tangent_frame(normal);
-    let [c, s] = rotation;
     let mut free = 0u32;
-    for (&[dx, dy], &r) in disk.iter().zip(radii) {
-        let px = c * dx - s * dy;
-        let py = s * dx + c * dy;
+    for i in 0..samples.len() {
+        let [px, py] = samples.disk_point(i);
         let pz = (1.0 - px * px - py * py).max(0.0).sqrt();
-        let p = x + (t * px + b * py + normal * pz) * r;
+        let p = x + (t * px + b * py + normal * pz) * samples.containment_radius(i);
         if f(p) >= 0.0 {
             free += 1;
         }
     }
-    free as f32 / disk.len().max(1) as f32
+    free as f32 / samples.len().max(1) as f32
 }

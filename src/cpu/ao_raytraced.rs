@@ -3,15 +3,16 @@
 
 use glam::DVec3;
 
+use crate::cpu::decorrelate::PixelRays;
 use crate::cpu::tangent_frame;
 use crate::spec::Membership;
-use crate::spec::samples::fibonacci_disk;
 
 /// Steps of one sphere-traced ray before it gives up.
 const MAX_STEPS: usize = 512;
 
 /// O(x) = (1/π) ∫ μ(d(ω)) cos θ dω (Eq. 2), estimated with `rays` cosine-distributed
-/// directions: area-stratified points of a Fibonacci spiral on the disk lifted to the
+/// directions: area-stratified points of a Fibonacci spiral on the disk (turned and shifted as
+/// the pixel takes them, `cpu::decorrelate::PixelRays`) lifted to the
 /// hemisphere. Each ray is sphere-traced from `x` up to μ's cut-off distance; μ(∞) = 1.
 pub fn ao_raytraced(
     f: &impl Fn(DVec3) -> f64,
@@ -19,7 +20,7 @@ pub fn ao_raytraced(
     normal: DVec3,
     radius: f64,
     membership: Membership,
-    rays: u32,
+    rays: &PixelRays,
 ) -> f64 {
     let (t, b) = tangent_frame(normal);
     let max_t = membership.max_distance(radius);
@@ -29,13 +30,13 @@ pub fn ao_raytraced(
     let origin = x + normal * offset;
     let hit_eps = hit_epsilon(f(origin), offset);
     let mut sum = 0.0;
-    for i in 0..rays as usize {
-        let [dx, dy] = fibonacci_disk(i, rays as usize);
+    for i in 0..rays.count as usize {
+        let [dx, dy] = rays.point(i);
         let dz = (1.0 - dx * dx - dy * dy).max(0.0).sqrt();
         let dir = t * dx + b * dy + normal * dz;
         sum += membership.mu(first_hit(f, origin, dir, max_t, hit_eps), radius);
     }
-    sum / rays as f64
+    sum / rays.count as f64
 }
 
 /// Distance to the first hit along the ray, or infinity if there is none before `max_t`.

@@ -4,11 +4,13 @@
 use glam::Vec3;
 
 use crate::cpu::chord::Chord;
+use crate::cpu::decorrelate::{PixelSamples, shifted_disk_point, turn};
 use crate::cpu::pipe_models::{ModelChoice, PipeField, pipe_free};
 use crate::cpu::pipes::{free_length_beyond, pipe_at, pipe_error_estimate, pipe_openness};
 use crate::cpu::tangent_frame;
 use crate::spec::TARGET_BATCH;
-use crate::spec::{Derivative, Normalization, PipeDefinition};
+use crate::spec::samples::DiskStrata;
+use crate::spec::{Derivative, Jitter, Normalization, PipeDefinition};
 
 /// The free length Δz of one pipe's chord `z ∈ [-h, h]` under the linear model
 /// `f(q + z a) ≈ f + z g` of Eq. 7, with `g = ∂f/∂z` at the pipe's centre.
@@ -38,8 +40,11 @@ pub type OtherFactors<'a> = &'a (dyn Fn(Vec3, Vec3, f32, f32) -> (f32, f32) + 'a
 pub struct Pipes<'a> {
     /// Points (x_i, y_i) in the unit disk.
     pub disk: &'a [[f32; 2]],
-    /// `(cos α, sin α)` rotating the disk about the axis (interleaved sampling).
-    pub rotation: [f32; 2],
+    /// How the pixel turns the disk about the axis, and shifts it where `strata` is given.
+    pub jitter: Jitter,
+    /// The per-pixel pattern: `disk`'s directions and lattice areas, which the jitter shifts
+    /// (`cpu::decorrelate::PixelSamples::disk_point`).
+    pub strata: Option<&'a DiskStrata>,
     pub normalization: Normalization,
     pub derivative_step: f32,
     /// The step is at least this times the pipe centre's distance from the origin (the camera,
@@ -72,7 +77,11 @@ impl<'a> Pipes<'a> {
     pub fn new(params: &crate::spec::AoParams, disk: &'a [[f32; 2]], rotation: [f32; 2]) -> Self {
         Self {
             disk,
-            rotation,
+            jitter: Jitter {
+                rotation,
+                shift: [0.0, 0.0],
+            },
+            strata: None,
             normalization: params.normalization,
             derivative_step: params.derivative_step,
             derivative_step_per_distance: params.derivative_step_per_distance,
@@ -88,6 +97,24 @@ impl<'a> Pipes<'a> {
             other_factors: None,
             target_error: params.target_error,
             unseen: 1.0,
+        }
+    }
+
+    /// The pipes of `params` through its sample set as the pixel with `jitter` takes it.
+    pub fn for_pixel(params: &'a crate::spec::AoParams, jitter: Jitter) -> Self {
+        let samples = PixelSamples::new(params, jitter);
+        Self {
+            jitter,
+            strata: samples.shifted.then_some(&params.samples.strata),
+            ..Self::new(params, &params.samples.disk, jitter.rotation)
+        }
+    }
+
+    /// Disk point i as this pixel takes it. GPU twin: `disk_point` (`wgsl/samples_*.wgsl`).
+    pub fn disk_point(&self, i: usize) -> [f32; 2] {
+        match self.strata {
+            None => turn(self.disk[i], self.jitter.rotation),
+            Some(s) => shifted_disk_point(s, i, &self.jitter),
         }
     }
 }
@@ -171,8 +198,8 @@ pub fn ao_volumetric_pipes(
     let certified_open = pipes.target_error.is_some_and(|e| pipes.unseen <= e);
     // A sphere the free ball certifies open takes no pipe.
     let disk: &[[f32; 2]] = if certified_open { &[] } else { pipes.disk };
-    for &d in disk {
-        let (q, h) = pipe_at(d, pipes.rotation, tangent_sphere_centre, (u, v), r);
+    for i in 0..disk.len() {
+        let (q, h) = pipe_at(pipes.disk_point(i), tangent_sphere_centre, (u, v), r);
         // The free set is the intersection of every factor's: the other factors leave `clip`.
         let clip = match pipes.other_factors {
             Some(others) => others(q, walk, h, difference_step(q, pipes)),

@@ -30,8 +30,8 @@ pub fn ao_zbuffer(
     let rate = view.dot(depth.forward).max(1e-3);
     let mut free = 0.0f32;
     let mut chords = 0.0f32;
-    for &d in disk {
-        let (q, h) = pipe_at(d, pipes.rotation, tangent_sphere_centre, (u, v), r);
+    for i in 0..disk.len() {
+        let (q, h) = pipe_at(pipes.disk_point(i), tangent_sphere_centre, (u, v), r);
         let z_star = (depth.stored_depth(q) - depth.view_depth(q)) / rate;
         // Free in front of the stored surface: the case g < 0 of the implicit estimator.
         free += free_length_beyond(z_star, -1.0, h);

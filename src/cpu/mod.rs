@@ -14,6 +14,8 @@ pub mod ao_relief;
 pub mod ao_volumetric;
 pub mod ao_zbuffer;
 pub mod chord;
+pub mod decorrelate;
+pub mod denoise;
 pub mod depth_buffer;
 pub mod interleave;
 pub mod pipe_models;
@@ -27,7 +29,8 @@ use rayon::prelude::*;
 use crate::frame::Frame;
 use crate::scene::Scene;
 use crate::sdf::{Program, Real, Vector};
-use crate::spec::{AoMethod, AoParams, Axis};
+use crate::spec::{AoMethod, AoParams, Axis, Denoise, Jitter};
+use decorrelate::PixelSamples;
 
 pub use crate::spec::StepPolicy;
 pub use ao_containment::ao_containment;
@@ -58,20 +61,20 @@ pub fn tangent_frame<V: Vector>(n: V) -> (V, V) {
 }
 
 /// The AO of one method at surface point `x` with unit normal `normal`, seen along `view`.
-/// `rotation` turns the sample set (interleaving); the references ignore it. Only the
-/// [`AoMethod::POINTWISE`] methods have a value here; the screen-space ones give 1.
+/// `jitter` turns and shifts the sample set (a pixel's decorrelation); `exact` ignores it. Only
+/// the [`AoMethod::POINTWISE`] methods have a value here; the screen-space ones give 1.
 pub fn ao_at(
     scene: &Scene,
     params: &AoParams,
     x: Vec3,
     normal: Vec3,
     view: Vec3,
-    rotation: [f32; 2],
+    jitter: Jitter,
 ) -> f32 {
     let program = Program::new(&scene.objects);
-    let occluders = Occluders::split(&scene.objects, scene.ao.relief_occlusion);
+    let occluders = Occluders::split(&scene.objects, params.relief_occlusion);
     let fields = Fields::new(&program, &occluders, None);
-    ao_at_with(&fields, params, x, normal, view, rotation)
+    ao_at_with(&fields, params, x, normal, view, jitter)
 }
 
 /// Distance returned for "no surface" where a part of the scene is empty: large, finite, so
@@ -219,9 +222,9 @@ pub fn ao_at_with(
     x: Vec3,
     normal: Vec3,
     view: Vec3,
-    rotation: [f32; 2],
+    jitter: Jitter,
 ) -> f32 {
-    ao_and_bent_normal_at(fields, params, x, normal, view, rotation).0
+    ao_and_bent_normal_at(fields, params, x, normal, view, jitter).0
 }
 
 /// [`ao_at_with`] and the bent normal, the average open direction: the volumetric estimator's
@@ -232,33 +235,28 @@ pub fn ao_and_bent_normal_at(
     x: Vec3,
     normal: Vec3,
     view: Vec3,
-    rotation: [f32; 2],
+    jitter: Jitter,
 ) -> (f32, Vec3) {
     let f32_field = |p: Vec3| fields.f32(p);
     let f64_field = |p: DVec3| fields.f64(p);
     let ao = match params.method {
         AoMethod::Volumetric => {
-            let v = volumetric_at(fields, params, x, normal, view, rotation);
+            let v = volumetric_at(fields, params, x, normal, view, jitter);
             if params.debug_pipes {
                 return (v.pipes as f32 / params.samples.len() as f32, normal);
             }
             return (v.openness, v.bent);
         }
-        AoMethod::Containment => ao_containment(
-            &f32_field,
-            x,
-            normal,
-            &params.samples.disk,
-            &params.containment_radii,
-            rotation,
-        ),
+        AoMethod::Containment => {
+            ao_containment(&f32_field, x, normal, &PixelSamples::new(params, jitter))
+        }
         AoMethod::Raytraced => ao_raytraced(
             &f64_field,
             x.to_dvec3(),
             normal.to_dvec3().normalize(),
             params.radius as f64,
             params.membership,
-            params.rays,
+            &decorrelate::PixelRays::new(params, jitter),
         ) as f32,
         AoMethod::Exact => ao_exact(
             &f64_field,
@@ -285,7 +283,7 @@ pub fn volumetric_at(
     x: Vec3,
     normal: Vec3,
     view: Vec3,
-    rotation: [f32; 2],
+    jitter: Jitter,
 ) -> VolumetricAo {
     let axis = match params.axis {
         Axis::Normal => normal,
@@ -312,7 +310,7 @@ pub fn volumetric_at(
         }
         (lo, hi)
     };
-    let mut pipes = Pipes::new(params, &params.samples.disk, rotation);
+    let mut pipes = Pipes::for_pixel(params, jitter);
     if params.target_error.is_some() {
         let r = 0.5 * params.radius;
         pipes.unseen = crate::cpu::pipes::unseen_share(fields.f32(x + normal * r) / r);
@@ -331,7 +329,7 @@ pub fn ao_at_points(scene: &Scene, params: &AoParams, points: &[crate::spec::AoP
     let local = scene.camera_relative();
     // Split once for all the points, not once a point.
     let program = Program::new(&local.objects);
-    let occluders = Occluders::split(&local.objects, local.ao.relief_occlusion);
+    let occluders = Occluders::split(&local.objects, params.relief_occlusion);
     let fields = Fields::new(&program, &occluders, None);
     points
         .iter()
@@ -342,7 +340,7 @@ pub fn ao_at_points(scene: &Scene, params: &AoParams, points: &[crate::spec::AoP
                 (p.position - origin).as_vec3(),
                 p.normal.as_vec3(),
                 p.view.as_vec3(),
-                p.rotation,
+                p.jitter,
             )
         })
         .collect()
@@ -357,7 +355,7 @@ pub fn volumetric_at_point(
 ) -> VolumetricAo {
     let local = scene.camera_relative();
     let program = Program::new(&local.objects);
-    let occluders = Occluders::split(&local.objects, local.ao.relief_occlusion);
+    let occluders = Occluders::split(&local.objects, params.relief_occlusion);
     let fields = Fields::new(&program, &occluders, None);
     volumetric_at(
         &fields,
@@ -365,7 +363,7 @@ pub fn volumetric_at_point(
         (p.position - scene.camera.position).as_vec3(),
         p.normal.as_vec3(),
         p.view.as_vec3(),
-        p.rotation,
+        p.jitter,
     )
 }
 
@@ -398,16 +396,17 @@ fn tile_pixels(x0: u32, y0: u32, w: u32, h: u32) -> impl Iterator<Item = (u32, u
 }
 
 /// Renders `scene` on the CPU. `progress` is called with the number of pixels finished by each
-/// tile of the AO pass, from rayon's threads. Deterministic: the same scene gives the same bytes.
+/// tile of the AO pass (of each accumulated frame), from rayon's threads. Deterministic: the
+/// same scene gives the same bytes.
 pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     // Evaluate in camera-relative coordinates, as the GPU does (docs/numerics.md).
     let scene = &scene.camera_relative();
     let (w, h) = (scene.image.width(), scene.image.height());
-    let params = AoParams::new(&scene.ao);
+    let params = AoParams::for_scene(scene);
     let policy = StepPolicy::for_scene(scene);
     let gbuffer = raymarch_pass(scene, &policy);
     let depth: Vec<f32> = gbuffer.iter().map(|s| s.depth).collect();
-    let (raw_ao, raw_bent, sdf_evals) = ao_pass(scene, &params, &gbuffer, &depth, progress);
+    let (mut history, mut sdf_evals) = ao_pass(scene, &params, &gbuffer, &depth, progress);
     let hits = || gbuffer.iter().filter(|s| s.depth.is_finite());
     let mut non_finite = crate::frame::NonFinite {
         raymarch: hits()
@@ -418,14 +417,20 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
             .sum(),
         ..Default::default()
     };
-    non_finite.ao = crate::frame::count_non_finite(&raw_ao);
-    let (ao, bent) = if params.interleave {
-        let (ao, bent) = interleave_pass(&params, &raw_ao, &raw_bent, &depth, w, h);
-        non_finite.interleave = crate::frame::count_non_finite(&ao);
-        (ao, bent)
-    } else {
-        (raw_ao, raw_bent)
-    };
+    non_finite.ao = crate::frame::count_non_finite(history.iter().map(|t| &t[0]));
+    for k in 1..params.accumulate {
+        let mut frame = params.clone();
+        frame.frame_index = params.frame_index.wrapping_add(k);
+        let (raw, evals) = ao_pass(scene, &frame, &gbuffer, &depth, progress);
+        sdf_evals += evals;
+        accumulate(&mut history, &raw, k);
+    }
+    let filtered = denoise_pass(&params, history, &gbuffer, &depth, w, h);
+    if params.denoises() {
+        non_finite.denoise = crate::frame::count_non_finite(filtered.iter().map(|t| &t[0]));
+    }
+    let ao: Vec<f32> = filtered.iter().map(|t| t[0]).collect();
+    let bent: Vec<[f32; 3]> = filtered.iter().map(|t| [t[1], t[2], t[3]]).collect();
     let color = shade_pass(scene, &policy, &gbuffer, &ao, &bent);
     non_finite.shade = crate::frame::count_non_finite(color.iter().flatten());
     Frame {
@@ -436,6 +441,17 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
         depth,
         non_finite,
         sdf_evals: Some(sdf_evals),
+    }
+}
+
+/// Blends frame `k` (from 0) into the running mean of the frames before it, texel by texel:
+/// `mean += (frame − mean) / (k + 1)`. GPU twin: `accumulate` in `wgsl/accumulate.wgsl`.
+pub fn accumulate(history: &mut [[f32; 4]], frame: &[[f32; 4]], k: u32) {
+    let weight = crate::spec::accumulate_weight(k);
+    for (m, f) in history.iter_mut().zip(frame) {
+        for c in 0..4 {
+            m[c] += (f[c] - m[c]) * weight;
+        }
     }
 }
 
@@ -477,20 +493,20 @@ fn raymarch_pass(scene: &Scene, policy: &StepPolicy) -> Vec<Sample> {
     gbuffer
 }
 
-/// The AO pass: each hit pixel's AO and bent normal, and the SDF evaluations it took.
-/// GPU twin: `fs_ao` (wgsl/ao_pass.wgsl).
+/// The AO pass: each hit pixel's AO and bent normal, `[ao, bent.x, bent.y, bent.z]` (a miss has
+/// `[1, 0, 0, 0]`), and the SDF evaluations it took. GPU twin: `fs_ao` (wgsl/ao_pass.wgsl).
 fn ao_pass(
     scene: &Scene,
     params: &AoParams,
     gbuffer: &[Sample],
     depth: &[f32],
     progress: &(dyn Fn(u64) + Sync),
-) -> (Vec<f32>, Vec<[f32; 3]>, u64) {
+) -> (Vec<[f32; 4]>, u64) {
     let (w, h) = (scene.image.width(), scene.image.height());
     let depth_buffer = DepthBuffer::new(&scene.camera, w, h, depth);
     // Counting the SDF evaluations of each tile.
     let program = Program::new(&scene.objects);
-    let occluders = Occluders::split(&scene.objects, scene.ao.relief_occlusion);
+    let occluders = Occluders::split(&scene.objects, params.relief_occlusion);
     // Per tile: (pixel, AO, bent normal) and the tile's SDF evaluations.
     type AoTile = (Vec<(usize, f32, Vec3)>, u64);
     let ao_tiles: Vec<AoTile> = tiles(w, h)
@@ -507,7 +523,7 @@ fn ao_pass(
                     }
                     // As the GPU's AO pass does: the view ray to the projected point.
                     let view = (s.position - scene.camera.position.as_vec3()).normalize();
-                    let rotation = params.rotation_at(x, y);
+                    let jitter = decorrelate::pixel_jitter(params, x, y);
                     let (ao, bent) = match params.method {
                         AoMethod::Crytek => (
                             ao_crytek(
@@ -515,8 +531,7 @@ fn ao_pass(
                                 s.position,
                                 view,
                                 params.radius,
-                                &params.samples.ball,
-                                rotation,
+                                &PixelSamples::new(params, jitter),
                             ),
                             s.normal,
                         ),
@@ -527,12 +542,12 @@ fn ao_pass(
                                 s.normal,
                                 view,
                                 params.radius,
-                                &Pipes::new(params, &params.samples.disk, rotation),
+                                &Pipes::for_pixel(params, jitter),
                             ),
                             s.normal,
                         ),
                         _ => ao_and_bent_normal_at(
-                            &fields, params, s.position, s.normal, view, rotation,
+                            &fields, params, s.position, s.normal, view, jitter,
                         ),
                     };
                     (i, ao, bent)
@@ -542,37 +557,48 @@ fn ao_pass(
             (out, evals.get())
         })
         .collect();
-    let mut raw_ao = vec![1.0f32; (w * h) as usize];
-    let mut raw_bent = vec![[0.0f32; 3]; (w * h) as usize];
+    let mut raw = vec![[1.0f32, 0.0, 0.0, 0.0]; (w * h) as usize];
     let mut sdf_evals = 0u64;
     for (values, evals) in ao_tiles {
         sdf_evals += evals;
         for (i, a, b) in values {
-            raw_ao[i] = a;
-            raw_bent[i] = b.to_array();
+            raw[i] = [a, b.x, b.y, b.z];
         }
     }
-
-    (raw_ao, raw_bent, sdf_evals)
+    (raw, sdf_evals)
 }
 
-/// The interleaving filter of the AO and, channel by channel with the same neighbours, the
-/// bent normal. GPU twin: `fs_interleave` (wgsl/interleave.wgsl).
-fn interleave_pass(
+/// The filter of the AO and, with the same weights, the bent normal: the 4×4 box of interleaved
+/// sampling (GPU twin: `fs_interleave`, wgsl/interleave.wgsl) or the edge-aware à-trous filter
+/// (`fs_denoise`, wgsl/denoise.wgsl), or none.
+fn denoise_pass(
     params: &AoParams,
-    raw_ao: &[f32],
-    raw_bent: &[[f32; 3]],
+    values: Vec<[f32; 4]>,
+    gbuffer: &[Sample],
     depth: &[f32],
     w: u32,
     h: u32,
-) -> (Vec<f32>, Vec<[f32; 3]>) {
-    let filter = |values: &[f32]| {
-        interleave::interleave_filter(values, depth, w, h, params.filter_depth_limit)
-    };
-    let channel = |c: usize| filter(&raw_bent.iter().map(|b| b[c]).collect::<Vec<f32>>());
-    let (bx, by, bz) = (channel(0), channel(1), channel(2));
-    let bent: Vec<[f32; 3]> = (0..raw_bent.len()).map(|i| [bx[i], by[i], bz[i]]).collect();
-    (filter(raw_ao), bent)
+) -> Vec<[f32; 4]> {
+    match params.denoise {
+        Denoise::None => values,
+        Denoise::Box4 => {
+            let channel = |c: usize| {
+                let v: Vec<f32> = values.iter().map(|t| t[c]).collect();
+                interleave::interleave_filter(&v, depth, w, h, params.filter_depth_limit)
+            };
+            let c: Vec<Vec<f32>> = (0..4).map(channel).collect();
+            (0..values.len())
+                .map(|i| [c[0][i], c[1][i], c[2][i], c[3][i]])
+                .collect()
+        }
+        Denoise::EdgeAware => {
+            let surfaces: Vec<denoise::Surface> = gbuffer
+                .iter()
+                .map(|s| s.depth.is_finite().then_some((s.position, s.normal)))
+                .collect();
+            denoise::edge_aware_filter(&values, &surfaces, w, h, &params.edge_aware)
+        }
+    }
 }
 
 /// The shade pass: sky and sun over the AO, or the background. GPU twin: `fs_shade`

@@ -4,18 +4,10 @@ use glam::Vec3;
 
 use crate::spec::Normalization;
 
-/// The pipe through disk point `[dx, dy]` turned by `rotation = (cos, sin)`, of the tangent
-/// sphere with centre `c`, radius `r` and the frame `(u, v)` across the axis: its centre q and
-/// its chord's half length h. GPU twin: `pipe_at` in `wgsl/pipes.wgsl`.
-pub fn pipe_at(
-    [dx, dy]: [f32; 2],
-    [c_rot, s_rot]: [f32; 2],
-    c: Vec3,
-    (u, v): (Vec3, Vec3),
-    r: f32,
-) -> (Vec3, f32) {
-    let px = c_rot * dx - s_rot * dy;
-    let py = s_rot * dx + c_rot * dy;
+/// The pipe through the pixel's disk point `[px, py]` (turned and shifted by its jitter), of the
+/// tangent sphere with centre `c`, radius `r` and the frame `(u, v)` across the axis: its
+/// centre q and its chord's half length h. GPU twin: `pipe_at` in `wgsl/pipes.wgsl`.
+pub fn pipe_at([px, py]: [f32; 2], c: Vec3, (u, v): (Vec3, Vec3), r: f32) -> (Vec3, f32) {
     let h = r * (1.0 - px * px - py * py).max(0.0).sqrt();
     (c + (u * px + v * py) * r, h)
 }

@@ -22,7 +22,7 @@ use crate::scene::Scene;
 use encode::{buffer_init, copy_texture, draw_fullscreen, fullscreen_pipeline, map_read, unpad};
 use prepared::FrameInputs;
 
-pub use params::{GpuParams, ray_buffer, sample_buffer};
+pub use params::{GpuParams, GpuSample, pattern_buffer, ray_buffer, sample_buffer};
 pub use prepared::PreparedScene;
 pub use present::{Panels, PresentParams, Presenter};
 pub use reflect::{BindingKind, BindingSlot, used_bindings};
@@ -158,45 +158,21 @@ impl GpuContext {
     }
 }
 
-/// The reference the shown scene's AO is compared with in a viewer's compare mode: the sweep's
-/// (`exact` for estimates of the free volume, `raytraced` with the same membership for the
-/// containment test), on the GPU, so `exact` is its f32 twin at
-/// `codegen::GPU_EXACT_MAX_CHORDS` chords a side.
-pub fn reference_scene(shown: &Scene) -> Scene {
-    let mut r = shown.clone();
-    r.ao = crate::spec::reference_settings(&shown.ao);
-    if r.ao.method == crate::spec::AoMethod::Exact {
-        r.ao.chords = codegen::GPU_EXACT_MAX_CHORDS;
-    }
-    r
-}
-
-/// What a [`reference_scene`] is, for a compare mode's label: `reference: exact (16x16 chords,
-/// f32)`, or the rays of `raytraced`.
-pub fn reference_label(reference: &Scene) -> String {
-    let method = reference.ao.method;
-    let detail = if method == crate::spec::AoMethod::Exact {
-        format!(" ({0}x{0} chords, f32)", reference.ao.chords)
-    } else {
-        format!(" ({} rays)", reference.ao.rays)
-    };
-    format!("reference: {}{detail}", method.name())
-}
-
 /// Milliseconds per pass of one frame; 0 for a pass that did not run: `interleave` without
 /// the filter, `fused` for a frame of separate passes, and the other four for a fused one.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PassTimes {
     pub raymarch: f64,
     pub ao: f64,
-    pub interleave: f64,
+    /// The AO filter's passes: the box, or every à-trous iteration.
+    pub denoise: f64,
     pub shade: f64,
     pub fused: f64,
 }
 
 impl PassTimes {
     pub fn total(&self) -> f64 {
-        self.raymarch + self.ao + self.interleave + self.shade + self.fused
+        self.raymarch + self.ao + self.denoise + self.shade + self.fused
     }
 
     /// Each pass's name (as `Stage::name`) and time, the ones that ran.
@@ -204,7 +180,7 @@ impl PassTimes {
         [
             ("raymarch", self.raymarch),
             ("ao", self.ao),
-            ("interleave", self.interleave),
+            ("denoise", self.denoise),
             ("shade", self.shade),
             ("fused", self.fused),
         ]
@@ -366,7 +342,7 @@ impl Preparer {
 /// preparation of its own.
 pub struct BandedFrame {
     name: String,
-    /// The scene asked for, and the one rendered (without the interleaving filter).
+    /// The scene asked for, and the one rendered (without a filter of its AO).
     pub scene: Scene,
     rendered: Scene,
     prepared: Option<PreparedScene>,
@@ -442,13 +418,9 @@ impl GpuRenderer {
 
     /// Refuses what this adapter cannot render, before anything is built.
     fn check_supported(&self, scene: &Scene) -> Result<(), GpuError> {
-        if !codegen::gpu_supports_settings(scene.ao.method, scene.ao.chords) {
-            return Err(GpuError::Unsupported(format!(
-                "the {} method with {} chords a side is a CPU-only f64 reference (the GPU's f32 twin takes at most {}); use --backend cpu",
-                scene.ao.method.name(),
-                scene.ao.chords,
-                codegen::GPU_EXACT_MAX_CHORDS
-            )));
+        let params = crate::spec::AoParams::for_scene(scene);
+        if let Some(why) = crate::spec::capability::gpu_refusal(params.method, params.chords) {
+            return Err(GpuError::Unsupported(format!("{why}; use --backend cpu")));
         }
         let (w, h) = (scene.image.width(), scene.image.height());
         let max = self.context.max_texture_side;
@@ -491,24 +463,55 @@ impl GpuRenderer {
         Ok((&self.context, prepared))
     }
 
-    /// Renders `scene` and reads the frame back. `scene_name` labels shader errors.
+    /// Renders `scene`, its `accumulate` frames averaged, and reads the frame back.
+    /// `scene_name` labels shader errors.
     pub async fn render(&mut self, scene_name: &str, scene: &Scene) -> Result<Frame, GpuError> {
         let (context, prepared) = self.prepare_frame(scene_name, scene).await?;
-        let (frame, _) = prepared.draw(context, true, false, None).await?;
+        let frames = 0..prepared.ao.accumulate;
+        let (frame, _) = prepared.draw(context, true, false, None, frames).await?;
         frame.ok_or_else(|| GpuError::Wgpu("no frame was read back".into()))
     }
 
-    /// Renders `scene` and leaves the frame on the GPU, for the viewer's composite
-    /// (`present`). With `timed`, and timestamp queries on the adapter, each pass is timed.
+    /// Renders `scene`, its `accumulate` frames averaged, and leaves the frame on the GPU, for
+    /// the viewer's composite (`present`). With `timed`, and timestamp queries on the adapter,
+    /// each pass is timed.
     pub async fn render_on_gpu(
         &mut self,
         scene_name: &str,
         scene: &Scene,
         timed: bool,
     ) -> Result<GpuFrame, GpuError> {
+        let frames = 0..crate::spec::AoParams::for_scene(scene).accumulate;
+        self.render_frames_on_gpu(scene_name, scene, timed, frames)
+            .await
+    }
+
+    /// Renders accumulated frame `k` of `scene` (which accumulates), blended into the k frames
+    /// before it that the last draws of the same preparation left, and leaves the frame on the
+    /// GPU: the viewer's picture, which improves while nothing moves. Its frame index is the
+    /// scene's; the viewer sets it to `k`, so that its k-th picture is an offline render's
+    /// `accumulate = k + 1`.
+    pub async fn render_accumulating_on_gpu(
+        &mut self,
+        scene_name: &str,
+        scene: &Scene,
+        timed: bool,
+        k: u32,
+    ) -> Result<GpuFrame, GpuError> {
+        self.render_frames_on_gpu(scene_name, scene, timed, k..k + 1)
+            .await
+    }
+
+    async fn render_frames_on_gpu(
+        &mut self,
+        scene_name: &str,
+        scene: &Scene,
+        timed: bool,
+        frames: std::ops::Range<u32>,
+    ) -> Result<GpuFrame, GpuError> {
         let timed = timed && self.context.timestamps;
         let (context, prepared) = self.prepare_frame(scene_name, scene).await?;
-        let (_, times) = prepared.draw(context, false, timed, None).await?;
+        let (_, times) = prepared.draw(context, false, timed, None, frames).await?;
         Ok(GpuFrame {
             width: scene.image.width(),
             height: scene.image.height(),
@@ -518,7 +521,8 @@ impl GpuRenderer {
         })
     }
 
-    /// Renders `frames` frames and returns the median time of each pass.
+    /// Renders `frames` frames and returns the median time of each pass: of one frame, whose
+    /// AO pass an accumulating scene runs `accumulate` times.
     pub async fn time_passes(
         &mut self,
         scene_name: &str,
@@ -527,10 +531,10 @@ impl GpuRenderer {
     ) -> Result<(PassTimes, TimingSource), GpuError> {
         let (context, prepared) = self.prepare_frame(scene_name, scene).await?;
         // The first frame compiles the driver's shaders; it is not timed.
-        prepared.draw(context, false, true, None).await?;
+        prepared.draw(context, false, true, None, 0..1).await?;
         let mut all = Vec::with_capacity(frames);
         for _ in 0..frames.max(1) {
-            all.push(prepared.draw(context, false, true, None).await?.1);
+            all.push(prepared.draw(context, false, true, None, 0..1).await?.1);
         }
         let median = |f: fn(&PassTimes) -> f64| {
             let mut v: Vec<f64> = all.iter().map(f).collect();
@@ -540,7 +544,7 @@ impl GpuRenderer {
         let times = PassTimes {
             raymarch: median(|t| t.raymarch),
             ao: median(|t| t.ao),
-            interleave: median(|t| t.interleave),
+            denoise: median(|t| t.denoise),
             fused: median(|t| t.fused),
             shade: median(|t| t.shade),
         };
@@ -565,12 +569,11 @@ impl GpuRenderer {
     }
 
     /// Starts `scene` as a frame rendered a band of rows at a time ([`Self::advance`]), without
-    /// the interleaving filter, whose taps would cross the bands. On a software GPU the exact
+    /// a filter of its AO, whose taps would cross the bands. On a software GPU the exact
     /// reference takes seconds, and the queue runs one submission at a time: the viewer
     /// renders its reference a band a frame, and keeps drawing meanwhile.
     pub fn begin_banded(&self, scene_name: &str, scene: &Scene) -> BandedFrame {
-        let mut rendered = scene.clone();
-        rendered.ao.interleave = false;
+        let rendered = crate::spec::unfiltered(scene);
         BandedFrame {
             name: scene_name.to_string(),
             prepared: None,
@@ -593,7 +596,7 @@ impl GpuRenderer {
             banded.prepared = Some(p);
         }
         if let Some(p) = &banded.prepared {
-            p.draw(&self.context, false, false, Some(band.clone()))
+            p.draw(&self.context, false, false, Some(band.clone()), 0..1)
                 .await?;
         }
         banded.next_row = band.end;
@@ -603,13 +606,15 @@ impl GpuRenderer {
     }
 }
 
-fn set_time(times: &mut PassTimes, stage: Stage, ms: f64) {
+/// Adds a pass's time to its stage's (the filter's iterations, and a draw's accumulated AO
+/// passes, sum).
+fn add_time(times: &mut PassTimes, stage: Stage, ms: f64) {
     match stage {
-        Stage::Raymarch => times.raymarch = ms,
-        Stage::Ao => times.ao = ms,
-        Stage::Interleave => times.interleave = ms,
-        Stage::Shade => times.shade = ms,
-        Stage::Fused => times.fused = ms,
+        Stage::Raymarch => times.raymarch += ms,
+        Stage::Ao => times.ao += ms,
+        Stage::Interleave | Stage::Denoise { .. } => times.denoise += ms,
+        Stage::Shade => times.shade += ms,
+        Stage::Fused => times.fused += ms,
         Stage::AoPoints => {}
     }
 }

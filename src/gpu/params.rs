@@ -42,6 +42,7 @@ uniform_block! {
         pub modes: [u32; 4],
         pub membership: [f32; 4],
         pub ao_extra: [f32; 4],
+        pub denoise: [f32; 4],
         pub knobs: [u32; 4],
         pub sky: [f32; 4],
         pub sun_direction: [f32; 4],
@@ -61,7 +62,9 @@ fn v4(v: glam::DVec3, w: f32) -> [f32; 4] {
 }
 
 impl GpuParams {
-    pub fn new(scene: &Scene, ao: &AoParams, policy: &StepPolicy) -> Self {
+    /// The block for a frame of `scene`; `accumulated` is the number of frames in the history
+    /// this one is blended into (0: none, or no accumulation).
+    pub fn new(scene: &Scene, ao: &AoParams, policy: &StepPolicy, accumulated: u32) -> Self {
         let cam = &scene.camera;
         let (right, up, forward) = cam.frame();
         let (w, h) = (scene.image.width(), scene.image.height());
@@ -100,16 +103,10 @@ impl GpuParams {
                 ao.parallel_eps,
                 ao.filter_depth_limit,
             ],
-            counts: [
-                policy.max_steps,
-                ao.samples.len() as u32,
-                ao.rays,
-                ao.interleave as u32,
-            ],
+            counts: [policy.max_steps, ao.samples.len() as u32, ao.rays, 0],
             modes: [
                 codes::normalization_code(ao.normalization),
-                // The axis is baked into the shader by codegen.
-                0,
+                ao.frame_index,
                 codes::membership_code(ao.membership),
                 0,
             ],
@@ -123,7 +120,13 @@ impl GpuParams {
                 ao.derivative_step_per_distance,
                 crate::spec::NEWTON_MIN_SLOPE,
                 ao.chords as f32,
-                0.0,
+                crate::spec::accumulate_weight(accumulated),
+            ],
+            denoise: [
+                ao.edge_aware.plane,
+                ao.edge_aware.plane_cutoff,
+                ao.edge_aware.distance,
+                ao.edge_aware.normal_cutoff,
             ],
             // Newton steps and the derivative are baked into the shader by codegen.
             knobs: [
@@ -164,17 +167,47 @@ impl GpuParams {
     }
 }
 
-/// The `samples` buffer: (x_i, y_i, r_i, 0) for each of the n samples, then the n points of
-/// Crytek's ball kernel, (x, y, z, 0), at indices n to 2n - 1.
-pub fn sample_buffer(ao: &AoParams) -> Vec<[f32; 4]> {
-    let disk = ao
-        .samples
-        .disk
-        .iter()
-        .zip(&ao.containment_radii)
-        .map(|(d, &r)| [d[0], d[1], r, 0.0]);
-    let ball = ao.samples.ball.iter().map(|b| [b[0], b[1], b[2], 0.0]);
-    disk.chain(ball).collect()
+uniform_block! {
+    /// `struct Sample` of `wgsl/ao_pass.wgsl`, field for field (tests/shaders.rs holds the
+    /// names and offsets to naga's layout).
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, Pod, Zeroable)]
+    pub struct GpuSample {
+        pub disk: [f32; 2],
+        pub radius: f32,
+        pub xi: f32,
+        pub direction: [f32; 2],
+        pub area: f32,
+        pub ball_height: f32,
+        pub ball: [f32; 3],
+        pub pad0: f32,
+        pub ball_direction: [f32; 2],
+        pub pad1: [f32; 2],
+    }
+}
+
+/// The `samples` buffer: each sample of the set with the per-pixel pattern's view of it.
+pub fn sample_buffer(ao: &AoParams) -> Vec<GpuSample> {
+    let s = &ao.samples;
+    (0..s.len())
+        .map(|i| GpuSample {
+            disk: s.disk[i],
+            radius: ao.containment_radii[i],
+            xi: s.radius_xi[i],
+            direction: s.strata.direction[i],
+            area: s.strata.area[i],
+            ball_height: s.strata.ball_height[i],
+            ball: s.ball[i],
+            pad0: 0.0,
+            ball_direction: s.strata.ball_direction[i],
+            pad1: [0.0; 2],
+        })
+        .collect()
+}
+
+/// The `pattern_rotations` buffer of the per-pixel pattern.
+pub fn pattern_buffer(ao: &AoParams) -> Vec<[f32; 2]> {
+    ao.pattern_rotations.clone()
 }
 
 /// The `environment` buffer: the kept environment map's linear radiance, (r, g, b, 0) per
@@ -187,12 +220,14 @@ pub fn environment_buffer(scene: &Scene) -> Vec<[f32; 4]> {
 }
 
 /// The `ray_dirs` buffer of the ray-traced estimator: the same Fibonacci disk points as
-/// `cpu::ao_raytraced`, computed in f64 here rather than in f32 on the GPU.
+/// `cpu::ao_raytraced`, computed in f64 here rather than in f32 on the GPU, (x, y) and their
+/// direction (x, y) / r, which the per-pixel pattern moves along its ring.
 pub fn ray_buffer(ao: &AoParams) -> Vec<[f32; 4]> {
     (0..ao.rays as usize)
         .map(|i| {
             let [x, y] = fibonacci_disk(i, ao.rays as usize);
-            [x as f32, y as f32, 0.0, 0.0]
+            let r = x.hypot(y);
+            [x as f32, y as f32, (x / r) as f32, (y / r) as f32]
         })
         .collect()
 }

@@ -6,7 +6,7 @@ use super::reflect::{self, Resource};
 use super::{GpuError, GpuRenderer, buffer_init, copy_texture, draw_fullscreen, map_read, unpad};
 use crate::codegen::{self, Stage};
 use crate::scene::Scene;
-use crate::spec::{AoParams, AoPoint, PipeModel};
+use crate::spec::{AoParams, AoPoint};
 
 impl GpuRenderer {
     /// The AO of `params.method` at each point (at most the adapter's largest texture side),
@@ -25,13 +25,8 @@ impl GpuRenderer {
                 params.method.name()
             )));
         }
-        if !codegen::gpu_supports_settings(params.method, params.chords) {
-            return Err(GpuError::Unsupported(format!(
-                "the {} method with {} chords a side is a CPU-only f64 reference (the GPU's f32 twin takes at most {})",
-                params.method.name(),
-                params.chords,
-                codegen::GPU_EXACT_MAX_CHORDS
-            )));
+        if let Some(why) = crate::spec::capability::gpu_refusal(params.method, params.chords) {
+            return Err(GpuError::Unsupported(why));
         }
         let n = points.len() as u32;
         if n == 0 || n > self.context.max_texture_side {
@@ -42,18 +37,9 @@ impl GpuRenderer {
         }
         self.context.check_lost()?;
         let origin = scene.camera.position;
-        let mut local = scene.camera_relative();
-        // The shader is generated for the knobs it bakes in: the points' params, not the scene's.
-        local.ao.method = params.method;
-        local.ao.axis = params.axis;
-        local.ao.derivative = params.derivative;
-        local.ao.newton_steps = params.newton_steps;
-        local.ao.pipes = params.pipes;
-        local.ao.pipe_model = params.pipe_model;
-        local.ao.pipe_steps = (params.pipe_model != PipeModel::Taylor).then_some(params.pipe_steps);
-        local.ao.target_error = params.target_error.map(f64::from);
-        local.ao.debug_pipes = params.debug_pipes;
-        let shader = codegen::assemble(&local, Stage::AoPoints, self.positions);
+        let local = scene.camera_relative();
+        // The shader is generated for the points' params, not the scene's.
+        let shader = codegen::assemble(&local, params, Stage::AoPoints, self.positions);
         let pipeline = self
             .pipelines
             .get_or_build(scene_name, Stage::AoPoints, &shader.source)
@@ -70,7 +56,12 @@ impl GpuRenderer {
                     v4(p.position - origin),
                     v4(p.normal),
                     v4(p.view),
-                    [p.rotation[0], p.rotation[1], 0.0, 0.0],
+                    [
+                        p.jitter.rotation[0],
+                        p.jitter.rotation[1],
+                        p.jitter.shift[0],
+                        p.jitter.shift[1],
+                    ],
                 ]
             })
             .collect();

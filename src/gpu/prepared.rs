@@ -9,12 +9,12 @@ use std::time::Instant;
 use super::encode::Timestamps;
 use super::reflect::{self, Resource};
 use super::{
-    GpuContext, GpuError, PassTimes, Pipelines, buffer_init, copy_texture, draw_fullscreen,
-    map_read, params, set_time, unpad,
+    GpuContext, GpuError, PassTimes, Pipelines, add_time, buffer_init, copy_texture,
+    draw_fullscreen, map_read, params, unpad,
 };
 use crate::codegen::{self, Positions, Shader, Stage};
 use crate::frame::Frame;
-use crate::scene::{AoSettings, Scene};
+use crate::scene::Scene;
 use crate::spec::{AoParams, StepPolicy};
 
 /// f32 values travel as their bits in uint targets: exact, and renderable on GL and WebGPU,
@@ -29,7 +29,7 @@ pub(super) const POINT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uin
 pub(super) fn stage_targets(stage: Stage) -> &'static [wgpu::TextureFormat] {
     match stage {
         Stage::Raymarch => &[GBUFFER_FORMAT, GBUFFER_FORMAT],
-        Stage::Ao | Stage::Interleave => &[AO_FORMAT],
+        Stage::Ao | Stage::Interleave | Stage::Denoise { .. } => &[AO_FORMAT],
         Stage::AoPoints => &[POINT_FORMAT],
         Stage::Shade => &[GBUFFER_FORMAT],
         Stage::Fused => &[GBUFFER_FORMAT, AO_FORMAT, GBUFFER_FORMAT],
@@ -37,33 +37,36 @@ pub(super) fn stage_targets(stage: Stage) -> &'static [wgpu::TextureFormat] {
 }
 
 /// The passes of a frame with these settings: the one fused pass where it can and `fuse` asks
-/// for it, else the four apart, with the interleaving filter only where it interleaves.
-pub(super) fn frame_stages(settings: &AoSettings, fuse: bool) -> Vec<Stage> {
-    if fuse && Stage::fuses(settings) {
+/// for it, else those apart (`Stage::frame`).
+pub(super) fn frame_stages(params: &AoParams, fuse: bool) -> Vec<Stage> {
+    if fuse && Stage::fuses(params) {
         return vec![Stage::Fused];
     }
-    let filtered = settings.method.interleaves(settings.interleave);
-    Stage::FRAME
-        .into_iter()
-        .filter(|&s| s != Stage::Interleave || filtered)
-        .collect()
+    Stage::frame(params)
 }
 
 /// What one frame of a scene hands the GPU: the camera-relative scene (f32 precision far
-/// from the origin, docs/numerics.md) and each pass's shader with its values.
+/// from the origin, docs/numerics.md), the contract of its AO settings, and each pass's shader
+/// with its values.
 pub(super) struct FrameInputs {
     pub scene: Scene,
+    pub params: AoParams,
     pub shaders: Vec<(Stage, Shader)>,
 }
 
 impl FrameInputs {
     pub fn new(scene: &Scene, positions: Positions, fuse: bool) -> Self {
         let scene = scene.camera_relative();
-        let shaders = frame_stages(&scene.ao, fuse)
+        let params = AoParams::for_scene(&scene);
+        let shaders = frame_stages(&params, fuse)
             .into_iter()
-            .map(|stage| (stage, codegen::assemble(&scene, stage, positions)))
+            .map(|stage| (stage, codegen::assemble(&scene, &params, stage, positions)))
             .collect();
-        Self { scene, shaders }
+        Self {
+            scene,
+            params,
+            shaders,
+        }
     }
 }
 
@@ -71,6 +74,7 @@ impl FrameInputs {
 pub(super) struct SceneBuffers {
     params: wgpu::Buffer,
     samples: wgpu::Buffer,
+    pattern_rotations: wgpu::Buffer,
     ray_dirs: wgpu::Buffer,
     heights: wgpu::Buffer,
     environment_pixels: wgpu::Buffer,
@@ -87,10 +91,14 @@ impl SceneBuffers {
             params: buffer_init(
                 device,
                 "params",
-                bytemuck::bytes_of(&params::GpuParams::new(scene, ao, &policy)),
+                bytemuck::bytes_of(&params::GpuParams::new(scene, ao, &policy, 0)),
                 wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             ),
             samples: storage("samples", bytemuck::cast_slice(&params::sample_buffer(ao))),
+            pattern_rotations: storage(
+                "pattern rotations",
+                bytemuck::cast_slice(&params::pattern_buffer(ao)),
+            ),
             ray_dirs: storage("ray_dirs", bytemuck::cast_slice(&params::ray_buffer(ao))),
             heights: storage(
                 "heights",
@@ -103,17 +111,31 @@ impl SceneBuffers {
         }
     }
 
-    /// Rewrites the uniform block for `scene` (its camera, lights and time).
-    pub fn write_params(&self, queue: &wgpu::Queue, scene: &Scene, ao: &AoParams) {
+    /// Rewrites the uniform block for `scene` (its camera, lights and time), the frame index of
+    /// `ao` and the frames already `accumulated`.
+    pub fn write_params(
+        &self,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+        ao: &AoParams,
+        accumulated: u32,
+    ) {
         let policy = StepPolicy::for_scene(scene);
-        let block = params::GpuParams::new(scene, ao, &policy);
-        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&block));
+        self.write_block(
+            queue,
+            &params::GpuParams::new(scene, ao, &policy, accumulated),
+        );
+    }
+
+    pub fn write_block(&self, queue: &wgpu::Queue, block: &params::GpuParams) {
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(block));
     }
 
     pub fn resource(&self, name: &str) -> Option<Resource<'_>> {
         Some(Resource::Buffer(match name {
             "params" => &self.params,
             "samples" => &self.samples,
+            "pattern_rotations" => &self.pattern_rotations,
             "ray_dirs" => &self.ray_dirs,
             "heights" => &self.heights,
             "environment_pixels" => &self.environment_pixels,
@@ -147,12 +169,16 @@ pub(super) struct Targets {
     pub position: wgpu::Texture,
     pub normal: wgpu::Texture,
     pub ao_raw: wgpu::Texture,
-    pub ao_final: wgpu::Texture,
+    /// The filter's outputs, where the frame filters its AO: one, or two that the à-trous
+    /// iterations write in turn, the last into the first ("ao final").
+    pub ao_filtered: Vec<wgpu::Texture>,
+    /// The accumulated frames, where they accumulate: the AO pass's last output.
+    pub ao_history: Option<wgpu::Texture>,
     pub color: wgpu::Texture,
 }
 
 impl Targets {
-    fn new(device: &wgpu::Device, w: u32, h: u32) -> Self {
+    fn new(device: &wgpu::Device, w: u32, h: u32, stages: &[Stage], accumulates: bool) -> Self {
         let texture = |label: &str, format| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
@@ -167,37 +193,60 @@ impl Targets {
                 format,
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                     | wgpu::TextureUsages::TEXTURE_BINDING
-                    | wgpu::TextureUsages::COPY_SRC,
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::COPY_DST,
                 view_formats: &[],
             })
         };
+        let filters = stages.iter().filter(|s| s.filters()).count();
         Self {
             position: texture("gbuffer position", GBUFFER_FORMAT),
             normal: texture("gbuffer normal", GBUFFER_FORMAT),
             ao_raw: texture("ao raw", AO_FORMAT),
-            ao_final: texture("ao filtered", AO_FORMAT),
+            ao_filtered: ["ao final", "ao filtered"]
+                .iter()
+                .take(filters.min(2))
+                .map(|label| texture(label, AO_FORMAT))
+                .collect(),
+            ao_history: accumulates.then(|| texture("ao history", AO_FORMAT)),
             color: texture("color", GBUFFER_FORMAT),
         }
     }
 
-    /// The view a pass reads as `name` in its WGSL.
-    fn input(&self, name: &str, filtered: bool) -> Option<&wgpu::Texture> {
+    /// The AO target that shading reads: the last filter's output, else the AO pass's.
+    pub fn ao_final(&self) -> &wgpu::Texture {
+        self.ao_filtered.first().unwrap_or(&self.ao_raw)
+    }
+
+    /// The AO target the `k`-th of `filters` filter passes writes: the last writes "ao final".
+    fn filter_output(&self, k: usize, filters: usize) -> &wgpu::Texture {
+        &self.ao_filtered[(filters - 1 - k) % self.ao_filtered.len()]
+    }
+
+    /// The view pass `i` of `stages` reads as `name` in its WGSL: a filter's `ao_raw` is the AO
+    /// it filters, the last filter's output or the AO pass's.
+    fn input(&self, stages: &[Stage], i: usize, name: &str) -> Option<&wgpu::Texture> {
+        let filters = stages.iter().filter(|s| s.filters()).count();
+        let k = stages[..i].iter().filter(|s| s.filters()).count();
         Some(match name {
             "gbuf_position" => &self.position,
             "gbuf_normal" => &self.normal,
+            "ao_raw" if stages[i].filters() && k > 0 => self.filter_output(k - 1, filters),
             "ao_raw" => &self.ao_raw,
-            "ao_final" if filtered => &self.ao_final,
-            "ao_final" => &self.ao_raw,
+            "ao_final" => self.ao_final(),
+            "ao_history" => self.ao_history.as_ref()?,
             _ => return None,
         })
     }
 
-    /// The targets `stage` writes, in `@location` order.
-    fn outputs(&self, stage: Stage) -> Vec<&wgpu::Texture> {
-        match stage {
+    /// The targets pass `i` of `stages` writes, in `@location` order.
+    fn outputs(&self, stages: &[Stage], i: usize) -> Vec<&wgpu::Texture> {
+        let filters = stages.iter().filter(|s| s.filters()).count();
+        let k = stages[..i].iter().filter(|s| s.filters()).count();
+        match stages[i] {
             Stage::Raymarch => vec![&self.position, &self.normal],
             Stage::Ao => vec![&self.ao_raw],
-            Stage::Interleave => vec![&self.ao_final],
+            Stage::Interleave | Stage::Denoise { .. } => vec![self.filter_output(k, filters)],
             Stage::Shade => vec![&self.color],
             Stage::Fused => vec![&self.color, &self.ao_raw, &self.position],
             Stage::AoPoints => Vec::new(),
@@ -209,7 +258,7 @@ impl Targets {
 /// image size, each pass's WGSL, and the scene's height maps and environment map (the same
 /// loaded assets, compared by identity).
 struct Fingerprint {
-    ao: AoSettings,
+    ao: AoParams,
     size: (u32, u32),
     sources: Vec<(Stage, String)>,
     heights: Vec<Arc<[f32]>>,
@@ -220,7 +269,7 @@ impl Fingerprint {
     fn of(inputs: &FrameInputs) -> Self {
         let scene = &inputs.scene;
         Self {
-            ao: scene.ao.clone(),
+            ao: inputs.params.without_frame_index(),
             size: (scene.image.width(), scene.image.height()),
             sources: inputs
                 .shaders
@@ -239,7 +288,7 @@ impl Fingerprint {
     fn matches(&self, inputs: &FrameInputs) -> bool {
         let other = &inputs.scene;
         let heights = height_maps(other);
-        self.ao == other.ao
+        self.ao == inputs.params.without_frame_index()
             && self.size == (other.image.width(), other.image.height())
             && self.sources.len() == inputs.shaders.len()
             && self
@@ -289,7 +338,14 @@ pub struct PreparedScene {
     pub(super) targets: Targets,
     passes: Vec<Pass>,
     timestamps: Option<Timestamps>,
+    /// The uniform block last written, whose frame index and accumulation weight each
+    /// accumulated frame of a draw rewrites.
+    block: std::cell::Cell<params::GpuParams>,
 }
+
+/// The most passes a frame times with timestamp queries: the raymarch, the AO pass, three
+/// filter iterations and shading, with room.
+const TIMED_PASSES: u32 = 8;
 
 impl PreparedScene {
     /// Builds everything a frame of `inputs` needs; `scene_name` labels shader errors.
@@ -313,18 +369,18 @@ impl PreparedScene {
         let device = &ctx.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let oom_scope = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let ao = AoParams::new(&scene.ao);
+        let ao = inputs.params.clone();
         let buffers = SceneBuffers::new(device, scene, &ao);
-        let targets = Targets::new(device, w, h);
-        let filtered = ao.interleave;
+        let stages: Vec<Stage> = inputs.shaders.iter().map(|(s, _)| *s).collect();
+        let targets = Targets::new(device, w, h, &stages, ao.accumulates());
         let mut passes = Vec::with_capacity(built.len());
-        for ((stage, shader), (_, pipeline)) in inputs.shaders.iter().zip(built) {
+        for (i, ((stage, shader), (_, pipeline))) in inputs.shaders.iter().zip(built).enumerate() {
             let values = values_buffer(ctx, shader)?;
             let views: Vec<(String, wgpu::TextureView)> = pipeline
                 .slots
                 .iter()
                 .filter_map(|s| {
-                    let t = targets.input(&s.name, filtered)?;
+                    let t = targets.input(&stages, i, &s.name)?;
                     Some((s.name.clone(), t.create_view(&Default::default())))
                 })
                 .collect();
@@ -345,7 +401,7 @@ impl PreparedScene {
             )
             .map_err(GpuError::Wgpu)?;
             let outputs = targets
-                .outputs(*stage)
+                .outputs(&stages, i)
                 .into_iter()
                 .map(|t| t.create_view(&Default::default()))
                 .collect();
@@ -357,17 +413,20 @@ impl PreparedScene {
                 outputs,
             });
         }
-        // Two queries a pass, at most four passes.
-        let timestamps = ctx.timestamps.then(|| Timestamps::new(device, 4));
+        let timestamps = ctx
+            .timestamps
+            .then(|| Timestamps::new(device, TIMED_PASSES));
         if let Some(e) = oom_scope.pop().await {
             return Err(GpuError::Wgpu(e.to_string()));
         }
         if let Some(e) = scope.pop().await {
             return Err(GpuError::Wgpu(e.to_string()));
         }
+        let policy = StepPolicy::for_scene(scene);
         Ok(Self {
             fingerprint: Fingerprint::of(inputs),
             name: scene_name.to_string(),
+            block: std::cell::Cell::new(params::GpuParams::new(scene, &ao, &policy, 0)),
             ao,
             buffers,
             targets,
@@ -381,9 +440,17 @@ impl PreparedScene {
         self.name == scene_name && self.fingerprint.matches(inputs)
     }
 
-    /// Rewrites the uniforms for `inputs`, which [`Self::fits`].
+    /// Rewrites the uniforms for `inputs`, which [`Self::fits`] (its frame index included).
     pub(super) fn write(&self, queue: &wgpu::Queue, inputs: &FrameInputs) {
-        self.buffers.write_params(queue, &inputs.scene, &self.ao);
+        let policy = StepPolicy::for_scene(&inputs.scene);
+        self.block.set(params::GpuParams::new(
+            &inputs.scene,
+            &inputs.params,
+            &policy,
+            0,
+        ));
+        self.buffers
+            .write_params(queue, &inputs.scene, &inputs.params, 0);
         for (pass, (_, shader)) in self.passes.iter().zip(&inputs.shaders) {
             if !shader.values.slots.is_empty() {
                 queue.write_buffer(&pass.values, 0, bytemuck::cast_slice(&shader.values.slots));
@@ -391,52 +458,93 @@ impl PreparedScene {
         }
     }
 
-    /// The AO target a frame's shading read: the filtered one where it interleaves.
+    /// The AO target a frame's shading read: the filter's output where it filters.
     pub(super) fn ao_target(&self) -> &wgpu::Texture {
-        if self.ao.interleave {
-            &self.targets.ao_final
-        } else {
-            &self.targets.ao_raw
-        }
+        self.targets.ao_final()
     }
 
     /// Records and submits the frame's passes, over `rows` only when given (the rest of the
     /// targets is kept); timed per pass with `timed`, and read back with `read_back`.
+    /// `frames` are the accumulated frames to draw, from the frame index last written: the AO
+    /// pass of frame k blends into the k frames before it; the G-buffer is marched before the
+    /// first and the AO filtered and shaded after the last. A frame that does not accumulate
+    /// is `0..1`.
     pub(super) async fn draw(
         &self,
         ctx: &GpuContext,
         read_back: bool,
         timed: bool,
         rows: Option<std::ops::Range<u32>>,
+        frames: std::ops::Range<u32>,
     ) -> Result<(Option<Frame>, PassTimes), GpuError> {
         ctx.check_lost()?;
         let device = &ctx.device;
         let (w, h) = (self.fingerprint.size.0, self.fingerprint.size.1);
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let stamps = self.timestamps.as_ref().filter(|_| timed);
-        let mut wall = Vec::new();
+        // Timestamps time a draw of one frame; one of many accumulated frames is timed by
+        // the wall clock, pass by pass.
+        let single = frames.len() <= 1;
+        let stamps = self.timestamps.as_ref().filter(|_| timed && single);
+        let mut wall: Vec<(Stage, f64)> = Vec::new();
         let mut encoder = device.create_command_encoder(&Default::default());
-        for (i, pass) in self.passes.iter().enumerate() {
-            let timestamp_writes = stamps.map(|t| t.writes(i));
-            let outputs: Vec<&wgpu::TextureView> = pass.outputs.iter().collect();
-            draw_fullscreen(
-                &mut encoder,
-                pass.stage.name(),
-                &outputs,
-                &pass.pipeline,
-                &pass.bind_group,
-                timestamp_writes,
-                rows.clone().map(|r| (w, r)),
-            );
-            if timed && stamps.is_none() {
-                let start = Instant::now();
+        let base = self.block.get();
+        let (first, last) = (frames.start, frames.end.max(frames.start + 1) - 1);
+        let mut timed_index = 0;
+        for k in first..=last {
+            // Frame k takes the frame index written, moved on by its place in this draw, and
+            // blends in with the weight of the k frames before it.
+            if k > 0 {
+                // A frame's uniforms take effect at its submission: submit the last one first.
                 let done = std::mem::replace(
                     &mut encoder,
                     device.create_command_encoder(&Default::default()),
                 );
                 ctx.queue.submit([done.finish()]);
-                ctx.wait()?;
-                wall.push((pass.stage, start.elapsed().as_secs_f64() * 1e3));
+                let mut block = base;
+                block.modes[1] = base.modes[1].wrapping_add(k - first);
+                block.ao_extra[3] = crate::spec::accumulate_weight(k);
+                self.buffers.write_block(&ctx.queue, &block);
+            }
+            for pass in &self.passes {
+                let runs = match pass.stage {
+                    Stage::Ao => true,
+                    Stage::Raymarch | Stage::Fused => k == first,
+                    _ => k == last,
+                };
+                if !runs {
+                    continue;
+                }
+                let timestamp_writes = stamps.map(|t| t.writes(timed_index));
+                timed_index += 1;
+                let outputs: Vec<&wgpu::TextureView> = pass.outputs.iter().collect();
+                draw_fullscreen(
+                    &mut encoder,
+                    pass.stage.name(),
+                    &outputs,
+                    &pass.pipeline,
+                    &pass.bind_group,
+                    timestamp_writes,
+                    rows.clone().map(|r| (w, r)),
+                );
+                if pass.stage == Stage::Ao
+                    && let Some(history) = &self.targets.ao_history
+                {
+                    encoder.copy_texture_to_texture(
+                        self.targets.ao_raw.as_image_copy(),
+                        history.as_image_copy(),
+                        self.targets.ao_raw.size(),
+                    );
+                }
+                if timed && stamps.is_none() {
+                    let start = Instant::now();
+                    let done = std::mem::replace(
+                        &mut encoder,
+                        device.create_command_encoder(&Default::default()),
+                    );
+                    ctx.queue.submit([done.finish()]);
+                    ctx.wait()?;
+                    wall.push((pass.stage, start.elapsed().as_secs_f64() * 1e3));
+                }
             }
         }
         if let Some(t) = stamps {
@@ -459,13 +567,13 @@ impl PreparedScene {
         }
         let mut times = PassTimes::default();
         if let Some(t) = stamps {
-            let ms = t.read(ctx, self.passes.len()).await?;
+            let ms = t.read(ctx, timed_index).await?;
             for (pass, ms) in self.passes.iter().zip(ms) {
-                set_time(&mut times, pass.stage, ms);
+                add_time(&mut times, pass.stage, ms);
             }
         } else {
             for (stage, ms) in wall {
-                set_time(&mut times, stage, ms);
+                add_time(&mut times, stage, ms);
             }
         }
         let frame = match readbacks {
@@ -500,7 +608,7 @@ impl PreparedScene {
                 .map(|i| count(pos[i].iter().chain(&normal[i])))
                 .sum(),
             ao: count(&first(raw)),
-            interleave: if self.ao.interleave {
+            denoise: if self.ao.denoises() {
                 count(&ao_values)
             } else {
                 0

@@ -342,7 +342,7 @@ impl Suite {
             }
             let runs_on_cpu = backends.iter().any(|b| b == "cpu");
             let runs_on_gpu = backends.iter().any(|b| b == "gpu")
-                && crate::codegen::gpu_supports(scene.ao.method);
+                && crate::spec::capability::gpu_supports(scene.ao.method);
             if !runs_on_cpu && !runs_on_gpu {
                 return Err(bad(format!(
                     "it runs nowhere: {} has no GPU estimator, and `backends` leaves out \"cpu\"",
@@ -368,7 +368,7 @@ impl Suite {
                 name: name.clone(),
                 scene_path,
                 gpu: backends.iter().any(|b| b == "gpu")
-                    && crate::codegen::gpu_supports(scene.ao.method),
+                    && crate::spec::capability::gpu_supports(scene.ao.method),
                 cpu: backends.iter().any(|b| b == "cpu"),
                 scene,
                 channel: if c.ao_only.unwrap_or(false) {

@@ -1,5 +1,7 @@
 //! A log-log line plot (error against time): one polyline per series, each point labelled,
-//! with decade grid lines, axis labels and a legend. Drawn with tiny-skia.
+//! with decade grid lines, axis labels and a legend; or, for a sweep's many series, their
+//! Pareto front in bold with its points named, over the other series drawn faint in the colour
+//! of their group. Drawn with tiny-skia.
 
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, StrokeDash, Transform};
 
@@ -9,6 +11,8 @@ use crate::text;
 #[derive(Clone, Debug)]
 pub struct Series {
     pub name: String,
+    /// The family of series it belongs to, which the Pareto plot colours it by.
+    pub group: String,
     pub points: Vec<(f64, f64, String)>,
 }
 
@@ -20,6 +24,9 @@ pub struct Plot {
     pub series: Vec<Series>,
     /// Values at or below zero are drawn at this floor (an error of 0 has no logarithm).
     pub y_floor: f64,
+    /// Draw the Pareto front (the points no other point beats in both x and y) bold and
+    /// named, and every series faint in its group's colour, with a legend of the groups.
+    pub front: bool,
 }
 
 /// Distinct, colour-blind-aware line colours (Okabe–Ito, then Tableau); later series repeat
@@ -129,10 +136,9 @@ pub fn draw(plot: &Plot, width: u32, height: u32) -> Result<Pixmap, String> {
         return Err("nothing to plot: no point has a positive, finite time and error".into());
     };
     // The legend sits right of the plotting area, as wide as its longest name.
-    let legend_width = plot
-        .series
+    let legend_width = legend_entries(plot)
         .iter()
-        .map(|s| text::width(&s.name, 1))
+        .map(|s| text::width(s, 1))
         .max()
         .unwrap_or(0) as f32
         + 56.0;
@@ -149,10 +155,207 @@ pub fn draw(plot: &Plot, width: u32, height: u32) -> Result<Pixmap, String> {
     };
     draw_grid(&mut pixmap, &axes);
     draw_labels(&mut pixmap, &axes, plot);
-    for (i, s) in plot.series.iter().enumerate() {
-        draw_series(&mut pixmap, &axes, i, s);
+    if plot.front {
+        let groups = groups(plot);
+        for s in &plot.series {
+            let g = groups.iter().position(|g| *g == s.group).unwrap_or(0);
+            draw_faint(&mut pixmap, &axes, g, s);
+        }
+        for (g, name) in groups.iter().enumerate() {
+            let (color, dashed) = series_style(g);
+            legend(&mut pixmap, &axes, g, name, color, dashed, 2.0);
+        }
+        draw_front(&mut pixmap, &axes, plot, groups.len());
+    } else {
+        for (i, s) in plot.series.iter().enumerate() {
+            draw_series(&mut pixmap, &axes, i, s);
+        }
     }
     Ok(pixmap)
+}
+
+/// The groups of the series, in their first series' order.
+fn groups(plot: &Plot) -> Vec<String> {
+    let mut groups: Vec<String> = Vec::new();
+    for s in &plot.series {
+        if !groups.contains(&s.group) {
+            groups.push(s.group.clone());
+        }
+    }
+    groups
+}
+
+/// The legend's lines: each series, or with a front each group and the front.
+fn legend_entries(plot: &Plot) -> Vec<String> {
+    if plot.front {
+        let mut g = groups(plot);
+        g.push(FRONT_NAME.into());
+        g
+    } else {
+        plot.series.iter().map(|s| s.name.clone()).collect()
+    }
+}
+
+const FRONT_NAME: &str = "Pareto front (named)";
+
+/// The points of every series that no other point beats in both coordinates, by increasing x,
+/// each with its series' name and its label.
+pub fn pareto_front(series: &[Series]) -> Vec<(f64, f64, String)> {
+    let mut all: Vec<(f64, f64, String)> = series
+        .iter()
+        .flat_map(|s| {
+            s.points
+                .iter()
+                .filter(|p| p.0 > 0.0 && p.0.is_finite() && p.1.is_finite())
+                .map(move |p| (p.0, p.1, format!("{} {}", s.name, p.2)))
+        })
+        .collect();
+    all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut front: Vec<(f64, f64, String)> = Vec::new();
+    for p in all {
+        if front.last().is_none_or(|q| p.1 < q.1) {
+            front.push(p);
+        }
+    }
+    front
+}
+
+/// A series drawn thin and pale in its group's colour, its points as small dots.
+fn draw_faint(pixmap: &mut Pixmap, axes: &Axes, group: usize, s: &Series) {
+    let (color, dashed) = series_style(group);
+    let mut paint = Paint::default();
+    paint.set_color_rgba8(
+        (color.red() * 255.0) as u8,
+        (color.green() * 255.0) as u8,
+        (color.blue() * 255.0) as u8,
+        110,
+    );
+    paint.anti_alias = true;
+    let stroke = Stroke {
+        width: 1.0,
+        dash: if dashed {
+            StrokeDash::new(vec![4.0, 3.0], 0.0)
+        } else {
+            None
+        },
+        ..Stroke::default()
+    };
+    let visible: Vec<(f32, f32)> = s
+        .points
+        .iter()
+        .filter(|p| p.0 > 0.0 && p.0.is_finite() && p.1.is_finite())
+        .map(|p| (axes.px(p.0), axes.py(p.1)))
+        .collect();
+    let mut pb = PathBuilder::new();
+    for (j, &(x, y)) in visible.iter().enumerate() {
+        if j == 0 {
+            pb.move_to(x, y);
+        } else {
+            pb.line_to(x, y);
+        }
+    }
+    if visible.len() > 1
+        && let Some(path) = pb.finish()
+    {
+        pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+    }
+    for &(x, y) in &visible {
+        if let Some(dot) = PathBuilder::from_circle(x, y, 2.0) {
+            pixmap.fill_path(&dot, &paint, FillRule::Winding, Transform::identity(), None);
+        }
+    }
+}
+
+/// The Pareto front: a bold black line through its points, each named beside it (moved down
+/// where it would overlap the last name), and its legend entry after the groups'.
+fn draw_front(pixmap: &mut Pixmap, axes: &Axes, plot: &Plot, legend_row: usize) {
+    let front = pareto_front(&plot.series);
+    let mut paint = Paint::default();
+    paint.set_color(Color::BLACK);
+    paint.anti_alias = true;
+    let stroke = Stroke {
+        width: 3.0,
+        ..Stroke::default()
+    };
+    let mut pb = PathBuilder::new();
+    for (j, p) in front.iter().enumerate() {
+        let (x, y) = (axes.px(p.0), axes.py(p.1));
+        if j == 0 {
+            pb.move_to(x, y);
+        } else {
+            pb.line_to(x, y);
+        }
+    }
+    if front.len() > 1
+        && let Some(path) = pb.finish()
+    {
+        pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+    }
+    let mut last_label: Option<(f32, f32)> = None;
+    for p in &front {
+        let (x, y) = (axes.px(p.0), axes.py(p.1));
+        if let Some(dot) = PathBuilder::from_circle(x, y, 4.5) {
+            pixmap.fill_path(&dot, &paint, FillRule::Winding, Transform::identity(), None);
+        }
+        let mut ly = y - 4.0;
+        if let Some((lx, last_y)) = last_label
+            && x - lx < 300.0
+            && (ly - last_y).abs() < 11.0
+        {
+            ly = last_y + 11.0;
+        }
+        // Names stay inside the plotting area: those near its right edge go to the left.
+        let width = text::width(&p.2, 1) as f32;
+        let lx = if x + 8.0 + width > axes.area.2 {
+            x - 8.0 - width
+        } else {
+            x + 8.0
+        };
+        text::draw(pixmap, &p.2, lx, ly, 1, Color::BLACK);
+        last_label = Some((x, ly));
+    }
+    legend(
+        pixmap,
+        axes,
+        legend_row,
+        FRONT_NAME,
+        Color::BLACK,
+        false,
+        3.0,
+    );
+}
+
+/// Legend entry `row`: a short line in the series' style and its name.
+fn legend(
+    pixmap: &mut Pixmap,
+    axes: &Axes,
+    row: usize,
+    name: &str,
+    color: Color,
+    dashed: bool,
+    width: f32,
+) {
+    let mut paint = Paint::default();
+    paint.set_color(color);
+    paint.anti_alias = true;
+    let stroke = Stroke {
+        width,
+        dash: if dashed {
+            StrokeDash::new(vec![6.0, 4.0], 0.0)
+        } else {
+            None
+        },
+        ..Stroke::default()
+    };
+    let ly = axes.area.1 + 4.0 + row as f32 * 14.0;
+    let lx = axes.area.2 + 16.0;
+    let mut pb = PathBuilder::new();
+    pb.move_to(lx, ly + 4.0);
+    pb.line_to(lx + 24.0, ly + 4.0);
+    if let Some(path) = pb.finish() {
+        pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+    }
+    text::draw(pixmap, name, lx + 30.0, ly, 1, Color::BLACK);
 }
 
 /// The decade grid lines and their 2 and 5 multiples, with the decades' labels.
@@ -205,8 +408,17 @@ fn draw_labels(pixmap: &mut Pixmap, axes: &Axes, plot: &Plot) {
         let path = PathBuilder::from_rect(frame);
         pixmap.stroke_path(&path, &axis, &hair(), Transform::identity(), None);
     }
-    let title_x = (area.0 + area.2) / 2.0 - text::width(&plot.title, 2) as f32 / 2.0;
-    text::draw(pixmap, &plot.title, title_x, 6.0, 2, black);
+    // The title at double size where it fits the image, else single; never cut at the left.
+    let w = pixmap.width() as f32;
+    let scale = if text::width(&plot.title, 2) as f32 + 16.0 <= w {
+        2
+    } else {
+        1
+    };
+    let title_w = text::width(&plot.title, scale) as f32;
+    let title_x =
+        ((area.0 + area.2) / 2.0 - title_w / 2.0).clamp(8.0, (w - title_w - 8.0).max(8.0));
+    text::draw(pixmap, &plot.title, title_x, 6.0, scale, black);
     let xl_x = (area.0 + area.2) / 2.0 - text::width(&plot.x_label, 1) as f32 / 2.0;
     text::draw(pixmap, &plot.x_label, xl_x, area.3 + 26.0, 1, black);
     text::draw(pixmap, &plot.y_label, 8.0, area.1 - 12.0, 1, black);
@@ -252,13 +464,28 @@ fn draw_series(pixmap: &mut Pixmap, axes: &Axes, i: usize, s: &Series) {
         }
         text::draw(pixmap, &p.2, x + 5.0, y - 11.0, 1, color);
     }
-    let ly = axes.area.1 + 4.0 + i as f32 * 14.0;
-    let lx = axes.area.2 + 16.0;
-    let mut pb = PathBuilder::new();
-    pb.move_to(lx, ly + 4.0);
-    pb.line_to(lx + 24.0, ly + 4.0);
-    if let Some(path) = pb.finish() {
-        pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
+    legend(pixmap, axes, i, &s.name, color, dashed, 2.0);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The front keeps the points no other beats in both time and error, by increasing time:
+    /// of (1, 5), (2, 3), (3, 4), (4, 1) and (2, 6), it is (1, 5), (2, 3), (4, 1).
+    #[test]
+    fn the_front_is_the_points_nothing_beats() {
+        let series = |name: &str, points: &[(f64, f64)]| Series {
+            name: name.into(),
+            group: "g".into(),
+            points: points.iter().map(|&(x, y)| (x, y, String::new())).collect(),
+        };
+        let front = pareto_front(&[
+            series("a", &[(1.0, 5.0), (3.0, 4.0)]),
+            series("b", &[(2.0, 3.0), (4.0, 1.0), (2.0, 6.0)]),
+        ]);
+        let xy: Vec<(f64, f64)> = front.iter().map(|p| (p.0, p.1)).collect();
+        assert_eq!(xy, vec![(1.0, 5.0), (2.0, 3.0), (4.0, 1.0)]);
+        assert!(front[1].2.starts_with("b"));
     }
-    text::draw(pixmap, &s.name, lx + 30.0, ly, 1, Color::BLACK);
 }

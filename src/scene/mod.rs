@@ -102,8 +102,16 @@ pub struct AoSettings {
     pub membership: Membership,
     pub normalization: Normalization,
     pub axis: Axis,
-    /// 4×4 interleaved rotations of the sample set plus the depth-aware box filter.
-    pub interleave: bool,
+    /// How each pixel's sample set is turned and shifted.
+    pub decorrelation: crate::scene::options::Decorrelation,
+    /// The filter of the AO term before shading; `None`: the method's default
+    /// ([`AoSettings::denoise`]).
+    pub denoise: Option<crate::scene::options::Denoise>,
+    /// Frames averaged, each with the next frame index, `1..=MAX_ACCUMULATE` (1: none).
+    pub accumulate: u32,
+    /// The frame index that advances the per-pixel pattern; set by the renderer (accumulation,
+    /// the viewer), not a scene key.
+    pub frame_index: u32,
     /// Rays per point of the ray-traced reference.
     pub rays: u32,
     /// Chords per side of the exact reference's polar grid (chords² chords in all).
@@ -133,6 +141,39 @@ pub struct AoSettings {
 }
 
 impl AoSettings {
+    /// The filter the AO term takes: the one asked for, else the method's default, none.
+    pub fn denoise(&self) -> crate::scene::options::Denoise {
+        self.denoise.unwrap_or(crate::scene::options::Denoise::None)
+    }
+
+    /// Why `accumulate` cannot be taken with these settings, if it cannot: frames of a
+    /// deterministic method, or of a pattern that the frame index does not advance, are all alike.
+    pub fn check_accumulate(&self) -> Result<(), String> {
+        use crate::scene::options::{Decorrelation, MAX_ACCUMULATE};
+        let k = self.accumulate;
+        if !(1..=MAX_ACCUMULATE).contains(&k) {
+            return Err(format!(
+                "accumulate = {k} is out of range: it must be in 1..={MAX_ACCUMULATE} frames"
+            ));
+        }
+        if k == 1 {
+            return Ok(());
+        }
+        if !self.method.is_sampled() {
+            return Err(format!(
+                "accumulate = {k} asks for frames of method = \"{}\", which has no samples to vary: every frame would be the same",
+                self.method
+            ));
+        }
+        if self.decorrelation != Decorrelation::PerPixel {
+            return Err(format!(
+                "accumulate = {k} needs decorrelation = \"per_pixel\": with \"{}\" every frame takes the same samples",
+                self.decorrelation
+            ));
+        }
+        Ok(())
+    }
+
     /// `pipe_steps` for the chosen model: the value given, or the model's default, within the
     /// model's range (the parser and the flags refuse others with `check_pipe_steps`; this
     /// keeps a value set in code from reaching a renderer out of range).
@@ -175,7 +216,10 @@ impl Default for AoSettings {
             membership: Membership::Cubic,
             normalization: Normalization::Wis,
             axis: Axis::Normal,
-            interleave: false,
+            decorrelation: crate::scene::options::Decorrelation::None,
+            denoise: None,
+            accumulate: 1,
+            frame_index: 0,
             rays: 256,
             chords: 64,
             seed: 1,

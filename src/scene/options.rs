@@ -52,15 +52,18 @@ impl AoMethod {
         matches!(self, AoMethod::Crytek | AoMethod::ZBuffer)
     }
 
-    /// Whether interleaving (a rotation per pixel of a 4×4 tile, then the depth-aware filter)
-    /// applies: to the sampled estimators when asked, and always to Crytek's SSAO, whose
-    /// definition includes it.
-    pub fn interleaves(self, asked: bool) -> bool {
-        match self {
-            AoMethod::Crytek => true,
-            AoMethod::Volumetric | AoMethod::Containment | AoMethod::ZBuffer => asked,
-            _ => false,
-        }
+    /// Whether the method averages over a set of samples (pipes, points, rays or a kernel),
+    /// which a pixel's [`Decorrelation`] turns and shifts and whose noise a [`Denoise`] filter
+    /// and accumulation remove. `exact`, the normal march and `none` are deterministic.
+    pub fn is_sampled(self) -> bool {
+        matches!(
+            self,
+            AoMethod::Volumetric
+                | AoMethod::Containment
+                | AoMethod::Raytraced
+                | AoMethod::Crytek
+                | AoMethod::ZBuffer
+        )
     }
 
     pub const NAMES: [&'static str; 8] = [
@@ -78,6 +81,59 @@ impl AoMethod {
         Self::NAMES[self as usize]
     }
 }
+
+/// How each pixel's sample set differs from its neighbours'. With one set for every pixel, a
+/// small or thin occluder near a surface leaves n copies of its shadow on it (discs round a
+/// table leg, stripes along a board); turned and shifted per pixel, that error becomes noise
+/// that a [`Denoise`] filter and accumulation remove (docs/pictures.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Decorrelation {
+    /// One sample set for every pixel.
+    None,
+    /// The paper's interleaved sampling (Section 3.3): 16 rotations of the set over a repeating
+    /// 4×4 tile, which the `box4` filter averages.
+    Tile4,
+    /// Every pixel its own rotation of the set about the axis and Cranley–Patterson shift of its
+    /// stratified radii, from a 3-D R-sequence indexed along a Hilbert curve over 64×64 tiles
+    /// (as XeGTAO indexes R2), advanced by the frame index (`spec::samples::pixel_jitter`).
+    PerPixel,
+}
+
+impl Decorrelation {
+    pub const ALL: [Decorrelation; 3] = [
+        Decorrelation::None,
+        Decorrelation::Tile4,
+        Decorrelation::PerPixel,
+    ];
+    pub const NAMES: [&'static str; 3] = ["none", "tile4", "per_pixel"];
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
+/// The filter between the AO pass and shading.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Denoise {
+    None,
+    /// The paper's 4×4 box filter of interleaved sampling (Section 3.3), which skips neighbours
+    /// whose view depth differs by more than R/2.
+    Box4,
+    /// An edge-aware à-trous wavelet filter (Dammertz et al. 2010): a 5×5 B3-spline kernel at
+    /// steps of 1, 2 and 4 pixels, each tap weighted by its distance from the pixel's tangent
+    /// plane, its normal's agreement and its distance, relative to R (`spec::params::EdgeAware`).
+    EdgeAware,
+}
+
+impl Denoise {
+    pub const ALL: [Denoise; 3] = [Denoise::None, Denoise::Box4, Denoise::EdgeAware];
+    pub const NAMES: [&'static str; 3] = ["none", "box4", "edge_aware"];
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
+/// The most frames `accumulate` averages.
+pub const MAX_ACCUMULATE: u32 = 1024;
 
 /// The membership function μ(r) of Eq. 2: how much an occluder at distance r counts as open.
 /// μ(0) = 0 and μ(R) = 1, with μ = 1 beyond R (except the exponential, which has no cut-off).
@@ -325,7 +381,9 @@ named_option!(
     Normalization,
     Derivative,
     SampleSetKind,
-    Axis
+    Axis,
+    Decorrelation,
+    Denoise
 );
 
 /// Largest number of Newton steps refining z*.

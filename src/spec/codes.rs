@@ -46,6 +46,16 @@ pub fn wgsl_consts() -> String {
         "// The planes a reach holds (spec::reach).\nconst MAX_REACH_PLANES: u32 = {}u;\n",
         super::reach::MAX_REACH_PLANES
     );
+    {
+        use super::samples::{PATTERN_FRAME_STRIDE, PATTERN_ROTATIONS, PATTERN_TILE, R3_FIXED};
+        out += &format!(
+            "// The per-pixel pattern (spec::samples).\nconst PATTERN_TILE: u32 = {PATTERN_TILE}u;\nconst PATTERN_FRAME_STRIDE: u32 = {PATTERN_FRAME_STRIDE}u;\nconst R3_FIXED = vec3<u32>({}u, {}u, {}u);\nconst PATTERN_ROTATION_SHIFT: u32 = {}u;\n",
+            R3_FIXED[0],
+            R3_FIXED[1],
+            R3_FIXED[2],
+            32 - PATTERN_ROTATIONS.trailing_zeros()
+        );
+    }
     let corners: Vec<String> = crate::sdf::TETRAHEDRON
         .iter()
         .map(|[x, y, z]| format!("vec3<f32>({x:?}, {y:?}, {z:?})"))

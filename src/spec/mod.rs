@@ -4,6 +4,7 @@
 //! (whose option enums it re-exports, as the estimators' vocabulary) and the distance functions,
 //! and below both backends, which never name each other.
 
+pub mod capability;
 pub mod codes;
 pub mod params;
 pub mod policy;
@@ -12,10 +13,14 @@ pub mod reference;
 pub mod samples;
 
 pub use crate::scene::options::{
-    AoMethod, Axis, Derivative, MAX_NEWTON_STEPS, MAX_PIPE_DEPTH, MAX_PIPE_MARCH,
-    MAX_PIPE_SEGMENTS, Membership, Normalization, PipeDefinition, PipeModel, SampleSetKind,
+    AoMethod, Axis, Decorrelation, Denoise, Derivative, MAX_ACCUMULATE, MAX_NEWTON_STEPS,
+    MAX_PIPE_DEPTH, MAX_PIPE_MARCH, MAX_PIPE_SEGMENTS, Membership, Normalization, PipeDefinition,
+    PipeModel, SampleSetKind,
 };
 pub use params::*;
 pub use policy::StepPolicy;
 pub use reach::Reach;
-pub use reference::{physical_reference_settings, reference_settings};
+pub use reference::{
+    gpu_reference_scene, physical_reference_settings, reference_label, reference_settings,
+    unfiltered,
+};

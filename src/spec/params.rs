@@ -3,7 +3,7 @@
 //!
 //! The estimators themselves live in `cpu` (and, for the GPU, in `wgsl/`).
 
-use super::samples::{ROTATION_COUNT, SampleSet, rotation_index, rotation_table};
+use super::samples::{ROTATION_COUNT, SampleSet, pattern_rotation_table, rotation_table};
 use crate::scene::options::*;
 
 /// Newton refinement stops where |∂f/∂z| falls below this: a step divides by the slope, so a
@@ -35,11 +35,28 @@ pub struct AoParams {
     pub samples: SampleSet,
     /// r_i = μ⁻¹(ξ_i) for the containment test, in scene units.
     pub containment_radii: Vec<f32>,
+    /// The 4×4 tile's rotations (`Decorrelation::Tile4`).
     pub rotations: [[f32; 2]; ROTATION_COUNT],
+    /// The per-pixel pattern's rotations (`samples::pattern_rotation_table`).
+    pub pattern_rotations: Vec<[f32; 2]>,
     pub membership: Membership,
     pub normalization: Normalization,
     pub axis: Axis,
-    pub interleave: bool,
+    /// How each pixel's samples are turned and shifted: the setting, or for Crytek's SSAO, whose
+    /// definition includes a per-pixel rotation and a blur, at least the 4×4 tile.
+    pub decorrelation: Decorrelation,
+    /// The filter of the AO term ([`AoSettings::denoise`](crate::scene::AoSettings::denoise),
+    /// for Crytek at least `box4`, none for the n-map of `debug_pipes`).
+    pub denoise: Denoise,
+    /// Frames averaged (1: none), each with the next frame index.
+    pub accumulate: u32,
+    /// The frame index that advances the per-pixel pattern.
+    pub frame_index: u32,
+    /// The edge-aware filter's weights.
+    pub edge_aware: EdgeAware,
+    /// Whether a displaced object's relief is a factor of the volumetric estimator of its own
+    /// points (`cpu::ao_relief`, `wgsl/ao_relief.wgsl`), the rest of the scene seeing its base.
+    pub relief_occlusion: bool,
     pub rays: u32,
     pub chords: u32,
     /// Newton steps refining the Taylor z* of each pipe (0: the paper's single Taylor step).
@@ -101,10 +118,24 @@ impl AoParams {
             samples,
             containment_radii,
             rotations: rotation_table(),
+            pattern_rotations: pattern_rotation_table(),
             membership: s.membership,
             normalization: s.normalization,
             axis: s.axis,
-            interleave: s.method.interleaves(s.interleave),
+            decorrelation: match (s.method, s.decorrelation) {
+                (AoMethod::Crytek, Decorrelation::None) => Decorrelation::Tile4,
+                (_, d) => d,
+            },
+            // The n-map shows each pixel's own pipes: no filter, no other frames.
+            denoise: match (s.method, s.denoise()) {
+                _ if s.debug_pipes => Denoise::None,
+                (AoMethod::Crytek, Denoise::None) => Denoise::Box4,
+                (_, d) => d,
+            },
+            accumulate: if s.debug_pipes { 1 } else { s.accumulate },
+            frame_index: s.frame_index,
+            edge_aware: EdgeAware::for_radius(s.radius.get()),
+            relief_occlusion: s.relief_occlusion,
             rays: s.rays,
             chords: s.chords,
             newton_steps: s.newton_steps,
@@ -121,13 +152,96 @@ impl AoParams {
         }
     }
 
-    /// The rotation `(cos α, sin α)` of the sample set at pixel (x, y): the tile's entry when
-    /// interleaving, else the identity.
-    pub fn rotation_at(&self, x: u32, y: u32) -> [f32; 2] {
-        if self.interleave {
-            self.rotations[rotation_index(x, y)]
-        } else {
-            [1.0, 0.0]
+    /// The contract for `scene`'s `[ao]` settings: what the backends read instead of them.
+    pub fn for_scene(scene: &crate::scene::Scene) -> Self {
+        Self::new(&scene.ao)
+    }
+
+    /// These parameters at frame index 0: what a preparation of the scene is built for.
+    pub fn without_frame_index(&self) -> Self {
+        Self {
+            frame_index: 0,
+            ..self.clone()
+        }
+    }
+
+    /// Whether the AO pass's estimate is filtered before shading (a pass of its own).
+    pub fn denoises(&self) -> bool {
+        self.denoise != Denoise::None
+    }
+
+    /// Whether frames are averaged into a history.
+    pub fn accumulates(&self) -> bool {
+        self.accumulate > 1
+    }
+}
+
+/// The weight of frame k (from 0) in the running mean of the frames up to it, 1 / (k + 1): 1 for
+/// the first, which is stored as it is.
+pub fn accumulate_weight(k: u32) -> f32 {
+    (1.0 / (k as f64 + 1.0)) as f32
+}
+
+/// How one pixel's sample set is turned and shifted ([`Decorrelation`]): `(cos α, sin α)`
+/// about the pipes' axis (the normal, for the containment test and the rays; the view ray,
+/// for Crytek), and the Cranley–Patterson shifts (ξ₂, ξ₃) of the stratified coordinates: ξ₂ of
+/// the disk points' r² and the kernel's height, ξ₃ of the containment radii's and the kernel's
+/// ξ. Only the per-pixel pattern shifts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Jitter {
+    pub rotation: [f32; 2],
+    pub shift: [f32; 2],
+}
+
+impl Jitter {
+    /// No turn, no shift.
+    pub const NONE: Jitter = Jitter {
+        rotation: [1.0, 0.0],
+        shift: [0.0, 0.0],
+    };
+}
+
+/// The weights of the edge-aware filter ([`Denoise::EdgeAware`]), relative to R: a tap counts
+/// with its B3-spline weight times
+/// `exp(-(d / plane)²) · max(n_p · n_q, 0)^normal_power · exp(-(|x_q − x_p| / distance)²)`, with
+/// d the tap's distance from the pixel's tangent plane, and not at all past `plane_cutoff`
+/// (so that nothing leaks across a depth step) or where the normals part by more than
+/// `normal_cutoff` (a crease).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgeAware {
+    /// The à-trous iterations, at steps of 1, 2, 4, … pixels.
+    pub iterations: u32,
+    pub plane: f32,
+    pub plane_cutoff: f32,
+    pub normal_power: f32,
+    /// The least n_p · n_q of a tap that counts.
+    pub normal_cutoff: f32,
+    pub distance: f32,
+}
+
+/// The edge-aware filter's iterations: steps of 1, 2 and 4 pixels, a footprint of 29×29.
+pub const EDGE_AWARE_ITERATIONS: u32 = 3;
+/// Its tangent-plane scale, as a fraction of R: a tap 0.05 R off the plane weighs e⁻¹, where
+/// the tangent sphere (radius R/2) sees a different neighbourhood.
+pub const EDGE_AWARE_PLANE_PER_RADIUS: f64 = 0.05;
+/// A tap further than this from the plane, as a fraction of R, does not count at all.
+pub const EDGE_AWARE_PLANE_CUTOFF_PER_RADIUS: f64 = 0.2;
+/// The power of n_p · n_q.
+pub const EDGE_AWARE_NORMAL_POWER: f32 = 32.0;
+/// cos 25°: taps whose normals part by more do not count.
+pub const EDGE_AWARE_NORMAL_CUTOFF: f32 = 0.906;
+/// Its distance scale, as a fraction of R: the AO changes over the tangent sphere's size.
+pub const EDGE_AWARE_DISTANCE_PER_RADIUS: f64 = 0.25;
+
+impl EdgeAware {
+    pub fn for_radius(radius: f64) -> Self {
+        Self {
+            iterations: EDGE_AWARE_ITERATIONS,
+            plane: (radius * EDGE_AWARE_PLANE_PER_RADIUS) as f32,
+            plane_cutoff: (radius * EDGE_AWARE_PLANE_CUTOFF_PER_RADIUS) as f32,
+            normal_power: EDGE_AWARE_NORMAL_POWER,
+            normal_cutoff: EDGE_AWARE_NORMAL_CUTOFF,
+            distance: (radius * EDGE_AWARE_DISTANCE_PER_RADIUS) as f32,
         }
     }
 }
@@ -140,6 +254,6 @@ pub struct AoPoint {
     pub normal: glam::DVec3,
     /// Unit view direction (the pipes' axis when `Axis::View`).
     pub view: glam::DVec3,
-    /// `(cos α, sin α)` of the sample set's rotation.
-    pub rotation: [f32; 2],
+    /// How the sample set is turned and shifted there.
+    pub jitter: Jitter,
 }

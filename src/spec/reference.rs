@@ -37,8 +37,13 @@ pub fn physical_reference_settings(variant: &AoSettings) -> AoSettings {
 fn neutral(variant: &AoSettings) -> AoSettings {
     let d = AoSettings::default();
     let mut r = variant.clone();
-    r.interleave = false;
+    r.decorrelation = crate::spec::Decorrelation::None;
+    r.denoise = Some(crate::spec::Denoise::None);
+    r.accumulate = 1;
+    r.frame_index = 0;
     r.samples = d.samples;
+    // A ray-traced variant's n is its rays; the references trace the default 256.
+    r.rays = d.rays;
     r.normalization = d.normalization;
     r.axis = d.axis;
     r.newton_steps = d.newton_steps;
@@ -50,4 +55,37 @@ fn neutral(variant: &AoSettings) -> AoSettings {
     r.pipe_steps = d.pipe_steps;
     r.target_error = None;
     r
+}
+
+/// The reference the shown scene's AO is compared with in a viewer's compare mode: the sweep's
+/// (`exact` for estimates of the free volume, `raytraced` with the same membership for the
+/// containment test), on the GPU, so `exact` is its f32 twin at
+/// [`GPU_EXACT_MAX_CHORDS`](crate::spec::capability::GPU_EXACT_MAX_CHORDS) chords a side.
+pub fn gpu_reference_scene(shown: &crate::scene::Scene) -> crate::scene::Scene {
+    let mut r = shown.clone();
+    r.ao = reference_settings(&shown.ao);
+    if r.ao.method == AoMethod::Exact {
+        r.ao.chords = crate::spec::capability::GPU_EXACT_MAX_CHORDS;
+    }
+    r
+}
+
+/// What a [`gpu_reference_scene`] is, for a compare mode's label: `reference: exact (16x16
+/// chords, f32)`, or the rays of `raytraced`.
+pub fn reference_label(reference: &crate::scene::Scene) -> String {
+    let method = reference.ao.method;
+    let detail = if method == AoMethod::Exact {
+        format!(" ({0}x{0} chords, f32)", reference.ao.chords)
+    } else {
+        format!(" ({} rays)", reference.ao.rays)
+    };
+    format!("reference: {}{detail}", method.name())
+}
+
+/// `scene` without a filter of its AO term: what is rendered a band of rows at a time, whose
+/// filter's taps would cross the bands.
+pub fn unfiltered(scene: &crate::scene::Scene) -> crate::scene::Scene {
+    let mut s = scene.clone();
+    s.ao.denoise = Some(crate::spec::Denoise::None);
+    s
 }

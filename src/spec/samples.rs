@@ -22,6 +22,93 @@ pub struct SampleSet {
     /// Points in the unit ball, uniform by volume, for Crytek's SSAO kernel: directions on a
     /// Fibonacci sphere at radii ξ_i^(1/3), so radii and directions are both stratified.
     pub ball: Vec<[f32; 3]>,
+    /// What the per-pixel pattern turns and shifts ([`DiskStrata`]).
+    pub strata: DiskStrata,
+}
+
+/// The sample set as the per-pixel pattern ([`crate::spec::Decorrelation::PerPixel`]) reads
+/// it: every stratified coordinate on a lattice of n points in [0, 1), which a pixel's
+/// Cranley–Patterson shift moves rigidly (mod 1), so that each pixel's set stays one point a
+/// stratum, and each point, over the shifts, covers its coordinate's range uniformly.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DiskStrata {
+    /// The disk point's direction from the centre, (cos θ_i, sin θ_i).
+    pub direction: Vec<[f32; 2]>,
+    /// Its r² on the lattice: (k + ½)/n, where k is the rank of its r² in the set, so that
+    /// the n points lie one in each of n equal-area rings.
+    pub area: Vec<f32>,
+    /// Crytek's kernel: its direction's azimuth (cos φ_i, sin φ_i) on the Fibonacci sphere...
+    pub ball_direction: Vec<[f32; 2]>,
+    /// ...and its height ζ_i = (i + ½)/n, the point lying at z = 1 − 2ζ_i (one a band of equal
+    /// area); its radius is ξ_i^(1/3), ξ_i being `radius_xi`, already a lattice.
+    pub ball_height: Vec<f32>,
+}
+
+impl DiskStrata {
+    /// The strata of `disk` and of the `n`-point Fibonacci ball kernel, in f64.
+    pub fn of(disk: &[[f32; 2]]) -> Self {
+        let n = disk.len();
+        let r2: Vec<f64> = disk
+            .iter()
+            .map(|p| (p[0] as f64).powi(2) + (p[1] as f64).powi(2))
+            .collect();
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| r2[a].total_cmp(&r2[b]).then(a.cmp(&b)));
+        let mut area = vec![0.0f32; n];
+        for (rank, &i) in order.iter().enumerate() {
+            area[i] = ((rank as f64 + 0.5) / n as f64) as f32;
+        }
+        let direction = disk
+            .iter()
+            .map(|p| {
+                let (x, y) = (p[0] as f64, p[1] as f64);
+                let r = x.hypot(y);
+                if r > 0.0 {
+                    [(x / r) as f32, (y / r) as f32]
+                } else {
+                    [1.0, 0.0]
+                }
+            })
+            .collect();
+        let golden = PI * (3.0 - 5f64.sqrt());
+        Self {
+            direction,
+            area,
+            ball_direction: (0..n)
+                .map(|i| {
+                    let phi = golden * i as f64;
+                    [phi.cos() as f32, phi.sin() as f32]
+                })
+                .collect(),
+            ball_height: (0..n)
+                .map(|i| ((i as f64 + 0.5) / n as f64) as f32)
+                .collect(),
+        }
+    }
+}
+
+/// The side of the square tiles over which the per-pixel pattern's Hilbert curve runs.
+pub const PATTERN_TILE: u32 = 64;
+/// Roberts' R3 sequence, the Kronecker sequence of 1/φ₃, 1/φ₃², 1/φ₃³ (φ₃ the real root of
+/// x⁴ = x + 1), in 32-bit fixed point: the d-th value of point k is (2³¹ + k·R3_FIXED[d]) mod
+/// 2³², over 2³². Integer arithmetic, so that both backends compute the same bits.
+pub const R3_FIXED: [u32; 3] = [3_518_319_155, 2_882_110_345, 2_360_945_575];
+/// How far the pattern's index moves from one frame to the next. At least PATTERN_TILE² so
+/// that no two pixels of a tile share a point within a frame or across frames, and chosen
+/// (from 4096 to 5119) for the best worst case, over 4, 16 and 64 frames, of the smallest
+/// toroidal distance between one pixel's points, relative to R3's own first points: 0.94.
+pub const PATTERN_FRAME_STRIDE: u32 = 4383;
+/// The rotations a pixel's jitter takes its angle from: the top 10 bits of its first value.
+pub const PATTERN_ROTATIONS: usize = 1024;
+
+/// The `(cos α, sin α)` of the [`PATTERN_ROTATIONS`] equally spaced angles, computed in f64.
+pub fn pattern_rotation_table() -> Vec<[f32; 2]> {
+    (0..PATTERN_ROTATIONS)
+        .map(|k| {
+            let a = 2.0 * PI * k as f64 / PATTERN_ROTATIONS as f64;
+            [a.cos() as f32, a.sin() as f32]
+        })
+        .collect()
 }
 
 /// The unit-ball kernel of `radius_xi.len()` points: the i-th Fibonacci-sphere direction at
@@ -77,8 +164,10 @@ impl SampleSet {
             let j = (rng.next_u64() % (i as u64 + 1)) as usize;
             radius_xi.swap(i, j);
         }
+        let disk: Vec<[f32; 2]> = points.iter().map(|p| [p[0] as f32, p[1] as f32]).collect();
         Self {
-            disk: points.iter().map(|p| [p[0] as f32, p[1] as f32]).collect(),
+            strata: DiskStrata::of(&disk),
+            disk,
             ball: ball_kernel(&radius_xi),
             radius_xi,
         }
@@ -112,7 +201,18 @@ impl SampleSet {
                 }
             }
         }
+        set.strata = DiskStrata::of(&set.disk);
         set
+    }
+
+    /// A set of the given points, radii and kernel, with their strata.
+    pub fn from_parts(disk: Vec<[f32; 2]>, radius_xi: Vec<f32>, ball: Vec<[f32; 3]>) -> Self {
+        Self {
+            strata: DiskStrata::of(&disk),
+            disk,
+            radius_xi,
+            ball,
+        }
     }
 
     pub fn len(&self) -> usize {

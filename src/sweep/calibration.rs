@@ -35,7 +35,6 @@ fn is_default_estimator(f: &Family, pipes: Option<PipeDefinition>) -> bool {
     want.pipes = pipes.unwrap_or(want.pipes);
     let mut got = AoSettings::default();
     f.configure(&mut got);
-    want.interleave = false;
     // A model's budget is the same whether named or left to its default.
     for s in [&mut want, &mut got] {
         s.pipe_steps = Some(s.pipe_steps());
@@ -146,6 +145,7 @@ pub fn markdown(scene: &str, rows: &[Row]) -> String {
 pub fn plot(sweep: &Sweep, rows: &[Row]) -> Result<tiny_skia::Pixmap, String> {
     let series = |name: &str, f: &dyn Fn(&Row) -> (f64, String)| plot::Series {
         name: name.into(),
+        group: name.into(),
         points: rows
             .iter()
             .map(|r| {
@@ -167,6 +167,7 @@ pub fn plot(sweep: &Sweep, rows: &[Row]) -> Result<tiny_skia::Pixmap, String> {
                 series("p99 / 3", &|r| (r.p99 / 3.0, String::new())),
             ],
             y_floor: 1e-4,
+            front: false,
         },
         1000,
         560,

@@ -3,7 +3,8 @@
 
 use crate::scene::AoSettings;
 use crate::spec::{
-    AoMethod, Axis, Derivative, Membership, Normalization, PipeDefinition, PipeModel, SampleSetKind,
+    AoMethod, Axis, Decorrelation, Denoise, Derivative, Membership, Normalization, PipeDefinition,
+    PipeModel, SampleSetKind,
 };
 
 /// A family of variants: one method with fixed options, swept over n and R.
@@ -41,6 +42,23 @@ impl Family {
             .join(", ")
     }
 
+    /// The group the Pareto plots colour the family by: the pipe models, the patterns and
+    /// filters, the target-error mode, the other volumetric knobs, the containment test, the
+    /// baselines.
+    pub fn group(&self) -> &'static str {
+        let has = |key: &str| self.options.iter().any(|(k, _)| k == key);
+        match self.method {
+            AoMethod::Volumetric if has("target_error") => "volumetric, target error",
+            AoMethod::Volumetric if has("decorrelation") || has("denoise") || has("accumulate") => {
+                "volumetric, patterns and filters"
+            }
+            AoMethod::Volumetric if has("model") && !has("newton") => "volumetric, pipe models",
+            AoMethod::Volumetric => "volumetric, other knobs",
+            AoMethod::Containment | AoMethod::Raytraced => "containment and rays",
+            _ => "baselines",
+        }
+    }
+
     /// `method` or `method (options)`.
     pub fn label(&self) -> String {
         if self.options.is_empty() {
@@ -54,11 +72,13 @@ impl Family {
     pub fn configure(&self, s: &mut AoSettings) {
         let d = AoSettings::default();
         s.method = self.method;
-        s.interleave = false;
+        s.decorrelation = d.decorrelation;
+        s.denoise = d.denoise;
+        s.accumulate = d.accumulate;
         s.sample_set = SampleSetKind::Poisson;
         s.normalization = Normalization::Wis;
         if self.method == AoMethod::Volumetric {
-            // The renderer's own defaults, without interleaving (a family of its own).
+            // The renderer's own defaults.
             s.relief_occlusion = d.relief_occlusion;
             s.normalization = d.normalization;
             s.axis = d.axis;
@@ -70,11 +90,16 @@ impl Family {
             s.pipe_steps = d.pipe_steps;
         }
         if self.method == AoMethod::Crytek {
-            // Its definition includes the rotation and the blur.
-            s.interleave = true;
+            // Its definition: a rotation per pixel of a 4×4 tile, and the blur.
+            s.decorrelation = Decorrelation::Tile4;
+            s.denoise = Some(Denoise::Box4);
         }
         for (key, value) in &self.options {
             set_option(s, key, value);
+        }
+        if self.method == AoMethod::Raytraced {
+            // Its n is its rays.
+            s.rays = s.samples.get();
         }
     }
 }
@@ -106,7 +131,9 @@ fn set_option(s: &mut AoSettings, key: &str, value: &str) {
         "derivative" => s.derivative = value.parse().unwrap_or(s.derivative),
         "sample_set" => s.sample_set = value.parse().unwrap_or(s.sample_set),
         "newton" => s.newton_steps = value.parse().unwrap_or(s.newton_steps),
-        "interleave" => s.interleave = on,
+        "decorrelation" => s.decorrelation = value.parse().unwrap_or(s.decorrelation),
+        "denoise" => s.denoise = value.parse().ok().or(s.denoise),
+        "accumulate" => s.accumulate = value.parse().unwrap_or(s.accumulate),
         "relief_occlusion" => s.relief_occlusion = on,
         "membership" => {
             s.membership = match value {
@@ -171,10 +198,27 @@ pub fn families(pipes: Option<PipeDefinition>) -> Vec<Family> {
         [("derivative", Derivative::Forward.name())],
         [("sample_set", SampleSetKind::Random.name())],
         [("sample_set", SampleSetKind::Spiral.name())],
-        [("interleave", "on")],
     ] {
         let mut options = vec![("pipes", default)];
         options.extend(knob);
+        out.push(Family::new(Volumetric, &options));
+    }
+    // How each pixel takes its samples, and what filters them: one set for all and no filter
+    // (the estimator alone), the paper's interleaved sampling, the per-pixel pattern unfiltered
+    // and under the paper's box, and 16 frames of the default accumulated.
+    for pattern in [
+        &[("decorrelation", "none"), ("denoise", "none")][..],
+        &[("decorrelation", "tile4"), ("denoise", "box4")],
+        &[("denoise", "none")],
+        &[("denoise", "box4")],
+        &[
+            ("sample_set", SampleSetKind::Spiral.name()),
+            ("denoise", "none"),
+        ],
+        &[("accumulate", "16")],
+    ] {
+        let mut options = vec![("pipes", default)];
+        options.extend(pattern);
         out.push(Family::new(Volumetric, &options));
     }
     out.push(Family::new(
@@ -193,6 +237,45 @@ pub fn families(pipes: Option<PipeDefinition>) -> Vec<Family> {
     out.push(Family::new(NormalMarch, &[]));
     out.push(Family::new(Crytek, &[]));
     out.push(Family::new(ZBuffer, &[]));
+    out
+}
+
+/// The families of `sweep --pictures`, which chooses the pattern and the filter: the volumetric
+/// estimator with one set for every pixel and no filter (the estimator alone), the paper's
+/// interleaved sampling, the per-pixel pattern unfiltered, under the paper's box and under the
+/// edge-aware filter, the last with each other sample set, with 16 frames accumulated and in
+/// the target-error mode; and the containment test and the ray tracer with the per-pixel
+/// pattern and the edge-aware filter, the physical options at a like cost.
+pub fn pictures(pipes: Option<PipeDefinition>) -> Vec<Family> {
+    use AoMethod::{Containment, Raytraced, Volumetric};
+    let default = pipes.unwrap_or(AoSettings::default().pipes).name();
+    let per_pixel = ("decorrelation", Decorrelation::PerPixel.name());
+    let edge_aware = ("denoise", Denoise::EdgeAware.name());
+    let mut out: Vec<Family> = [
+        &[("decorrelation", "none"), ("denoise", "none")][..],
+        &[("decorrelation", "tile4"), ("denoise", "box4")],
+        &[per_pixel, ("denoise", "none")],
+        &[per_pixel, ("denoise", "box4")],
+        &[per_pixel, edge_aware],
+        &[per_pixel, edge_aware, ("sample_set", "spiral")],
+        &[per_pixel, edge_aware, ("sample_set", "random")],
+        &[per_pixel, edge_aware, ("accumulate", "16")],
+        &[per_pixel, edge_aware, ("target_error", "0.01")],
+    ]
+    .iter()
+    .map(|options| {
+        let mut o = vec![("pipes", default)];
+        o.extend_from_slice(options);
+        Family::new(Volumetric, &o)
+    })
+    .collect();
+    for method in [Containment, Raytraced] {
+        out.push(Family::new(method, &[per_pixel, edge_aware]));
+        out.push(Family::new(
+            method,
+            &[("decorrelation", "none"), ("denoise", "none")],
+        ));
+    }
     out
 }
 

@@ -18,11 +18,50 @@ pub struct AoError {
     pub psnr: f64,
     /// The pixels compared.
     pub pixels: usize,
+    /// FLIP of the AO-only pictures (`report::picture::flip`), 0 until [`AoError::pictured`].
+    #[serde(default)]
+    pub flip: f64,
+    /// The error's structure, the 99th percentile after a blur of σ = 2 px
+    /// (`report::picture::structure`), 0 until [`AoError::pictured`].
+    #[serde(default)]
+    pub structure: f64,
+}
+
+impl AoError {
+    /// These statistics with the picture's FLIP and structure: `ao` against `reference`, both
+    /// `width`×`height`, with `errors` their signed differences ([`signed_errors`]).
+    pub fn pictured(
+        self,
+        ao: &[f32],
+        reference: &[f32],
+        errors: &[Option<f32>],
+        width: u32,
+        height: u32,
+    ) -> Self {
+        Self {
+            flip: crate::report::picture::flip(ao, reference, width, height),
+            structure: crate::report::picture::structure(errors, width, height),
+            ..self
+        }
+    }
 }
 
 /// The absolute error per pixel, `None` where the pixel is not compared: either render missed,
 /// or their depths differ by more than [`SAME_SURFACE_DEPTH`].
 pub fn abs_errors(
+    ao: &[f32],
+    depth: &[f32],
+    ref_ao: &[f32],
+    ref_depth: &[f32],
+) -> Vec<Option<f32>> {
+    signed_errors(ao, depth, ref_ao, ref_depth)
+        .into_iter()
+        .map(|e| e.map(f32::abs))
+        .collect()
+}
+
+/// AO − reference per pixel, `None` where the pixel is not compared (as [`abs_errors`]).
+pub fn signed_errors(
     ao: &[f32],
     depth: &[f32],
     ref_ao: &[f32],
@@ -35,7 +74,7 @@ pub fn abs_errors(
             let same = d.is_finite()
                 && rd.is_finite()
                 && (d - rd).abs() <= SAME_SURFACE_DEPTH * d.abs().max(rd.abs());
-            same.then(|| (a - ra).abs())
+            same.then_some(a - ra)
         })
         .collect()
 }
@@ -62,6 +101,8 @@ pub fn ao_error(errors: &[Option<f32>]) -> Option<AoError> {
             f64::INFINITY
         },
         pixels: e.len(),
+        flip: 0.0,
+        structure: 0.0,
     })
 }
 

@@ -22,8 +22,8 @@ use crate::scene::{AoSettings, Length, SampleCount, Scene};
 
 pub use crate::spec::{physical_reference_settings, reference_settings};
 pub use families::{Family, families, method_names};
-pub use metrics::{AoError, abs_errors, ao_error};
-pub use output::{CSV_COLUMNS, ERROR_SCALE};
+pub use metrics::{AoError, abs_errors, ao_error, signed_errors};
+pub use output::{CSV_COLUMNS, ERROR_SCALE, Figure};
 pub use shards::{merge, write_shard};
 
 /// Where the sweep renders its variants.
@@ -217,9 +217,10 @@ pub fn run(
             let Some((_, ref_ao, ref_depth)) = references.iter().find(|r| r.0 == key) else {
                 return Err("internal error: a reference went missing".into());
             };
+            let signed = signed_errors(&frame.ao, &frame.depth, ref_ao, ref_depth);
             let errors = abs_errors(&frame.ao, &frame.depth, ref_ao, ref_depth);
             match ao_error(&errors) {
-                Some(error) => Ok((errors, error)),
+                Some(error) => Ok((errors, error.pictured(&frame.ao, ref_ao, &signed, w, h))),
                 None => Err(format!(
                     "{scene_name}: no pixel hits a surface, so there is nothing to score"
                 )),
@@ -231,7 +232,6 @@ pub fn run(
             let hits = c.depth.iter().filter(|d| d.is_finite()).count().max(1);
             c.sdf_evals.unwrap_or(0) as f64 / hits as f64
         });
-        // The n-map from the sweep's renderer (both choose the same pipes, tests/gpu.rs).
         // The n-map from the sweep's renderer (both choose the same pipes, tests/gpu.rs).
         let pipe_map = match settings.target_error {
             Some(_) => Some(pipe_map(scene_name, &variant_scene, renderer)?),
@@ -401,7 +401,9 @@ fn render_variant(
                 options.frames as usize,
             ))
             .map_err(|e| e.to_string())?;
-            (frame, times.total())
+            // One frame is timed: an accumulating variant runs its AO pass once a frame.
+            let frames = variant_scene.ao.accumulate.max(1) as f64;
+            (frame, times.total() + (frames - 1.0) * times.ao)
         }
     };
     Ok((frame, ms, counted))
@@ -416,7 +418,6 @@ fn pipe_map(
 ) -> Result<Vec<Option<f32>>, String> {
     let mut debug = variant_scene.clone();
     debug.ao.debug_pipes = true;
-    debug.ao.interleave = false;
     let map = match renderer {
         Renderer::Cpu => crate::cpu::render(&debug, &|_| {}),
         Renderer::Gpu(gpu) => {

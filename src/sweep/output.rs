@@ -8,7 +8,7 @@ use super::{Outcome, Sweep, calibration};
 use crate::report::{self, grid, plot};
 
 /// The columns of `results.csv`, in order.
-pub const CSV_COLUMNS: [&str; 18] = [
+pub const CSV_COLUMNS: [&str; 22] = [
     "method",
     "samples",
     "radius",
@@ -18,6 +18,8 @@ pub const CSV_COLUMNS: [&str; 18] = [
     "max_error",
     "p99_error",
     "psnr",
+    "flip",
+    "structure",
     "ms_per_frame",
     "sdf_evals_per_pixel",
     "reference",
@@ -25,6 +27,8 @@ pub const CSV_COLUMNS: [&str; 18] = [
     "raytraced_mae",
     "raytraced_rmse",
     "raytraced_p99",
+    "raytraced_flip",
+    "raytraced_structure",
     "pipes_mean",
     "pipes_max",
 ];
@@ -38,7 +42,7 @@ impl Sweep {
             let samples = if o.family.uses_samples { o.samples } else { 5 };
             let _ = writeln!(
                 s,
-                "{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.4},{},{},{},{:.6},{:.6},{:.6},{},{}",
+                "{},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.3},{:.6},{:.6},{:.4},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{},{}",
                 o.family.method.name(),
                 samples,
                 o.radius,
@@ -48,6 +52,8 @@ impl Sweep {
                 o.error.max_error,
                 o.error.p99_error,
                 o.error.psnr,
+                o.error.flip,
+                o.error.structure,
                 o.ms_per_frame,
                 o.sdf_evals_per_pixel
                     .map_or(String::new(), |e| format!("{e:.2}")),
@@ -56,6 +62,8 @@ impl Sweep {
                 o.physical_error.mae,
                 o.physical_error.rmse,
                 o.physical_error.p99_error,
+                o.physical_error.flip,
+                o.physical_error.structure,
                 o.pipes.map_or(String::new(), |p| format!("{:.2}", p.0)),
                 o.pipes.map_or(String::new(), |p| p.1.to_string())
             );
@@ -70,7 +78,7 @@ impl Sweep {
              Errors are in AO units over the pixels the variant and its reference hit on the same surface.\n\
              Each variant is scored against its own reference (`exact` of its definition, or `raytraced` with its membership)\n\
              and against the physical target, ray-traced obscurance with the cubic membership (the `raytraced` columns).\n\
-             `sdf_evals_per_pixel` counts the AO pass's distance evaluations per shaded pixel (on the CPU mirror).\n\n",
+             `sdf_evals_per_pixel` counts the AO pass's distance evaluations per shaded pixel (on the CPU mirror).\n             FLIP is NVIDIA's perceptual difference of the AO-only pictures; structure is the 99th percentile of the error\n             after a Gaussian blur of σ = 2 pixels, which keeps an imprint of the sample set and averages noise out.\n\n",
             self.scene_name,
             self.width,
             self.height,
@@ -78,13 +86,15 @@ impl Sweep {
             self.renderer,
             self.frames
         );
-        s.push_str("![Pareto plot against each variant's own reference](pareto.png)\n\n![Pareto plot against ray-traced AO](pareto_raytraced.png)\n\n![Contact sheet](grid.png)\n\n");
-        s.push_str("| method | options | n | R | MAE | RMSE | max | p99 | PSNR dB | ms/frame | SDF evals/px | reference | MAE vs raytraced | p99 vs raytraced |\n");
-        s.push_str("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|\n");
+        s.push_str("![Pareto plot against each variant's own reference](pareto.png)\n\n![FLIP against each variant's own reference](pareto_flip.png)\n\n![Structure against each variant's own reference](pareto_structure.png)\n\n![Pareto plot against ray-traced AO](pareto_raytraced.png)\n\n![Contact sheet](grid.png)\n\n");
+        s.push_str("| method | options | n | R | MAE | FLIP | structure | RMSE | max | p99 | PSNR dB | ms/frame | SDF evals/px | reference | MAE vs raytraced | FLIP vs raytraced | structure vs raytraced |\n");
+        s.push_str(
+            "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|\n",
+        );
         for o in &self.outcomes {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {:.4} | {:.4} | {:.3} | {:.3} | {:.1} | {:.2} | {} | {} | {:.4} | {:.3} |",
+                "| {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.3} | {:.3} | {:.1} | {:.2} | {} | {} | {:.4} | {:.4} | {:.4} |",
                 o.family.method.name(),
                 if o.family.options.is_empty() {
                     "–".to_string()
@@ -98,6 +108,8 @@ impl Sweep {
                 },
                 o.radius,
                 o.error.mae,
+                o.error.flip,
+                o.error.structure,
                 o.error.rmse,
                 o.error.max_error,
                 o.error.p99_error,
@@ -107,7 +119,8 @@ impl Sweep {
                     .map_or("–".into(), |e| format!("{e:.1}")),
                 o.reference,
                 o.physical_error.mae,
-                o.physical_error.p99_error
+                o.physical_error.flip,
+                o.physical_error.structure
             );
         }
         s
@@ -128,56 +141,56 @@ impl Sweep {
         }
     }
 
-    /// MAE against time per frame, one line per family (and radius), points labelled with n:
-    /// against each variant's own reference, or (`physical`) against ray-traced AO.
-    pub fn pareto(&self, physical: bool) -> Result<tiny_skia::Pixmap, String> {
+    /// An error figure against time per frame, one faint line per family (and radius), the
+    /// Pareto front bold and named: against each variant's own reference, or (`physical`)
+    /// against ray-traced AO.
+    pub fn pareto(&self, figure: Figure, physical: bool) -> Result<tiny_skia::Pixmap, String> {
         let mut series: Vec<plot::Series> = Vec::new();
         for o in &self.outcomes {
-            let mae = if physical {
-                o.physical_error.mae
+            let error = if physical {
+                &o.physical_error
             } else {
-                o.error.mae
+                &o.error
             };
             let name = self.series_label(o);
             let label = if o.family.uses_samples {
-                o.samples.to_string()
+                format!("n={}", o.samples)
             } else {
                 "5 taps".to_string()
             };
-            let point = (o.ms_per_frame, mae, label);
+            let point = (o.ms_per_frame, figure.of(error), label);
             match series.iter_mut().find(|s| s.name == name) {
                 Some(s) => s.points.push(point),
                 None => series.push(plot::Series {
                     name,
+                    group: o.family.group().to_string(),
                     points: vec![point],
                 }),
             }
         }
-        let height = (480 + 14 * series.len() as u32).max(640);
+        let against = if physical {
+            "ray-traced AO (cubic)"
+        } else {
+            "each reference"
+        };
         plot::draw(
             &plot::Plot {
-                title: if physical {
-                    format!(
-                        "{}: error against ray-traced AO (cubic) and time",
-                        self.scene_name
-                    )
-                } else {
-                    format!("{}: error against each reference and time", self.scene_name)
-                },
+                title: format!(
+                    "{}: {} against {against}, and time",
+                    self.scene_name,
+                    figure.name()
+                ),
                 x_label: format!(
                     "ms per frame ({}x{}, {})",
                     self.width, self.height, self.renderer
                 ),
-                y_label: if physical {
-                    "MAE vs raytraced (cubic)".into()
-                } else {
-                    "MAE vs reference".into()
-                },
+                y_label: format!("{} vs {against}", figure.name()),
                 series,
                 y_floor: 1e-5,
+                front: true,
             },
-            1200,
-            height,
+            1400,
+            800,
         )
     }
 
@@ -231,18 +244,30 @@ impl Sweep {
         grid::draw(&columns, &rows, ERROR_SCALE)
     }
 
-    /// Writes results.csv, report.md, pareto.png and grid.png into `dir`, each atomically, and
-    /// with target-error variants calibration.md and calibration.png.
+    /// Writes results.csv, report.md, the Pareto plots (MAE, FLIP and structure against each
+    /// reference, MAE against ray-traced AO) and grid.png into `dir`, each atomically, and with
+    /// target-error variants calibration.md and calibration.png.
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, String> {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
         let files: Vec<(&str, Vec<u8>)> = vec![
             ("results.csv", self.csv().into_bytes()),
             ("report.md", self.markdown().into_bytes()),
-            ("pareto.png", report::png_bytes(&self.pareto(false)?)?),
+            (
+                "pareto.png",
+                report::png_bytes(&self.pareto(Figure::Mae, false)?)?,
+            ),
+            (
+                "pareto_flip.png",
+                report::png_bytes(&self.pareto(Figure::Flip, false)?)?,
+            ),
+            (
+                "pareto_structure.png",
+                report::png_bytes(&self.pareto(Figure::Structure, false)?)?,
+            ),
             (
                 "pareto_raytraced.png",
-                report::png_bytes(&self.pareto(true)?)?,
+                report::png_bytes(&self.pareto(Figure::Mae, true)?)?,
             ),
             ("grid.png", report::png_bytes(&self.grid()?)?),
         ];
@@ -266,6 +291,32 @@ impl Sweep {
             written.push(path);
         }
         Ok(written)
+    }
+}
+
+/// Which error figure a Pareto plot shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Figure {
+    Mae,
+    Flip,
+    Structure,
+}
+
+impl Figure {
+    pub fn name(self) -> &'static str {
+        match self {
+            Figure::Mae => "MAE",
+            Figure::Flip => "FLIP",
+            Figure::Structure => "structure",
+        }
+    }
+
+    fn of(self, e: &super::AoError) -> f64 {
+        match self {
+            Figure::Mae => e.mae,
+            Figure::Flip => e.flip,
+            Figure::Structure => e.structure,
+        }
     }
 }
 

@@ -11,16 +11,24 @@ impl App {
         let f = &v.hud_figures;
         let mut lines = vec![
             format!(
-                "{}  n={}{}  R={}  axis={}  interleave={}  pipes={}  model={}",
+                "{}  n={}{}  R={}  axis={}",
                 s.ao.method.name(),
                 s.ao.samples.get(),
                 s.ao.target_error
                     .map_or(String::new(), |e| format!(" (cap; target error {e})")),
                 s.ao.radius.get(),
                 s.ao.axis.name(),
-                if s.ao.interleave { "on" } else { "off" },
+            ),
+            format!(
+                "pattern={}  denoise={}  pipes={}  model={}{}",
+                s.ao.decorrelation,
+                s.ao.denoise(),
                 s.ao.pipes,
-                s.ao.pipe_model
+                s.ao.pipe_model,
+                match &v.accumulated {
+                    Some((_, k)) => format!("  frames={}", k + 1),
+                    None => String::new(),
+                }
             ),
             match &f.pass_ms {
                 Some(t) => format!(
@@ -56,6 +64,12 @@ impl App {
                     format_args!(" heat |AO - reference| 0..{HEAT_SCALE} (e)"),
                 );
             }
+            if let Some((flip, structure)) = v.scores {
+                let _ = std::fmt::Write::write_fmt(
+                    &mut line,
+                    format_args!("  FLIP {flip:.3}  structure {structure:.3}"),
+                );
+            }
             lines.push(line);
             if let Some(status) = &v.reference_status {
                 lines.push(status.clone());
@@ -83,12 +97,43 @@ impl App {
         let name = self.options.scene.display().to_string();
         let shown = self.shown_scene();
         let start = std::time::Instant::now();
+        if self.state.is_none() {
+            return Ok(());
+        }
+        let gpu = |e: crate::gpu::GpuError| e.to_string();
+        // The other method of compare mode takes another preparation each frame: the left
+        // half's history would not survive it.
+        let hold = self.view.split && matches!(self.view.right, RightHalf::Method(_));
+        let accumulation = self.accumulation(&shown, hold);
         let Some(state) = self.state.as_mut() else {
             return Ok(());
         };
-        let gpu = |e: crate::gpu::GpuError| e.to_string();
-        let left =
-            pollster::block_on(state.renderer.render_on_gpu(&name, &shown, true)).map_err(gpu)?;
+        let left = match &accumulation {
+            Some((scene, k)) => {
+                let built = state.renderer.preparations();
+                let mut frame = pollster::block_on(
+                    state
+                        .renderer
+                        .render_accumulating_on_gpu(&name, scene, true, *k),
+                )
+                .map_err(gpu)?;
+                if *k > 0 && state.renderer.preparations() != built {
+                    // A new preparation has no history to blend into: start again.
+                    let mut first = scene.clone();
+                    first.ao.frame_index = 0;
+                    frame = pollster::block_on(
+                        state
+                            .renderer
+                            .render_accumulating_on_gpu(&name, &first, true, 0),
+                    )
+                    .map_err(gpu)?;
+                    self.view.accumulated = Some((shown.clone(), 0));
+                }
+                frame
+            }
+            None => pollster::block_on(state.renderer.render_on_gpu(&name, &shown, true))
+                .map_err(gpu)?,
+        };
         let v = &self.view;
         // The reference: rendered a band a frame while the view holds still, then cached.
         let reference_scene = reference_scene(&shown);
@@ -145,6 +190,10 @@ impl App {
             .hud_taken
             .is_none_or(|t| t.elapsed().as_secs_f64() >= HUD_REFRESH_S);
         if due {
+            self.view.scores = match (&reference, self.state.as_ref()) {
+                (Some(r), Some(state)) => Some(scores(&state.renderer, &left, r)?),
+                _ => None,
+            };
             self.view.hud_figures = HudFigures {
                 frame_ms: (!self.view.frame_times.is_empty()).then_some(self.view.frame_ms),
                 pass_ms: self.view.pass_ms,
@@ -264,6 +313,26 @@ impl App {
     }
 }
 
+/// FLIP and structure (`report::picture`) of the shown frame's AO against the reference's,
+/// over every pixel (a miss is 1 in both).
+fn scores(
+    renderer: &crate::gpu::GpuRenderer,
+    shown: &GpuFrame,
+    reference: &GpuFrame,
+) -> Result<(f64, f64), String> {
+    let read = |f: &GpuFrame| pollster::block_on(renderer.read_ao(f)).map_err(|e| e.to_string());
+    let (a, r) = (read(shown)?, read(reference)?);
+    let (w, h) = (shown.width, shown.height);
+    if a.len() != r.len() {
+        return Err("the reference's size is not the frame's".into());
+    }
+    let errors: Vec<Option<f32>> = a.iter().zip(&r).map(|(a, r)| Some(a - r)).collect();
+    Ok((
+        crate::report::picture::flip(&a, &r, w, h),
+        crate::report::picture::structure(&errors, w, h),
+    ))
+}
+
 fn panels(drawn: &Drawn) -> Panels<'_> {
     Panels {
         left: &drawn.left,
@@ -307,5 +376,5 @@ fn reference_label(reference_scene: &Scene, ready: bool) -> String {
     if !ready {
         return "reference: not ready (the left frame meanwhile)".to_string();
     }
-    crate::gpu::reference_label(reference_scene)
+    crate::spec::reference_label(reference_scene)
 }

@@ -52,7 +52,14 @@ pub fn key_map() -> Vec<String> {
         "tab  compare: split the window (right: the reference or another method)".into(),
         "b    the right half: reference, then each method".into(),
         "e    heat map of |AO - reference| (magma, 0 to 0.1)".into(),
-        "i    interleaving and filter on/off".into(),
+        format!(
+            "i    sample pattern: {}",
+            names(&crate::spec::Decorrelation::NAMES, " ")
+        ),
+        format!(
+            "d    denoiser: {}  (a still view accumulates)",
+            names(&crate::spec::Denoise::NAMES, " ")
+        ),
         format!("a    pipe axis: {}", names(&crate::spec::Axis::NAMES, ", ")),
         format!(
             "p    pipe definition: {} (Eq. 6) / {}",
@@ -77,7 +84,7 @@ pub fn key_map() -> Vec<String> {
 fn key_methods() -> impl Iterator<Item = AoMethod> {
     AoMethod::ALL
         .into_iter()
-        .filter(|&m| crate::codegen::gpu_supports(m))
+        .filter(|&m| crate::spec::capability::gpu_supports(m))
 }
 
 /// The option after `current` in `all`, cycling.
@@ -109,7 +116,7 @@ pub enum RightHalf {
     Method(AoMethod),
 }
 
-pub use crate::gpu::reference_scene;
+pub use crate::spec::gpu_reference_scene as reference_scene;
 
 /// The camera as a `[camera]` table that can be pasted into a scene file.
 pub fn camera_toml(c: &crate::scene::Camera) -> String {
@@ -232,7 +239,7 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
             "median GPU ms per pass (timestamps): raymarch {:.1}, ao {:.1}, filter {:.1}, shade {:.1}, fused {:.1}, composite {:.1}",
             of(|t| t.raymarch),
             of(|t| t.ao),
-            of(|t| t.interleave),
+            of(|t| t.denoise),
             of(|t| t.shade),
             of(|t| t.fused),
             median(passes.iter().map(|(_, c, _)| *c).collect())
@@ -418,12 +425,19 @@ struct ViewState {
     method: Option<AoMethod>,
     samples: Option<u32>,
     radius: Option<f64>,
-    interleave: Option<bool>,
+    decorrelation: Option<crate::spec::Decorrelation>,
+    denoise: Option<crate::spec::Denoise>,
     axis: Option<crate::spec::Axis>,
     pipes: Option<crate::spec::PipeDefinition>,
     pipe_model: Option<crate::spec::PipeModel>,
     /// The target-error mode's E set by keys: `Some(None)` switches a scene's mode off.
     target_error: Option<Option<f64>>,
+    /// Accumulation: the shown scene the history holds frames of, and the last frame blended
+    /// into it (k, from 0: the picture is then that of k + 1 frames).
+    accumulated: Option<(Scene, u32)>,
+    /// FLIP and structure of the shown AO against compare mode's reference, refreshed with
+    /// the HUD's figures.
+    scores: Option<(f64, f64)>,
 }
 
 impl App {

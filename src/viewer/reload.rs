@@ -118,13 +118,11 @@ impl App {
         // The window keeps its size.
         scene.image = self.scene.image;
         let shown = self.shown(&scene);
-        if !crate::codegen::gpu_supports_settings(shown.ao.method, shown.ao.chords) {
+        if let Some(why) = crate::spec::capability::gpu_refusal(shown.ao.method, shown.ao.chords) {
             self.preparing = None;
             return self.reload_failed(format!(
-                "{}: the viewer renders on the GPU, whose {} takes at most {} chords a side",
+                "{}: the viewer renders on the GPU: {why}",
                 self.options.scene.display(),
-                shown.ao.method.name(),
-                crate::codegen::GPU_EXACT_MAX_CHORDS
             ));
         }
         self.view.reload_error = None;

@@ -39,8 +39,11 @@ impl App {
         if let Some(r) = v.radius.and_then(|r| crate::scene::Length::new(r).ok()) {
             s.ao.radius = r;
         }
-        if let Some(i) = v.interleave {
-            s.ao.interleave = i;
+        if let Some(d) = v.decorrelation {
+            s.ao.decorrelation = d;
+        }
+        if let Some(d) = v.denoise {
+            s.ao.denoise = Some(d);
         }
         if let Some(a) = v.axis {
             s.ao.axis = a;
@@ -55,6 +58,28 @@ impl App {
             s.ao.set_pipe_model(m);
         }
         s
+    }
+
+    /// The scene the left half renders while nothing moves, and its accumulated frame k: each
+    /// frame takes the next frame index and blends into the frames before it (the viewer's k-th
+    /// picture is an offline `--accumulate k + 1`); any change of the shown scene starts again
+    /// at k = 0. `None` where the scene cannot accumulate (a deterministic method, a pattern the
+    /// frame index does not advance), or `hold` is set (compare mode's other method, which
+    /// draws from another preparation each frame).
+    pub(super) fn accumulation(&mut self, shown: &Scene, hold: bool) -> Option<(Scene, u32)> {
+        let mut scene = shown.clone();
+        scene.ao.accumulate = crate::spec::MAX_ACCUMULATE;
+        if hold || scene.ao.check_accumulate().is_err() {
+            self.view.accumulated = None;
+            return None;
+        }
+        let k = match &self.view.accumulated {
+            Some((s, k)) if s == shown => (k + 1).min(crate::spec::MAX_ACCUMULATE - 1),
+            _ => 0,
+        };
+        self.view.accumulated = Some((shown.clone(), k));
+        scene.ao.frame_index = k;
+        Some((scene, k))
     }
 
     /// A key of the key map; returns false for quit.
@@ -85,7 +110,13 @@ impl App {
             }
             "[" => v.radius = Some(shown.ao.radius.get() / 1.25),
             "]" => v.radius = Some(shown.ao.radius.get() * 1.25),
-            "i" => v.interleave = Some(!shown.ao.interleave),
+            "i" => {
+                v.decorrelation = Some(next_of(
+                    &crate::spec::Decorrelation::ALL,
+                    shown.ao.decorrelation,
+                ));
+            }
+            "d" => v.denoise = Some(next_of(&crate::spec::Denoise::ALL, shown.ao.denoise())),
             "a" => v.axis = Some(next_of(&crate::spec::Axis::ALL, shown.ao.axis)),
             "p" => {
                 v.pipes = Some(next_of(&crate::spec::PipeDefinition::ALL, shown.ao.pipes));

@@ -112,9 +112,18 @@ pub fn ao_with(
         sdf_vao::scene::SampleCount::new(samples).expect("test sample count in range");
     settings.normalization = normalization;
     settings.axis = axis;
+    // A point takes the sample set as it is, as the probe does.
+    settings.decorrelation = sdf_vao::spec::Decorrelation::None;
     let params = AoParams::new(&settings);
     let view = (x - scene.camera.position).normalize().as_vec3();
-    ao_at(scene, &params, x.as_vec3(), n.as_vec3(), view, [1.0, 0.0]) as f64
+    ao_at(
+        scene,
+        &params,
+        x.as_vec3(),
+        n.as_vec3(),
+        view,
+        sdf_vao::spec::Jitter::NONE,
+    ) as f64
 }
 
 /// A dense regular grid of `side × side` cells over the unit disk, the cell centres inside it:

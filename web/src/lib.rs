@@ -7,9 +7,8 @@
 use std::cell::RefCell;
 use std::collections::HashMap;
 
-use sdf_vao::gpu::{
-    GpuContext, GpuFrame, GpuRenderer, Panels, Presenter, reference_label, reference_scene,
-};
+use sdf_vao::gpu::{GpuContext, GpuFrame, GpuRenderer, Panels, Presenter};
+use sdf_vao::spec::{gpu_reference_scene as reference_scene, reference_label};
 use sdf_vao::present::{Composite, HEAT_SCALE, Show};
 use sdf_vao::scene::{Length, SampleCount, Scene};
 use sdf_vao::spec::AoMethod;

@@ -229,6 +229,12 @@ fn image(t: &Table) -> Result<ImageSize> {
 }
 
 fn ao(t: &Table) -> Result<AoSettings> {
+    if let Some(span) = t.key_span("interleave") {
+        return Err(t.err(
+            span,
+            "`interleave` is now two keys: the paper's interleaved sampling is `decorrelation = \"tile4\"` with `denoise = \"box4\"`",
+        ));
+    }
     t.check_keys(&[
         "method",
         "radius",
@@ -237,7 +243,9 @@ fn ao(t: &Table) -> Result<AoSettings> {
         "tau",
         "normalization",
         "axis",
-        "interleave",
+        "decorrelation",
+        "denoise",
+        "accumulate",
         "rays",
         "chords",
         "seed",
@@ -294,7 +302,21 @@ fn ao(t: &Table) -> Result<AoSettings> {
             Some(1) => Axis::Normal,
             Some(_) => Axis::Up,
         },
-        interleave: t.bool("interleave")?.unwrap_or(d.interleave),
+        decorrelation: t
+            .choice(
+                "decorrelation",
+                &crate::scene::options::Decorrelation::NAMES,
+            )?
+            .map_or(d.decorrelation, |i| {
+                crate::scene::options::Decorrelation::ALL[i]
+            }),
+        denoise: t
+            .choice("denoise", &crate::scene::options::Denoise::NAMES)?
+            .map(|i| crate::scene::options::Denoise::ALL[i]),
+        accumulate: t
+            .u32_in("accumulate", 1, crate::scene::options::MAX_ACCUMULATE)?
+            .unwrap_or(d.accumulate),
+        frame_index: 0,
         rays: t.u32_in("rays", 1, MAX_RAYS)?.unwrap_or(d.rays),
         chords: t.u32_in("chords", 8, MAX_CHORDS)?.unwrap_or(d.chords),
         seed: t
@@ -336,6 +358,10 @@ fn ao(t: &Table) -> Result<AoSettings> {
     };
     if let Err(message) = settings.check_pipe_steps() {
         let span = t.key_span("pipe_steps").unwrap_or(0..0);
+        return Err(t.err(span, message));
+    }
+    if let Err(message) = settings.check_accumulate() {
+        let span = t.key_span("accumulate").unwrap_or(0..0);
         return Err(t.err(span, message));
     }
     Ok(settings)
