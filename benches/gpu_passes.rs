@@ -102,7 +102,7 @@ fn main() {
         (Decorrelation::PerPixel, Denoise::EdgeAware),
         (Decorrelation::Tile4, Denoise::Box4),
     ] {
-        scene.ao.decorrelation = decorrelation;
+        scene.ao.decorrelation = Some(decorrelation);
         scene.ao.denoise = Some(denoise);
         let (t, _) = pollster::block_on(renderer.time_passes("showcase.toml", &scene, frames))
             .expect("renders");

@@ -55,7 +55,7 @@ fn main() {
             |_| {},
         ),
         ("volumetric n = 8, tile4 + box4", HandAo::Volumetric, |s| {
-            s.ao.decorrelation = sdf_vao::spec::Decorrelation::Tile4;
+            s.ao.decorrelation = Some(sdf_vao::spec::Decorrelation::Tile4);
             s.ao.denoise = Some(sdf_vao::spec::Denoise::Box4);
         }),
         (

@@ -50,7 +50,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         settings.method = method;
         settings.normalization = normalization;
         settings.axis = axis;
-        settings.decorrelation = crate::spec::Decorrelation::None;
+        settings.decorrelation = Some(crate::spec::Decorrelation::None);
         let params = AoParams::new(&settings);
         ao_at_points(scene, &params, &[at])[0] as f64
     };
@@ -84,7 +84,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
             settings.method = Volumetric;
             settings.normalization = Normalization::Wis;
             settings.axis = Axis::Normal;
-            settings.decorrelation = crate::spec::Decorrelation::None;
+            settings.decorrelation = Some(crate::spec::Decorrelation::None);
             let v = crate::cpu::volumetric_at_point(scene, &AoParams::new(&settings), &at);
             (e, v.pipes, v.error_estimate as f64)
         }),

@@ -356,12 +356,14 @@ fn newton_refinement_changes_the_lens_bias() {
 /// ray, so half of it lies behind the plane, and by less than R: V = 0.5, the darkening of
 /// open surfaces the paper calls unrealistic. Off the image centre the view ray tilts against
 /// the plane's normal, and a kernel point near the plane can cross it: one point of 32 either
-/// way is the bound (measured: 1/128 after the 4×4 blur). The z-buffer VAO's tangent sphere
-/// lies wholly in front of the stored depth: V = 1 to rounding.
+/// way is the bound (measured: 1/128 after the 4×4 blur). Crytek as Mittring defined it: the
+/// 4×4 tile's rotations and its blur. The z-buffer VAO's tangent sphere lies wholly in front of
+/// the stored depth: V = 1 to rounding.
 #[test]
 fn screen_space_baselines_on_a_plane_seen_head_on() {
     let text = "[camera]\nposition = [0.0, 6.0, 0.0]\nlook_at = [0.0, 0.0, 0.0]\nup = [0.0, 0.0, -1.0]\n\
                 [image]\nwidth = 48\nheight = 36\n[ao]\nradius = 1.0\nsamples = 32\n\
+                decorrelation = \"tile4\"\ndenoise = \"box4\"\n\
                 [[object]]\ntype = \"plane\"\nnormal = [0.0, 1.0, 0.0]\n";
     let mut scene = sdf_vao::parse("head-on.toml", text).unwrap();
     for (method, expected, bound) in [

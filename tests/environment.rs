@@ -9,7 +9,7 @@ use sdf_vao::spec::{AoMethod, AoParams};
 fn scene_with(lighting: &str, assets: &dyn Fn(&str) -> Result<Vec<u8>, String>) -> sdf_vao::Scene {
     let text = format!(
         "[camera]\nposition = [0.0, 1.5, 3.0]\nlook_at = [0.0, 0.35, 0.0]\n[image]\nwidth = 64\nheight = 48\n\
-         [ao]\nmethod = \"volumetric\"\nradius = 1.0\nsamples = 16\ninterleave = false\n[lighting]\n{lighting}\n\
+         [ao]\nmethod = \"volumetric\"\nradius = 1.0\nsamples = 16\ndecorrelation = \"none\"\ndenoise = \"none\"\n[lighting]\n{lighting}\n\
          [[object]]\ntype = \"plane\"\nnormal = [0.0, 1.0, 0.0]\n\
          [[object]]\ntype = \"sphere\"\ncenter = [0.0, 0.5, 0.0]\nradius = 0.5\nalbedo = [0.85, 0.35, 0.3]\n"
     );
@@ -65,13 +65,15 @@ fn uniform_environment_equals_uniform_sky() {
 }
 
 /// The bent normal is the surface normal at an open point, whatever the sample set, and leans
-/// away from an occluder: beside a wall standing at x < 0 it tilts towards +x.
+/// away from an occluder: beside a wall standing at x < 0 it tilts towards +x (with the Poisson
+/// set, whose 8 points lean no way by more than 0.05 along the wall).
 #[test]
 fn bent_normal_points_to_the_open_side() {
     let wedge = common::wedge(1.0);
     let open = common::scene(common::FLOOR, 1.0);
     let mut settings = open.ao.clone();
     settings.method = AoMethod::Volumetric;
+    settings.sample_set = Some(sdf_vao::spec::SampleSetKind::Poisson);
     let params = AoParams::new(&settings);
     let pipes = sdf_vao::cpu::Pipes::new(&params, &params.samples.disk, [1.0, 0.0]);
     let bent = |scene: &sdf_vao::Scene, x: DVec3| {

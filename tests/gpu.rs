@@ -171,7 +171,7 @@ fn patterns_filters_and_accumulation_match_the_cpu_mirror() {
                 s.image = sdf_vao::scene::ImageSize::new(80, 60).unwrap();
                 s.ao.method = method;
                 s.ao.rays = 64;
-                s.ao.decorrelation = decorrelation;
+                s.ao.decorrelation = Some(decorrelation);
                 s.ao.denoise = Some(denoise);
                 s.ao.accumulate = accumulate;
                 let cpu = sdf_vao::cpu::render(&s, &|_| {});
@@ -239,7 +239,7 @@ fn volumetric_knobs_match_cpu_mirror() {
         ] {
             scene.ao.newton_steps = k;
             scene.ao.derivative = derivative;
-            scene.ao.sample_set = set;
+            scene.ao.sample_set = Some(set);
             assert_mirrors(
                 &mut renderers,
                 name,

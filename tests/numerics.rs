@@ -21,7 +21,7 @@ fn gpus() -> Vec<(&'static str, GpuRenderer)> {
 fn params(scene: &Scene, method: AoMethod) -> AoParams {
     let mut s = scene.ao.clone();
     s.method = method;
-    s.decorrelation = sdf_vao::spec::Decorrelation::None;
+    s.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
     AoParams::new(&s)
 }
 
@@ -296,6 +296,9 @@ fn exponential_membership_extremes() {
         let mut scene = common::scene(common::FLOOR, 1.0);
         scene.image = ImageSize::new(13, 7).unwrap();
         scene.ao.membership = Membership::Exponential { tau };
+        // The sets as they are: the per-pixel pattern's shift puts a ray as near the horizon as
+        // it likes, where 512 steps do not reach τ = 1e-3's cut-off (docs/numerics.md).
+        scene.ao.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
         for method in [AoMethod::Containment, AoMethod::Raytraced] {
             scene.ao.method = method;
             for (name, f) in render_all(&scene) {

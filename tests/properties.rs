@@ -86,7 +86,7 @@ fn params(scene: &Scene, method: AoMethod, axis: Axis) -> AoParams {
     s.method = method;
     s.axis = axis;
     // The points are turned by the tile's rotations and take no shifts.
-    s.decorrelation = sdf_vao::spec::Decorrelation::Tile4;
+    s.decorrelation = Some(sdf_vao::spec::Decorrelation::Tile4);
     AoParams::new(&s)
 }
 

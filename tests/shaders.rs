@@ -49,7 +49,7 @@ fn every_generated_shader_validates() {
                 s.ao.normalization = normalization;
                 s.ao.axis = axis;
                 s.ao.membership = membership;
-                s.ao.decorrelation = decorrelation;
+                s.ao.decorrelation = Some(decorrelation);
                 s.ao.denoise = Some(if accumulate > 1 {
                     Denoise::EdgeAware
                 } else {
@@ -213,14 +213,14 @@ fn only_the_chosen_knobs_are_generated() {
             "the default shader holds `{absent}`"
         );
     }
-    assert!(default.contains("fn subdivide") && default.contains("const PIPE_DEPTH: u32 = 2u;"));
+    assert!(default.contains("fn subdivide") && default.contains("const PIPE_DEPTH: u32 = 3u;"));
     // The pattern: the per-pixel jitter and shifted samples; one set for all has neither the
     // jitter's curve nor the shifts; the tile only its rotations; accumulation alone reads the
     // history.
-    let per_pixel = wgsl(&|a| a.decorrelation = Decorrelation::PerPixel);
+    let per_pixel = wgsl(&|a| a.decorrelation = Some(Decorrelation::PerPixel));
     assert!(per_pixel.contains("fn hilbert_index") && per_pixel.contains("fract(s.area"));
-    let shared = wgsl(&|a| a.decorrelation = Decorrelation::None);
-    let tile = wgsl(&|a| a.decorrelation = Decorrelation::Tile4);
+    let shared = wgsl(&|a| a.decorrelation = Some(Decorrelation::None));
+    let tile = wgsl(&|a| a.decorrelation = Some(Decorrelation::Tile4));
     for (wgsl, name) in [(&shared, "none"), (&tile, "tile4")] {
         assert!(
             !wgsl.contains("fn hilbert_index")
@@ -231,7 +231,7 @@ fn only_the_chosen_knobs_are_generated() {
     }
     assert!(tile.contains("params.rotations[") && !shared.contains("params.rotations["));
     let accumulated = wgsl(&|a| {
-        a.decorrelation = Decorrelation::PerPixel;
+        a.decorrelation = Some(Decorrelation::PerPixel);
         a.accumulate = 8;
     });
     assert!(accumulated.contains("ao_history") && accumulated.contains("params.ao_extra.w"));
@@ -435,7 +435,7 @@ fn a_binding_name_has_one_number_in_every_pass() {
         for method in AoMethod::ALL {
             let mut s = scene.clone();
             s.ao.method = method;
-            s.ao.decorrelation = Decorrelation::PerPixel;
+            s.ao.decorrelation = Some(Decorrelation::PerPixel);
             s.ao.accumulate = if method.is_sampled() { 2 } else { 1 };
             for stage in Stage::ALL {
                 let wgsl = assemble(&s, stage, Positions::Uniform).source;

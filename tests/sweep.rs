@@ -123,10 +123,14 @@ fn sweep_writes_every_file_with_every_method() {
 
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("pareto.png") && report.contains("| volumetric |"));
-    for plot in ["pareto.png", "pareto_raytraced.png"] {
+    for plot in [
+        "pareto.png",
+        "pareto_flip.png",
+        "pareto_structure.png",
+        "pareto_raytraced.png",
+    ] {
         let pareto = image::open(out.join(plot)).unwrap().to_rgba8();
-        assert_eq!(pareto.width(), 1200);
-        assert!(pareto.height() >= 640);
+        assert_eq!((pareto.width(), pareto.height()), (1400, 800));
         assert!(distinct_colours(&pareto) > 12, "{plot} is blank");
     }
     let grid = image::open(out.join("grid.png")).unwrap().to_rgba8();
@@ -229,14 +233,18 @@ fn merged_sweep_shards_equal_the_unsharded_sweep() {
     args.extend(parts.iter().map(|p| p.to_str().unwrap()));
     let o = run_cli(&args, &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    // Every column but ms_per_frame, the tenth.
+    // Every column but ms_per_frame.
+    let ms = sdf_vao::sweep::CSV_COLUMNS
+        .iter()
+        .position(|c| *c == "ms_per_frame")
+        .unwrap();
     let rows = |d: &std::path::Path| -> Vec<String> {
         std::fs::read_to_string(d.join("results.csv"))
             .unwrap()
             .lines()
             .map(|l| {
                 let mut cells: Vec<&str> = l.split(',').collect();
-                cells.remove(9);
+                cells.remove(ms);
                 cells.join(",")
             })
             .collect()

@@ -335,7 +335,7 @@ fn rotation_averaged(scene: &Scene) -> f64 {
     settings.method = AoMethod::Volumetric;
     settings.samples = sdf_vao::scene::SampleCount::new(32).expect("in range");
     settings.axis = sdf_vao::spec::Axis::Normal;
-    settings.decorrelation = sdf_vao::spec::Decorrelation::Tile4;
+    settings.decorrelation = Some(sdf_vao::spec::Decorrelation::Tile4);
     let params = sdf_vao::spec::AoParams::new(&settings);
     let y = glam::Vec3::Y;
     let view = (-scene.camera.position).normalize().as_vec3();
@@ -354,20 +354,25 @@ fn rotation_averaged(scene: &Scene) -> f64 {
 }
 
 /// The fidelity target: with either definition, at n = 32 and otherwise default
-/// settings (the certified model at depth 2), `probe`'s volumetric (WIS, normal axis, no
-/// rotation) is within 0.03 of that definition's known answer, on every case but two, where 32
-/// points miss it by their sampling error, not by the model's: the room corner (measured
-/// −0.033, both definitions) and the first hit under the slab below S's centre at R = 1.5
+/// settings (the certified model at depth 3), `probe`'s volumetric (WIS, normal axis, no
+/// rotation) is within 0.03 of that definition's known answer, on every case but three, where
+/// 32 points miss it by their sampling error, not by the model's: the room corner (measured
+/// −0.033, both definitions), the first hit under the slab below S's centre at R = 1.5
 /// (−0.070: the chords beyond 0.96 of S's radius start above the slab and are open, and the 32
 /// Lloyd-relaxed points, which keep half a cell from the disk's edge, under-sample that ring,
-/// whatever their rotation). On every case the model's own error is within 0.03 through a
-/// dense 60×60 disk (measured at most 0.0300, the first hit under the floating ball inside S,
-/// a curved occluder that the depth-2 leaves see by their Taylor steps), and, but for the slab's
-/// radial case, averaged over the 16 rotations of the 32 points. Today's paper estimator is off
-/// by up to 0.85 here (`designs_table`).
+/// whatever their rotation), and the first hit beside the small resting ball (+0.058, where
+/// the dense disk is −0.002 and the 16 rotations +0.019). On every case the model's own error
+/// is within 0.03 through a dense 60×60 disk (at depth 2 it measured at most 0.0300, the first
+/// hit under the floating ball inside S, a curved occluder that the leaves see by their Taylor
+/// steps), and, but for the slab's radial case, averaged over the 16 rotations of the 32
+/// points. Today's paper estimator is off by up to 0.85 here (`designs_table`).
 #[test]
 fn the_default_pipes_hold_each_definition_within_003() {
-    let sampling_limited = ["room corner", "slab below S's centre, R=1.5"];
+    let sampling_limited = [
+        "room corner",
+        "slab below S's centre, R=1.5",
+        "resting ball ρ=0.25 s=0.2",
+    ];
     let mut failures = Vec::new();
     for definition in PipeDefinition::ALL {
         for case in cases() {
@@ -383,7 +388,8 @@ fn the_default_pipes_hold_each_definition_within_003() {
             let averaged = rotation_averaged(&scene) - want;
             let limited = sampling_limited.contains(&case.name)
                 && (case.name == "room corner" || definition == PipeDefinition::FirstHit);
-            let radial = limited && case.name != "room corner";
+            // The resting ball's limit is the probe's alone: the rotations average it out.
+            let radial = limited && case.name.starts_with("slab");
             if (!limited && probe.abs() > 0.03)
                 || dense.abs() > 0.03
                 || (!radial && averaged.abs() > 0.03)
@@ -432,7 +438,7 @@ fn target_error_takes_pipes_by_the_estimate() {
         let mut settings = scene.ao.clone();
         settings.samples = sdf_vao::scene::SampleCount::new(32).expect("in range");
         settings.target_error = Some(e);
-        settings.decorrelation = sdf_vao::spec::Decorrelation::None;
+        settings.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
         let params = sdf_vao::spec::AoParams::new(&settings);
         let at = sdf_vao::spec::AoPoint {
             position: DVec3::ZERO,

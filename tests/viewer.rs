@@ -30,10 +30,14 @@ fn view_ok(args: &[&str]) -> std::process::Output {
 }
 
 /// A temporary folder holding `scene.toml` (the sphere on a plane) and `broken.toml` (the same
-/// with a negative radius); returns the folder and the scene's text.
+/// with a negative radius); returns the folder and the scene's text. The scene takes one sample
+/// set for every pixel: a still view accumulates nothing, so that a screenshot is the frame
+/// of an offscreen render whenever it is taken.
 fn scene_and_broken_copy(name: &str) -> (std::path::PathBuf, String) {
     let dir = temp_dir(name);
-    let original = std::fs::read_to_string("scenes/sphere_on_plane.toml").unwrap();
+    let original = std::fs::read_to_string("scenes/sphere_on_plane.toml")
+        .unwrap()
+        .replace("[ao]\n", "[ao]\ndecorrelation = \"none\"\n");
     std::fs::write(dir.join("scene.toml"), &original).unwrap();
     std::fs::write(
         dir.join("broken.toml"),
@@ -92,8 +96,9 @@ fn off(a: &image::RgbImage, b: &image::RgbImage) -> usize {
         .count()
 }
 
-/// `--frames 5 --screenshot` renders five frames in the window and writes the last: the same
-/// image as an offscreen `render` of the scene, within the GPU tolerance (0.5% of the pixels).
+/// `--frames 5 --screenshot` renders five frames in the window and writes the last: a still
+/// view accumulates, so it is the image of an offscreen `render --accumulate 5` of the scene,
+/// within the GPU tolerance (0.5% of the pixels).
 #[test]
 fn screenshot_matches_an_offscreen_render() {
     if !display_or_skip("the viewer screenshot") {
@@ -112,15 +117,16 @@ fn screenshot_matches_an_offscreen_render() {
         "--screenshot",
         shot.to_str().unwrap(),
     ]);
-    let b = offscreen_render(scene, "160x120", &[], &offscreen);
+    let b = offscreen_render(scene, "160x120", &["--accumulate", "5"], &offscreen);
     assert_within_gpu_tolerance(&pixels(&shot), &b);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A still view accumulates: with the per-pixel pattern each frame takes the next frame index
 /// and blends into the ones before it, so the viewer's 16th picture is an offline
-/// `--accumulate 16` (within the GPU tolerance), and it is closer to the exact reference than
-/// the first: its FLIP against the GPU's exact render (16 chords) is lower.
+/// `--accumulate 16` (within the GPU tolerance), and it is closer than the first to what the
+/// estimator converges to: its FLIP against the estimator with 256 pipes through one set (no
+/// pattern, no filter) is lower. (Against `exact` both are within the pipe model's own error.)
 #[test]
 fn still_frames_accumulate_and_converge() {
     if !display_or_skip("accumulation in the viewer") {
@@ -160,22 +166,29 @@ fn still_frames_accumulate_and_converge() {
         &dir.join("accumulated.png"),
     );
     assert_within_gpu_tolerance(&sixteen, &offline);
-    let exact = offscreen_render(
+    let converged = offscreen_render(
         scene,
         "160x120",
-        &["--method", "exact", "--chords", "16"],
-        &dir.join("exact.png"),
+        &[
+            "--samples",
+            "256",
+            "--decorrelation",
+            "none",
+            "--denoise",
+            "none",
+        ],
+        &dir.join("converged.png"),
     );
     let rgb8 = |i: &image::RgbImage| {
         sdf_vao::regress::metrics::Rgb8::new(i.width(), i.height(), i.as_raw().clone())
     };
     let flip = |i: &image::RgbImage| {
-        sdf_vao::regress::metrics::compare(&rgb8(&exact), &rgb8(i), 2.0 / 255.0)
+        sdf_vao::regress::metrics::compare(&rgb8(&converged), &rgb8(i), 2.0 / 255.0)
             .unwrap()
             .flip_mean
     };
     let (first, last) = (flip(&one), flip(&sixteen));
-    eprintln!("FLIP against exact: 1 frame {first:.4}, 16 frames {last:.4}");
+    eprintln!("FLIP against 256 pipes: 1 frame {first:.4}, 16 frames {last:.4}");
     assert!(last < first, "1 frame {first}, 16 frames {last}");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -250,7 +263,16 @@ fn keys_switch_the_method_and_print_the_camera() {
         "0.2 key 2\n0.3 key o\n0.4 key c\n1.0 screenshot plain.png\n1.1 quit\n",
     )
     .unwrap();
-    let scene = "scenes/sphere_on_plane.toml";
+    // One sample set for all pixels: a still view accumulates nothing, so the screenshot is
+    // the one frame rendered offscreen below.
+    let text = std::fs::read_to_string("scenes/sphere_on_plane.toml").unwrap();
+    let copy = dir.join("sphere_on_plane.toml");
+    std::fs::write(
+        &copy,
+        text.replace("[ao]\n", "[ao]\ndecorrelation = \"none\"\n"),
+    )
+    .unwrap();
+    let scene = copy.to_str().unwrap();
     let args = |hud: bool| {
         let mut a = vec![
             "view".to_string(),
@@ -302,9 +324,9 @@ fn keys_switch_the_method_and_print_the_camera() {
         .map(|(x, y, _)| (x, y))
         .collect();
     assert!(!changed.is_empty(), "the HUD is drawn");
-    // Three lines of 10 pixels and the band's 6 (present::draw_hud).
+    // Four lines of 10 pixels and the band's 6 (present::draw_hud).
     assert!(
-        changed.iter().all(|&(_, y)| y < 3 * 10 + 6),
+        changed.iter().all(|&(_, y)| y < 4 * 10 + 6),
         "the HUD stays in its band"
     );
     let _ = std::fs::remove_dir_all(&dir);
@@ -326,7 +348,15 @@ fn keys_switch_the_pipe_model_and_definition() {
         "0.2 key m\n0.3 key p\n0.4 key o\n0.5 key +\n0.6 key t\n1.0 screenshot pipes.png\n1.1 quit\n",
     )
     .unwrap();
-    let scene = "scenes/floating.toml";
+    // One sample set for every pixel: a still view accumulates nothing.
+    let text = std::fs::read_to_string("scenes/floating.toml").unwrap();
+    let copy = dir.join("floating.toml");
+    std::fs::write(
+        &copy,
+        text.replace("[ao]\n", "[ao]\ndecorrelation = \"none\"\n"),
+    )
+    .unwrap();
+    let scene = copy.to_str().unwrap();
     let script = dir.join("script.txt");
     view_ok(&[
         "view",
@@ -378,10 +408,19 @@ fn compare_mode_splits_the_window_and_shows_the_error() {
         "0.2 key tab\n0.3 key e\n0.4 settle\n0.5 screenshot split.png\n0.6 quit\n",
     )
     .unwrap();
+    // One sample set for every pixel: a still view accumulates nothing, and each frame is the
+    // one rendered below.
     let name = "sphere_on_plane.toml";
+    let text = std::fs::read_to_string(format!("scenes/{name}")).unwrap();
+    let copy = dir.join(name);
+    std::fs::write(
+        &copy,
+        text.replace("[ao]\n", "[ao]\ndecorrelation = \"none\"\n"),
+    )
+    .unwrap();
     view_ok(&[
         "view",
-        &format!("scenes/{name}"),
+        copy.to_str().unwrap(),
         "--size",
         "160x120",
         "--script",
@@ -389,6 +428,7 @@ fn compare_mode_splits_the_window_and_shows_the_error() {
     ]);
     let mut scene = common::shipped(name);
     scene.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
+    scene.ao.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
     renderer.positions = sdf_vao::codegen::Positions::Uniform;
     let left = pollster::block_on(renderer.render(name, &scene)).unwrap();
     let reference_scene = sdf_vao::viewer::reference_scene(&scene);

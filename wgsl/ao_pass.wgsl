@@ -1,6 +1,7 @@
-// The AO pass: reads the G-buffer and writes the raw AO term and the bent normal (f32 bits, see
-// raymarch.wgsl): x = AO, yzw = the average open direction (the normal where the estimator has
-// none). The scene's generated code supplies ao_estimate(x, normal, view, jitter) -> vec4,
+// The AO pass: reads the G-buffer and writes the raw AO term and the bent normal, the average
+// open direction (the normal where the estimator has none), as an AO texel (ao_texel.wgsl)
+// with the point's distance and normal for the filters. The scene's generated code supplies
+// ao_estimate(x, normal, view, jitter) -> vec4 (AO, bent normal),
 // which calls the chosen estimator, pixel_jitter (pattern_*.wgsl), the pixel's turn and
 // shifts of the sample set, and ao_output, which stores the estimate or blends it into the
 // accumulated frames (accumulate.wgsl).
@@ -46,15 +47,16 @@ fn fs_ao(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
     // Lanes outside the target (llvmpipe shades whole 4x4 blocks) return before any estimator
     // runs: see fs_ao_points.
     if f32(pixel.x) >= params.size.x || f32(pixel.y) >= params.size.y {
-        return bitcast<vec4<u32>>(vec4<f32>(1.0, 0.0, 0.0, 0.0));
+        return ao_texel_miss();
     }
     let pd = gbuffer_load(gbuf_position, pixel);
     if pd.w < 0.0 {
-        return bitcast<vec4<u32>>(vec4<f32>(1.0, 0.0, 0.0, 0.0));
+        return ao_texel_miss();
     }
     let n = gbuffer_load(gbuf_normal, pixel).xyz;
     let view = normalize(pd.xyz - params.camera_position.xyz);
-    return bitcast<vec4<u32>>(ao_output(pixel, ao_estimate(pd.xyz, n, view, pixel_jitter(pixel))));
+    let v = ao_output(pixel, ao_estimate(pd.xyz, n, view, pixel_jitter(pixel)));
+    return ao_texel_pack(AoTexel(v.x, pd.w, n, v.yzw));
 }
 
 // The probe: AO at given points instead of G-buffer pixels, one point per pixel of a 1-row

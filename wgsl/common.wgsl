@@ -76,3 +76,18 @@ fn tangent_frame(n: vec3<f32>) -> array<vec3<f32>, 2> {
 fn gbuffer_load(t: texture_2d<u32>, pixel: vec2<u32>) -> vec4<f32> {
     return bitcast<vec4<f32>>(textureLoad(t, pixel, 0));
 }
+
+// The ray through the centre of pixel (x, y), scaled to reach view depth 1: the point at view
+// depth z on it is view_ray(pixel) * z from the camera. CPU twin: `raymarch::view_ray`.
+fn view_ray(pixel: vec2<u32>) -> vec3<f32> {
+    let tan_half = params.camera_position.w;
+    let aspect = params.camera_right.w;
+    let sx = (2.0 * (f32(pixel.x) + 0.5) / params.size.x - 1.0) * aspect * tan_half;
+    let sy = (1.0 - 2.0 * (f32(pixel.y) + 0.5) / params.size.y) * tan_half;
+    return params.camera_forward.xyz + params.camera_right.xyz * sx + params.camera_up.xyz * sy;
+}
+
+// The primary ray through the centre of pixel (x, y), a unit vector.
+fn camera_ray(pixel: vec2<u32>) -> vec3<f32> {
+    return normalize(view_ray(pixel));
+}

@@ -5,7 +5,7 @@
 
 struct FusedOut {
     @location(0) color: vec4<u32>,
-    // x = AO, yzw = the bent normal, as the AO pass writes them.
+    // The AO texel, as the AO pass writes it (ao_texel.wgsl).
     @location(1) ao: vec4<u32>,
     // xyz: surface point; w: view depth, or -1 for a miss.
     @location(2) position_depth: vec4<u32>,
@@ -16,7 +16,7 @@ fn fs_fused(@builtin(position) frag: vec4<f32>) -> FusedOut {
     load_scene_values();
     let pixel = vec2<u32>(frag.xy);
     var out: FusedOut;
-    out.ao = bitcast<vec4<u32>>(vec4<f32>(1.0, 0.0, 0.0, 0.0));
+    out.ao = ao_texel_miss();
     out.position_depth = bitcast<vec4<u32>>(vec4<f32>(0.0, 0.0, 0.0, -1.0));
     // Lanes outside the target (llvmpipe shades whole 4x4 blocks) return before any march:
     // see fs_ao_points.
@@ -33,7 +33,7 @@ fn fs_fused(@builtin(position) frag: vec4<f32>) -> FusedOut {
     out.position_depth = bitcast<vec4<u32>>(hit.position_depth);
     let view = normalize(x - params.camera_position.xyz);
     let ao_bent = ao_estimate(x, hit.normal, view, pixel_jitter(pixel));
-    out.ao = bitcast<vec4<u32>>(ao_bent);
+    out.ao = ao_texel_pack(AoTexel(ao_bent.x, hit.position_depth.w, hit.normal, ao_bent.yzw));
     let c = shade_surface(x, hit.normal, material(x), ao_bent);
     out.color = bitcast<vec4<u32>>(vec4<f32>(c, 1.0));
     return out;

@@ -27,13 +27,16 @@ fn fs_interleave(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
             }
             let d = depth_at(q);
             if d >= 0.0 && abs(d - d0) <= params.ao.w {
-                sum += bitcast<vec4<f32>>(textureLoad(ao_raw, q, 0));
+                let a = ao_texel_unpack(textureLoad(ao_raw, q, 0));
+                sum += vec4<f32>(a.ao, a.bent);
                 count += 1.0;
             }
         }
     }
+    let centre = ao_texel_unpack(textureLoad(ao_raw, pixel, 0));
     if count == 0.0 {
         return textureLoad(ao_raw, pixel, 0);
     }
-    return bitcast<vec4<u32>>(sum / count);
+    let mean = sum / count;
+    return ao_texel_pack(AoTexel(mean.x, centre.z, centre.normal, mean.yzw));
 }

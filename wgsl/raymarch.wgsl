@@ -91,15 +91,6 @@ fn surface_point(p: vec3<f32>, dir: vec3<f32>) -> SurfacePoint {
     return SurfacePoint(project_to_surface(p, n, len), n);
 }
 
-// The primary ray through the centre of pixel (x, y).
-fn camera_ray(pixel: vec2<u32>) -> vec3<f32> {
-    let tan_half = params.camera_position.w;
-    let aspect = params.camera_right.w;
-    let sx = (2.0 * (f32(pixel.x) + 0.5) / params.size.x - 1.0) * aspect * tan_half;
-    let sy = (1.0 - 2.0 * (f32(pixel.y) + 0.5) / params.size.y) * tan_half;
-    return normalize(params.camera_forward.xyz + params.camera_right.xyz * sx + params.camera_up.xyz * sy);
-}
-
 // The G-buffer holds f32 values as their bits in uint targets: exact, and renderable on every
 // backend (GL and WebGPU cannot render to rgba32float). Read with `gbuffer_load` (common.wgsl).
 struct GBuffer {

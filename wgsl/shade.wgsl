@@ -1,8 +1,8 @@
 // Shading: albedo * sky * AO, or albedo * irradiance(N) / pi * AO under an environment map,
 // plus the sun. CPU twin: `src/cpu/shade.rs`. Needs: sky_irradiance and background (sky.wgsl,
 // or environment.wgsl where the scene has an environment map), sun_light (generated: the sun's
-// share with its shadow), material (generated), camera_ray (raymarch.wgsl), the G-buffer
-// (gbuffer.wgsl).
+// share with its shadow), material (generated), the G-buffer (gbuffer.wgsl) and the AO texel
+// (ao_texel.wgsl).
 
 const PI: f32 = 3.14159265;
 
@@ -29,6 +29,7 @@ fn fs_shade(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
         return bitcast<vec4<u32>>(vec4<f32>(background(camera_ray(pixel)), 1.0));
     }
     let n = gbuffer_load(gbuf_normal, pixel).xyz;
-    let c = shade_surface(pd.xyz, n, material(pd.xyz), gbuffer_load(ao_final, pixel));
+    let a = ao_texel_unpack(textureLoad(ao_final, pixel, 0));
+    let c = shade_surface(pd.xyz, n, material(pd.xyz), vec4<f32>(a.ao, a.bent));
     return bitcast<vec4<u32>>(vec4<f32>(c, 1.0));
 }

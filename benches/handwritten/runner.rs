@@ -34,7 +34,7 @@ impl HandAo {
             HandAo::Volumetric => AoMethod::Volumetric,
         };
         s.ao.samples = sdf_vao::scene::SampleCount::new(8).expect("8 is a sample count");
-        s.ao.decorrelation = sdf_vao::spec::Decorrelation::None;
+        s.ao.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
         s.ao.denoise = Some(sdf_vao::spec::Denoise::None);
         s.ao.axis = sdf_vao::spec::Axis::Normal;
         s.ao.derivative = sdf_vao::spec::Derivative::Central;

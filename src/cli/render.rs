@@ -145,14 +145,18 @@ impl RenderArgs {
         set(&mut ao.derivative, self.derivative);
         set(&mut ao.normalization, self.normalization);
         set(&mut ao.axis, self.axis);
-        set(&mut ao.decorrelation, self.decorrelation);
+        if self.decorrelation.is_some() {
+            ao.decorrelation = self.decorrelation;
+        }
         if self.denoise.is_some() {
             ao.denoise = self.denoise;
         }
         set(&mut ao.accumulate, self.accumulate);
         set(&mut ao.relief_occlusion, self.relief_occlusion);
         set(&mut ao.chords, self.chords);
-        set(&mut ao.sample_set, self.sample_set);
+        if self.sample_set.is_some() {
+            ao.sample_set = self.sample_set;
+        }
         self.pipes.apply(ao)?;
         if self.debug.is_some() {
             if ao.method != AoMethod::Volumetric {

@@ -199,6 +199,7 @@ pub(super) const PIPES: &str = include_str!("../../wgsl/pipes.wgsl");
 pub(super) const DEPTH_BUFFER: &str = include_str!("../../wgsl/depth_buffer.wgsl");
 pub(super) const INTERLEAVE: &str = include_str!("../../wgsl/interleave.wgsl");
 pub(super) const DENOISE: &str = include_str!("../../wgsl/denoise.wgsl");
+pub(super) const AO_TEXEL: &str = include_str!("../../wgsl/ao_texel.wgsl");
 pub(super) const ACCUMULATE: &str = include_str!("../../wgsl/accumulate.wgsl");
 pub(super) const AO_STORE: &str = include_str!("../../wgsl/ao_store.wgsl");
 pub(super) const PATTERN_NONE: &str = include_str!("../../wgsl/pattern_none.wgsl");

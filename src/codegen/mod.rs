@@ -174,13 +174,18 @@ pub fn assemble(scene: &Scene, params: &AoParams, stage: Stage, positions: Posit
             } else {
                 AO_STORE
             };
-            [vec![GBUFFER], ao_files(scene, params, dual), vec![store]].concat()
+            [
+                vec![GBUFFER, AO_TEXEL],
+                ao_files(scene, params, dual),
+                vec![store],
+            ]
+            .concat()
         }
-        Stage::Interleave => vec![INTERLEAVE],
-        Stage::Denoise { .. } => vec![DENOISE],
-        Stage::Shade => vec![RAYMARCH, projection, GBUFFER, SHADE, sky],
+        Stage::Interleave => vec![AO_TEXEL, INTERLEAVE],
+        Stage::Denoise { .. } => vec![AO_TEXEL, DENOISE],
+        Stage::Shade => vec![RAYMARCH, projection, GBUFFER, AO_TEXEL, SHADE, sky],
         Stage::Fused => [
-            vec![RAYMARCH, projection, GBUFFER],
+            vec![RAYMARCH, projection, GBUFFER, AO_TEXEL],
             ao_files(scene, params, dual),
             vec![AO_STORE, SHADE, sky, FUSED],
         ]
@@ -201,8 +206,7 @@ pub fn assemble(scene: &Scene, params: &AoParams, stage: Stage, positions: Posit
     if let Stage::Denoise { step } = stage {
         let _ = write!(
             out,
-            "\n// This iteration's step and the power of the normals' cosine (spec::EdgeAware).\nconst DENOISE_STEP: i32 = {step};\nconst DENOISE_NORMAL_POWER: f32 = {};\n",
-            lit(params.edge_aware.normal_power)
+            "\n// This iteration's step (spec::EdgeAware).\nconst DENOISE_STEP: i32 = {step};\n"
         );
     }
     Shader {

@@ -1,66 +1,77 @@
-//! The edge-aware à-trous filter of the AO term and the bent normal
-//! ([`Denoise::EdgeAware`](crate::spec::Denoise::EdgeAware)): the CPU twin of
-//! `wgsl/denoise.wgsl`.
+//! The filters of the AO term and the bent normal between the AO pass and shading: the
+//! edge-aware à-trous filter ([`Denoise::EdgeAware`]), the CPU twin of `wgsl/denoise.wgsl`, and
+//! the paper's 4×4 box ([`Denoise::Box4`], `cpu::interleave`).
 
 use glam::Vec3;
 
-use crate::spec::EdgeAware;
+use crate::cpu::ao_texel::AoTexel;
+use crate::spec::{AoParams, Denoise, EdgeAware};
 
-/// The B3-spline kernel of the à-trous transform, (1, 4, 6, 4, 1) / 16.
-pub const B3: [f32; 5] = [1.0 / 16.0, 1.0 / 4.0, 3.0 / 8.0, 1.0 / 4.0, 1.0 / 16.0];
-
-/// What the filter reads of the G-buffer at a pixel: its point (camera-relative, as the AO pass
-/// saw it) and unit normal; `None` where the ray missed.
-pub type Surface = Option<(Vec3, Vec3)>;
+/// The à-trous transform's 3×3 kernel, (1, 2, 1) / 4 a side.
+pub const KERNEL: [f32; 3] = [0.25, 0.5, 0.25];
 
 /// The weight of a tap at `q` with normal `nq`, seen from the pixel at `p` with normal `np`,
-/// before its B3 weight: 0 past either cut-off (a depth step, a crease), else the product of
-/// the tangent-plane, normal and distance terms of [`EdgeAware`].
-pub fn edge_weight(e: &EdgeAware, p: Vec3, np: Vec3, q: Vec3, nq: Vec3) -> f32 {
+/// before its kernel weight: 0 past either cut-off (a depth step, a crease), else the product
+/// of the tangent-plane, normal and distance terms of [`EdgeAware`], the distance's scale
+/// shrunk by √`last_weight` (1 / the frames accumulated: the noise's deviation falls so).
+pub fn edge_weight(e: &EdgeAware, last_weight: f32, p: Vec3, np: Vec3, q: Vec3, nq: Vec3) -> f32 {
     let d = np.dot(q - p);
     let c = np.dot(nq);
     if d.abs() > e.plane_cutoff || c < e.normal_cutoff {
         return 0.0;
     }
     let plane = d / e.plane;
-    let far = (q - p).length() / e.distance;
-    (-(plane * plane) - far * far).exp() * c.powf(e.normal_power)
+    let far = q - p;
+    let far2 = far.dot(far) / (e.distance * e.distance * last_weight);
+    // c³², by five squarings.
+    let c2 = c * c;
+    let c4 = c2 * c2;
+    let c8 = c4 * c4;
+    let c16 = c8 * c8;
+    (-(plane * plane) - far2).exp() * (c16 * c16)
 }
 
-/// One iteration of the filter at a step of `step` pixels: each hit pixel's value becomes the
-/// weighted mean of its 5×5 taps `step` apart that hit; misses keep theirs.
+/// One iteration of the filter at a step of `step` pixels: each hit pixel's AO and bent normal
+/// become the weighted mean of its 3×3 taps `step` apart that hit, each at its view depth along
+/// its view ray `rays[j]` (`raymarch::view_ray`); misses keep theirs.
 pub fn atrous_step(
-    values: &[[f32; 4]],
-    surfaces: &[Surface],
-    width: u32,
-    height: u32,
+    texels: &[AoTexel],
+    rays: &[Vec3],
+    (width, height): (u32, u32),
     step: i64,
     e: &EdgeAware,
-) -> Vec<[f32; 4]> {
+    last_weight: f32,
+) -> Vec<AoTexel> {
     let (w, h) = (width as i64, height as i64);
-    let mut out = values.to_vec();
+    let mut out = texels.to_vec();
     for y in 0..h {
         for x in 0..w {
             let i = (y * w + x) as usize;
-            let Some((p, np)) = surfaces[i] else {
+            let centre = texels[i];
+            if centre.z < 0.0 {
                 continue;
-            };
+            }
+            let p = rays[i] * centre.z;
             let mut sum = [0.0f32; 4];
             let mut total = 0.0f32;
-            for (ky, &hy) in B3.iter().enumerate() {
-                for (kx, &hx) in B3.iter().enumerate() {
-                    let qx = x + step * (kx as i64 - 2);
-                    let qy = y + step * (ky as i64 - 2);
+            for (ky, &hy) in KERNEL.iter().enumerate() {
+                for (kx, &hx) in KERNEL.iter().enumerate() {
+                    let qx = x + step * (kx as i64 - 1);
+                    let qy = y + step * (ky as i64 - 1);
                     if qx < 0 || qy < 0 || qx >= w || qy >= h {
                         continue;
                     }
                     let j = (qy * w + qx) as usize;
-                    let Some((q, nq)) = surfaces[j] else {
+                    let tap = texels[j];
+                    if tap.z < 0.0 {
                         continue;
-                    };
-                    let weight = hx * hy * edge_weight(e, p, np, q, nq);
+                    }
+                    let q = rays[j] * tap.z;
+                    let weight =
+                        hx * hy * edge_weight(e, last_weight, p, centre.normal, q, tap.normal);
                     if weight > 0.0 {
-                        for (s, v) in sum.iter_mut().zip(values[j]) {
+                        let v = [tap.ao, tap.bent.x, tap.bent.y, tap.bent.z];
+                        for (s, v) in sum.iter_mut().zip(v) {
                             *s += weight * v;
                         }
                         total += weight;
@@ -69,46 +80,127 @@ pub fn atrous_step(
             }
             // The centre always counts (its own plane and normal), unless its values are NaN.
             if total > 0.0 {
-                out[i] = sum.map(|s| s / total);
+                let [ao, bx, by, bz] = sum.map(|s| s / total);
+                out[i] = AoTexel {
+                    ao,
+                    bent: Vec3::new(bx, by, bz),
+                    ..centre
+                }
+                .stored();
             }
         }
     }
     out
 }
 
-/// The whole filter: `e.iterations` à-trous steps of 1, 2, 4, … pixels.
+/// The whole edge-aware filter of `frames` accumulated frames: `e.iterations` à-trous steps of
+/// 1, 2, 4, … pixels.
 pub fn edge_aware_filter(
-    values: &[[f32; 4]],
-    surfaces: &[Surface],
-    width: u32,
-    height: u32,
+    texels: &[AoTexel],
+    rays: &[Vec3],
+    size: (u32, u32),
     e: &EdgeAware,
-) -> Vec<[f32; 4]> {
-    let mut v = values.to_vec();
+    frames: u32,
+) -> Vec<AoTexel> {
+    let last_weight = crate::spec::accumulate_weight(frames.max(1) - 1);
+    let mut v = texels.to_vec();
     for i in 0..e.iterations {
-        v = atrous_step(&v, surfaces, width, height, 1 << i, e);
+        v = atrous_step(&v, rays, size, 1 << i, e, last_weight);
     }
     v
+}
+
+/// The filter `params` names of the AO texels of a frame (pixel `i`'s view ray `rays[i]`, its
+/// view depth `depth[i]`): none, the 4×4 box (GPU twin: `fs_interleave`, wgsl/interleave.wgsl)
+/// or the edge-aware filter (`fs_denoise`, wgsl/denoise.wgsl).
+pub fn filter_pass(
+    params: &AoParams,
+    texels: Vec<AoTexel>,
+    depth: &[f32],
+    rays: &[Vec3],
+    w: u32,
+    h: u32,
+) -> Vec<AoTexel> {
+    match params.denoise {
+        Denoise::None => texels,
+        Denoise::Box4 => {
+            let channel = |f: fn(&AoTexel) -> f32| {
+                let v: Vec<f32> = texels.iter().map(f).collect();
+                crate::cpu::interleave::interleave_filter(
+                    &v,
+                    depth,
+                    w,
+                    h,
+                    params.filter_depth_limit,
+                )
+            };
+            let (ao, bx, by, bz) = (
+                channel(|t| t.ao),
+                channel(|t| t.bent.x),
+                channel(|t| t.bent.y),
+                channel(|t| t.bent.z),
+            );
+            texels
+                .iter()
+                .enumerate()
+                .map(|(i, t)| {
+                    if !depth[i].is_finite() {
+                        return *t;
+                    }
+                    AoTexel {
+                        ao: ao[i],
+                        bent: Vec3::new(bx[i], by[i], bz[i]),
+                        ..*t
+                    }
+                    .stored()
+                })
+                .collect()
+        }
+        Denoise::EdgeAware => {
+            edge_aware_filter(&texels, rays, (w, h), &params.edge_aware, params.accumulate)
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// Texels and view rays of points seen from the camera at the origin looking along +z.
+    fn texels(points: &[(Vec3, Vec3, f32)]) -> (Vec<AoTexel>, Vec<Vec3>) {
+        let texels = points
+            .iter()
+            .map(|&(p, n, ao)| {
+                AoTexel {
+                    ao,
+                    z: p.z,
+                    normal: n,
+                    bent: n,
+                }
+                .stored()
+            })
+            .collect();
+        // Seen along +z: the view ray to depth 1 of p is p / p.z.
+        (texels, points.iter().map(|p| p.0 / p.0.z).collect())
+    }
+
     /// The kernel sums to one, so a constant image stays constant.
     #[test]
-    fn b3_is_normalised_and_a_constant_stays() {
-        assert_eq!(B3.iter().sum::<f32>(), 1.0);
+    fn the_kernel_is_normalised_and_a_constant_stays() {
+        assert_eq!(KERNEL.iter().sum::<f32>(), 1.0);
         let e = EdgeAware::for_radius(1.0);
-        let surfaces: Vec<Surface> = (0..64)
-            .map(|i| Some((Vec3::new((i % 8) as f32 * 0.01, 0.0, 1.0), Vec3::Z)))
+        let points: Vec<(Vec3, Vec3, f32)> = (0..64)
+            .map(|i| {
+                (
+                    Vec3::new((i % 8) as f32 * 0.01, (i / 8) as f32 * 0.01, 1.0),
+                    -Vec3::Z,
+                    0.25,
+                )
+            })
             .collect();
-        let v = vec![[0.25, 0.0, 0.0, 1.0]; 64];
-        let out = edge_aware_filter(&v, &surfaces, 8, 8, &e);
-        assert!(
-            out.iter()
-                .all(|t| (t[0] - 0.25).abs() < 1e-6 && (t[3] - 1.0).abs() < 1e-6)
-        );
+        let (t, rays) = texels(&points);
+        let out = edge_aware_filter(&t, &rays, (8, 8), &e, 1);
+        assert!(out.iter().all(|t| (t.ao - 0.25).abs() < 1e-6));
     }
 
     /// Side `a` of a 64×48 image carrying AO `ao_a`, the other `ao_b`, through the whole filter
@@ -122,13 +214,13 @@ mod tests {
         let pixels: Vec<(Vec3, Vec3, bool)> = (0..(w * h) as i64)
             .map(|i| surface(i % w as i64, i / w as i64))
             .collect();
-        let values: Vec<[f32; 4]> = pixels
+        let points: Vec<(Vec3, Vec3, f32)> = pixels
             .iter()
-            .map(|&(_, n, a)| [if a { ao_a } else { ao_b }, n.x, n.y, n.z])
+            .map(|&(p, n, a)| (p, n, if a { ao_a } else { ao_b }))
             .collect();
-        let surfaces: Vec<Surface> = pixels.iter().map(|&(p, n, _)| Some((p, n))).collect();
-        let out = edge_aware_filter(&values, &surfaces, w, h, &EdgeAware::for_radius(1.0));
-        out.iter().zip(&pixels).map(|(o, p)| (o[0], p.2)).collect()
+        let (t, rays) = texels(&points);
+        let out = edge_aware_filter(&t, &rays, (w, h), &EdgeAware::for_radius(1.0), 1);
+        out.iter().zip(&pixels).map(|(o, p)| (o.ao, p.2)).collect()
     }
 
     /// A depth step: the left half of the image a wall 1 away, the right half a wall 3 away,
@@ -142,30 +234,35 @@ mod tests {
             let near = x < 32;
             let z = if near { 1.0 } else { 3.0 };
             (
-                Vec3::new(x as f32 * s * z, y as f32 * s * z, z),
+                Vec3::new((x - 32) as f32 * s * z, (y - 24) as f32 * s * z, z),
                 -Vec3::Z,
                 near,
             )
         };
         for (ao, near) in filtered_halves(surface, 0.3, 0.9) {
             let want = if near { 0.3 } else { 0.9 };
-            assert!((ao - want).abs() <= 1.0 / 255.0, "{ao} on the {near} side");
+            assert!(
+                (ao - want).abs() <= 1.0 / 255.0,
+                "{ao} on the near side: {near}"
+            );
         }
     }
 
     /// A 90° crease: the left half a wall (normal +x), the right half the floor it stands on
-    /// (normal +y), meeting along the image's middle column, with AO 0.4 and 0.8. The normals'
-    /// cosine is 0 across it, below the cut-off cos 25°: each side keeps its AO within 1/255.
+    /// (normal +y), meeting along the image's middle column, with AO 0.4 and 0.8, seen from 1.5
+    /// away. The normals' cosine is 0 across it, below the cut-off cos 25°: each side keeps its
+    /// AO within 1/255.
     #[test]
     fn nothing_leaks_across_a_crease() {
         let s = 0.01;
         let surface = |x: i64, y: i64| {
             let wall = x < 32;
             let d = (x - 32) as f32 * s;
+            let z = 1.5 + (y - 24) as f32 * s;
             if wall {
-                (Vec3::new(0.0, -d, y as f32 * s), Vec3::X, true)
+                (Vec3::new(-0.2, -0.3 - d, z), Vec3::X, true)
             } else {
-                (Vec3::new(d + s, 0.0, y as f32 * s), Vec3::Y, false)
+                (Vec3::new(-0.2 + d + s, -0.3, z), Vec3::Y, false)
             }
         };
         for (ao, wall) in filtered_halves(surface, 0.4, 0.8) {
@@ -175,30 +272,30 @@ mod tests {
     }
 
     /// On one plane the filter does average: independent noise of deviation 0.1 on a flat wall
-    /// (pixels 0.01 R apart, so that the distance term hardly weighs) leaves less than a third
-    /// of it. Measured 0.008: the three iterations' B3 weights, Σw² ≈ 1/150.
+    /// (pixels 0.01 R apart, so that the distance term hardly weighs) leaves less than a third of
+    /// it. Measured 0.010: three iterations of the 3×3 kernel.
     #[test]
     fn noise_on_a_plane_is_averaged() {
         let mut rng = crate::numeric::SplitMix64(3);
         let (w, h) = (64u32, 48u32);
         let s = 0.01;
-        let surfaces: Vec<Surface> = (0..(w * h) as i64)
+        let points: Vec<(Vec3, Vec3, f32)> = (0..(w * h) as i64)
             .map(|i| {
                 let (x, y) = (i % w as i64, i / w as i64);
-                Some((Vec3::new(x as f32 * s, y as f32 * s, 1.0), -Vec3::Z))
-            })
-            .collect();
-        let values: Vec<[f32; 4]> = (0..w * h)
-            .map(|_| {
                 let g: f64 = (0..12).map(|_| rng.next_f64()).sum::<f64>() - 6.0;
-                [(0.5 + 0.1 * g) as f32, 0.0, 0.0, -1.0]
+                (
+                    Vec3::new((x - 32) as f32 * s, (y - 24) as f32 * s, 1.0),
+                    -Vec3::Z,
+                    (0.5 + 0.1 * g) as f32,
+                )
             })
             .collect();
-        let out = edge_aware_filter(&values, &surfaces, w, h, &EdgeAware::for_radius(1.0));
-        let mean = out.iter().map(|t| t[0] as f64).sum::<f64>() / out.len() as f64;
+        let (t, rays) = texels(&points);
+        let out = edge_aware_filter(&t, &rays, (w, h), &EdgeAware::for_radius(1.0), 1);
+        let mean = out.iter().map(|t| t.ao as f64).sum::<f64>() / out.len() as f64;
         let sd = (out
             .iter()
-            .map(|t| (t[0] as f64 - mean).powi(2))
+            .map(|t| (t.ao as f64 - mean).powi(2))
             .sum::<f64>()
             / out.len() as f64)
             .sqrt();

@@ -11,6 +11,7 @@ pub mod ao_heightfield;
 pub mod ao_normal_march;
 pub mod ao_raytraced;
 pub mod ao_relief;
+pub mod ao_texel;
 pub mod ao_volumetric;
 pub mod ao_zbuffer;
 pub mod chord;
@@ -29,7 +30,8 @@ use rayon::prelude::*;
 use crate::frame::Frame;
 use crate::scene::Scene;
 use crate::sdf::{Program, Real, Vector};
-use crate::spec::{AoMethod, AoParams, Axis, Denoise, Jitter};
+use crate::spec::{AoMethod, AoParams, Axis, Jitter};
+use ao_texel::AoTexel;
 use decorrelate::PixelSamples;
 
 pub use crate::spec::StepPolicy;
@@ -406,7 +408,7 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     let policy = StepPolicy::for_scene(scene);
     let gbuffer = raymarch_pass(scene, &policy);
     let depth: Vec<f32> = gbuffer.iter().map(|s| s.depth).collect();
-    let (mut history, mut sdf_evals) = ao_pass(scene, &params, &gbuffer, &depth, progress);
+    let (raw, mut sdf_evals) = ao_pass(scene, &params, &gbuffer, &depth, progress);
     let hits = || gbuffer.iter().filter(|s| s.depth.is_finite());
     let mut non_finite = crate::frame::NonFinite {
         raymarch: hits()
@@ -417,20 +419,28 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
             .sum(),
         ..Default::default()
     };
-    non_finite.ao = crate::frame::count_non_finite(history.iter().map(|t| &t[0]));
+    non_finite.ao = crate::frame::count_non_finite(raw.iter().map(|t| &t[0]));
+    let mut history: Vec<AoTexel> = gbuffer
+        .iter()
+        .zip(&raw)
+        .map(|(s, v)| texel(s, *v))
+        .collect();
     for k in 1..params.accumulate {
         let mut frame = params.clone();
         frame.frame_index = params.frame_index.wrapping_add(k);
         let (raw, evals) = ao_pass(scene, &frame, &gbuffer, &depth, progress);
         sdf_evals += evals;
-        accumulate(&mut history, &raw, k);
+        accumulate(&mut history, &raw, &gbuffer, k);
     }
-    let filtered = denoise_pass(&params, history, &gbuffer, &depth, w, h);
+    let rays: Vec<Vec3> = (0..w * h)
+        .map(|i| raymarch::view_ray(&scene.camera, w, h, i % w, i / w))
+        .collect();
+    let filtered = denoise::filter_pass(&params, history, &depth, &rays, w, h);
     if params.denoises() {
-        non_finite.denoise = crate::frame::count_non_finite(filtered.iter().map(|t| &t[0]));
+        non_finite.denoise = crate::frame::count_non_finite(filtered.iter().map(|t| &t.ao));
     }
-    let ao: Vec<f32> = filtered.iter().map(|t| t[0]).collect();
-    let bent: Vec<[f32; 3]> = filtered.iter().map(|t| [t[1], t[2], t[3]]).collect();
+    let ao: Vec<f32> = filtered.iter().map(|t| t.ao).collect();
+    let bent: Vec<[f32; 3]> = filtered.iter().map(|t| t.bent.to_array()).collect();
     let color = shade_pass(scene, &policy, &gbuffer, &ao, &bent);
     non_finite.shade = crate::frame::count_non_finite(color.iter().flatten());
     Frame {
@@ -444,14 +454,31 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     }
 }
 
-/// Blends frame `k` (from 0) into the running mean of the frames before it, texel by texel:
-/// `mean += (frame − mean) / (k + 1)`. GPU twin: `accumulate` in `wgsl/accumulate.wgsl`.
-pub fn accumulate(history: &mut [[f32; 4]], frame: &[[f32; 4]], k: u32) {
+/// The AO texel the AO pass stores at a pixel of the G-buffer for its estimate `[ao, bent]`:
+/// the point's view depth and its normal, the normals as their codes read back. GPU twin: the
+/// end of `fs_ao`.
+fn texel(s: &Sample, [ao, bx, by, bz]: [f32; 4]) -> AoTexel {
+    if !s.depth.is_finite() {
+        return AoTexel::MISS.stored();
+    }
+    AoTexel {
+        ao,
+        z: s.depth,
+        normal: s.normal,
+        bent: Vec3::new(bx, by, bz),
+    }
+    .stored()
+}
+
+/// Blends frame `k`'s estimates (from 0) into the running mean of the frames before it, of the
+/// AO and the bent normal: `mean += (frame − mean) / (k + 1)`, stored as the AO pass stores a
+/// texel. GPU twin: `ao_output` in `wgsl/accumulate.wgsl`.
+fn accumulate(history: &mut [AoTexel], frame: &[[f32; 4]], gbuffer: &[Sample], k: u32) {
     let weight = crate::spec::accumulate_weight(k);
-    for (m, f) in history.iter_mut().zip(frame) {
-        for c in 0..4 {
-            m[c] += (f[c] - m[c]) * weight;
-        }
+    for ((m, f), s) in history.iter_mut().zip(frame).zip(gbuffer) {
+        let mean = [m.ao, m.bent.x, m.bent.y, m.bent.z];
+        let blended: [f32; 4] = std::array::from_fn(|c| mean[c] + (f[c] - mean[c]) * weight);
+        *m = texel(s, blended);
     }
 }
 
@@ -566,39 +593,6 @@ fn ao_pass(
         }
     }
     (raw, sdf_evals)
-}
-
-/// The filter of the AO and, with the same weights, the bent normal: the 4×4 box of interleaved
-/// sampling (GPU twin: `fs_interleave`, wgsl/interleave.wgsl) or the edge-aware à-trous filter
-/// (`fs_denoise`, wgsl/denoise.wgsl), or none.
-fn denoise_pass(
-    params: &AoParams,
-    values: Vec<[f32; 4]>,
-    gbuffer: &[Sample],
-    depth: &[f32],
-    w: u32,
-    h: u32,
-) -> Vec<[f32; 4]> {
-    match params.denoise {
-        Denoise::None => values,
-        Denoise::Box4 => {
-            let channel = |c: usize| {
-                let v: Vec<f32> = values.iter().map(|t| t[c]).collect();
-                interleave::interleave_filter(&v, depth, w, h, params.filter_depth_limit)
-            };
-            let c: Vec<Vec<f32>> = (0..4).map(channel).collect();
-            (0..values.len())
-                .map(|i| [c[0][i], c[1][i], c[2][i], c[3][i]])
-                .collect()
-        }
-        Denoise::EdgeAware => {
-            let surfaces: Vec<denoise::Surface> = gbuffer
-                .iter()
-                .map(|s| s.depth.is_finite().then_some((s.position, s.normal)))
-                .collect();
-            denoise::edge_aware_filter(&values, &surfaces, w, h, &params.edge_aware)
-        }
-    }
 }
 
 /// The shade pass: sky and sun over the AO, or the background. GPU twin: `fs_shade`

@@ -265,11 +265,17 @@ pub fn disk_visible(r: f32) -> f32 {
 
 /// The primary ray through the centre of pixel (x, y), in f32 from the f64 camera.
 pub fn camera_ray(camera: &Camera, width: u32, height: u32, x: u32, y: u32) -> (Vec3, Vec3) {
+    let dir = view_ray(camera, width, height, x, y).normalize();
+    (camera.position.as_vec3(), dir)
+}
+
+/// The ray through the centre of pixel (x, y), scaled to reach view depth 1: the point at view
+/// depth z on it is `view_ray * z` from the camera. GPU twin: `view_ray` in `wgsl/common.wgsl`.
+pub fn view_ray(camera: &Camera, width: u32, height: u32, x: u32, y: u32) -> Vec3 {
     let (right, up, forward) = camera.frame();
     let tan = (0.5 * camera.fov_y).to_radians().tan() as f32;
     let aspect = width as f32 / height as f32;
     let sx = (2.0 * (x as f32 + 0.5) / width as f32 - 1.0) * aspect * tan;
     let sy = (1.0 - 2.0 * (y as f32 + 0.5) / height as f32) * tan;
-    let dir = (forward.as_vec3() + right.as_vec3() * sx + up.as_vec3() * sy).normalize();
-    (camera.position.as_vec3(), dir)
+    forward.as_vec3() + right.as_vec3() * sx + up.as_vec3() * sy
 }

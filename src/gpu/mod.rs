@@ -467,7 +467,7 @@ impl GpuRenderer {
     /// `scene_name` labels shader errors.
     pub async fn render(&mut self, scene_name: &str, scene: &Scene) -> Result<Frame, GpuError> {
         let (context, prepared) = self.prepare_frame(scene_name, scene).await?;
-        let frames = 0..prepared.ao.accumulate;
+        let frames = 0..prepared.params.accumulate;
         let (frame, _) = prepared.draw(context, true, false, None, frames).await?;
         frame.ok_or_else(|| GpuError::Wgpu("no frame was read back".into()))
     }

@@ -333,7 +333,7 @@ pub struct PreparedScene {
     fingerprint: Fingerprint,
     name: String,
     /// The parameters of the scene's `[ao]`, built once.
-    pub ao: AoParams,
+    pub params: AoParams,
     buffers: SceneBuffers,
     pub(super) targets: Targets,
     passes: Vec<Pass>,
@@ -427,7 +427,7 @@ impl PreparedScene {
             fingerprint: Fingerprint::of(inputs),
             name: scene_name.to_string(),
             block: std::cell::Cell::new(params::GpuParams::new(scene, &ao, &policy, 0)),
-            ao,
+            params: ao,
             buffers,
             targets,
             passes,
@@ -608,7 +608,7 @@ impl PreparedScene {
                 .map(|i| count(pos[i].iter().chain(&normal[i])))
                 .sum(),
             ao: count(&first(raw)),
-            denoise: if self.ao.denoises() {
+            denoise: if self.params.denoises() {
                 count(&ao_values)
             } else {
                 0

@@ -37,6 +37,11 @@ pub struct Metrics {
     pub over_fraction: f64,
     /// Mean of NVIDIA's FLIP perceptual error map (0 = identical, 1 = maximal).
     pub flip_mean: f64,
+    /// The difference's structure (`report::picture::structure`): the 99th percentile of the
+    /// mean channel difference after a Gaussian blur of σ = 2 pixels, which keeps a coherent
+    /// change (a band, a ring) and averages noise out. Reported, not held to a tolerance.
+    #[serde(default)]
+    pub structure: f64,
 }
 
 /// Compares `actual` with `golden`; `threshold` is the per-pixel threshold of
@@ -77,6 +82,18 @@ pub fn compare(golden: &Rgb8, actual: &Rgb8, threshold: f64) -> Result<Metrics, 
                 .map(|&e| e as f64)
                 .sum::<f64>()
                 / n as f64
+        },
+        structure: {
+            let diffs: Vec<Option<f32>> = golden
+                .data
+                .chunks_exact(3)
+                .zip(actual.data.chunks_exact(3))
+                .map(|(g, a)| {
+                    let d: f32 = (0..3).map(|c| a[c] as f32 - g[c] as f32).sum();
+                    Some(d / (3.0 * 255.0))
+                })
+                .collect();
+            crate::report::picture::structure(&diffs, golden.width, golden.height)
         },
     })
 }

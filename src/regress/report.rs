@@ -9,8 +9,8 @@ pub fn table(report: &Report) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{:<32} {:<7} {:<6} {:>8} {:>9} {:>8} {:>8} {:>7}",
-        "case", "backend", "result", "max_abs", "rmse", "over%", "flip", "seconds"
+        "{:<32} {:<7} {:<6} {:>8} {:>9} {:>8} {:>8} {:>9} {:>7}",
+        "case", "backend", "result", "max_abs", "rmse", "over%", "flip", "structure", "seconds"
     );
     for o in &report.outcomes {
         let result = if o.passed() { "pass" } else { "FAIL" };
@@ -18,7 +18,7 @@ pub fn table(report: &Report) -> String {
             Some(m) => {
                 let _ = writeln!(
                     out,
-                    "{:<32} {:<7} {:<6} {:>8.4} {:>9.5} {:>8.3} {:>8.5} {:>7.2}",
+                    "{:<32} {:<7} {:<6} {:>8.4} {:>9.5} {:>8.3} {:>8.5} {:>9.5} {:>7.2}",
                     o.case,
                     o.backend.name(),
                     result,
@@ -26,13 +26,14 @@ pub fn table(report: &Report) -> String {
                     m.rmse,
                     100.0 * m.over_fraction,
                     m.flip_mean,
+                    m.structure,
                     o.seconds
                 );
             }
             None => {
                 let _ = writeln!(
                     out,
-                    "{:<32} {:<7} {:<6} {:>51.2}",
+                    "{:<32} {:<7} {:<6} {:>61.2}",
                     o.case,
                     o.backend.name(),
                     result,

@@ -102,8 +102,9 @@ pub struct AoSettings {
     pub membership: Membership,
     pub normalization: Normalization,
     pub axis: Axis,
-    /// How each pixel's sample set is turned and shifted.
-    pub decorrelation: crate::scene::options::Decorrelation,
+    /// How each pixel's sample set is turned and shifted; `None`: the method's default
+    /// ([`AoSettings::decorrelation`]).
+    pub decorrelation: Option<crate::scene::options::Decorrelation>,
     /// The filter of the AO term before shading; `None`: the method's default
     /// ([`AoSettings::denoise`]).
     pub denoise: Option<crate::scene::options::Denoise>,
@@ -121,7 +122,8 @@ pub struct AoSettings {
     /// Newton steps refining each pipe's Taylor z*, in `0..=MAX_NEWTON_STEPS`.
     pub newton_steps: u32,
     pub derivative: crate::scene::options::Derivative,
-    pub sample_set: crate::scene::options::SampleSetKind,
+    /// The disk points; `None`: the pattern's default ([`AoSettings::sample_set`]).
+    pub sample_set: Option<crate::scene::options::SampleSetKind>,
     /// The volumetric estimator's self-occlusion factor for displaced objects: the rest of the
     /// scene sees their base surface and their relief is a height field in tangent space.
     /// `false` steps the displaced surface by Taylor like any other.
@@ -141,9 +143,39 @@ pub struct AoSettings {
 }
 
 impl AoSettings {
-    /// The filter the AO term takes: the one asked for, else the method's default, none.
+    /// How each pixel's samples are turned and shifted: the pattern asked for, else the
+    /// per-pixel one, but for Crytek's SSAO, whose definition is the 4×4 tile of rotations (and
+    /// its blur).
+    pub fn decorrelation(&self) -> crate::scene::options::Decorrelation {
+        use crate::scene::options::Decorrelation;
+        self.decorrelation.unwrap_or(match self.method {
+            AoMethod::Crytek => Decorrelation::Tile4,
+            _ => Decorrelation::PerPixel,
+        })
+    }
+
+    /// The filter the AO term takes: the one asked for, else `edge_aware` for a sampled method
+    /// (Crytek's SSAO: the 4×4 box of its definition) and none for a deterministic one (`exact`
+    /// is a reference, the normal march has no noise).
     pub fn denoise(&self) -> crate::scene::options::Denoise {
-        self.denoise.unwrap_or(crate::scene::options::Denoise::None)
+        use crate::scene::options::Denoise;
+        self.denoise.unwrap_or(match self.method {
+            AoMethod::Crytek => Denoise::Box4,
+            m if m.is_sampled() => Denoise::EdgeAware,
+            _ => Denoise::None,
+        })
+    }
+
+    /// The disk points the pipes and points pass through: the one asked for, else the
+    /// Fibonacci spiral under the per-pixel pattern (its rings are the pattern's strata, and
+    /// it measured best there, docs/pictures.md) and the Poisson disk otherwise (best for one
+    /// set, docs/speed-accuracy.md).
+    pub fn sample_set(&self) -> crate::scene::options::SampleSetKind {
+        use crate::scene::options::{Decorrelation, SampleSetKind};
+        self.sample_set.unwrap_or(match self.decorrelation() {
+            Decorrelation::PerPixel => SampleSetKind::Spiral,
+            _ => SampleSetKind::Poisson,
+        })
     }
 
     /// Why `accumulate` cannot be taken with these settings, if it cannot: frames of a
@@ -165,10 +197,10 @@ impl AoSettings {
                 self.method
             ));
         }
-        if self.decorrelation != Decorrelation::PerPixel {
+        if self.decorrelation() != Decorrelation::PerPixel {
             return Err(format!(
                 "accumulate = {k} needs decorrelation = \"per_pixel\": with \"{}\" every frame takes the same samples",
-                self.decorrelation
+                self.decorrelation()
             ));
         }
         Ok(())
@@ -216,7 +248,7 @@ impl Default for AoSettings {
             membership: Membership::Cubic,
             normalization: Normalization::Wis,
             axis: Axis::Normal,
-            decorrelation: crate::scene::options::Decorrelation::None,
+            decorrelation: None,
             denoise: None,
             accumulate: 1,
             frame_index: 0,
@@ -225,7 +257,7 @@ impl Default for AoSettings {
             seed: 1,
             newton_steps: 0,
             derivative: crate::scene::options::Derivative::Analytic,
-            sample_set: crate::scene::options::SampleSetKind::Poisson,
+            sample_set: None,
             relief_occlusion: true,
             pipes: crate::scene::options::PipeDefinition::FirstHit,
             pipe_model: crate::scene::options::PipeModel::Certified,

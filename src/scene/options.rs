@@ -336,12 +336,15 @@ impl PipeModel {
     }
 
     /// The range `pipe_steps` takes for the model (segments, subdivision depth, evaluations),
-    /// and its default. Taylor has no steps (`newton_steps` is its knob).
+    /// and its default. Taylor has no steps (`newton_steps` is its knob). The certified model
+    /// subdivides to depth 3: once the per-pixel pattern took the sample set's imprint away,
+    /// depth 2's own error under thin boards was what showed (the table at 320×240 against
+    /// `exact`: structure 0.044 at depth 2, 0.016 at 3), for 20% more AO pass (docs/pictures.md).
     pub fn steps_range(self) -> (u32, u32, u32) {
         match self {
             PipeModel::Taylor => (0, 0, 0),
             PipeModel::Segments => (1, MAX_PIPE_SEGMENTS, 4),
-            PipeModel::Certified => (0, MAX_PIPE_DEPTH, 2),
+            PipeModel::Certified => (0, MAX_PIPE_DEPTH, 3),
             PipeModel::Adaptive => (1, MAX_PIPE_DEPTH, 2),
             PipeModel::March => (2, MAX_PIPE_MARCH, 6),
         }

@@ -104,7 +104,7 @@ impl AoParams {
         // prefixes are well spread.
         let kind = match (s.target_error, s.method) {
             (Some(_), AoMethod::Volumetric) => SampleSetKind::Progressive,
-            _ => s.sample_set,
+            _ => s.sample_set(),
         };
         let samples = SampleSet::of_kind(kind, s.samples.get() as usize, s.seed);
         let containment_radii = samples
@@ -122,7 +122,7 @@ impl AoParams {
             membership: s.membership,
             normalization: s.normalization,
             axis: s.axis,
-            decorrelation: match (s.method, s.decorrelation) {
+            decorrelation: match (s.method, s.decorrelation()) {
                 (AoMethod::Crytek, Decorrelation::None) => Decorrelation::Tile4,
                 (_, d) => d,
             },
@@ -134,7 +134,7 @@ impl AoParams {
             },
             accumulate: if s.debug_pipes { 1 } else { s.accumulate },
             frame_index: s.frame_index,
-            edge_aware: EdgeAware::for_radius(s.radius.get()),
+            edge_aware: EdgeAware::new(s.radius.get(), s.samples.get()),
             relief_occlusion: s.relief_occlusion,
             rays: s.rays,
             chords: s.chords,
@@ -203,7 +203,7 @@ impl Jitter {
 
 /// The weights of the edge-aware filter ([`Denoise::EdgeAware`]), relative to R: a tap counts
 /// with its B3-spline weight times
-/// `exp(-(d / plane)²) · max(n_p · n_q, 0)^normal_power · exp(-(|x_q − x_p| / distance)²)`, with
+/// `exp(-(d / plane)² − (|x_q − x_p| / distance)²) · (n_p · n_q)³²`, with
 /// d the tap's distance from the pixel's tangent plane, and not at all past `plane_cutoff`
 /// (so that nothing leaks across a depth step) or where the normals part by more than
 /// `normal_cutoff` (a crease).
@@ -213,36 +213,47 @@ pub struct EdgeAware {
     pub iterations: u32,
     pub plane: f32,
     pub plane_cutoff: f32,
-    pub normal_power: f32,
     /// The least n_p · n_q of a tap that counts.
     pub normal_cutoff: f32,
     pub distance: f32,
 }
 
-/// The edge-aware filter's iterations: steps of 1, 2 and 4 pixels, a footprint of 29×29.
-pub const EDGE_AWARE_ITERATIONS: u32 = 3;
+/// The edge-aware filter's iterations of its 3×3 kernel: steps of 1 and 2 pixels, a footprint
+/// of 7×7. Chosen by measurement (docs/pictures.md): two beat three on FLIP and structure
+/// against `exact`, at two thirds of the cost; one leaves too much noise.
+pub const EDGE_AWARE_ITERATIONS: u32 = 2;
 /// Its tangent-plane scale, as a fraction of R: a tap 0.05 R off the plane weighs e⁻¹, where
 /// the tangent sphere (radius R/2) sees a different neighbourhood.
 pub const EDGE_AWARE_PLANE_PER_RADIUS: f64 = 0.05;
 /// A tap further than this from the plane, as a fraction of R, does not count at all.
 pub const EDGE_AWARE_PLANE_CUTOFF_PER_RADIUS: f64 = 0.2;
-/// The power of n_p · n_q.
-pub const EDGE_AWARE_NORMAL_POWER: f32 = 32.0;
 /// cos 25°: taps whose normals part by more do not count.
 pub const EDGE_AWARE_NORMAL_CUTOFF: f32 = 0.906;
-/// Its distance scale, as a fraction of R: the AO changes over the tangent sphere's size.
-pub const EDGE_AWARE_DISTANCE_PER_RADIUS: f64 = 0.25;
+/// Its distance scale, as a fraction of R, for one frame: wider blurs the AO's own gradient
+/// along a crease (measured on the Cornell box: structure 0.031 at 0.25 R, 0.017 at 0.1 R);
+/// after k accumulated frames it is √k times smaller, as the noise is.
+pub const EDGE_AWARE_DISTANCE_PER_RADIUS: f64 = 0.1;
 
 impl EdgeAware {
-    pub fn for_radius(radius: f64) -> Self {
+    /// The filter's weights for R = `radius` and `samples` a pixel: its distance scale shrinks
+    /// as the noise does, by √(n₀ / n) from the n₀ = [`SampleCount::DEFAULT`] it was set at.
+    ///
+    /// [`SampleCount::DEFAULT`]: crate::scene::SampleCount::DEFAULT
+    pub fn new(radius: f64, samples: u32) -> Self {
+        let n0 = crate::scene::SampleCount::DEFAULT.get() as f64;
+        let noise = (n0 / samples.max(1) as f64).sqrt();
         Self {
             iterations: EDGE_AWARE_ITERATIONS,
             plane: (radius * EDGE_AWARE_PLANE_PER_RADIUS) as f32,
             plane_cutoff: (radius * EDGE_AWARE_PLANE_CUTOFF_PER_RADIUS) as f32,
-            normal_power: EDGE_AWARE_NORMAL_POWER,
             normal_cutoff: EDGE_AWARE_NORMAL_CUTOFF,
-            distance: (radius * EDGE_AWARE_DISTANCE_PER_RADIUS) as f32,
+            distance: (radius * EDGE_AWARE_DISTANCE_PER_RADIUS * noise) as f32,
         }
+    }
+
+    /// At R = `radius`, for the default sample count.
+    pub fn for_radius(radius: f64) -> Self {
+        Self::new(radius, crate::scene::SampleCount::DEFAULT.get())
     }
 }
 

@@ -37,7 +37,7 @@ pub fn physical_reference_settings(variant: &AoSettings) -> AoSettings {
 fn neutral(variant: &AoSettings) -> AoSettings {
     let d = AoSettings::default();
     let mut r = variant.clone();
-    r.decorrelation = crate::spec::Decorrelation::None;
+    r.decorrelation = Some(crate::spec::Decorrelation::None);
     r.denoise = Some(crate::spec::Denoise::None);
     r.accumulate = 1;
     r.frame_index = 0;

@@ -75,7 +75,7 @@ impl Family {
         s.decorrelation = d.decorrelation;
         s.denoise = d.denoise;
         s.accumulate = d.accumulate;
-        s.sample_set = SampleSetKind::Poisson;
+        s.sample_set = None;
         s.normalization = Normalization::Wis;
         if self.method == AoMethod::Volumetric {
             // The renderer's own defaults.
@@ -91,7 +91,7 @@ impl Family {
         }
         if self.method == AoMethod::Crytek {
             // Its definition: a rotation per pixel of a 4×4 tile, and the blur.
-            s.decorrelation = Decorrelation::Tile4;
+            s.decorrelation = Some(Decorrelation::Tile4);
             s.denoise = Some(Denoise::Box4);
         }
         for (key, value) in &self.options {
@@ -129,9 +129,9 @@ fn set_option(s: &mut AoSettings, key: &str, value: &str) {
         "normalization" => s.normalization = value.parse().unwrap_or(s.normalization),
         "axis" => s.axis = value.parse().unwrap_or(s.axis),
         "derivative" => s.derivative = value.parse().unwrap_or(s.derivative),
-        "sample_set" => s.sample_set = value.parse().unwrap_or(s.sample_set),
+        "sample_set" => s.sample_set = value.parse().ok().or(s.sample_set),
         "newton" => s.newton_steps = value.parse().unwrap_or(s.newton_steps),
-        "decorrelation" => s.decorrelation = value.parse().unwrap_or(s.decorrelation),
+        "decorrelation" => s.decorrelation = value.parse().ok().or(s.decorrelation),
         "denoise" => s.denoise = value.parse().ok().or(s.denoise),
         "accumulate" => s.accumulate = value.parse().unwrap_or(s.accumulate),
         "relief_occlusion" => s.relief_occlusion = on,

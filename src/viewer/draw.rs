@@ -21,7 +21,7 @@ impl App {
             ),
             format!(
                 "pattern={}  denoise={}  pipes={}  model={}{}",
-                s.ao.decorrelation,
+                s.ao.decorrelation(),
                 s.ao.denoise(),
                 s.ao.pipes,
                 s.ao.pipe_model,

@@ -40,7 +40,7 @@ impl App {
             s.ao.radius = r;
         }
         if let Some(d) = v.decorrelation {
-            s.ao.decorrelation = d;
+            s.ao.decorrelation = Some(d);
         }
         if let Some(d) = v.denoise {
             s.ao.denoise = Some(d);
@@ -113,7 +113,7 @@ impl App {
             "i" => {
                 v.decorrelation = Some(next_of(
                     &crate::spec::Decorrelation::ALL,
-                    shown.ao.decorrelation,
+                    shown.ao.decorrelation(),
                 ));
             }
             "d" => v.denoise = Some(next_of(&crate::spec::Denoise::ALL, shown.ao.denoise())),

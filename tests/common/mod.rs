@@ -113,7 +113,7 @@ pub fn ao_with(
     settings.normalization = normalization;
     settings.axis = axis;
     // A point takes the sample set as it is, as the probe does.
-    settings.decorrelation = sdf_vao::spec::Decorrelation::None;
+    settings.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
     let params = AoParams::new(&settings);
     let view = (x - scene.camera.position).normalize().as_vec3();
     ao_at(

@@ -20,6 +20,9 @@ struct Viewer {
     presenter: Presenter,
     /// The reference of the last frame that wanted one, and the scene it was rendered for.
     reference: Option<(Scene, GpuFrame)>,
+    /// Accumulation: the shown scene the history holds frames of, and the last frame k blended
+    /// into it (the picture is then that of k + 1 frames, as the native viewer's).
+    accumulated: Option<(Scene, u32)>,
 }
 
 /// The scene the page shows: its name in messages, its text, and the scene parsed from it.
@@ -61,6 +64,7 @@ pub async fn start() -> Result<String, JsValue> {
             renderer: GpuRenderer::new(context),
             presenter,
             reference: None,
+            accumulated: None,
         })
     });
     Ok(name)
@@ -146,6 +150,8 @@ pub struct View {
     pub right_method: i32,
     /// Each half whose reference is the one drawn shows |AO − reference| on magma, 0 to 0.1.
     pub heat: bool,
+    /// The most frames a still view accumulates (1: none); 0 for the default, 64.
+    pub accumulate: u32,
 }
 
 #[wasm_bindgen]
@@ -181,6 +187,8 @@ pub struct Picture {
     pass_ms: Vec<f64>,
     right_label: String,
     reference_rendered: bool,
+    frames: u32,
+    accumulating: bool,
 }
 
 #[wasm_bindgen]
@@ -215,7 +223,23 @@ impl Picture {
     pub fn reference_rendered(&self) -> bool {
         self.reference_rendered
     }
+
+    /// The frames the left half's picture averages: 1, or, while the view holds still and its
+    /// scene can accumulate, one more each frame up to the view's `accumulate`.
+    #[wasm_bindgen(getter)]
+    pub fn frames(&self) -> u32 {
+        self.frames
+    }
+
+    /// Whether the next frame of the same view blends into this one (below the cap).
+    #[wasm_bindgen(getter)]
+    pub fn accumulating(&self) -> bool {
+        self.accumulating
+    }
 }
+
+/// The frames a still view accumulates unless the page asks otherwise.
+const DEFAULT_ACCUMULATE: u32 = 64;
 
 /// The parsed scene with the view's settings and orbit.
 fn shown_scene(scene: &Scene, view: &View) -> Result<Scene, String> {
@@ -285,11 +309,54 @@ async fn compose(
     view: &View,
 ) -> Result<Picture, String> {
     let gpu = |e: sdf_vao::gpu::GpuError| e.to_string();
-    let left = viewer
-        .renderer
-        .render_on_gpu(name, shown, true)
-        .await
-        .map_err(gpu)?;
+    // A still view accumulates, as the native viewer does (`viewer::App::accumulation`): frame
+    // k takes frame index k and blends into the k before it; the other method of compare mode
+    // draws from another preparation each frame, whose history would not survive.
+    let cap = match view.accumulate {
+        0 => DEFAULT_ACCUMULATE,
+        k => k.min(sdf_vao::spec::MAX_ACCUMULATE),
+    };
+    let mut accumulating = shown.clone();
+    accumulating.ao.accumulate = sdf_vao::spec::MAX_ACCUMULATE;
+    let other_half = view.split && method(view.right_method).is_some();
+    let accumulates = cap > 1 && !other_half && accumulating.ao.check_accumulate().is_ok();
+    let k = match &viewer.accumulated {
+        Some((s, k)) if accumulates && s == shown => (k + 1).min(cap - 1),
+        _ => 0,
+    };
+    let left = if accumulates {
+        accumulating.ao.frame_index = k;
+        let built = viewer.renderer.preparations();
+        let frame = viewer
+            .renderer
+            .render_accumulating_on_gpu(name, &accumulating, true, k)
+            .await
+            .map_err(gpu)?;
+        if k > 0 && viewer.renderer.preparations() != built {
+            // A new preparation has no history: start again.
+            accumulating.ao.frame_index = 0;
+            viewer.accumulated = Some((shown.clone(), 0));
+            viewer
+                .renderer
+                .render_accumulating_on_gpu(name, &accumulating, true, 0)
+                .await
+                .map_err(gpu)?
+        } else {
+            viewer.accumulated = Some((shown.clone(), k));
+            frame
+        }
+    } else {
+        viewer.accumulated = None;
+        viewer
+            .renderer
+            .render_on_gpu(name, shown, true)
+            .await
+            .map_err(gpu)?
+    };
+    let frames = match &viewer.accumulated {
+        Some((_, k)) => k + 1,
+        None => 1,
+    };
     let reference_for = reference_scene(shown);
     let wants_reference = view.heat || (view.split && method(view.right_method).is_none());
     let kept = matches!(&viewer.reference, Some((s, _)) if *s == reference_for);
@@ -371,5 +438,7 @@ async fn compose(
         pass_ms,
         right_label,
         reference_rendered,
+        frames,
+        accumulating: accumulates && frames < cap,
     })
 }

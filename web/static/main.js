@@ -1,9 +1,10 @@
 // The page: a scene's TOML in an editor, rendered on WebGPU by the renderer compiled to wasm
 // (sdf_vao_web.js), composed as the native viewer does (compare split, AO only, heat map). Files a
 // scene names (height maps, environment maps) are fetched relative to the scene's URL. Test
-// contract (web/test/browser.mjs): `?scene=URL&size=WxH&method=M&samples=N&split=R&heat=1`
-// (R: a method, or `reference`), the canvas's `data-frames` counts the frames drawn, and errors
-// go into #errors.
+// contract (web/test/browser.mjs): `?scene=URL&size=WxH&method=M&samples=N&split=R&heat=1
+// &accumulate=K` (R: a method, or `reference`; K the most frames a still view averages, 1 for
+// none), the canvas's `data-frames` counts the frames drawn and `data-accumulated` the frames
+// its picture averages, and errors go into #errors.
 import init, {
   start, parse, render, methods, View, add_asset, asset_failed, forget_assets,
 } from './sdf_vao_web.js';
@@ -38,8 +39,12 @@ function view() {
   v.split = right !== 'off';
   v.right_method = right === 'off' || right === 'reference' ? -1 : Number(right);
   v.heat = $('heat').checked;
+  v.accumulate = accumulateCap;
   return v;
 }
+
+// The most frames a still view accumulates (0: the renderer's default).
+const accumulateCap = Number(params.get('accumulate')) || 0;
 
 // Parses the editor's text, fetching the files it names (relative to the scene's URL) until
 // the parse needs none it lacks; a file that cannot be fetched becomes the parse's located error.
@@ -66,7 +71,7 @@ function hud(picture, ms) {
   const gpu = names.length > 0
     ? `GPU ms (timestamps): ${names.map((n, i) => `${n} ${times[i].toFixed(1)}`).join(' · ')}`
     : 'GPU ms per pass: this adapter has no timestamp queries';
-  const lines = [gpu, `${width}×${height} · ${ms.toFixed(1)} ms wall time (render, compose, read-back)`];
+  const lines = [gpu, `${width}×${height} · ${ms.toFixed(1)} ms wall time (render, compose, read-back) · ${picture.frames} frame${picture.frames === 1 ? '' : 's'} accumulated`];
   if (picture.right_label) lines.push(`right half: ${picture.right_label}`);
   if (picture.reference_rendered) lines.push('this frame rendered the reference (kept until the view changes)');
   if ($('heat').checked) lines.push('heat: |AO − reference| on magma, 0 to 0.1');
@@ -87,8 +92,13 @@ async function draw() {
     context.putImageData(new ImageData(new Uint8ClampedArray(picture.pixels), width, height), 0, 0);
     const ms = performance.now() - t0;
     canvas.dataset.frames = String(Number(canvas.dataset.frames) + 1);
+    canvas.dataset.accumulated = String(picture.frames);
     $('errors').textContent = '';
     $('hud').textContent = hud(picture, ms);
+    // While the view holds still the picture keeps improving: the next frame blends in.
+    if (picture.accumulating && !again) {
+      requestAnimationFrame(() => draw());
+    }
     picture.free();
   } catch (e) {
     // The last good picture stays.

@@ -1,7 +1,8 @@
 // The browser viewer in headless Chromium, WebGPU on its SwiftShader adapter: the showcase at
 // 160×120 against the native GPU render, a broken scene's located error over the last picture,
 // an edit's re-render with its latency, compare mode's split and heat map against native renders
-// of the reference, the HUD's GPU times, and a scene whose environment map is fetched by URL.
+// of the reference, the HUD's GPU times, a scene whose environment map is fetched by URL, and a
+// still view's accumulation against the native `--accumulate 16`.
 // Usage: node browser.mjs REPO OUT NATIVE_DIR (the PNGs run.sh renders natively).
 // Writes OUT/browser.json and screenshots; exits 1 on a failed check.
 import fs from 'node:fs';
@@ -123,7 +124,8 @@ try {
   page.on('console', (m) => console.log(`page: ${m.text()}`));
   await page.setViewport({ width: 1280, height: 720 });
   const started = Date.now();
-  await page.goto(`${base}/web/dist/index.html?scene=scenes/showcase.toml&size=160x120`);
+  // One frame a view (accumulate=1): each check reads the picture of the frame it waited for.
+  await page.goto(`${base}/web/dist/index.html?scene=scenes/showcase.toml&size=160x120&accumulate=1`);
   const frames = () => page.$eval('#canvas', (c) => Number(c.dataset.frames));
   const pixelsOf = async () => page.$eval('#canvas',
     (c) => Array.from(c.getContext('2d').getImageData(0, 0, c.width, c.height).data));
@@ -260,6 +262,37 @@ try {
   const missing = await page.$eval('#errors', (e) => e.textContent);
   check('a file that cannot be fetched is a located error',
     /showcase_env\.toml:\d+:\d+: cannot read `assets\/missing\.png`: HTTP 404/.test(missing), missing);
+
+  // A still view accumulates: frame k takes the next frame index and blends in, up to the
+  // page's 16 here. Its 16th picture is the native `render --accumulate 16` (the GPU's
+  // tolerance), and it is nearer the exact reference than the first picture is.
+  const still = await browser.newPage();
+  still.on('console', (m) => console.log(`page: ${m.text()}`));
+  await still.goto(`${base}/web/dist/index.html?scene=scenes/showcase.toml&size=160x120&accumulate=16`);
+  await still.waitForFunction(() => Number(document.querySelector('#canvas').dataset.accumulated) >= 16
+    || document.querySelector('#errors').textContent !== '', { timeout: 300000 });
+  const accumulated = await still.$eval('#canvas', (c) => Number(c.dataset.accumulated));
+  const sixteen = await still.$eval('#canvas',
+    (c) => Array.from(c.getContext('2d').getImageData(0, 0, c.width, c.height).data));
+  await still.screenshot({ path: path.join(out, 'accumulated.png') });
+  const acc = agreement(sixteen, readPng(path.join(nativeDir, 'native-acc16.png')), 0, 160);
+  const exactPicture = readPng(path.join(nativeDir, 'native-exact.png'));
+  const meanError = (rgba) => {
+    let sum = 0;
+    for (let i = 0; i < 160 * 120; i++) {
+      for (let c = 0; c < 3; c++) sum += Math.abs(rgba[4 * i + c] - exactPicture.data[3 * i + c]);
+    }
+    return sum / (160 * 120 * 3);
+  };
+  const firstPicture = readPng(native);
+  const firstRgba = [];
+  for (let i = 0; i < 160 * 120; i++) firstRgba.push(...firstPicture.data.slice(3 * i, 3 * i + 3), 255);
+  results.accumulation = { frames: accumulated, ...acc,
+    mean_error_1: meanError(firstRgba), mean_error_16: meanError(sixteen) };
+  check('a still view accumulates 16 frames as the native --accumulate 16', accumulated === 16
+    && acc.within >= 0.995, results.accumulation);
+  check('and is nearer the exact reference than one frame',
+    results.accumulation.mean_error_16 < results.accumulation.mean_error_1, results.accumulation);
 } catch (e) {
   check('the page ran', false, String(e));
 } finally {

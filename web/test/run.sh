@@ -18,13 +18,14 @@ fi
 rm -rf out
 mkdir -p out
 # The native GPU renders the page is held to: the showcase, its compare-mode reference (exact,
-# 16 chords a side, as gpu::reference_scene sets it), both AO terms in 16 bits for the heat map,
-# and the showcase under its environment map.
+# 16 chords a side, as spec::gpu_reference_scene sets it), both AO terms in 16 bits for the heat
+# map, the showcase under its environment map, and 16 frames of the showcase accumulated.
 native() { "$binary" render "$1" --size 160x120 --backend gpu -q "${@:3}" -o "out/$2"; }
 native "$repo/scenes/showcase.toml" native-gpu.png
 native "$repo/scenes/showcase.toml" native-ao.png --ao-only --bit-depth 16
-exact=(--method exact --chords 16 --interleave off)
+exact=(--method exact --chords 16)
 native "$repo/scenes/showcase.toml" native-exact.png "${exact[@]}"
 native "$repo/scenes/showcase.toml" native-exact-ao.png "${exact[@]}" --ao-only --bit-depth 16
 native "$repo/scenes/showcase_env.toml" native-env.png
+native "$repo/scenes/showcase.toml" native-acc16.png --accumulate 16
 node browser.mjs "$repo" "$repo/web/test/out" "$repo/web/test/out"

@@ -307,9 +307,8 @@ fn ao(t: &Table) -> Result<AoSettings> {
                 "decorrelation",
                 &crate::scene::options::Decorrelation::NAMES,
             )?
-            .map_or(d.decorrelation, |i| {
-                crate::scene::options::Decorrelation::ALL[i]
-            }),
+            .map(|i| crate::scene::options::Decorrelation::ALL[i])
+            .or(d.decorrelation),
         denoise: t
             .choice("denoise", &crate::scene::options::Denoise::NAMES)?
             .map(|i| crate::scene::options::Denoise::ALL[i]),
@@ -333,9 +332,8 @@ fn ao(t: &Table) -> Result<AoSettings> {
         },
         sample_set: t
             .choice("sample_set", &crate::scene::options::SampleSetKind::NAMES)?
-            .map_or(d.sample_set, |i| {
-                crate::scene::options::SampleSetKind::ALL[i]
-            }),
+            .map(|i| crate::scene::options::SampleSetKind::ALL[i])
+            .or(d.sample_set),
         relief_occlusion: t.bool("relief_occlusion")?.unwrap_or(d.relief_occlusion),
         pipes: t
             .choice("pipes", &crate::scene::options::PipeDefinition::NAMES)?
