@@ -450,7 +450,7 @@ fn a_missing_runtime_dir_is_not_reported_as_an_error() {
 
 /// A render that needs more memory than there is is refused before it starts (exit 2), naming
 /// the estimate and the limit; `--force` renders it. The limit is set by SDF_VAO_MEMORY_LIMIT:
-/// 640×480 needs 38.4 MB at the CPU's 125 bytes a pixel, over the 10 MB allowed.
+/// 640×480 needs 53.8 MB at the CPU's 175 bytes a pixel, over the 10 MB allowed.
 #[test]
 fn a_render_that_does_not_fit_is_refused_up_front() {
     let dir = temp_dir("memory");
@@ -472,7 +472,7 @@ fn a_render_that_does_not_fit_is_refused_up_front() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("needs about 38.4 MB")
+        stderr.contains("needs about 53.8 MB")
             && stderr.contains("10.0 MB of SDF_VAO_MEMORY_LIMIT"),
         "{stderr}"
     );

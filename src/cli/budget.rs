@@ -1,17 +1,19 @@
 //! What a render will take, checked against what the machine has before the work starts.
 //!
-//! The per-pixel figures are measured (README, "Memory grows with the image"): the CPU's
-//! G-buffer, AO and shade buffers and the frame take about 125 bytes a pixel; the GPU path
-//! about 200 (five targets, their texels read back, one staging buffer at a time and the
-//! frame: 171 measured on lavapipe, 192 on llvmpipe GL), all of it host memory on a software
-//! adapter.
+//! The per-pixel figures are measured (README, "Memory grows with the image"; the slope of peak
+//! resident memory from 512² to 1024² on the CPU and 1024² to 2048² on the GPU, cornell): the
+//! CPU's G-buffer, AO texels, view rays, filter and shade buffers and the frame take 156 bytes
+//! a pixel, estimated 175; the GPU path (the G-buffer, the AO target, the edge-aware filter's
+//! two, the accumulation's history, their texels read back one staging buffer at a time, and
+//! the frame) 206 without accumulation and 222 with it on both lavapipe and llvmpipe GL,
+//! estimated 240, all of it host memory on a software adapter.
 
 use super::Failure;
 
 /// Bytes a pixel of a CPU render.
-pub(crate) const CPU_BYTES_PER_PIXEL: u64 = 125;
+pub(crate) const CPU_BYTES_PER_PIXEL: u64 = 175;
 /// Bytes a pixel of a GPU render.
-pub(crate) const GPU_BYTES_PER_PIXEL: u64 = 200;
+pub(crate) const GPU_BYTES_PER_PIXEL: u64 = 240;
 
 /// The memory this process may use: `SDF_VAO_MEMORY_LIMIT` (bytes) where set, else Linux's
 /// `MemAvailable`; `None` where neither says.
