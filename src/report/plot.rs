@@ -304,10 +304,11 @@ fn draw_front(pixmap: &mut Pixmap, axes: &Axes, plot: &Plot, legend_row: usize) 
         {
             ly = last_y + 11.0;
         }
-        // Names stay inside the plotting area: those near its right edge go to the left.
+        // Names stay inside the plotting area: those near its right edge go to the left, and
+        // none starts left of the image.
         let width = text::width(&p.2, 1) as f32;
         let lx = if x + 8.0 + width > axes.area.2 {
-            x - 8.0 - width
+            (x - 8.0 - width).max(2.0)
         } else {
             x + 8.0
         };

@@ -5,12 +5,12 @@ use crate::scene::AoSettings;
 use crate::spec::{AoMethod, Membership};
 
 /// The reference a variant is scored against, its own definition: `exact` with the variant's
-/// `pipes` for estimates of the tangent sphere's volume, `raytraced` with the variant's
-/// membership for the containment test.
+/// `pipes` for estimates of the tangent sphere's volume, `raytraced` (256 rays) with the
+/// variant's membership for the containment test and for the ray tracer with fewer rays.
 pub fn reference_settings(variant: &AoSettings) -> AoSettings {
     let mut r = neutral(variant);
     r.method = match variant.method {
-        AoMethod::Containment => AoMethod::Raytraced,
+        AoMethod::Containment | AoMethod::Raytraced => AoMethod::Raytraced,
         _ => AoMethod::Exact,
     };
     if r.method == AoMethod::Exact {

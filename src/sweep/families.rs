@@ -243,7 +243,8 @@ pub fn families(pipes: Option<PipeDefinition>) -> Vec<Family> {
 /// The families of `sweep --pictures`, which chooses the pattern and the filter: the volumetric
 /// estimator with one set for every pixel and no filter (the estimator alone), the paper's
 /// interleaved sampling, the per-pixel pattern unfiltered, under the paper's box and under the
-/// edge-aware filter, the last with each other sample set, with 16 frames accumulated and in
+/// edge-aware filter, the last with the other sample sets (its default is the spiral), with 16
+/// frames accumulated and in
 /// the target-error mode; and the containment test and the ray tracer with the per-pixel
 /// pattern and the edge-aware filter, the physical options at a like cost.
 pub fn pictures(pipes: Option<PipeDefinition>) -> Vec<Family> {
@@ -257,7 +258,7 @@ pub fn pictures(pipes: Option<PipeDefinition>) -> Vec<Family> {
         &[per_pixel, ("denoise", "none")],
         &[per_pixel, ("denoise", "box4")],
         &[per_pixel, edge_aware],
-        &[per_pixel, edge_aware, ("sample_set", "spiral")],
+        &[per_pixel, edge_aware, ("sample_set", "poisson")],
         &[per_pixel, edge_aware, ("sample_set", "random")],
         &[per_pixel, edge_aware, ("accumulate", "16")],
         &[per_pixel, edge_aware, ("target_error", "0.01")],

@@ -134,10 +134,28 @@ impl Sweep {
             r.dedup();
             r
         };
+        // An option every family of the method shares (the sweep's `--pipes`) says nothing.
+        let shared = |key: &str, value: &str| {
+            self.outcomes
+                .iter()
+                .filter(|p| p.family.method == o.family.method)
+                .all(|p| p.family.options.iter().any(|(k, v)| k == key && v == value))
+        };
+        let options: Vec<String> = o
+            .family
+            .options
+            .iter()
+            .filter(|(k, v)| !shared(k, v))
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect();
+        let mut label = o.family.method.name().to_string();
+        if !options.is_empty() {
+            label = format!("{label} ({})", options.join(", "));
+        }
         if radii.len() > 1 {
-            format!("{} R={}", o.family.label(), o.radius)
+            format!("{label} R={}", o.radius)
         } else {
-            o.family.label()
+            label
         }
     }
 
