@@ -1,6 +1,7 @@
 //! Per-pass GPU times of the showcase: AO none, volumetric and containment at n = 1…32, the
 //! volumetric AO pass with the paper's Taylor pipes at n = 8, and at n = 8 each pattern and
-//! filter against one sample set for all without a filter (the default until issue 29).
+//! filter against one sample set for all without a filter at depth 2 (the default until
+//! issue 29).
 //! `cargo bench --bench gpu_passes` (800×600 by default; `SDF_VAO_BENCH_SIZE=1920x1080`,
 //! `SDF_VAO_BENCH_FRAMES=K`, `WGPU_BACKEND=vulkan|gl`). Prints a markdown table.
 
@@ -93,22 +94,26 @@ fn main() {
         .ao
         .set_pipe_model(sdf_vao::scene::AoSettings::default().pipe_model);
     println!(
-        "\n| n = 8 | ao ms | denoise ms | (ao + denoise) / ao of one set, no filter |\n| --- | --- | --- | --- |"
+        "\n| n = 8 | ao ms | denoise ms | (ao + denoise) / ao of the first row |\n| --- | --- | --- | --- |"
     );
+    // The first row is the default before issue 29: one set, no filter, pipes to depth 2.
     let mut shared_ao = None;
-    for (decorrelation, denoise) in [
-        (Decorrelation::None, Denoise::None),
-        (Decorrelation::PerPixel, Denoise::None),
-        (Decorrelation::PerPixel, Denoise::EdgeAware),
-        (Decorrelation::Tile4, Denoise::Box4),
+    for (decorrelation, denoise, depth) in [
+        (Decorrelation::None, Denoise::None, Some(2)),
+        (Decorrelation::None, Denoise::None, None),
+        (Decorrelation::PerPixel, Denoise::None, None),
+        (Decorrelation::PerPixel, Denoise::EdgeAware, None),
+        (Decorrelation::Tile4, Denoise::Box4, None),
     ] {
         scene.ao.decorrelation = Some(decorrelation);
         scene.ao.denoise = Some(denoise);
+        scene.ao.pipe_steps = depth;
         let (t, _) = pollster::block_on(renderer.time_passes("showcase.toml", &scene, frames))
             .expect("renders");
         let base = *shared_ao.get_or_insert(t.ao);
         println!(
-            "| {decorrelation}, {denoise} | {:.2} | {:.2} | {:.2} |",
+            "| {decorrelation}, {denoise}, depth {} | {:.2} | {:.2} | {:.2} |",
+            scene.ao.pipe_steps(),
             t.ao,
             t.denoise,
             (t.ao + t.denoise) / base

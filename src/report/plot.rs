@@ -266,8 +266,8 @@ fn draw_faint(pixmap: &mut Pixmap, axes: &Axes, group: usize, s: &Series) {
     }
 }
 
-/// The Pareto front: a bold black line through its points, each named beside it (moved down
-/// where it would overlap the last name), and its legend entry after the groups'.
+/// The Pareto front: a bold black line through its points, each named beside it where a place
+/// is free (`place_names`), and its legend entry after the groups'.
 fn draw_front(pixmap: &mut Pixmap, axes: &Axes, plot: &Plot, legend_row: usize) {
     let front = pareto_front(&plot.series);
     let mut paint = Paint::default();
@@ -291,29 +291,20 @@ fn draw_front(pixmap: &mut Pixmap, axes: &Axes, plot: &Plot, legend_row: usize) 
     {
         pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
     }
-    let mut last_label: Option<(f32, f32)> = None;
-    for p in &front {
-        let (x, y) = (axes.px(p.0), axes.py(p.1));
+    let anchors: Vec<(f32, f32, f32)> = front
+        .iter()
+        .map(|p| (axes.px(p.0), axes.py(p.1), text::width(&p.2, 1) as f32))
+        .collect();
+    for &(x, y, _) in &anchors {
         if let Some(dot) = PathBuilder::from_circle(x, y, 4.5) {
             pixmap.fill_path(&dot, &paint, FillRule::Winding, Transform::identity(), None);
         }
-        let mut ly = y - 4.0;
-        if let Some((lx, last_y)) = last_label
-            && x - lx < 300.0
-            && (ly - last_y).abs() < 11.0
-        {
-            ly = last_y + 11.0;
+    }
+    let bounds = (2.0, axes.area.1, axes.area.2, axes.area.3 - 2.0);
+    for (p, place) in front.iter().zip(place_names(&anchors, bounds)) {
+        if let Some((lx, ly)) = place {
+            text::draw(pixmap, &p.2, lx, ly, 1, Color::BLACK);
         }
-        // Names stay inside the plotting area: those near its right edge go to the left, and
-        // none starts left of the image.
-        let width = text::width(&p.2, 1) as f32;
-        let lx = if x + 8.0 + width > axes.area.2 {
-            (x - 8.0 - width).max(2.0)
-        } else {
-            x + 8.0
-        };
-        text::draw(pixmap, &p.2, lx, ly, 1, Color::BLACK);
-        last_label = Some((x, ly));
     }
     legend(
         pixmap,
@@ -324,6 +315,45 @@ fn draw_front(pixmap: &mut Pixmap, axes: &Axes, plot: &Plot, legend_row: usize) 
         false,
         3.0,
     );
+}
+
+/// The height of a name's box: the 8-pixel font and a gap.
+const NAME_HEIGHT: f32 = 11.0;
+
+/// Where each name goes: beside its point `(x, y, width)`, right of it or left, level or moved
+/// up or down a line at a time, at the first place that overlaps no name placed before it and
+/// stays within `bounds` (left, top, right, bottom); `None` where no place within twelve lines
+/// is free, so that names never print over each other.
+fn place_names(
+    anchors: &[(f32, f32, f32)],
+    bounds: (f32, f32, f32, f32),
+) -> Vec<Option<(f32, f32)>> {
+    let mut placed: Vec<(f32, f32, f32, f32)> = Vec::new();
+    let overlaps = |a: &(f32, f32, f32, f32), b: &(f32, f32, f32, f32)| {
+        a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3
+    };
+    anchors
+        .iter()
+        .map(|&(x, y, width)| {
+            let shifts = (0..=12).flat_map(|k| [k as f32, -(k as f32)]);
+            let candidates = shifts.flat_map(|k| {
+                let ly = y - 4.0 + k * NAME_HEIGHT;
+                [(x + 8.0, ly), (x - 8.0 - width, ly)]
+            });
+            for (lx, ly) in candidates {
+                let rect = (lx, ly - 1.0, lx + width, ly + NAME_HEIGHT - 1.0);
+                let inside = rect.0 >= bounds.0
+                    && rect.1 >= bounds.1
+                    && rect.2 <= bounds.2
+                    && rect.3 <= bounds.3;
+                if inside && !placed.iter().any(|r| overlaps(r, &rect)) {
+                    placed.push(rect);
+                    return Some((lx, ly));
+                }
+            }
+            None
+        })
+        .collect()
 }
 
 /// Legend entry `row`: a short line in the series' style and its name.
@@ -488,5 +518,30 @@ mod tests {
         let xy: Vec<(f64, f64)> = front.iter().map(|p| (p.0, p.1)).collect();
         assert_eq!(xy, vec![(1.0, 5.0), (2.0, 3.0), (4.0, 1.0)]);
         assert!(front[1].2.starts_with("b"));
+    }
+
+    /// Twelve names crowded on one spot all find places, and no two boxes overlap.
+    #[test]
+    fn front_names_never_overlap() {
+        let anchors: Vec<(f32, f32, f32)> = (0..12)
+            .map(|i| (400.0 + i as f32, 300.0 + 2.0 * i as f32, 200.0))
+            .collect();
+        let places = place_names(&anchors, (0.0, 0.0, 1000.0, 800.0));
+        let boxes: Vec<(f32, f32, f32, f32)> = places
+            .iter()
+            .zip(&anchors)
+            .map(|(p, a)| {
+                let (x, y) = p.expect("there is room for twelve names");
+                (x, y, x + a.2, y + NAME_HEIGHT)
+            })
+            .collect();
+        for (i, a) in boxes.iter().enumerate() {
+            for b in &boxes[i + 1..] {
+                assert!(
+                    a.2 <= b.0 || b.2 <= a.0 || a.3 <= b.1 || b.3 <= a.1,
+                    "{a:?} {b:?}"
+                );
+            }
+        }
     }
 }

@@ -146,7 +146,7 @@ impl Sweep {
             .options
             .iter()
             .filter(|(k, v)| !shared(k, v))
-            .map(|(k, v)| format!("{k}={v}"))
+            .map(|(k, v)| plot_option(k, v))
             .collect();
         let mut label = o.family.method.name().to_string();
         if !options.is_empty() {
@@ -340,3 +340,16 @@ impl Figure {
 
 /// The error drawn brightest in the contact sheet's heat maps.
 pub const ERROR_SCALE: f32 = 0.25;
+
+/// An option as the plots name it: the pattern and the filter by their values alone, which
+/// are distinct ("one set", "per_pixel", "tile4"; "no filter", "edge_aware", "box4"), the
+/// sample set as "… set"; every other as key=value.
+fn plot_option(key: &str, value: &str) -> String {
+    match (key, value) {
+        ("decorrelation", "none") => "one set".into(),
+        ("denoise", "none") => "no filter".into(),
+        ("decorrelation" | "denoise", v) => v.into(),
+        ("sample_set", v) => format!("{v} set"),
+        (k, v) => format!("{k}={v}"),
+    }
+}
