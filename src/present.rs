@@ -188,9 +188,20 @@ pub fn draw_hud(width: u32, height: u32, text: &HudText) -> Option<HudImage> {
         });
     }
     if let Some((x, lines)) = &label {
+        // Beside the HUD where its lines end left of the split, else below them.
+        let hud_right = text
+            .lines
+            .iter()
+            .map(|l| crate::text::width(l, 1) + 8)
+            .max();
+        let y = if hud_right.is_some_and(|r| r > *x) {
+            tall(&text.lines)
+        } else {
+            0.0
+        };
         blocks.push(Block {
             x: *x as f32 + 1.0,
-            y: 0.0,
+            y,
             lines,
             colour: tiny_skia::Color::WHITE,
         });
@@ -335,5 +346,30 @@ mod tests {
         assert!(hud.chunks_exact(4).any(|p| p == [255, 255, 255, 255]));
         assert!(hud.chunks_exact(4).any(|p| p[0] == 255 && p[1] == 110));
         assert_eq!(&hud[4 * (119 + 30 * 120)..][..4], &[0, 0, 0, 0]);
+    }
+
+    /// The right half's label stays clear of the HUD: level with it where the HUD's lines end
+    /// left of the split, below them where they reach past it.
+    #[test]
+    fn the_right_label_never_covers_the_hud() {
+        let band_rows = |lines: Vec<String>| {
+            let text = HudText {
+                lines,
+                right_label: Some((100, "reference".into())),
+                error: Vec::new(),
+            };
+            let image = draw_hud(400, 100, &text).unwrap();
+            image
+                .bands
+                .iter()
+                .map(|b| (b.y, b.height))
+                .collect::<Vec<_>>()
+        };
+        // A short line: one band of one line's height holds both.
+        assert_eq!(band_rows(vec!["n=8".into()]), [(0, 16)]);
+        // A line past x = 100: the label's band starts where the HUD's two lines end.
+        let long = "x".repeat(40);
+        assert!(crate::text::width(&long, 1) > 100);
+        assert_eq!(band_rows(vec![long.clone(), long]), [(0, 42)]);
     }
 }

@@ -138,7 +138,7 @@ pub struct AoSettings {
     /// at most, until its error estimate is at most this, in (0, 1).
     pub target_error: Option<f64>,
     /// Render the share of the pipes the target-error mode took instead of the AO (`render
-    /// --debug pipes`); not a scene key.
+    /// --debug n-map`); not a scene key.
     pub debug_pipes: bool,
 }
 
