@@ -71,7 +71,7 @@ pub(crate) struct RenderArgs {
     #[arg(long, value_parser = parse_on_off)]
     relief_occlusion: Option<bool>,
     /// Chords a side of the exact reference's grid (8..=1024; the GPU's f32 twin takes at most 16).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(8..=1024))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(sdf_vao::scene::MIN_CHORDS as i64..=sdf_vao::scene::MAX_CHORDS as i64))]
     chords: Option<u32>,
     /// Render animated scenes at this time, in seconds (default 0).
     #[arg(long, value_parser = parse_time, allow_hyphen_values = true)]

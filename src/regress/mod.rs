@@ -195,8 +195,11 @@ impl CaseToml {
             scene.ao.rays = r;
         }
         if let Some(k) = self.chords {
-            if !(8..=1024).contains(&k) {
-                return Err(format!("chords {k} is out of range 8..=1024"));
+            use crate::scene::{MAX_CHORDS, MIN_CHORDS};
+            if !(MIN_CHORDS..=MAX_CHORDS).contains(&k) {
+                return Err(format!(
+                    "chords {k} is out of range {MIN_CHORDS}..={MAX_CHORDS}"
+                ));
             }
             scene.ao.chords = k;
         }

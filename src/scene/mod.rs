@@ -15,8 +15,8 @@ use glam::{DMat3, DVec3};
 pub use error::SceneError;
 pub use extent::LocalBox;
 pub use parse::{
-    BakeProgress, MAX_IMAGE_SIDE, MAX_NESTING, MAX_RAYS, MAX_SAMPLES, NoProgress, parse,
-    parse_with_assets, parse_with_progress,
+    BakeProgress, MAX_CHORDS, MAX_IMAGE_SIDE, MAX_NESTING, MAX_RAYS, MAX_SAMPLES, MIN_CHORDS,
+    NoProgress, parse, parse_with_assets, parse_with_progress,
 };
 pub use values::{Direction, Extent3, Length, MAX_MAGNITUDE, MIN_LENGTH, SampleCount};
 

@@ -28,7 +28,9 @@ pub const MAX_SAMPLES: u32 = 1024;
 pub const MAX_NESTING: usize = 16;
 /// Largest accepted ray count of the ray-traced reference.
 pub const MAX_RAYS: u32 = 65536;
-const MAX_CHORDS: u32 = 1024;
+/// The exact reference's chords a side: at least 8, at most 1024 (1024² chords a point).
+pub const MIN_CHORDS: u32 = 8;
+pub const MAX_CHORDS: u32 = 1024;
 const MAX_REPEAT: u32 = 1024;
 
 type Span = Range<usize>;
@@ -317,7 +319,9 @@ fn ao(t: &Table) -> Result<AoSettings> {
             .unwrap_or(d.accumulate),
         frame_index: 0,
         rays: t.u32_in("rays", 1, MAX_RAYS)?.unwrap_or(d.rays),
-        chords: t.u32_in("chords", 8, MAX_CHORDS)?.unwrap_or(d.chords),
+        chords: t
+            .u32_in("chords", MIN_CHORDS, MAX_CHORDS)?
+            .unwrap_or(d.chords),
         seed: t
             .integer("seed", 0, u32::MAX as u64)?
             .map_or(d.seed, |(s, _)| s),
