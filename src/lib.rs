@@ -13,7 +13,7 @@
 //! ```
 //!
 //! The layers, each using only those above it in this list (docs/architecture.md;
-//! `python3 ../shared/tools/layers.py src` checks the graph):
+//! `tests/contract.rs` and `python3 ../shared/tools/layers.py src` check the graph):
 //!
 //! 1. Numerics: [`numeric`] (the `Real`/`Vector` traits, the generator), [`dual`], [`magma`].
 //! 2. Assets: [`heightmap`], [`environment`].
