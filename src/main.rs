@@ -50,7 +50,10 @@ fn main() -> ExitCode {
     let _runtime_dir = cli::runtime_dir::RuntimeDir::ensure();
     cli::interrupt::install();
     let result = match cli.command {
-        Command::Render(args) => cli::render::render(*args),
+        Command::Render(args) => match args.sequence() {
+            Some((range, fps, shard)) => cli::sequence::render_sequence(&args, range, fps, shard),
+            None => cli::render::render(*args),
+        },
         Command::Check { scenes } => cli::check::check(&scenes),
         Command::Probe(args) => cli::probe::probe(args),
         Command::Info => cli::info::info(),

@@ -204,6 +204,32 @@ pub(crate) fn parse_size(s: &str) -> Result<ImageSize, String> {
     ImageSize::new(side(w)?, side(h)?)
 }
 
+/// `T0:T1` in seconds, T0 < T1.
+pub(crate) fn parse_time_range(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}` is not a time range: write T0:T1 in seconds, e.g. 0:2"))?;
+    let (t0, t1) = (parse_time(a)?, parse_time(b)?);
+    if t0 < t1 {
+        Ok((t0, t1))
+    } else {
+        Err(format!("the time range {s} is empty: T0 must be below T1"))
+    }
+}
+
+/// Frames a second, in (0, 1000].
+pub(crate) fn parse_fps(s: &str) -> Result<f64, String> {
+    let f: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number of frames a second"))?;
+    if f > 0.0 && f <= 1000.0 {
+        Ok(f)
+    } else {
+        Err(format!("--fps {s} must be in (0, 1000]"))
+    }
+}
+
 pub(crate) fn parse_time(s: &str) -> Result<f64, String> {
     let t: f64 = s
         .trim()

@@ -78,10 +78,10 @@ pub(crate) struct RenderArgs {
     time: Option<f64>,
     /// Render the frames of T0:T1 seconds (T1 excluded) at --fps, each to -o with its number
     /// (%04d), e.g. -o frame-%04d.png.
-    #[arg(long, value_parser = super::sequence::parse_time_range, allow_hyphen_values = true, conflicts_with = "time")]
+    #[arg(long, value_parser = super::parse_time_range, allow_hyphen_values = true, conflicts_with = "time")]
     time_range: Option<(f64, f64)>,
     /// Frames a second of --time-range.
-    #[arg(long, default_value_t = 24.0, value_parser = super::sequence::parse_fps, requires = "time_range")]
+    #[arg(long, default_value_t = 24.0, value_parser = super::parse_fps, requires = "time_range")]
     fps: f64,
     /// With --time-range: render shard I of N of the frames (I from 0); `env` takes it from
     /// SDF_VAO_SHARD, a Slurm array or a Kubernetes indexed Job.
@@ -179,10 +179,18 @@ pub(crate) enum DebugArg {
     NMap,
 }
 
-pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
-    if let Some(range) = args.time_range {
-        return super::sequence::render_sequence(&args, range, args.fps, args.shard);
+/// An animation's frames (`--time-range`): its range, fps and shard.
+pub(crate) type Sequence = ((f64, f64), f64, Option<sdf_vao::shard::Shard>);
+
+impl RenderArgs {
+    /// The frames asked for by `--time-range`, or None for one picture.
+    pub(crate) fn sequence(&self) -> Option<Sequence> {
+        self.time_range.map(|range| (range, self.fps, self.shard))
     }
+}
+
+/// One picture (`render` without `--time-range`; main.rs sends that to `sequence`).
+pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     let mut scene = load(&args.scene)?;
     if let Some(t) = args.time {
         scene = scene.at_time(t);

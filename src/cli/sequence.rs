@@ -12,32 +12,6 @@ use sdf_vao::shard::Shard;
 /// The most frames one sequence has.
 const MAX_FRAMES: usize = 1_000_000;
 
-/// `T0:T1` in seconds, T0 < T1.
-pub(crate) fn parse_time_range(s: &str) -> Result<(f64, f64), String> {
-    let (a, b) = s
-        .split_once(':')
-        .ok_or_else(|| format!("`{s}` is not a time range: write T0:T1 in seconds, e.g. 0:2"))?;
-    let (t0, t1) = (super::parse_time(a)?, super::parse_time(b)?);
-    if t0 < t1 {
-        Ok((t0, t1))
-    } else {
-        Err(format!("the time range {s} is empty: T0 must be below T1"))
-    }
-}
-
-/// Frames a second, in (0, 1000].
-pub(crate) fn parse_fps(s: &str) -> Result<f64, String> {
-    let f: f64 = s
-        .trim()
-        .parse()
-        .map_err(|_| format!("`{s}` is not a number of frames a second"))?;
-    if f > 0.0 && f <= 1000.0 {
-        Ok(f)
-    } else {
-        Err(format!("--fps {s} must be in (0, 1000]"))
-    }
-}
-
 /// The frames of [t0, t1) at `fps`: frame k is the scene at t0 + k / fps.
 fn frame_count(t0: f64, t1: f64, fps: f64) -> Result<usize, Failure> {
     let n = ((t1 - t0) * fps - 1e-9).ceil().max(1.0);
