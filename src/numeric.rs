@@ -144,6 +144,19 @@ macro_rules! impl_real_vector {
 impl_real_vector!(f32, Vec3);
 impl_real_vector!(f64, DVec3);
 
+/// A right-handed orthonormal frame `(t, b)` completing the unit vector `n`, without branches
+/// on near-zero components (Duff et al. 2017, "Building an Orthonormal Basis, Revisited").
+pub fn tangent_frame<V: Vector>(n: V) -> (V, V) {
+    let one = V::S::lit(1.0);
+    let sign = if n.z() >= V::S::lit(0.0) { one } else { -one };
+    let a = -one / (sign + n.z());
+    let b = n.x() * n.y() * a;
+    (
+        V::new(one + sign * n.x() * n.x() * a, sign * b, -sign * n.x()),
+        V::new(b, sign + n.y() * n.y() * a, -n.y()),
+    )
+}
+
 /// A small, fast, seedable generator (Steele et al.'s SplitMix64).
 #[derive(Clone, Debug)]
 pub struct SplitMix64(pub u64);
@@ -160,5 +173,42 @@ impl SplitMix64 {
     /// Uniform in [0, 1).
     pub fn next_f64(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The frame is orthonormal and right-handed, t × b = n, for the poles (n = −z is where
+    /// the branch-free form switches sign) and 1000 random directions, within f64 rounding.
+    #[test]
+    fn tangent_frame_is_orthonormal_and_right_handed() {
+        let mut rng = SplitMix64(29);
+        let mut normals = vec![DVec3::Z, -DVec3::Z, DVec3::X, DVec3::new(0.0, 1e-9, -1.0)];
+        for _ in 0..1000 {
+            let v = DVec3::new(rng.next_f64(), rng.next_f64(), rng.next_f64()) * 2.0 - 1.0;
+            if v.length() > 1e-3 {
+                normals.push(v.normalize());
+            }
+        }
+        for n in normals {
+            let n = n.normalize();
+            let (t, b) = tangent_frame(n);
+            for (x, want) in [
+                (t.dot(n), 0.0),
+                (b.dot(n), 0.0),
+                (t.dot(b), 0.0),
+                (t.length(), 1.0),
+                (b.length(), 1.0),
+            ] {
+                assert!((x - want).abs() < 1e-12, "{n:?}: {x} against {want}");
+            }
+            assert!(
+                (t.cross(b) - n).length() < 1e-12,
+                "{n:?}: t × b = {:?}",
+                t.cross(b)
+            );
+        }
     }
 }

@@ -190,7 +190,7 @@ fn disk_average(
     scale: f64,
     rings: u32,
 ) -> f64 {
-    let (u, v) = sdf_vao::cpu::tangent_frame(to_sun);
+    let (u, v) = sdf_vao::numeric::tangent_frame(to_sun);
     let mut sum = 0.0;
     for i in 0..rings {
         let cos_a = 1.0 - (1.0 - theta.cos()) * (f64::from(i) + 0.5) / f64::from(rings);

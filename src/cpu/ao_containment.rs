@@ -3,7 +3,7 @@
 use glam::Vec3;
 
 use crate::cpu::decorrelate::PixelSamples;
-use crate::cpu::tangent_frame;
+use crate::numeric::tangent_frame;
 
 /// Obscurance O(x) ≈ (1/n) Σ I(x + r_i ω_i) (Eq. 5): the fraction of sample points in the
 /// hemisphere that lie in free space (`f ≥ 0`). ω_i is the pixel's disk point `(x_i, y_i)`

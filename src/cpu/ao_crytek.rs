@@ -4,7 +4,7 @@ use glam::Vec3;
 
 use crate::cpu::decorrelate::PixelSamples;
 use crate::cpu::depth_buffer::DepthBuffer;
-use crate::cpu::tangent_frame;
+use crate::numeric::tangent_frame;
 
 /// The fraction of the pixel's kernel points around `x` (scaled to radius R, turned about the
 /// view axis and shifted by its jitter) that the depth buffer does not hide. A point counts as

@@ -5,7 +5,7 @@
 use glam::DVec3;
 
 use crate::cpu::chord::Chord;
-use crate::cpu::tangent_frame;
+use crate::numeric::tangent_frame;
 use crate::spec::PipeDefinition;
 
 /// V(x) = vol(S ∩ {f ≥ 0}) / vol(S) (Eq. 6), or with [`PipeDefinition::FirstHit`] the part of

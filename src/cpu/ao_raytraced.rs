@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 use crate::cpu::decorrelate::PixelRays;
-use crate::cpu::tangent_frame;
+use crate::numeric::tangent_frame;
 use crate::spec::Membership;
 
 /// Steps of one sphere-traced ray before it gives up.

@@ -7,7 +7,7 @@ use crate::cpu::chord::Chord;
 use crate::cpu::decorrelate::{PixelSamples, shifted_disk_point, turn};
 use crate::cpu::pipe_models::{ModelChoice, PipeField, pipe_free};
 use crate::cpu::pipes::{free_length_beyond, pipe_at, pipe_error_estimate, pipe_openness};
-use crate::cpu::tangent_frame;
+use crate::numeric::tangent_frame;
 use crate::spec::TARGET_BATCH;
 use crate::spec::samples::DiskStrata;
 use crate::spec::{Derivative, Jitter, Normalization, PipeDefinition};

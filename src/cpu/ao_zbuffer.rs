@@ -6,7 +6,7 @@ use glam::Vec3;
 use crate::cpu::ao_volumetric::Pipes;
 use crate::cpu::depth_buffer::DepthBuffer;
 use crate::cpu::pipes::{free_length_beyond, pipe_at, pipe_openness};
-use crate::cpu::tangent_frame;
+use crate::numeric::tangent_frame;
 
 /// V(x) ≈ free fraction of the tangent sphere (centre x + N R/2, radius R/2) with the depth
 /// buffer's characteristic function: a point is solid when it lies behind the stored depth at

@@ -49,19 +49,6 @@ pub use depth_buffer::DepthBuffer;
 /// Side of the square tiles that rayon renders in parallel.
 const TILE_SIDE: u32 = 16;
 
-/// A right-handed orthonormal frame `(t, b)` completing the unit vector `n`, without branches
-/// on near-zero components (Duff et al. 2017, "Building an Orthonormal Basis, Revisited").
-pub fn tangent_frame<V: Vector>(n: V) -> (V, V) {
-    let one = V::S::lit(1.0);
-    let sign = if n.z() >= V::S::lit(0.0) { one } else { -one };
-    let a = -one / (sign + n.z());
-    let b = n.x() * n.y() * a;
-    (
-        V::new(one + sign * n.x() * n.x() * a, sign * b, -sign * n.x()),
-        V::new(b, sign + n.y() * n.y() * a, -n.y()),
-    )
-}
-
 /// The AO of one method at surface point `x` with unit normal `normal`, seen along `view`.
 /// `jitter` turns and shifts the sample set (a pixel's decorrelation); `exact` ignores it. Only
 /// the [`AoMethod::POINTWISE`] methods have a value here; the screen-space ones give 1.
