@@ -90,6 +90,16 @@ impl HeightMap {
         })
     }
 
+    /// A flat map of 2×2 zero samples: what stands for noise when a scene is only validated
+    /// (`scene::ValidateOnly`).
+    pub fn flat() -> Self {
+        Self {
+            width: 2,
+            height: 2,
+            samples: vec![0.0; 4].into(),
+        }
+    }
+
     /// Fractal value noise with smoothstep interpolation, stretched to span [0, 1] exactly (so
     /// that a height field's `height` and a displacement's `amplitude` are peak to valley).
     pub fn fbm(p: &Fbm) -> Self {

@@ -2,12 +2,16 @@
 
 use std::path::PathBuf;
 
-use super::{Failure, load};
+use super::Failure;
 
+/// Each scene parsed and validated, without baking its noise (`scene::ValidateOnly`): twenty
+/// 4096² maps of 12 octaves took over 10 s to bake for a check that needs none of it.
 pub(crate) fn check(paths: &[PathBuf]) -> Result<(), Failure> {
     let mut bad = 0;
     for p in paths {
-        match load(p) {
+        match sdf_vao::files::load_scene_with_progress(p, &sdf_vao::scene::ValidateOnly)
+            .map_err(|e| Failure::input(e.to_string()))
+        {
             Ok(_) => println!("{}: ok", p.display()),
             Err(f) => {
                 eprintln!("{}", f.message);

@@ -16,7 +16,7 @@ pub use error::SceneError;
 pub use extent::LocalBox;
 pub use parse::{
     BakeProgress, MAX_CHORDS, MAX_IMAGE_SIDE, MAX_NESTING, MAX_RAYS, MAX_SAMPLES, MIN_CHORDS,
-    NoProgress, parse, parse_with_assets, parse_with_progress,
+    NoProgress, ValidateOnly, parse, parse_with_assets, parse_with_progress,
 };
 pub use values::{Direction, Extent3, Length, MAX_MAGNITUDE, MIN_LENGTH, SampleCount};
 

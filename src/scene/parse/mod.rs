@@ -55,6 +55,24 @@ pub fn parse(file: &str, text: &str) -> Result<Scene> {
 pub trait BakeProgress: Sync {
     fn start(&self, total: u64);
     fn advance(&self, n: u64);
+    /// Whether noise is baked at all. A caller that only validates (`sdf-vao check`) says no:
+    /// each noise table is checked as ever and stands for a flat map, since what is valid never
+    /// depends on the map's values.
+    fn bakes(&self) -> bool {
+        true
+    }
+}
+
+/// Validation only: no progress and no bake ([`BakeProgress::bakes`]); the scene it gives has
+/// flat maps in place of noise and is not for rendering.
+pub struct ValidateOnly;
+
+impl BakeProgress for ValidateOnly {
+    fn start(&self, _: u64) {}
+    fn advance(&self, _: u64) {}
+    fn bakes(&self) -> bool {
+        false
+    }
 }
 
 /// Progress that nobody sees.
@@ -464,6 +482,40 @@ mod tests {
         let want = 33 * 33 * 3 + 257 * 257 * 5;
         assert_eq!(count.0.load(Ordering::Relaxed), want);
         assert_eq!(count.1.load(Ordering::Relaxed), want);
+    }
+
+    /// Validation without the bake: a 4096² noise map of 12 octaves is not baked (no work is
+    /// reported done), the scene still parses, and an error inside a noise table is still
+    /// found and located.
+    #[test]
+    fn validation_checks_noise_without_baking_it() {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        struct Checking(AtomicU64);
+        impl BakeProgress for Checking {
+            fn start(&self, _: u64) {}
+            fn advance(&self, n: u64) {
+                self.0.fetch_add(n, Ordering::Relaxed);
+            }
+            fn bakes(&self) -> bool {
+                false
+            }
+        }
+        let scene = |noise: &str| {
+            format!(
+                "[camera]\nposition = [0.0, 2.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n\n[[object]]\ntype = \"heightfield\"\nsize = [4.0, 4.0]\nheight = 1.0\nnoise = {{ {noise} }}\n"
+            )
+        };
+        let none = |_: &str| -> std::result::Result<Vec<u8>, String> { Err("no files".into()) };
+        let checking = Checking(AtomicU64::new(0));
+        let big = scene("octaves = 12, resolution = 4096");
+        parse_with_progress("check.toml", &big, &none, &checking).expect("parses");
+        assert_eq!(checking.0.load(Ordering::Relaxed), 0, "nothing baked");
+        let bad = scene("octaves = 12, resolution = 4096, gain = 2.0");
+        let e = parse_with_progress("check.toml", &bad, &none, &checking)
+            .expect_err("gain past 1")
+            .to_string();
+        assert!(e.starts_with("check.toml:9:44:"), "{e}");
+        assert!(e.contains("must not exceed 1"), "{e}");
     }
 
     const CORE: &str = r#"

@@ -338,19 +338,21 @@ pub(super) fn height_map(t: &Table) -> Result<crate::heightmap::HeightMap> {
                 return Err(n.err(span, format!("`gain` = {gain} must not exceed 1")));
             }
             let progress = |n| t.ctx.progress.advance(n);
-            Ok(HeightMap::fbm_with_progress(
-                &Fbm {
-                    octaves: n.u32_in("octaves", 1, 12)?.unwrap_or(d.octaves),
-                    frequency: n.positive("frequency")?.map_or(d.frequency, |f| f.get()),
-                    lacunarity: n.positive("lacunarity")?.map_or(d.lacunarity, |l| l.get()),
-                    gain,
-                    seed: n.integer("seed", 0, u64::MAX)?.map_or(d.seed, |(s, _)| s),
-                    resolution: n
-                        .u32_in("resolution", 2, crate::heightmap::MAX_SIDE)?
-                        .unwrap_or(d.resolution),
-                },
-                &progress,
-            ))
+            let fbm = Fbm {
+                octaves: n.u32_in("octaves", 1, 12)?.unwrap_or(d.octaves),
+                frequency: n.positive("frequency")?.map_or(d.frequency, |f| f.get()),
+                lacunarity: n.positive("lacunarity")?.map_or(d.lacunarity, |l| l.get()),
+                gain,
+                seed: n.integer("seed", 0, u64::MAX)?.map_or(d.seed, |(s, _)| s),
+                resolution: n
+                    .u32_in("resolution", 2, crate::heightmap::MAX_SIDE)?
+                    .unwrap_or(d.resolution),
+            };
+            Ok(if t.ctx.progress.bakes() {
+                HeightMap::fbm_with_progress(&fbm, &progress)
+            } else {
+                HeightMap::flat()
+            })
         }
         (Some((_, span)), Some(_)) => Err(t.err(
             span,
