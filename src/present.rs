@@ -59,7 +59,7 @@ pub struct Composite {
 }
 
 /// FLIP's magma ramp, the one table the GPU uploads and the CPU twin reads.
-pub use crate::magma::magma;
+use crate::magma::magma;
 
 /// The magma colour of error `e` on the scale `scale`, as 0–1 values.
 fn heat(lut: &[[u8; 3]], e: f32, scale: f32) -> [f32; 3] {

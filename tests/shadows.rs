@@ -5,9 +5,9 @@
 mod common;
 
 use glam::{DVec3, Vec3};
-use sdf_vao::cpu::StepPolicy;
 use sdf_vao::cpu::raymarch::{camera_ray, raymarch, sun_visibility, surface_point};
 use sdf_vao::sdf::Program;
+use sdf_vao::spec::StepPolicy;
 
 /// The sun's visibility from surface point `x` (normal `n`), traced in f64 with hits at
 /// 1e-7 L and 200,000 steps. It leaves the surface as the renderer does (out along n, 4e-5 L

@@ -446,7 +446,7 @@ fn compare_mode_splits_the_window_and_shows_the_error() {
     let shot = pixels(&dir.join("split.png"));
     assert_within_gpu_tolerance(&shot, &expected);
     // The heat map shows some error, and the split line is drawn.
-    let lut = sdf_vao::present::magma();
+    let lut = sdf_vao::magma::magma();
     assert!(
         shot.enumerate_pixels()
             .any(|(x, _, p)| x < 80 && p.0 != lut[0] && p.0 != [255; 3])

@@ -396,7 +396,7 @@ pub(crate) fn write_frame(
 /// The PNG of `--debug n-map`: each hit pixel's share of the pipes (the AO channel of a
 /// `debug_pipes` frame) on FLIP's magma ramp, 0 black to all of them white-yellow; misses black.
 pub(crate) fn pipes_heat_map(frame: &sdf_vao::Frame) -> Result<Vec<u8>, String> {
-    let lut = sdf_vao::present::magma();
+    let lut = sdf_vao::magma::magma();
     let px: Vec<u8> = (0..frame.ao.len())
         .flat_map(|i| {
             if frame.hit(i) {

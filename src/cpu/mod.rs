@@ -34,7 +34,7 @@ use crate::spec::{AoMethod, AoParams, Axis, Jitter};
 use ao_texel::AoTexel;
 use decorrelate::PixelSamples;
 
-pub use crate::spec::StepPolicy;
+use crate::spec::StepPolicy;
 pub use ao_containment::ao_containment;
 pub use ao_crytek::ao_crytek;
 pub use ao_exact::ao_exact;

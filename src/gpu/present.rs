@@ -60,7 +60,7 @@ impl Presenter {
             label: Some("present"),
             source: wgpu::ShaderSource::Wgsl(std::borrow::Cow::Owned(source)),
         });
-        let table: Vec<[f32; 4]> = crate::present::magma()
+        let table: Vec<[f32; 4]> = crate::magma::magma()
             .iter()
             .map(|c| {
                 [
