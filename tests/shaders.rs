@@ -234,7 +234,7 @@ fn only_the_chosen_knobs_are_generated() {
         a.decorrelation = Some(Decorrelation::PerPixel);
         a.accumulate = 8;
     });
-    assert!(accumulated.contains("ao_history") && accumulated.contains("params.ao_extra.w"));
+    assert!(accumulated.contains("ao_history") && accumulated.contains("params.frame_weight"));
     for (denoise, stages) in [
         (Denoise::None, 3),
         (Denoise::Box4, 4),

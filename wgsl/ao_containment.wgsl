@@ -3,7 +3,7 @@
 
 fn ao_containment(x: vec3<f32>, normal: vec3<f32>, jitter: Jitter) -> f32 {
     let frame = tangent_frame(normal);
-    let n = params.counts.y;
+    let n = params.samples;
     var free = 0u;
     for (var i = 0u; i < n; i++) {
         let d = disk_point(i, jitter);

@@ -6,9 +6,9 @@
 // view axis and shifted by its jitter) that the depth buffer does not hide; hidden by less than
 // R counts as occluded (Crytek's range check). An open plane gives about 0.5.
 fn ao_crytek(x: vec3<f32>, view: vec3<f32>, jitter: Jitter) -> f32 {
-    let radius = params.ao.x;
+    let radius = params.radius;
     let frame = tangent_frame(view);
-    let n = params.counts.y;
+    let n = params.samples;
     var occluded = 0u;
     for (var i = 0u; i < n; i++) {
         let k = ball_point(i, jitter);

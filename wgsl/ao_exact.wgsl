@@ -61,11 +61,11 @@ fn chord_free_length(q: vec3<f32>, a: vec3<f32>, h: f32, min_step: f32) -> f32 {
 }
 
 fn ao_exact(x: vec3<f32>, normal: vec3<f32>) -> f32 {
-    let radius = params.ao.x;
+    let radius = params.radius;
     let r = 0.5 * radius;
     let centre = x + normal * r;
     let frame = tangent_frame(normal);
-    let m = u32(params.ao_extra.z);
+    let m = u32(params.chords);
     var free = 0.0;
     var total = 0.0;
     for (var j = 0u; j < m; j++) {

@@ -2,7 +2,7 @@
 // CPU twin: `src/cpu/ao_normal_march.rs`, where the constants are explained. Needs: map(p).
 
 fn ao_normal_march(x: vec3<f32>, normal: vec3<f32>) -> f32 {
-    let unit = params.ao.x / 0.13;
+    let unit = params.radius / 0.13;
     var occ = 0.0;
     var weight = 1.0;
     for (var i = 0u; i < 5u; i++) {

@@ -4,10 +4,10 @@
 const RAY_MAX_STEPS: u32 = 512u;
 
 fn membership_mu(r: f32) -> f32 {
-    let radius = params.ao.x;
-    let kind = params.modes.z;
+    let radius = params.radius;
+    let kind = params.membership_kind;
     if kind == MEMBERSHIP_EXPONENTIAL {
-        return 1.0 - exp(-params.membership.x * r);
+        return 1.0 - exp(-params.tau * r);
     }
     if r >= radius {
         return 1.0;
@@ -37,9 +37,9 @@ fn first_hit(o: vec3<f32>, dir: vec3<f32>, max_t: f32, eps: f32) -> f32 {
 }
 
 fn ao_raytraced(x: vec3<f32>, normal: vec3<f32>, jitter: Jitter) -> f32 {
-    let radius = params.ao.x;
+    let radius = params.radius;
     let frame = tangent_frame(normal);
-    let max_t = params.membership.y;
+    let max_t = params.membership_cutoff;
     let offset = 1e-4 * radius;
     let origin = x + normal * offset;
     // Half the field at the origin where a bound's short gradient keeps it below the offset.
@@ -49,7 +49,7 @@ fn ao_raytraced(x: vec3<f32>, normal: vec3<f32>, jitter: Jitter) -> f32 {
     if f0 > 0.0 && f0 < 0.9 * offset {
         eps = 0.5 * f0;
     }
-    let rays = params.counts.z;
+    let rays = params.rays;
     var sum = 0.0;
     for (var i = 0u; i < rays; i++) {
         let d = ray_point(i, jitter);

@@ -44,7 +44,7 @@ fn add_pipe(f: PipeFrame, i: u32, s: ptr<function, PipeSums>) -> vec2<f32> {
 // N r plus how far the free parts' centroid lies from the chords' centroid (so an open point
 // gets exactly N, whatever the sample set's asymmetry).
 fn ao_volumetric(x: vec3<f32>, normal: vec3<f32>, axis: vec3<f32>, jitter: Jitter) -> vec4<f32> {
-    let r = 0.5 * params.ao.x;
+    let r = 0.5 * params.radius;
     let f = PipeFrame(x + normal * r, r, tangent_frame(axis), select(-axis, axis, dot(axis, normal) >= 0.0), jitter);
     chord_factors_at(x);
     var s = PipeSums(0.0, 0.0, vec3<f32>(0.0), vec3<f32>(0.0));

@@ -3,14 +3,14 @@
 // stored_depth / view_depth (depth_buffer.wgsl), free_length_beyond / pipe_openness (pipes.wgsl).
 
 fn ao_zbuffer(x: vec3<f32>, normal: vec3<f32>, view: vec3<f32>, jitter: Jitter) -> f32 {
-    let r = 0.5 * params.ao.x;
+    let r = 0.5 * params.radius;
     let tangent_sphere_centre = x + normal * r;
     let frame = tangent_frame(view);
     // How fast view depth grows along the pipe; at least the cosine at the image corner.
     let rate = max(dot(view, params.camera_forward.xyz), 1e-3);
     var free = 0.0;
     var chords = 0.0;
-    let n = params.counts.y;
+    let n = params.samples;
     for (var i = 0u; i < n; i++) {
         let pipe = pipe_at(i, jitter, tangent_sphere_centre, frame, r);
         let q = pipe.q;

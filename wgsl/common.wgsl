@@ -14,28 +14,47 @@ struct Params {
     size: vec4<f32>,
     // x: t_max, y: min_eps, z: pixel_cone, w: normal_step (see raymarch.wgsl).
     march: vec4<f32>,
-    // x: R, y: derivative step, z: parallel eps, w: filter depth limit.
-    ao: vec4<f32>,
-    // x: max raymarch steps, y: n samples, z: rays, w: unused.
-    counts: vec4<u32>,
-    // x: normalization (NORMALIZATION_*), y: the frame index of the per-pixel pattern
-    // (pattern_per_pixel.wgsl), z: membership (MEMBERSHIP_*); the codes are emitted before this
-    // file (spec::codes).
-    modes: vec4<u32>,
-    // x: tau, y: the membership's cut-off distance.
-    membership: vec4<f32>,
-    // x: the floor of the derivative step per unit of distance from the camera,
-    // y: the slope below which Newton refinement stops, z: chords a side of the exact reference,
-    // w: the weight of this frame in the accumulated mean, 1 / (k + 1) (accumulate.wgsl).
-    ao_extra: vec4<f32>,
-    // The edge-aware filter's scales (denoise.wgsl): x the tangent plane's, y its cut-off,
-    // z the distance's, w the least cosine between the normals of a tap that counts.
-    denoise: vec4<f32>,
-    // x: the shadow ray's step budget (StepPolicy::shadow_steps), y: the reach's planes. The
-    // AO knobs are not here:
-    // Newton steps and the derivative are baked in by codegen (a constant, the slope file), so
-    // that code for a knob that is off is not generated.
-    knobs: vec4<u32>,
+    // The tangent sphere's radius R; the step of the derivative dF/dz; the slope below which a
+    // pipe counts as parallel to the surface; the depth-aware filter's limit.
+    radius: f32,
+    derivative_step: f32,
+    parallel_eps: f32,
+    filter_depth_limit: f32,
+    // The raymarch's step budget; n, the pipes or samples; the ray tracer's rays.
+    max_steps: u32,
+    samples: u32,
+    rays: u32,
+    counts_pad: u32,
+    // The normalization (NORMALIZATION_*); the frame index of the per-pixel pattern
+    // (pattern_per_pixel.wgsl); the membership (MEMBERSHIP_*). The codes are emitted before
+    // this file (spec::codes).
+    normalization: u32,
+    frame_index: u32,
+    membership_kind: u32,
+    modes_pad: u32,
+    // The exponential membership's tau; the membership's cut-off distance.
+    tau: f32,
+    membership_cutoff: f32,
+    membership_pad: vec2<f32>,
+    // The floor of the derivative step per unit of distance from the camera; the slope below
+    // which Newton refinement stops; chords a side of the exact reference; the weight of this
+    // frame in the accumulated mean, 1 / (k + 1) (accumulate.wgsl).
+    derivative_step_per_distance: f32,
+    newton_min_slope: f32,
+    chords: f32,
+    frame_weight: f32,
+    // The edge-aware filter's scales (denoise.wgsl, spec::EdgeAware): the tangent plane's, its
+    // cut-off, the distance's, and the least cosine between the normals of a tap that counts.
+    denoise_plane: f32,
+    denoise_plane_cutoff: f32,
+    denoise_distance: f32,
+    denoise_normal_cutoff: f32,
+    // The shadow ray's step budget (StepPolicy::shadow_steps); the reach's planes. The AO knobs
+    // are not here: Newton steps and the derivative are baked in by codegen (a constant, the
+    // slope file), so that code for a knob that is off is not generated.
+    shadow_steps: u32,
+    reach_plane_count: u32,
+    knobs_pad: vec2<u32>,
     sky: vec4<f32>,
     // xyz: unit vector towards the sun; w: 1 if there is a sun.
     sun_direction: vec4<f32>,
@@ -50,7 +69,7 @@ struct Params {
     // The reach (spec::Reach): xyz the centre of the sphere around the bounded objects, w its
     // radius (0: none; -1: no reach, rays march to t_max).
     reach: vec4<f32>,
-    // The planes' slabs, knobs.y of them: xyz the unit normal out of the solid, w the offset
+    // The planes' slabs, reach_plane_count of them: xyz the unit normal out of the solid, w the offset
     // below which all is solid; and each one's top, above which its surface never is.
     reach_planes: array<vec4<f32>, MAX_REACH_PLANES>,
     reach_tops: vec4<f32>,

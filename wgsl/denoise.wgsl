@@ -2,9 +2,9 @@
 // of its 3x3 kernel (1, 2, 1)/4 at a step of DENOISE_STEP pixels, of the AO and the bent normal
 // alike. A tap counts by its distance from the pixel's tangent plane, its normal's agreement and
 // its distance, relative to R, and not at all past the cut-offs (a depth step, a crease). Each
-// tap is one load: its AO texel holds the point's view depth and its normal (ao_texel.wgsl). The weights' scales are in params.denoise (spec::EdgeAware: x the tangent
-// plane's, y its cut-off, z the distance's, w the least cosine of the normals); the step is a
-// constant from codegen. CPU twin: `src/cpu/denoise.rs`.
+// tap is one load: its AO texel holds the point's view depth and its normal (ao_texel.wgsl).
+// The weights' scales are params.denoise_* (spec::EdgeAware); the step is a constant from
+// codegen. CPU twin: `src/cpu/denoise.rs`.
 
 @group(0) @binding(5) var ao_raw: texture_2d<u32>;
 
@@ -15,14 +15,14 @@ const KERNEL = array<f32, 3>(0.25, 0.5, 0.25);
 fn edge_weight(p: vec3<f32>, np: vec3<f32>, q: vec3<f32>, nq: vec3<f32>) -> f32 {
     let d = dot(np, q - p);
     let c = dot(np, nq);
-    if abs(d) > params.denoise.y || c < params.denoise.w {
+    if abs(d) > params.denoise_plane_cutoff || c < params.denoise_normal_cutoff {
         return 0.0;
     }
-    let plane = d / params.denoise.x;
+    let plane = d / params.denoise_plane;
     // The distance's scale shrinks with the noise as frames accumulate: times sqrt(1 / frames),
     // 1 / frames being the last frame's weight (accumulate.wgsl).
     let far = q - p;
-    let far2 = dot(far, far) / (params.denoise.z * params.denoise.z * params.ao_extra.w);
+    let far2 = dot(far, far) / (params.denoise_distance * params.denoise_distance * params.frame_weight);
     // c^32, by five squarings.
     let c2 = c * c;
     let c4 = c2 * c2;

@@ -26,7 +26,7 @@ fn fs_interleave(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<u32> {
                 continue;
             }
             let d = depth_at(q);
-            if d >= 0.0 && abs(d - d0) <= params.ao.w {
+            if d >= 0.0 && abs(d - d0) <= params.filter_depth_limit {
                 let a = ao_texel_unpack(textureLoad(ao_raw, q, 0));
                 sum += vec4<f32>(a.ao, a.bent);
                 count += 1.0;

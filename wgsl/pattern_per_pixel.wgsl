@@ -1,6 +1,6 @@
 // decorrelation = "per_pixel": each pixel's rotation and shifts from Roberts' R3 sequence at the
 // pixel's index along a Hilbert curve over PATTERN_TILE-sided tiles, moved on by
-// PATTERN_FRAME_STRIDE points a frame (params.modes.y is the frame index), in fixed point so
+// PATTERN_FRAME_STRIDE points a frame (params.frame_index is the frame index), in fixed point so
 // that both backends compute the same bits. CPU twin: `cpu::decorrelate::per_pixel_jitter`. The
 // constants come from spec::samples (spec::codes).
 
@@ -31,7 +31,7 @@ fn hilbert_index(pixel: vec2<u32>) -> u32 {
 }
 
 fn pixel_jitter(pixel: vec2<u32>) -> Jitter {
-    let k = hilbert_index(pixel) + params.modes.y * PATTERN_FRAME_STRIDE;
+    let k = hilbert_index(pixel) + params.frame_index * PATTERN_FRAME_STRIDE;
     let v = vec3<u32>(0x80000000u) + k * R3_FIXED;
     // The top 24 bits of each fraction, as the f32 they are exactly.
     let shift = vec2<f32>(f32(v.y >> 8u), f32(v.z >> 8u)) * (1.0 / 16777216.0);

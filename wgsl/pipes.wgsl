@@ -36,23 +36,23 @@ fn interval_beyond(z_star: f32, g: f32, h: f32) -> vec2<f32> {
 // The free part of the chord under the linear model f + z g (Eq. 7); a pipe parallel to the
 // surface is all free or all solid by the sign of f. An empty part has lo = hi.
 fn pipe_free_interval(f: f32, g: f32, h: f32) -> vec2<f32> {
-    if abs(g) < params.ao.z {
+    if abs(g) < params.parallel_eps {
         return select(vec2<f32>(h, h), vec2<f32>(-h, h), f >= 0.0);
     }
     return interval_beyond(-f / g, g, h);
 }
 
-// V from the summed free lengths and chord lengths of n pipes: WIS or Eq. 8 (modes.x),
+// V from the summed free lengths and chord lengths of n pipes: WIS or Eq. 8 (params.normalization),
 // clamped to [0, 1].
 fn pipe_openness(free: f32, chords: f32, n: u32) -> f32 {
     var v = 1.0;
-    if params.modes.x == NORMALIZATION_WIS {
+    if params.normalization == NORMALIZATION_WIS {
         if chords > 0.0 {
             v = free / chords;
         }
     } else {
         // No pipe (the target-error mode's certified-open sphere) is open.
-        v = select(1.0, 3.0 * free / (2.0 * params.ao.x * f32(n)), n > 0u);
+        v = select(1.0, 3.0 * free / (2.0 * params.radius * f32(n)), n > 0u);
     }
     return clamp(v, 0.0, 1.0);
 }
@@ -62,7 +62,7 @@ fn pipe_openness(free: f32, chords: f32, n: u32) -> f32 {
 // (g > 0), all or nothing by the sign of f where the piece runs parallel.
 // CPU twin: `pipes::linear_piece`.
 fn linear_piece(f: f32, g: f32, m: f32, lo: f32, hi: f32) -> vec2<f32> {
-    if abs(g) < params.ao.z {
+    if abs(g) < params.parallel_eps {
         return select(vec2<f32>(hi, hi), vec2<f32>(lo, hi), f >= 0.0);
     }
     let z = clamp(m - f / g, lo, hi);

@@ -41,7 +41,7 @@ fn volumetric_pipes(f: PipeFrame, s: ptr<function, PipeSums>) -> u32 {
     if unseen <= TARGET_ERROR {
         return 0u;
     }
-    let n = params.counts.y;
+    let n = params.samples;
     var dd = 0.0;
     var dw = 0.0;
     var ww = 0.0;

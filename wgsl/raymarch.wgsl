@@ -24,7 +24,7 @@ fn ray_reach(origin: vec3<f32>, dir: vec3<f32>) -> f32 {
     }
     let m0 = params.reach_margin.x;
     let m1 = params.reach_margin.y;
-    for (var i = 0u; i < params.knobs.y; i++) {
+    for (var i = 0u; i < params.reach_plane_count; i++) {
         let plane = params.reach_planes[i];
         let h = dot(plane.xyz, origin);
         let along = dot(plane.xyz, dir);
@@ -46,7 +46,7 @@ fn raymarch(origin: vec3<f32>, dir: vec3<f32>) -> f32 {
     let t_far = ray_reach(origin, dir);
     var t = 0.0;
     var d = 1e30;
-    for (var i = 0u; i < params.counts.x; i++) {
+    for (var i = 0u; i < params.max_steps; i++) {
         d = map(origin + dir * t);
         if d < hit_eps(t) {
             return t;

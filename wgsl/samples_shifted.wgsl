@@ -10,15 +10,15 @@ fn disk_point(i: u32, j: Jitter) -> vec2<f32> {
     return turn(s.direction, j.rotation) * sqrt(fract(s.area + j.shift.x));
 }
 
-// r = mu^-1(xi) in f32 (params.modes.z names the membership). CPU twin:
+// r = mu^-1(xi) in f32 (params.membership_kind names the membership). CPU twin:
 // `cpu::decorrelate::membership_inverse`.
 fn membership_inverse(xi: f32) -> f32 {
-    let radius = params.ao.x;
-    switch params.modes.z {
+    let radius = params.radius;
+    switch params.membership_kind {
         case MEMBERSHIP_STEP: { return radius; }
         case MEMBERSHIP_LINEAR: { return radius * xi; }
         case MEMBERSHIP_SQRT: { return radius * xi * xi; }
-        case MEMBERSHIP_EXPONENTIAL: { return -log(1.0 - xi) / params.membership.x; }
+        case MEMBERSHIP_EXPONENTIAL: { return -log(1.0 - xi) / params.tau; }
         default: { return radius * pow(xi, 1.0 / 3.0); }
     }
 }
@@ -39,6 +39,6 @@ fn ball_point(i: u32, j: Jitter) -> vec3<f32> {
 
 // Ray i of the Fibonacci disk (ray_dirs: xy the point, zw its direction), at its shifted ring.
 fn ray_point(i: u32, j: Jitter) -> vec2<f32> {
-    let area = fract((f32(i) + 0.5) / f32(params.counts.z) + j.shift.x);
+    let area = fract((f32(i) + 0.5) / f32(params.rays) + j.shift.x);
     return turn(ray_dirs[i].zw, j.rotation) * sqrt(area);
 }

@@ -1,6 +1,6 @@
-// The difference step at p: at least params.ao_extra.x times the distance from the camera.
+// The difference step at p: at least params.derivative_step_per_distance times the distance from the camera.
 fn difference_step(p: vec3<f32>) -> f32 {
-    return max(params.ao.y, params.ao_extra.x * length(p));
+    return max(params.derivative_step, params.derivative_step_per_distance * length(p));
 }
 
 // f and df/dz of the scene's implicit part (map_implicit, generated) at p along the pipe axis,

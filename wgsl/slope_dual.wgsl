@@ -6,9 +6,9 @@ fn value_and_slope(p: vec3<f32>, axis: vec3<f32>) -> vec2<f32> {
 }
 
 // The difference step at p, for the height fields' Taylor fallback: at least
-// params.ao_extra.x times the distance from the camera.
+// params.derivative_step_per_distance times the distance from the camera.
 fn difference_step(p: vec3<f32>) -> f32 {
-    return max(params.ao.y, params.ao_extra.x * length(p));
+    return max(params.derivative_step, params.derivative_step_per_distance * length(p));
 }
 
 // f and df/dz at a node of the certified subdivision (subdivide.wgsl): the dual numbers give

@@ -18,7 +18,7 @@ fn sun_penumbra(x: vec3<f32>, n: vec3<f32>, to_sun: vec3<f32>, tan_radius: f32) 
     var t = 0.0;
     var cleared = 0u;
     var r = 1.0;
-    for (var i = 0u; i < params.knobs.x + SHADOW_CLEAR_STEPS; i++) {
+    for (var i = 0u; i < params.shadow_steps + SHADOW_CLEAR_STEPS; i++) {
         let d = map(origin + to_sun * t);
         if t == 0.0 && d < 0.5 * offset && cleared < SHADOW_CLEAR_STEPS {
             origin += n * offset;
@@ -32,7 +32,7 @@ fn sun_penumbra(x: vec3<f32>, n: vec3<f32>, to_sun: vec3<f32>, tan_radius: f32) 
             break;
         }
         t += max(abs(d), max(params.march.y, 0.25 * tan_radius * t));
-        if t > params.march.x || i + 1u - cleared >= params.knobs.x {
+        if t > params.march.x || i + 1u - cleared >= params.shadow_steps {
             break;
         }
     }

@@ -399,7 +399,7 @@ pub(super) fn ao_estimate(params: &AoParams) -> String {
             };
             debug_call = if ao.debug_pipes {
                 format!(
-                    "_ = ao_volumetric(x, normal, {axis}, jitter);\n    return vec4<f32>(f32(pipes_taken) / f32(params.counts.y), normal);"
+                    "_ = ao_volumetric(x, normal, {axis}, jitter);\n    return vec4<f32>(f32(pipes_taken) / f32(params.samples), normal);"
                 )
             } else {
                 format!("return ao_volumetric(x, normal, {axis}, jitter);")

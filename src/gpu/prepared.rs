@@ -501,8 +501,8 @@ impl PreparedScene {
                 );
                 ctx.queue.submit([done.finish()]);
                 let mut block = base;
-                block.modes[1] = base.modes[1].wrapping_add(k - first);
-                block.ao_extra[3] = crate::spec::accumulate_weight(k);
+                block.frame_index = base.frame_index.wrapping_add(k - first);
+                block.frame_weight = crate::spec::accumulate_weight(k);
                 self.buffers.write_block(&ctx.queue, &block);
             }
             for pass in &self.passes {

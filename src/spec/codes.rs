@@ -1,15 +1,15 @@
 //! The codes by which the uniform block names its run-time modes. The GPU renderer writes
 //! them into `Params.modes` and codegen emits them as WGSL `const`s, both from here, so that
-//! the shaders compare with a name (`params.modes.x == NORMALIZATION_WIS`), never a number.
+//! the shaders compare with a name (`params.normalization == NORMALIZATION_WIS`), never a number.
 
 use super::{Membership, Normalization};
 
-/// `Params.modes.x`: the normalization, its index in [`Normalization::ALL`].
+/// `Params.normalization`: the normalization, its index in [`Normalization::ALL`].
 pub fn normalization_code(n: Normalization) -> u32 {
     index(&Normalization::ALL.map(Normalization::name), n.name())
 }
 
-/// `Params.modes.z`: the membership function, its index in [`Membership::NAMES`].
+/// `Params.membership_kind`: the membership function, its index in [`Membership::NAMES`].
 pub fn membership_code(m: Membership) -> u32 {
     index(&Membership::NAMES, m.name())
 }
