@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use super::Failure;
 
-/// Each scene parsed and validated, without baking its noise (`scene::ValidateOnly`): twenty
-/// 4096² maps of 12 octaves took over 10 s to bake for a check that needs none of it.
+/// Each scene parsed and validated, without baking its noise (`scene::ValidateOnly`): two
+/// 4096² maps of 12 octaves took 5.4 s to bake for a check that needs none of it.
 pub(crate) fn check(paths: &[PathBuf]) -> Result<(), Failure> {
     let mut bad = 0;
     for p in paths {
