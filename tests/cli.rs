@@ -485,6 +485,50 @@ fn a_render_that_does_not_fit_is_refused_up_front() {
     std::fs::remove_dir_all(dir).ok();
 }
 
+/// A setting the GPU cannot render is refused before any adapter is opened, with exit 2 and
+/// where it came from: the scene file's line (its `chords`; its `method` where the chords are
+/// the default 64), or the flag. Nothing is written.
+#[test]
+fn a_gpu_refusal_names_the_line_or_the_flag() {
+    let dir = temp_dir("gpu-refusal");
+    let out = dir.join("x.png");
+    let scene = |ao: &str| {
+        let p = dir.join("exact.toml");
+        let text = format!(
+            "[camera]\nposition = [0.0, 2.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n\n[ao]\n{ao}\n[[object]]\ntype = \"sphere\"\nradius = 0.5\n"
+        );
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let refused = |scene: &Path, extra: &[&str]| {
+        let mut args = vec!["render", path(scene), "--backend", "gpu", "-o", path(&out)];
+        args.extend_from_slice(extra);
+        let o = sdf_vao(&args);
+        assert_eq!(o.status.code(), Some(2), "{o:?}");
+        assert!(!out.exists());
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let chords = scene("method = \"exact\"\nchords = 64\n");
+    let e = refused(&chords, &[]);
+    assert!(
+        e.contains("exact.toml:7:10: the exact method with 64 chords"),
+        "{e}"
+    );
+    assert!(e.contains("chords = 64\n  |          ^^"), "{e}");
+    let method = scene("method = \"exact\"\n");
+    let e = refused(&method, &[]);
+    assert!(
+        e.contains("exact.toml:6:10: the exact method with 64 chords"),
+        "{e}"
+    );
+    let e = refused(&method, &["--chords", "32"]);
+    assert!(
+        e.starts_with("--chords 32: the exact method with 32 chords"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(dir).ok();
+}
+
 /// `render --time-range` writes one file per frame; three shards, run as separate processes,
 /// write together the same files as one unsharded run, byte for byte (CPU renders are
 /// deterministic), each frame once.

@@ -265,7 +265,14 @@ pub(crate) fn choose_backend(
 ) -> Result<Option<sdf_vao::gpu::GpuRenderer>, Failure> {
     Ok(match args.backend {
         Backend::Cpu => None,
-        Backend::Gpu => Some(open_gpu().map_err(|e| Failure::runtime(e.to_string()))?),
+        Backend::Gpu => {
+            if let Some(why) =
+                sdf_vao::spec::capability::gpu_refusal(scene.ao.method, scene.ao.chords)
+            {
+                return Err(Failure::input(gpu_refusal_located(args, scene, why)));
+            }
+            Some(open_gpu().map_err(|e| Failure::runtime(e.to_string()))?)
+        }
         Backend::Auto if !sdf_vao::spec::capability::gpu_supports(scene.ao.method) => {
             notice(
                 args,
@@ -284,6 +291,23 @@ pub(crate) fn choose_backend(
             }
         },
     })
+}
+
+/// The GPU's refusal of the scene's settings, said where they came from: the flag that set the
+/// chords or the method, else the scene file's line (its `chords`, or its `method` when the
+/// chords are the default), else the refusal alone.
+fn gpu_refusal_located(args: &RenderArgs, scene: &Scene, why: String) -> String {
+    if let Some(k) = args.chords {
+        return format!("--chords {k}: {why}; use --backend cpu");
+    }
+    if let Some(m) = args.method {
+        return format!("--method {}: {why}; use --backend cpu", m.name());
+    }
+    let why = format!("{why}; use --backend cpu");
+    ["ao.chords", "ao.method"]
+        .iter()
+        .find_map(|key| scene.origin.locate(key, why.clone()))
+        .map_or(why, |e| e.to_string())
 }
 
 pub(crate) fn notice(args: &RenderArgs, message: &str) {

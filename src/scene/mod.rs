@@ -34,6 +34,38 @@ pub struct Scene {
     pub lighting: Lighting,
     /// Top-level objects, unioned.
     pub objects: Vec<Object>,
+    /// Where the file wrote its `[ao]` settings, for refusals after parsing.
+    pub origin: Origin,
+}
+
+/// Where a parsed scene wrote each `[ao]` key, as a location in its file, so that a refusal
+/// made after parsing (a setting the GPU cannot render) names the line, as the parser's own
+/// errors do. Locations never make two scenes differ: equal settings written on other lines
+/// are the same scene.
+#[derive(Clone, Debug, Default)]
+pub struct Origin {
+    places: std::collections::BTreeMap<String, SceneError>,
+}
+
+impl PartialEq for Origin {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl Origin {
+    /// Records `key` (as `ao.chords`) at the location of `place`, whose message is dropped.
+    pub fn record(&mut self, key: String, place: SceneError) {
+        self.places.insert(key, place);
+    }
+
+    /// `message` located where the file wrote `key`; None for a key the file did not write.
+    pub fn locate(&self, key: &str, message: impl Into<String>) -> Option<SceneError> {
+        self.places.get(key).map(|p| SceneError {
+            message: message.into(),
+            ..p.clone()
+        })
+    }
 }
 
 /// A pinhole camera. `position != look_at`, and `up` is not parallel to the view direction.

@@ -14,8 +14,8 @@ use object::*;
 use table::*;
 
 use super::{
-    AoSettings, Camera, CsgOp, Direction, Extent3, ImageSize, Length, Lighting, Object, Repeat,
-    SampleCount, Scene, SceneError, Shape, Sun, Transform,
+    AoSettings, Camera, CsgOp, Direction, Extent3, ImageSize, Length, Lighting, Object, Origin,
+    Repeat, SampleCount, Scene, SceneError, Shape, Sun, Transform,
 };
 use crate::scene::error::{number, shown, vector};
 use crate::scene::options::{AoMethod, Axis, Membership, Normalization};
@@ -127,8 +127,15 @@ pub fn parse_with_progress(
             height: 240,
         },
     };
+    let mut origin = Origin::default();
     let ao = match root.table("ao")? {
-        Some(t) => ao(&t)?,
+        Some(t) => {
+            for (key, value) in t.map.iter() {
+                let place = ctx.err(value.span(), "");
+                origin.record(format!("ao.{}", key.get_ref()), place);
+            }
+            ao(&t)?
+        }
         None => AoSettings::default(),
     };
     let lighting = match root.table("lighting")? {
@@ -154,6 +161,7 @@ pub fn parse_with_progress(
         ao,
         lighting,
         objects,
+        origin,
     })
 }
 
@@ -516,6 +524,30 @@ mod tests {
             .to_string();
         assert!(e.starts_with("check.toml:9:44:"), "{e}");
         assert!(e.contains("must not exceed 1"), "{e}");
+    }
+
+    /// The scene keeps where its `[ao]` keys were written: a refusal after parsing is located
+    /// like a parse error. The same settings on other lines are still the same scene.
+    #[test]
+    fn ao_keys_keep_their_location() {
+        let text = "[camera]\nposition = [0.0, 2.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n\n[ao]\nmethod = \"exact\"\nchords = 64\n\n[[object]]\ntype = \"sphere\"\nradius = 0.5\n";
+        let scene = parse("a.toml", text).expect("parses");
+        let e = scene
+            .origin
+            .locate("ao.chords", "too many")
+            .expect("written");
+        assert_eq!((e.line, e.column, e.caret_len), (7, 10, 2));
+        assert_eq!(e.to_string().lines().next(), Some("a.toml:7:10: too many"));
+        assert!(
+            scene.origin.locate("ao.radius", "x").is_none(),
+            "not written"
+        );
+        let moved = parse("b.toml", &text.replace("[ao]", "\n\n[ao]")).expect("parses");
+        assert_eq!(moved, scene);
+        assert_eq!(
+            moved.origin.locate("ao.chords", "x").map(|e| e.line),
+            Some(9)
+        );
     }
 
     const CORE: &str = r#"
