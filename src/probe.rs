@@ -86,7 +86,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
             settings.axis = Axis::Normal;
             settings.decorrelation = Some(crate::spec::Decorrelation::None);
             let v = crate::cpu::volumetric_at_point(scene, &AoParams::new(&settings), &at);
-            (e, v.pipes, v.error_estimate as f64)
+            (e, v.pipes_taken, v.error_estimate as f64)
         }),
     }
 }

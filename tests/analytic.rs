@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use glam::{DVec3, Vec3};
-use sdf_vao::cpu::{Pipes, ao_volumetric};
+use sdf_vao::cpu::{PipeSet, ao_volumetric};
 use sdf_vao::spec::samples::rotation_table;
 use sdf_vao::spec::{AoMethod, AoParams, Axis, Membership, Normalization};
 
@@ -183,7 +183,7 @@ fn wedge_mean_error(n: u32) -> (f64, f64) {
     let (mut sum, mut worst, mut count) = (0.0, 0.0f64, 0);
     for s in [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4] {
         for rotation in rotation_table() {
-            let pipes = Pipes::new(&params, &params.samples.disk, rotation);
+            let pipes = PipeSet::new(&params, &params.samples.disk, rotation);
             let x = Vec3::new(s as f32, 0.0, 0.0);
             let v = ao_volumetric(&f, x, Vec3::Y, Vec3::Y, 1.0, &pipes) as f64;
             let e = (v - wedge_exact(1.0, s)).abs();
@@ -243,7 +243,7 @@ fn volumetric_bias_on_the_ball_is_the_methods_own() {
         let f = |p: Vec3| program.distance(p);
         let disk = dense_disk(60);
         let params = AoParams::new(&scene.ao);
-        let pipes = Pipes::new(&params, &disk, [1.0, 0.0]);
+        let pipes = PipeSet::new(&params, &disk, [1.0, 0.0]);
         let x = Vec3::new(s as f32, 0.0, 0.0);
         let dense = ao_volumetric(&f, x, Vec3::Y, Vec3::Y, 1.0, &pipes) as f64;
         assert!(
@@ -323,7 +323,7 @@ fn newton_refinement_changes_the_lens_bias() {
         settings.derivative = derivative;
         settings.newton_steps = k;
         let params = AoParams::new(&settings);
-        let pipes = Pipes::new(&params, &disk, [1.0, 0.0]);
+        let pipes = PipeSet::new(&params, &disk, [1.0, 0.0]);
         ao_volumetric(
             &f,
             Vec3::new(s as f32, 0.0, 0.0),

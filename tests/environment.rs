@@ -75,7 +75,7 @@ fn bent_normal_points_to_the_open_side() {
     settings.method = AoMethod::Volumetric;
     settings.sample_set = Some(sdf_vao::spec::SampleSetKind::Poisson);
     let params = AoParams::new(&settings);
-    let pipes = sdf_vao::cpu::Pipes::new(&params, &params.samples.disk, [1.0, 0.0]);
+    let pipes = sdf_vao::cpu::PipeSet::new(&params, &params.samples.disk, [1.0, 0.0]);
     let bent = |scene: &sdf_vao::Scene, x: DVec3| {
         let program = sdf_vao::sdf::Program::new(&scene.objects);
         let f = |p: Vec3| program.distance(p);

@@ -261,7 +261,7 @@ fn dense_volumetric(scene: &Scene) -> f64 {
     let f = |p: glam::Vec3| fields.implicit_f32(p, None);
     let dual = |p: glam::Vec3, a: glam::Vec3| fields.implicit_dual(p, a, None);
     let disk = dense_disk(60);
-    let mut pipes = sdf_vao::cpu::Pipes::new(&params, &disk, [1.0, 0.0]);
+    let mut pipes = sdf_vao::cpu::PipeSet::new(&params, &disk, [1.0, 0.0]);
     pipes.analytic = Some(&dual);
     let y = glam::Vec3::Y;
     sdf_vao::cpu::ao_volumetric(
@@ -454,7 +454,7 @@ fn target_error_takes_pipes_by_the_estimate() {
         radius: 1.0,
     };
     let v = pipes_at(&open.scene(), 0.001);
-    assert_eq!((v.pipes, v.openness, v.error_estimate), (0, 1.0, 0.0));
+    assert_eq!((v.pipes_taken, v.openness, v.error_estimate), (0, 1.0, 0.0));
     let pebble = Case {
         name: "pebble near the rim",
         occluders: vec![ball([0.35, 0.5, 0.0], 0.05)],
@@ -463,17 +463,17 @@ fn target_error_takes_pipes_by_the_estimate() {
     .scene();
     for e in [0.5, 0.7] {
         let v = pipes_at(&pebble, e);
-        assert!(v.openness < 1.0 || v.pipes == 32, "E {e}: {v:?}");
+        assert!(v.openness < 1.0 || v.pipes_taken == 32, "E {e}: {v:?}");
         if v.openness == 1.0 {
             assert!((v.error_estimate - 0.784).abs() < 1e-5, "{v:?}");
         }
     }
-    assert_eq!(pipes_at(&pebble, 0.8).pipes, 0);
+    assert_eq!(pipes_at(&pebble, 0.8).pipes_taken, 0);
     for case in cases() {
         let scene = case.scene();
         let taken: Vec<usize> = [0.05, 0.02, 0.01, 0.005, 1e-4]
             .iter()
-            .map(|&e| pipes_at(&scene, e).pipes)
+            .map(|&e| pipes_at(&scene, e).pipes_taken)
             .collect();
         assert!(
             taken.windows(2).all(|w| w[0] <= w[1]),
@@ -487,7 +487,7 @@ fn target_error_takes_pipes_by_the_estimate() {
         );
         let last = pipes_at(&scene, 1e-4);
         assert!(
-            last.pipes == 32 || last.error_estimate <= 1e-4,
+            last.pipes_taken == 32 || last.error_estimate <= 1e-4,
             "{}",
             case.name
         );

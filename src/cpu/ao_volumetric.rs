@@ -35,9 +35,10 @@ pub type ValueAndSlope<'a> = &'a (dyn Fn(Vec3, Vec3) -> (f32, f32) + 'a);
 /// the difference step.
 pub type OtherFactors<'a> = &'a (dyn Fn(Vec3, Vec3, f32, f32) -> (f32, f32) + 'a);
 
-/// Inputs of the pipe estimator at one shaded point.
+/// The pipe set of one shaded point: its disk positions as the pixel turns and shifts them, and
+/// the estimator's constants.
 #[derive(Clone, Copy)]
-pub struct Pipes<'a> {
+pub struct PipeSet<'a> {
     /// Points (x_i, y_i) in the unit disk.
     pub disk: &'a [[f32; 2]],
     /// How the pixel turns the disk about the axis, and shifts it where `strata` is given.
@@ -71,7 +72,7 @@ pub struct Pipes<'a> {
     pub unseen: f32,
 }
 
-impl<'a> Pipes<'a> {
+impl<'a> PipeSet<'a> {
     /// The pipes of `params` (its normalisation, derivative, steps and thresholds) through
     /// `disk`, turned by `rotation`.
     pub fn new(params: &crate::spec::AoParams, disk: &'a [[f32; 2]], rotation: [f32; 2]) -> Self {
@@ -129,7 +130,7 @@ pub fn ao_volumetric(
     normal: Vec3,
     axis: Vec3,
     radius: f32,
-    pipes: &Pipes,
+    pipes: &PipeSet,
 ) -> f32 {
     ao_volumetric_bent(f, x, normal, axis, radius, pipes).0
 }
@@ -143,7 +144,7 @@ pub fn ao_volumetric_bent(
     normal: Vec3,
     axis: Vec3,
     radius: f32,
-    pipes: &Pipes,
+    pipes: &PipeSet,
 ) -> (f32, Vec3) {
     let v = ao_volumetric_pipes(f, x, normal, axis, radius, pipes);
     (v.openness, v.bent)
@@ -156,8 +157,8 @@ pub struct VolumetricAo {
     pub openness: f32,
     pub bent: Vec3,
     /// The pipes it took: all of them, or in the target-error mode those up to the batch where
-    /// the standard error fell to the target.
-    pub pipes: usize,
+    /// the standard error fell to the target (`pipes_taken` of the WGSL twin).
+    pub pipes_taken: usize,
     /// The estimate of V's error from the pipes ([`pipe_error_estimate`]); 0 outside the
     /// target-error mode, which does not keep the sums it needs.
     pub error_estimate: f32,
@@ -174,7 +175,7 @@ pub fn ao_volumetric_pipes(
     normal: Vec3,
     axis: Vec3,
     radius: f32,
-    pipes: &Pipes,
+    pipes: &PipeSet,
 ) -> VolumetricAo {
     let r = 0.5 * radius;
     let tangent_sphere_centre = x + normal * r;
@@ -233,7 +234,7 @@ pub fn ao_volumetric_pipes(
     VolumetricAo {
         openness: pipe_openness(free, chords, taken, radius, pipes.normalization),
         bent: bent.normalize(),
-        pipes: taken,
+        pipes_taken: taken,
         error_estimate: match pipes.target_error {
             Some(_) => pipe_error_estimate(taken, [free, chords, dd, dw, ww], pipes.unseen),
             None => 0.0,
@@ -243,7 +244,7 @@ pub fn ao_volumetric_pipes(
 
 /// The difference step at p: at least `derivative_step_per_distance` times its distance from the
 /// origin (the camera).
-fn difference_step(p: Vec3, pipes: &Pipes) -> f32 {
+fn difference_step(p: Vec3, pipes: &PipeSet) -> f32 {
     pipes
         .derivative_step
         .max(pipes.derivative_step_per_distance * p.length())
@@ -252,7 +253,7 @@ fn difference_step(p: Vec3, pipes: &Pipes) -> f32 {
 /// f(p) and ∂f/∂z there by the chosen derivative: a difference with a step of at least
 /// `derivative_step_per_distance` times the distance from the origin (the camera), or the
 /// dual-number evaluation.
-fn value_and_slope(f: &impl Fn(Vec3) -> f32, p: Vec3, axis: Vec3, pipes: &Pipes) -> (f32, f32) {
+fn value_and_slope(f: &impl Fn(Vec3) -> f32, p: Vec3, axis: Vec3, pipes: &PipeSet) -> (f32, f32) {
     if let (Derivative::Analytic, Some(dual)) = (pipes.derivative, pipes.analytic) {
         return dual(p, axis);
     }

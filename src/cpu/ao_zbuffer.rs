@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::cpu::ao_volumetric::Pipes;
+use crate::cpu::ao_volumetric::PipeSet;
 use crate::cpu::depth_buffer::DepthBuffer;
 use crate::cpu::pipes::{free_length_beyond, pipe_at, pipe_openness};
 use crate::numeric::tangent_frame;
@@ -20,7 +20,7 @@ pub fn ao_zbuffer(
     normal: Vec3,
     view: Vec3,
     radius: f32,
-    pipes: &Pipes,
+    pipes: &PipeSet,
 ) -> f32 {
     let disk = pipes.disk;
     let r = 0.5 * radius;

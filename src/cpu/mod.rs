@@ -41,7 +41,7 @@ pub use ao_exact::ao_exact;
 pub use ao_normal_march::ao_normal_march;
 pub use ao_raytraced::ao_raytraced;
 pub use ao_volumetric::{
-    Pipes, VolumetricAo, ao_volumetric, ao_volumetric_bent, ao_volumetric_pipes, pipe_free_length,
+    PipeSet, VolumetricAo, ao_volumetric, ao_volumetric_bent, ao_volumetric_pipes, pipe_free_length,
 };
 pub use ao_zbuffer::ao_zbuffer;
 pub use depth_buffer::DepthBuffer;
@@ -232,7 +232,7 @@ pub fn ao_and_bent_normal_at(
         AoMethod::Volumetric => {
             let v = volumetric_at(fields, params, x, normal, view, jitter);
             if params.debug_pipes {
-                return (v.pipes as f32 / params.samples.len() as f32, normal);
+                return (v.pipes_taken as f32 / params.samples.len() as f32, normal);
             }
             return (v.openness, v.bent);
         }
@@ -299,7 +299,7 @@ pub fn volumetric_at(
         }
         (lo, hi)
     };
-    let mut pipes = Pipes::for_pixel(params, jitter);
+    let mut pipes = PipeSet::for_pixel(params, jitter);
     if params.target_error.is_some() {
         let r = 0.5 * params.radius;
         pipes.unseen = crate::cpu::pipes::unseen_share(fields.f32(x + normal * r) / r);
@@ -556,7 +556,7 @@ fn ao_pass(
                                 s.normal,
                                 view,
                                 params.radius,
-                                &Pipes::for_pixel(params, jitter),
+                                &PipeSet::for_pixel(params, jitter),
                             ),
                             s.normal,
                         ),
