@@ -523,6 +523,18 @@ fn a_scene_the_gpu_refuses_is_a_reload_error() {
             && stderr.contains("keeping the last good scene"),
         "{stderr}"
     );
+    // Located at the file's `method`, since the chords are the default.
+    let line = original
+        .lines()
+        .position(|l| l.starts_with("method = "))
+        .expect("the scene names its method")
+        + 1;
+    assert!(
+        stderr.contains(&format!(
+            "scene.toml:{line}:10: the viewer renders on the GPU"
+        )),
+        "{stderr}"
+    );
     assert!(dir.join("shot.png").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }

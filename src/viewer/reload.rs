@@ -120,10 +120,18 @@ impl App {
         let shown = self.shown(&scene);
         if let Some(why) = crate::spec::capability::gpu_refusal(shown.ao.method, shown.ao.chords) {
             self.preparing = None;
-            return self.reload_failed(format!(
-                "{}: the viewer renders on the GPU: {why}",
-                self.options.scene.display(),
-            ));
+            let why = format!("the viewer renders on the GPU: {why}");
+            // At the file's line, where the file's settings are the refused ones (not a key's).
+            let from_file =
+                shown.ao.method == scene.ao.method && shown.ao.chords == scene.ao.chords;
+            let located = ["ao.chords", "ao.method"]
+                .iter()
+                .filter(|_| from_file)
+                .find_map(|key| scene.origin.locate(key, why.clone()));
+            return self.reload_failed(match located {
+                Some(e) => e.to_string(),
+                None => format!("{}: {why}", self.options.scene.display()),
+            });
         }
         self.view.reload_error = None;
         if scene == self.scene {
