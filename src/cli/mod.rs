@@ -123,23 +123,25 @@ pub(crate) struct PipeArgs {
 }
 
 impl PipeArgs {
+    /// Its flags, into the overrides of the scene's settings.
+    pub(crate) fn overrides(&self, o: &mut sdf_vao::scene::AoOverrides) {
+        o.pipes = self.pipes;
+        o.pipe_model = self.pipe_model;
+        o.pipe_steps = self.pipe_steps;
+        o.target_error = self.target_error;
+    }
+
     /// Overrides the scene's settings; a budget the model does not take is an input error.
     pub(crate) fn apply(&self, ao: &mut sdf_vao::scene::AoSettings) -> Result<(), Failure> {
-        if let Some(p) = self.pipes {
-            ao.pipes = p;
-        }
-        if let Some(m) = self.pipe_model {
-            ao.set_pipe_model(m);
-        }
-        if let Some(k) = self.pipe_steps {
-            ao.pipe_steps = Some(k);
-        }
-        if let Some(e) = self.target_error {
-            ao.target_error = Some(e);
-        }
-        ao.check_pipe_steps()
-            .map_err(|m| Failure::input(format!("--pipe-steps: {m}")))
+        let mut o = sdf_vao::scene::AoOverrides::default();
+        self.overrides(&mut o);
+        o.apply(ao).map_err(flag_error)
     }
+}
+
+/// An override's error, said of the flag of its key (`pipe_steps`: `--pipe-steps`).
+pub(crate) fn flag_error((key, message): (&str, String)) -> Failure {
+    Failure::input(format!("--{}: {message}", key.replace('_', "-")))
 }
 
 pub(crate) fn parse_on_off(s: &str) -> Result<bool, String> {

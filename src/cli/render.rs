@@ -71,8 +71,8 @@ pub(crate) struct RenderArgs {
     #[arg(long, value_parser = parse_on_off)]
     relief_occlusion: Option<bool>,
     /// Chords a side of the exact reference's grid (8..=1024; the GPU's f32 twin takes at most 16).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(sdf_vao::scene::MIN_CHORDS as i64..=sdf_vao::scene::MAX_CHORDS as i64))]
-    chords: Option<u32>,
+    #[arg(long, value_parser = |s: &str| sdf_vao::scene::ChordCount::new(s.trim().parse().map_err(|_| format!("`{s}` is not a whole number"))?))]
+    chords: Option<sdf_vao::scene::ChordCount>,
     /// Render animated scenes at this time, in seconds (default 0).
     #[arg(long, value_parser = parse_time, allow_hyphen_values = true)]
     time: Option<f64>,
@@ -132,44 +132,36 @@ impl RenderArgs {
                 }
             }
         }
+        let mut o = sdf_vao::scene::AoOverrides {
+            method: self.method,
+            samples: self.samples,
+            radius: self.radius,
+            chords: self.chords,
+            newton_steps: self.newton_steps,
+            derivative: self.derivative,
+            normalization: self.normalization,
+            axis: self.axis,
+            decorrelation: self.decorrelation,
+            denoise: self.denoise,
+            accumulate: self.accumulate,
+            relief_occlusion: self.relief_occlusion,
+            sample_set: self.sample_set,
+            ..Default::default()
+        };
+        self.pipes.overrides(&mut o);
         let ao = &mut scene.ao;
-        fn set<T>(slot: &mut T, flag: Option<T>) {
-            if let Some(v) = flag {
-                *slot = v;
-            }
-        }
-        set(&mut ao.method, self.method);
-        set(&mut ao.samples, self.samples);
-        set(&mut ao.radius, self.radius);
-        set(&mut ao.newton_steps, self.newton_steps);
-        set(&mut ao.derivative, self.derivative);
-        set(&mut ao.normalization, self.normalization);
-        set(&mut ao.axis, self.axis);
-        if self.decorrelation.is_some() {
-            ao.decorrelation = self.decorrelation;
-        }
-        if self.denoise.is_some() {
-            ao.denoise = self.denoise;
-        }
-        set(&mut ao.accumulate, self.accumulate);
-        set(&mut ao.relief_occlusion, self.relief_occlusion);
-        set(&mut ao.chords, self.chords);
-        if self.sample_set.is_some() {
-            ao.sample_set = self.sample_set;
-        }
-        self.pipes.apply(ao)?;
         if self.debug.is_some() {
-            if ao.method != AoMethod::Volumetric {
+            let method = o.method.unwrap_or(ao.method);
+            if method != AoMethod::Volumetric {
                 return Err(Failure::input(format!(
                     "--debug n-map maps the volumetric estimator's pipes; the method is {}",
-                    ao.method.name()
+                    method.name()
                 )));
             }
             // The map shows each pixel's own count: the contract leaves out the filter.
             ao.debug_pipes = true;
         }
-        ao.check_accumulate()
-            .map_err(|m| Failure::input(format!("--accumulate: {m}")))
+        o.apply(ao).map_err(super::flag_error)
     }
 }
 
@@ -298,7 +290,7 @@ pub(crate) fn choose_backend(
 /// chords are the default), else the refusal alone.
 fn gpu_refusal_located(args: &RenderArgs, scene: &Scene, why: String) -> String {
     if let Some(k) = args.chords {
-        return format!("--chords {k}: {why}; use --backend cpu");
+        return format!("--chords {}: {why}; use --backend cpu", k.get());
     }
     if let Some(m) = args.method {
         return format!("--method {}: {why}; use --backend cpu", m.name());

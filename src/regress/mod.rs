@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::output::{self, Channel};
-use crate::scene::{ImageSize, Length, SampleCount, Scene};
+use crate::scene::{AoOverrides, ChordCount, ImageSize, Length, RayCount, SampleCount, Scene};
 use metrics::{Metrics, Rgb8};
 
 pub use report::{junit_xml, table};
@@ -173,47 +173,35 @@ struct CaseToml {
 impl CaseToml {
     /// The case's overrides of its scene's settings.
     fn apply(&self, scene: &mut Scene) -> Result<(), String> {
-        if let Some(m) = &self.method {
-            scene.ao.method = m.parse().map_err(|e| format!("method: {e}"))?;
-        }
-        if let Some(n) = self.samples {
-            scene.ao.samples = SampleCount::new(n).map_err(|m| format!("samples {m}"))?;
-        }
-        if let Some(r) = self.radius {
-            scene.ao.radius = Length::new(r).map_err(|m| format!("radius {m}"))?;
-        }
         if let Some([w, h]) = self.size {
             scene.image = ImageSize::new(w, h)?;
         }
-        if let Some(r) = self.rays {
-            if !(1..=crate::scene::MAX_RAYS).contains(&r) {
-                return Err(format!(
-                    "rays {r} is out of range 1..={}",
-                    crate::scene::MAX_RAYS
-                ));
-            }
-            scene.ao.rays = r;
+        fn parsed<T: std::str::FromStr<Err = String>>(
+            key: &str,
+            v: &Option<String>,
+        ) -> Result<Option<T>, String> {
+            v.as_deref()
+                .map(|v| v.parse().map_err(|e| format!("{key}: {e}")))
+                .transpose()
         }
-        if let Some(k) = self.chords {
-            use crate::scene::{MAX_CHORDS, MIN_CHORDS};
-            if !(MIN_CHORDS..=MAX_CHORDS).contains(&k) {
-                return Err(format!(
-                    "chords {k} is out of range {MIN_CHORDS}..={MAX_CHORDS}"
-                ));
-            }
-            scene.ao.chords = k;
-        }
-        if let Some(p) = &self.pipes {
-            scene.ao.pipes = p.parse().map_err(|m| format!("pipes: {m}"))?;
-        }
-        if let Some(m) = &self.pipe_model {
-            let model = m.parse().map_err(|m| format!("pipe_model: {m}"))?;
-            scene.ao.set_pipe_model(model);
-        }
-        if let Some(k) = self.pipe_steps {
-            scene.ao.pipe_steps = Some(k);
-        }
-        Ok(())
+        let overrides = AoOverrides {
+            method: parsed("method", &self.method)?,
+            samples: self
+                .samples
+                .map(|n| SampleCount::new(n).map_err(|m| format!("samples {m}")))
+                .transpose()?,
+            radius: self
+                .radius
+                .map(|r| Length::new(r).map_err(|m| format!("radius {m}")))
+                .transpose()?,
+            rays: self.rays.map(RayCount::new).transpose()?,
+            chords: self.chords.map(ChordCount::new).transpose()?,
+            pipes: parsed("pipes", &self.pipes)?,
+            pipe_model: parsed("pipe_model", &self.pipe_model)?,
+            pipe_steps: self.pipe_steps,
+            ..AoOverrides::default()
+        };
+        overrides.apply(&mut scene.ao).map_err(|(_, m)| m)
     }
 }
 
@@ -331,7 +319,6 @@ impl Suite {
                 crate::files::LoadError::Scene(e) => SuiteError(e.to_string()),
             })?;
             c.apply(&mut scene).map_err(bad)?;
-            scene.ao.check_pipe_steps().map_err(bad)?;
             let backends = c
                 .backends
                 .clone()

@@ -7,6 +7,7 @@
 pub mod error;
 mod extent;
 pub mod options;
+mod overrides;
 mod parse;
 mod values;
 
@@ -14,6 +15,7 @@ use glam::{DMat3, DVec3};
 
 pub use error::SceneError;
 pub use extent::LocalBox;
+pub use overrides::{AoOverrides, ChordCount, RayCount};
 pub use parse::{
     BakeProgress, MAX_CHORDS, MAX_IMAGE_SIDE, MAX_NESTING, MAX_RAYS, MAX_SAMPLES, MIN_CHORDS,
     NoProgress, ValidateOnly, parse, parse_with_assets, parse_with_progress,
