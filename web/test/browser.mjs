@@ -7,10 +7,8 @@
 // Writes OUT/browser.json and screenshots; exits 1 on a failed check.
 import fs from 'node:fs';
 import zlib from 'node:zlib';
-import http from 'node:http';
-import os from 'node:os';
 import path from 'node:path';
-import puppeteer from 'puppeteer-core';
+import { launch, serve } from './chromium.mjs';
 
 const [repo, out, nativeDir] = process.argv.slice(2);
 const native = path.join(nativeDir, 'native-gpu.png');
@@ -90,30 +88,10 @@ function magma() {
     .map((m) => [1, 2, 3].map((k) => Math.floor(Math.min(1, Math.max(0, Number(m[k]))) * 255 + 0.5)));
 }
 fs.mkdirSync(out, { recursive: true });
-const types = { '.html': 'text/html', '.js': 'text/javascript', '.wasm': 'application/wasm',
-  '.css': 'text/css', '.json': 'application/json', '.png': 'image/png', '.toml': 'text/plain' };
-const server = http.createServer((req, res) => {
-  const url = new URL(req.url, 'http://127.0.0.1');
-  const file = path.join(repo, decodeURIComponent(url.pathname));
-  if (!file.startsWith(repo) || !fs.existsSync(file) || !fs.statSync(file).isFile()) {
-    res.writeHead(404).end();
-    return;
-  }
-  res.writeHead(200, { 'content-type': types[path.extname(file)] || 'application/octet-stream' });
-  fs.createReadStream(file).pipe(res);
-});
-await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
-const base = `http://127.0.0.1:${server.address().port}`;
-// The flags that give headless Chromium a WebGPU canvas here (shared/notes/wgpu-here.md).
-const browser = await puppeteer.launch({
-  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-  headless: true,
-  userDataDir: fs.mkdtempSync(path.join(os.tmpdir(), 'sdf-vao-chromium-')),
-  args: ['--no-sandbox', '--disable-gpu-sandbox', '--enable-unsafe-webgpu',
-    '--enable-features=Vulkan', '--use-vulkan=swiftshader', '--use-angle=swiftshader',
-    '--use-webgpu-adapter=swiftshader', '--no-first-run', '--disable-background-networking',
-    '--disable-component-update', '--disable-sync', '--disable-quic'],
-});
+const server = await serve(repo);
+const base = server.base;
+const chromium = await launch();
+const browser = chromium.browser;
 const results = { checks: [] };
 const check = (name, ok, detail) => {
   results.checks.push({ name, ok, detail });
@@ -296,7 +274,7 @@ try {
 } catch (e) {
   check('the page ran', false, String(e));
 } finally {
-  await browser.close();
+  await chromium.close();
   server.close();
 }
 results.passed = results.checks.every((c) => c.ok);
