@@ -29,15 +29,28 @@ fn view_ok(args: &[&str]) -> std::process::Output {
     out
 }
 
+/// `scenes/NAME` with one sample set for every pixel (`decorrelation = "none"`): a still view
+/// accumulates nothing, so that a screenshot is the one frame an offscreen render gives.
+fn one_set_text(name: &str) -> String {
+    std::fs::read_to_string(format!("scenes/{name}"))
+        .unwrap()
+        .replace("[ao]\n", "[ao]\ndecorrelation = \"none\"\n")
+}
+
+/// [`one_set_text`] of `name`, written into `dir`; its path.
+fn one_set_copy(dir: &std::path::Path, name: &str) -> std::path::PathBuf {
+    let copy = dir.join(name);
+    std::fs::write(&copy, one_set_text(name)).unwrap();
+    copy
+}
+
 /// A temporary folder holding `scene.toml` (the sphere on a plane) and `broken.toml` (the same
 /// with a negative radius); returns the folder and the scene's text. The scene takes one sample
 /// set for every pixel: a still view accumulates nothing, so that a screenshot is the frame
 /// of an offscreen render whenever it is taken.
 fn scene_and_broken_copy(name: &str) -> (std::path::PathBuf, String) {
     let dir = temp_dir(name);
-    let original = std::fs::read_to_string("scenes/sphere_on_plane.toml")
-        .unwrap()
-        .replace("[ao]\n", "[ao]\ndecorrelation = \"none\"\n");
+    let original = one_set_text("sphere_on_plane.toml");
     std::fs::write(dir.join("scene.toml"), &original).unwrap();
     std::fs::write(
         dir.join("broken.toml"),
@@ -263,15 +276,7 @@ fn keys_switch_the_method_and_print_the_camera() {
         "0.2 key 2\n0.3 key o\n0.4 key c\n1.0 screenshot plain.png\n1.1 quit\n",
     )
     .unwrap();
-    // One sample set for all pixels: a still view accumulates nothing, so the screenshot is
-    // the one frame rendered offscreen below.
-    let text = std::fs::read_to_string("scenes/sphere_on_plane.toml").unwrap();
-    let copy = dir.join("sphere_on_plane.toml");
-    std::fs::write(
-        &copy,
-        text.replace("[ao]\n", "[ao]\ndecorrelation = \"none\"\n"),
-    )
-    .unwrap();
+    let copy = one_set_copy(&dir, "sphere_on_plane.toml");
     let scene = copy.to_str().unwrap();
     let args = |hud: bool| {
         let mut a = vec![
@@ -348,14 +353,7 @@ fn keys_switch_the_pipe_model_and_definition() {
         "0.2 key m\n0.3 key p\n0.4 key o\n0.5 key +\n0.6 key t\n1.0 screenshot pipes.png\n1.1 quit\n",
     )
     .unwrap();
-    // One sample set for every pixel: a still view accumulates nothing.
-    let text = std::fs::read_to_string("scenes/floating.toml").unwrap();
-    let copy = dir.join("floating.toml");
-    std::fs::write(
-        &copy,
-        text.replace("[ao]\n", "[ao]\ndecorrelation = \"none\"\n"),
-    )
-    .unwrap();
+    let copy = one_set_copy(&dir, "floating.toml");
     let scene = copy.to_str().unwrap();
     let script = dir.join("script.txt");
     view_ok(&[
@@ -408,16 +406,8 @@ fn compare_mode_splits_the_window_and_shows_the_error() {
         "0.2 key tab\n0.3 key e\n0.4 settle\n0.5 screenshot split.png\n0.6 quit\n",
     )
     .unwrap();
-    // One sample set for every pixel: a still view accumulates nothing, and each frame is the
-    // one rendered below.
     let name = "sphere_on_plane.toml";
-    let text = std::fs::read_to_string(format!("scenes/{name}")).unwrap();
-    let copy = dir.join(name);
-    std::fs::write(
-        &copy,
-        text.replace("[ao]\n", "[ao]\ndecorrelation = \"none\"\n"),
-    )
-    .unwrap();
+    let copy = one_set_copy(&dir, name);
     view_ok(&[
         "view",
         copy.to_str().unwrap(),
