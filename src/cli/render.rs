@@ -117,6 +117,11 @@ pub(crate) struct RenderArgs {
 }
 
 impl RenderArgs {
+    /// The frames asked for by `--time-range`, or None for one picture.
+    pub(crate) fn sequence(&self) -> Option<Sequence> {
+        self.time_range.map(|range| (range, self.fps, self.shard))
+    }
+
     /// The flags that override the scene: its image size and its `[ao]` settings.
     pub(crate) fn apply(&self, scene: &mut Scene) -> Result<(), Failure> {
         if let Some(size) = self.size {
@@ -173,13 +178,6 @@ pub(crate) enum DebugArg {
 
 /// An animation's frames (`--time-range`): its range, fps and shard.
 pub(crate) type Sequence = ((f64, f64), f64, Option<sdf_vao::shard::Shard>);
-
-impl RenderArgs {
-    /// The frames asked for by `--time-range`, or None for one picture.
-    pub(crate) fn sequence(&self) -> Option<Sequence> {
-        self.time_range.map(|range| (range, self.fps, self.shard))
-    }
-}
 
 /// One picture (`render` without `--time-range`; main.rs sends that to `sequence`).
 pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
