@@ -128,7 +128,7 @@ impl PipeArgs {
         o.pipes = self.pipes;
         o.pipe_model = self.pipe_model;
         o.pipe_steps = self.pipe_steps;
-        o.target_error = self.target_error;
+        o.target_error = self.target_error.map(Some);
     }
 
     /// Overrides the scene's settings; a budget the model does not take is an input error.

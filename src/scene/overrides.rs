@@ -1,11 +1,11 @@
-//! Overrides of a scene's `[ao]` settings: one type that the command line and the regression
-//! manifest build, each count of its checked type with its range written once, and one
+//! Overrides of a scene's `[ao]` settings: one type that the command line, the regression
+//! manifest, the sweep's families and the viewer's keys build, each count of its checked type with its range written once, and one
 //! [`AoOverrides::apply`] that then checks, as the parser does, what depends on the rest of the
 //! settings (a pipe model's budget, the accumulation a method can take).
 
 use super::options::{
-    AoMethod, Axis, Decorrelation, Denoise, Derivative, Normalization, PipeDefinition, PipeModel,
-    SampleSetKind,
+    AoMethod, Axis, Decorrelation, Denoise, Derivative, Membership, Normalization, PipeDefinition,
+    PipeModel, SampleSetKind,
 };
 use super::{AoSettings, Length, MAX_CHORDS, MAX_RAYS, MIN_CHORDS, SampleCount};
 
@@ -69,7 +69,9 @@ pub struct AoOverrides {
     pub pipes: Option<PipeDefinition>,
     pub pipe_model: Option<PipeModel>,
     pub pipe_steps: Option<u32>,
-    pub target_error: Option<f64>,
+    /// The target-error mode's E; `Some(None)` switches a scene's mode off.
+    pub target_error: Option<Option<f64>>,
+    pub membership: Option<Membership>,
 }
 
 impl AoOverrides {
@@ -110,9 +112,10 @@ impl AoOverrides {
         if self.pipe_steps.is_some() {
             ao.pipe_steps = self.pipe_steps;
         }
-        if self.target_error.is_some() {
-            ao.target_error = self.target_error;
+        if let Some(e) = self.target_error {
+            ao.target_error = e;
         }
+        set(&mut ao.membership, self.membership);
         ao.check_pipe_steps().map_err(|m| ("pipe_steps", m))?;
         ao.check_accumulate().map_err(|m| ("accumulate", m))
     }

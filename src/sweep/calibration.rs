@@ -34,7 +34,9 @@ fn is_default_estimator(f: &Family, pipes: Option<PipeDefinition>) -> bool {
     let mut want = AoSettings::default();
     want.pipes = pipes.unwrap_or(want.pipes);
     let mut got = AoSettings::default();
-    f.configure(&mut got);
+    if f.configure(&mut got).is_err() {
+        return false;
+    }
     // A model's budget is the same whether named or left to its default.
     for s in [&mut want, &mut got] {
         s.pipe_steps = Some(s.pipe_steps());
@@ -187,7 +189,8 @@ mod tests {
             assert_eq!(targets, super::super::families::TARGET_ERRORS.len());
             assert_eq!(f.len(), targets + 1, "{f:?}");
             let mut s = AoSettings::default();
-            f[0].configure(&mut s);
+            f[0].configure(&mut s)
+                .expect("the sweep's families configure");
             assert_eq!(
                 (s.method, s.pipe_model),
                 (AoMethod::Volumetric, AoSettings::default().pipe_model)

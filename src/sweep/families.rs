@@ -1,7 +1,7 @@
 //! The variants a sweep renders: families of one method with fixed options, swept over n and R.
 //! The references each is scored against are `spec::reference`'s.
 
-use crate::scene::AoSettings;
+use crate::scene::{AoOverrides, AoSettings, RayCount};
 use crate::spec::{
     AoMethod, Axis, Decorrelation, Denoise, Derivative, Membership, Normalization, PipeDefinition,
     PipeModel, SampleSetKind,
@@ -68,39 +68,95 @@ impl Family {
         }
     }
 
-    /// Sets the family's method and options on `s`, whose radius and n the sweep has set.
-    pub fn configure(&self, s: &mut AoSettings) {
+    /// Sets the family's method and options on `s`, whose radius and n the sweep has set: the
+    /// method's own defaults first, then the family's options as overrides, through the one
+    /// [`AoOverrides::apply`] with its checks.
+    pub fn configure(&self, s: &mut AoSettings) -> Result<(), String> {
         let d = AoSettings::default();
-        s.method = self.method;
         s.decorrelation = d.decorrelation;
         s.denoise = d.denoise;
-        s.accumulate = d.accumulate;
         s.sample_set = None;
-        s.normalization = Normalization::Wis;
-        if self.method == AoMethod::Volumetric {
-            // The renderer's own defaults.
-            s.relief_occlusion = d.relief_occlusion;
-            s.normalization = d.normalization;
-            s.axis = d.axis;
-            s.newton_steps = d.newton_steps;
-            s.derivative = d.derivative;
-            s.sample_set = d.sample_set;
-            s.pipes = d.pipes;
-            s.pipe_model = d.pipe_model;
-            s.pipe_steps = d.pipe_steps;
-        }
-        if self.method == AoMethod::Crytek {
+        let mut base = AoOverrides {
+            method: Some(self.method),
+            accumulate: Some(d.accumulate),
+            normalization: Some(Normalization::Wis),
+            ..AoOverrides::default()
+        };
+        match self.method {
+            AoMethod::Volumetric => {
+                // The renderer's own defaults.
+                s.sample_set = d.sample_set;
+                s.pipe_steps = d.pipe_steps;
+                base = AoOverrides {
+                    relief_occlusion: Some(d.relief_occlusion),
+                    normalization: Some(d.normalization),
+                    axis: Some(d.axis),
+                    newton_steps: Some(d.newton_steps),
+                    derivative: Some(d.derivative),
+                    pipes: Some(d.pipes),
+                    pipe_model: Some(d.pipe_model),
+                    ..base
+                };
+            }
             // Its definition: a rotation per pixel of a 4×4 tile, and the blur.
-            s.decorrelation = Some(Decorrelation::Tile4);
-            s.denoise = Some(Denoise::Box4);
+            AoMethod::Crytek => {
+                base.decorrelation = Some(Decorrelation::Tile4);
+                base.denoise = Some(Denoise::Box4);
+            }
+            _ => {}
         }
-        for (key, value) in &self.options {
-            set_option(s, key, value);
-        }
+        base.apply(s).map_err(|(_, m)| m)?;
+        let mut options = self.overrides(s);
         if self.method == AoMethod::Raytraced {
             // Its n is its rays.
-            s.rays = s.samples.get();
+            options.rays = Some(RayCount::new(s.samples.get())?);
         }
+        options
+            .apply(s)
+            .map_err(|(_, m)| format!("{}: {m}", self.label()))
+    }
+
+    /// The family's options as overrides of `s` (whose radius an exponential membership's
+    /// default rate follows). The values are this module's own, so they always parse.
+    fn overrides(&self, s: &AoSettings) -> AoOverrides {
+        let mut o = AoOverrides::default();
+        for (key, value) in &self.options {
+            let value = value.as_str();
+            match key.as_str() {
+                "pipes" => o.pipes = value.parse().ok(),
+                "model" => o.pipe_model = value.parse().ok(),
+                "steps" => o.pipe_steps = value.parse().ok(),
+                "target_error" => o.target_error = Some(value.parse().ok()),
+                "normalization" => o.normalization = value.parse().ok(),
+                "axis" => o.axis = value.parse().ok(),
+                "derivative" => o.derivative = value.parse().ok(),
+                "sample_set" => o.sample_set = value.parse().ok(),
+                "newton" => o.newton_steps = value.parse().ok(),
+                "decorrelation" => o.decorrelation = value.parse().ok(),
+                "denoise" => o.denoise = value.parse().ok(),
+                "accumulate" => o.accumulate = value.parse().ok(),
+                "relief_occlusion" => o.relief_occlusion = Some(value == "on"),
+                "membership" => o.membership = Some(membership(value, s)),
+                _ => {}
+            }
+        }
+        o
+    }
+}
+
+/// A membership function by name; the exponential keeps `s`'s rate, or takes 4/R.
+fn membership(name: &str, s: &AoSettings) -> Membership {
+    match name {
+        "step" => Membership::Step,
+        "linear" => Membership::Linear,
+        "sqrt" => Membership::Sqrt,
+        "cubic" => Membership::Cubic,
+        _ => Membership::Exponential {
+            tau: match s.membership {
+                Membership::Exponential { tau } => tau,
+                _ => 4.0 / s.radius.get(),
+            },
+        },
     }
 }
 
@@ -115,41 +171,6 @@ mod method_name {
     pub fn deserialize<'de, D: serde::Deserializer<'de>>(d: D) -> Result<AoMethod, D::Error> {
         let name: String = serde::Deserialize::deserialize(d)?;
         name.parse().map_err(serde::de::Error::custom)
-    }
-}
-
-/// One option of a family. The values are this module's own, so they always parse.
-fn set_option(s: &mut AoSettings, key: &str, value: &str) {
-    let on = value == "on";
-    match key {
-        "pipes" => s.pipes = value.parse().unwrap_or(s.pipes),
-        "model" => s.set_pipe_model(value.parse().unwrap_or(s.pipe_model)),
-        "steps" => s.pipe_steps = value.parse().ok(),
-        "target_error" => s.target_error = value.parse().ok(),
-        "normalization" => s.normalization = value.parse().unwrap_or(s.normalization),
-        "axis" => s.axis = value.parse().unwrap_or(s.axis),
-        "derivative" => s.derivative = value.parse().unwrap_or(s.derivative),
-        "sample_set" => s.sample_set = value.parse().ok().or(s.sample_set),
-        "newton" => s.newton_steps = value.parse().unwrap_or(s.newton_steps),
-        "decorrelation" => s.decorrelation = value.parse().ok().or(s.decorrelation),
-        "denoise" => s.denoise = value.parse().ok().or(s.denoise),
-        "accumulate" => s.accumulate = value.parse().unwrap_or(s.accumulate),
-        "relief_occlusion" => s.relief_occlusion = on,
-        "membership" => {
-            s.membership = match value {
-                "step" => Membership::Step,
-                "linear" => Membership::Linear,
-                "sqrt" => Membership::Sqrt,
-                "cubic" => Membership::Cubic,
-                _ => Membership::Exponential {
-                    tau: match s.membership {
-                        Membership::Exponential { tau } => tau,
-                        _ => 4.0 / s.radius.get(),
-                    },
-                },
-            }
-        }
-        _ => {}
     }
 }
 
@@ -302,7 +323,7 @@ mod tests {
                 samples: crate::scene::SampleCount::new(n).expect("in range"),
                 ..Default::default()
             };
-            f.configure(&mut s);
+            f.configure(&mut s).expect("the sweep's families configure");
             s
         };
         let volumetric: Vec<AoSettings> = all
@@ -338,7 +359,7 @@ mod tests {
         for p in PipeDefinition::ALL {
             for f in families(Some(p)) {
                 let mut s = AoSettings::default();
-                f.configure(&mut s);
+                f.configure(&mut s).expect("the sweep's families configure");
                 if f.method == AoMethod::Volumetric {
                     assert_eq!(s.pipes, p, "{}", f.label());
                 }

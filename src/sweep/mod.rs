@@ -181,7 +181,7 @@ pub fn run(
     progress: &dyn Progress,
 ) -> Result<Sweep, String> {
     let (w, h) = (scene.image.width(), scene.image.height());
-    let all = variants(scene, options);
+    let all = variants(scene, options)?;
     let total = all.len();
     // A variant's work: its pipes or rays, the method's cost per pixel (the split's order).
     let costs: Vec<f64> = all
@@ -279,7 +279,7 @@ pub fn run(
 }
 
 /// Every (family, radius, n) variant; a family without n gets one per radius.
-fn variants(scene: &Scene, options: &Options) -> Vec<(Family, AoSettings)> {
+fn variants(scene: &Scene, options: &Options) -> Result<Vec<(Family, AoSettings)>, String> {
     let mut variants: Vec<(Family, AoSettings)> = Vec::new();
     for family in &options.families {
         for &radius in &options.radii {
@@ -300,13 +300,12 @@ fn variants(scene: &Scene, options: &Options) -> Vec<(Family, AoSettings)> {
                 let mut s = scene.ao.clone();
                 s.radius = radius;
                 s.samples = n;
-                family.configure(&mut s);
+                family.configure(&mut s)?;
                 variants.push((family.clone(), s));
             }
         }
     }
-
-    variants
+    Ok(variants)
 }
 
 /// A reference's cache key, AO and depth.

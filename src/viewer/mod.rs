@@ -422,16 +422,7 @@ struct ViewState {
     /// The reference's state, for the HUD: rendered fraction, or why there is none.
     reference_status: Option<String>,
     /// The settings overridden by keys, applied over each reloaded scene.
-    method: Option<AoMethod>,
-    samples: Option<u32>,
-    radius: Option<f64>,
-    decorrelation: Option<crate::spec::Decorrelation>,
-    denoise: Option<crate::spec::Denoise>,
-    axis: Option<crate::spec::Axis>,
-    pipes: Option<crate::spec::PipeDefinition>,
-    pipe_model: Option<crate::spec::PipeModel>,
-    /// The target-error mode's E set by keys: `Some(None)` switches a scene's mode off.
-    target_error: Option<Option<f64>>,
+    ao: crate::scene::AoOverrides,
     /// Accumulation: the shown scene the history holds frames of, and the last frame blended
     /// into it (k, from 0: the picture is then that of k + 1 frames).
     accumulated: Option<(Scene, u32)>,

@@ -2,6 +2,8 @@
 //! camera's drag and zoom.
 
 use super::*;
+use crate::scene::{Length, SampleCount};
+use crate::spec::{Axis, Decorrelation, Denoise, PipeDefinition, PipeModel};
 
 impl App {
     /// The scene as shown: the file's, with the camera and knobs the user changed.
@@ -27,35 +29,11 @@ impl App {
         if let Some(c) = &v.camera {
             s.camera = c.clone();
         }
-        if let Some(m) = v.method {
-            s.ao.method = m;
-        }
-        if let Some(n) = v
-            .samples
-            .and_then(|n| crate::scene::SampleCount::new(n).ok())
-        {
-            s.ao.samples = n;
-        }
-        if let Some(r) = v.radius.and_then(|r| crate::scene::Length::new(r).ok()) {
-            s.ao.radius = r;
-        }
-        if let Some(d) = v.decorrelation {
-            s.ao.decorrelation = Some(d);
-        }
-        if let Some(d) = v.denoise {
-            s.ao.denoise = Some(d);
-        }
-        if let Some(a) = v.axis {
-            s.ao.axis = a;
-        }
-        if let Some(p) = v.pipes {
-            s.ao.pipes = p;
-        }
-        if let Some(e) = v.target_error {
-            s.ao.target_error = e;
-        }
-        if let Some(m) = v.pipe_model {
-            s.ao.set_pipe_model(m);
+        // Overrides a reloaded file no longer takes (an accumulation the new method cannot
+        // take) give way to the file's settings.
+        let mut ao = s.ao.clone();
+        if v.ao.apply(&mut ao).is_ok() {
+            s.ao = ao;
         }
         s
     }
@@ -85,45 +63,50 @@ impl App {
     /// A key of the key map; returns false for quit.
     pub(super) fn key(&mut self, key: &str) -> Result<bool, String> {
         let shown = self.shown_scene();
-        let v = &mut self.view;
         // The number keys, from 1: the methods.
         let numbered = key
             .parse::<usize>()
             .ok()
             .and_then(|i| i.checked_sub(1))
             .and_then(|i| key_methods().nth(i));
+        let mut o = self.view.ao.clone();
+        let ao = &shown.ao;
+        let mut knob = true;
         match key {
-            _ if numbered.is_some() => v.method = numbered,
-            "+" | "=" => match shown.ao.target_error {
-                Some(e) => v.target_error = Some(Some((e * 2.0).min(0.5))),
-                None => v.samples = Some((shown.ao.samples.get() * 2).min(1024)),
+            _ if numbered.is_some() => o.method = numbered,
+            "+" | "=" => match ao.target_error {
+                Some(e) => o.target_error = Some(Some((e * 2.0).min(0.5))),
+                None => o.samples = SampleCount::new((ao.samples.get() * 2).min(1024)).ok(),
             },
-            "-" => match shown.ao.target_error {
-                Some(e) => v.target_error = Some(Some((e / 2.0).max(1e-4))),
-                None => v.samples = Some((shown.ao.samples.get() / 2).max(1)),
+            "-" => match ao.target_error {
+                Some(e) => o.target_error = Some(Some((e / 2.0).max(1e-4))),
+                None => o.samples = SampleCount::new((ao.samples.get() / 2).max(1)).ok(),
             },
             "t" => {
-                v.target_error = Some(match shown.ao.target_error {
+                o.target_error = Some(match ao.target_error {
                     Some(_) => None,
                     None => Some(DEFAULT_TARGET_ERROR),
                 })
             }
-            "[" => v.radius = Some(shown.ao.radius.get() / 1.25),
-            "]" => v.radius = Some(shown.ao.radius.get() * 1.25),
-            "i" => {
-                v.decorrelation = Some(next_of(
-                    &crate::spec::Decorrelation::ALL,
-                    shown.ao.decorrelation(),
-                ));
-            }
-            "d" => v.denoise = Some(next_of(&crate::spec::Denoise::ALL, shown.ao.denoise())),
-            "a" => v.axis = Some(next_of(&crate::spec::Axis::ALL, shown.ao.axis)),
-            "p" => {
-                v.pipes = Some(next_of(&crate::spec::PipeDefinition::ALL, shown.ao.pipes));
-            }
-            "m" => {
-                v.pipe_model = Some(next_of(&crate::spec::PipeModel::ALL, shown.ao.pipe_model));
-            }
+            "[" => o.radius = Length::new(ao.radius.get() / 1.25).ok(),
+            "]" => o.radius = Length::new(ao.radius.get() * 1.25).ok(),
+            "i" => o.decorrelation = Some(next_of(&Decorrelation::ALL, ao.decorrelation())),
+            "d" => o.denoise = Some(next_of(&Denoise::ALL, ao.denoise())),
+            "a" => o.axis = Some(next_of(&Axis::ALL, ao.axis)),
+            "p" => o.pipes = Some(next_of(&PipeDefinition::ALL, ao.pipes)),
+            "m" => o.pipe_model = Some(next_of(&PipeModel::ALL, ao.pipe_model)),
+            _ => knob = false,
+        }
+        if knob {
+            // The file's settings must take the keys' overrides as the parser's checks say.
+            let mut checked = self.scene.ao.clone();
+            o.apply(&mut checked)
+                .map_err(|(_, m)| format!("key {key}: {m}"))?;
+            self.view.ao = o;
+            return Ok(true);
+        }
+        let v = &mut self.view;
+        match key {
             "o" => v.ao_only = !v.ao_only,
             "tab" => v.split = !v.split,
             "b" => {
