@@ -7,8 +7,8 @@
 
 mod common;
 
+use sdf_vao::contract::AoMethod;
 use sdf_vao::gpu::GpuRenderer;
-use sdf_vao::spec::AoMethod;
 
 fn main() {
     let Some(common::Bench {
@@ -71,7 +71,9 @@ fn main() {
     // estimator takes one Taylor step a pipe.
     scene.ao.method = AoMethod::Volumetric;
     scene.ao.samples = sdf_vao::scene::SampleCount::new(8).expect("n is in 1..=32");
-    scene.ao.set_pipe_model(sdf_vao::spec::PipeModel::Taylor);
+    scene
+        .ao
+        .set_pipe_model(sdf_vao::contract::PipeModel::Taylor);
     let (taylor, _) =
         pollster::block_on(renderer.time_passes("showcase.toml", &scene, frames)).expect("renders");
     println!(
@@ -89,7 +91,7 @@ fn main() {
     }
     // The pattern and the filter: the AO pass and its filter at n = 8 over the AO pass of one
     // sample set for every pixel and no filter.
-    use sdf_vao::spec::{Decorrelation, Denoise};
+    use sdf_vao::contract::{Decorrelation, Denoise};
     scene
         .ao
         .set_pipe_model(sdf_vao::scene::AoSettings::default().pipe_model);

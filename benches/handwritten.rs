@@ -55,13 +55,13 @@ fn main() {
             |_| {},
         ),
         ("volumetric n = 8, tile4 + box4", HandAo::Volumetric, |s| {
-            s.ao.decorrelation = Some(sdf_vao::spec::Decorrelation::Tile4);
-            s.ao.denoise = Some(sdf_vao::spec::Denoise::Box4);
+            s.ao.decorrelation = Some(sdf_vao::contract::Decorrelation::Tile4);
+            s.ao.denoise = Some(sdf_vao::contract::Denoise::Box4);
         }),
         (
             "volumetric n = 8, analytic derivative",
             HandAo::Volumetric,
-            |s| s.ao.derivative = sdf_vao::spec::Derivative::Analytic,
+            |s| s.ao.derivative = sdf_vao::contract::Derivative::Analytic,
         ),
     ];
     for (label, ao, tweak) in rows {

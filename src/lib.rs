@@ -21,7 +21,7 @@
 //!    file:line:col.
 //! 4. The distance functions: [`sdf`], generic over f32 (the GPU's precision) and f64
 //!    (references).
-//! 5. The contract both backends consume: [`spec`] (AO parameters, step policy, sample sets).
+//! 5. The contract both backends consume: [`contract`] (AO parameters, step policy, sample sets).
 //! 6. The backends, which never name each other: [`cpu`] (the f32 mirror of every GPU stage and
 //!    the f64 ground truths) | [`codegen`] and [`gpu`] (the scene's WGSL, validated by naga, and
 //!    the wgpu renderer). Beside them: [`frame`], [`output`], [`files`], [`present`] (the
@@ -42,7 +42,7 @@ pub mod scene;
 
 pub mod sdf;
 
-pub mod spec;
+pub mod contract;
 
 pub mod codegen;
 pub mod cpu;

@@ -2,10 +2,10 @@
 
 use glam::DVec3;
 
+use crate::contract::{AoMethod, AoParams, AoPoint, Axis, Normalization};
 use crate::cpu::ao_at_points;
 use crate::scene::Scene;
 use crate::sdf::{Program, gradient};
-use crate::spec::{AoMethod, AoParams, AoPoint, Axis, Normalization};
 
 /// What `sdf-vao probe` prints.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,8 +24,8 @@ pub struct ProbeReport {
     /// Quilez's 5-tap normal march (a baseline).
     pub normal_march: f64,
     /// The definition `volumetric*` and `exact` follow, and the pipe model and its budget.
-    pub pipes: crate::spec::PipeDefinition,
-    pub pipe_model: crate::spec::PipeModel,
+    pub pipes: crate::contract::PipeDefinition,
+    pub pipe_model: crate::contract::PipeModel,
     pub pipe_steps: u32,
     /// In the target-error mode: E, the pipes `volumetric` took and its standard error.
     pub target: Option<(f64, usize, f64)>,
@@ -42,7 +42,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         position: point,
         normal,
         view: (point - scene.camera.position).normalize_or(-normal),
-        jitter: crate::spec::Jitter::NONE,
+        jitter: crate::contract::Jitter::NONE,
     };
     // The f32 estimators evaluate as the renderers do: camera-relative.
     let run = |method: AoMethod, normalization: Normalization, axis: Axis| {
@@ -50,7 +50,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         settings.method = method;
         settings.normalization = normalization;
         settings.axis = axis;
-        settings.decorrelation = Some(crate::spec::Decorrelation::None);
+        settings.decorrelation = Some(crate::contract::Decorrelation::None);
         let params = AoParams::new(&settings);
         ao_at_points(scene, &params, &[at])[0] as f64
     };
@@ -84,7 +84,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
             settings.method = Volumetric;
             settings.normalization = Normalization::Wis;
             settings.axis = Axis::Normal;
-            settings.decorrelation = Some(crate::spec::Decorrelation::None);
+            settings.decorrelation = Some(crate::contract::Decorrelation::None);
             let v = crate::cpu::volumetric_at_point(scene, &AoParams::new(&settings), &at);
             (e, v.pipes_taken, v.error_estimate as f64)
         }),

@@ -5,16 +5,16 @@ mod common;
 
 use common::*;
 use glam::{DVec3, Vec3};
+use sdf_vao::contract::samples::rotation_table;
+use sdf_vao::contract::{AoMethod, AoParams, Axis, Membership, Normalization};
 use sdf_vao::cpu::{PipeSet, ao_volumetric};
-use sdf_vao::spec::samples::rotation_table;
-use sdf_vao::spec::{AoMethod, AoParams, Axis, Membership, Normalization};
 
 /// The scene with the paper's estimator: Eq. 6 (the notes' exact values), one Taylor step a
 /// pipe, the central difference.
 fn paper(mut scene: sdf_vao::Scene) -> sdf_vao::Scene {
-    scene.ao.pipes = sdf_vao::spec::PipeDefinition::Volume;
-    scene.ao.pipe_model = sdf_vao::spec::PipeModel::Taylor;
-    scene.ao.derivative = sdf_vao::spec::Derivative::Central;
+    scene.ao.pipes = sdf_vao::contract::PipeDefinition::Volume;
+    scene.ao.pipe_model = sdf_vao::contract::PipeModel::Taylor;
+    scene.ao.derivative = sdf_vao::contract::Derivative::Central;
     scene
 }
 
@@ -313,7 +313,7 @@ fn ao_in_unit_interval() {
 /// the accuracy of z*.
 #[test]
 fn newton_refinement_changes_the_lens_bias() {
-    use sdf_vao::spec::Derivative;
+    use sdf_vao::contract::Derivative;
     let run = |rho: f64, s: f64, derivative: Derivative, k: u32| {
         let scene = paper(ball_on_floor(rho, 1.0));
         let program = sdf_vao::sdf::Program::new(&scene.objects);
@@ -404,7 +404,7 @@ fn zbuffer_vao_darkens_the_contact_like_the_implicit_estimator() {
     let mean = |method| {
         let mut s = scene.clone();
         s.ao.method = method;
-        s.ao.denoise = Some(sdf_vao::spec::Denoise::None);
+        s.ao.denoise = Some(sdf_vao::contract::Denoise::None);
         let f = sdf_vao::cpu::render(&s, &|_| {});
         let hits: Vec<f32> = (0..f.ao.len())
             .filter(|&i| f.hit(i))

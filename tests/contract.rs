@@ -1,5 +1,5 @@
 //! The contract is the only door by which the `[ao]` settings reach a backend: codegen, the GPU
-//! renderer and the CPU mirror read `spec::AoParams` (built by `AoParams::for_scene`), never the
+//! renderer and the CPU mirror read `contract::AoParams` (built by `AoParams::for_scene`), never the
 //! scene model's `AoSettings`, so that a setting cannot reach one backend by a path the other
 //! does not take (docs/architecture.md). And the modules keep the layers of `src/lib.rs`.
 
@@ -52,7 +52,7 @@ fn backends_read_the_contract_not_the_settings() {
     }
     assert!(
         offences.is_empty(),
-        "the backends read the scene's [ao] settings instead of spec::AoParams:\n{}",
+        "the backends read the scene's [ao] settings instead of contract::AoParams:\n{}",
         offences.join("\n")
     );
 }
@@ -70,7 +70,7 @@ const LAYERS: &[(&str, u8)] = &[
     ("environment", 2),
     ("scene", 3),
     ("sdf", 4),
-    ("spec", 5),
+    ("contract", 5),
     ("frame", 6),
     ("output", 6),
     ("files", 6),

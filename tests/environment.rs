@@ -3,7 +3,7 @@
 mod common;
 
 use glam::{DVec3, Vec3};
-use sdf_vao::spec::{AoMethod, AoParams};
+use sdf_vao::contract::{AoMethod, AoParams};
 
 /// A scene text whose `[lighting]` is `lighting`, over the shipped sphere-on-plane geometry.
 fn scene_with(lighting: &str, assets: &dyn Fn(&str) -> Result<Vec<u8>, String>) -> sdf_vao::Scene {
@@ -73,7 +73,7 @@ fn bent_normal_points_to_the_open_side() {
     let open = common::scene(common::FLOOR, 1.0);
     let mut settings = open.ao.clone();
     settings.method = AoMethod::Volumetric;
-    settings.sample_set = Some(sdf_vao::spec::SampleSetKind::Poisson);
+    settings.sample_set = Some(sdf_vao::contract::SampleSetKind::Poisson);
     let params = AoParams::new(&settings);
     let pipes = sdf_vao::cpu::PipeSet::new(&params, &params.samples.disk, [1.0, 0.0]);
     let bent = |scene: &sdf_vao::Scene, x: DVec3| {

@@ -5,8 +5,8 @@
 mod common;
 
 use sdf_vao::Scene;
+use sdf_vao::contract::AoMethod;
 use sdf_vao::gpu::GpuRenderer;
-use sdf_vao::spec::AoMethod;
 
 /// A renderer per backend that has an adapter.
 fn renderers() -> Vec<(&'static str, GpuRenderer)> {
@@ -110,7 +110,7 @@ fn gpu_matches_cpu_mirror_on_every_scene() {
         // Every method the GPU renders with its default settings (all but `exact`).
         for method in AoMethod::ALL
             .into_iter()
-            .filter(|&m| sdf_vao::spec::capability::gpu_supports(m))
+            .filter(|&m| sdf_vao::contract::capability::gpu_supports(m))
         {
             let mut s = scene.clone();
             s.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
@@ -155,7 +155,7 @@ fn gpu_matches_cpu_mirror_on_every_scene() {
 /// occluders, match the CPU mirror to the bounds of `gpu_matches_cpu_mirror_on_every_scene`.
 #[test]
 fn patterns_filters_and_accumulation_match_the_cpu_mirror() {
-    use sdf_vao::spec::{Decorrelation, Denoise};
+    use sdf_vao::contract::{Decorrelation, Denoise};
     let mut renderers = renderers();
     if renderers.is_empty() {
         return;
@@ -217,7 +217,7 @@ fn volumetric_knobs_match_cpu_mirror() {
     if renderers.is_empty() {
         return;
     }
-    use sdf_vao::spec::{Derivative, SampleSetKind};
+    use sdf_vao::contract::{Derivative, SampleSetKind};
     for name in [
         "sphere_on_plane.toml",
         "csg.toml",
@@ -258,7 +258,7 @@ fn pipe_models_match_cpu_mirror() {
     if renderers.is_empty() {
         return;
     }
-    use sdf_vao::spec::{Derivative, PipeDefinition, PipeModel};
+    use sdf_vao::contract::{Derivative, PipeDefinition, PipeModel};
     for name in [
         "table.toml",
         "shelves.toml",
@@ -355,7 +355,7 @@ fn target_error_takes_the_same_pipes_on_both_backends() {
 /// pass.
 #[test]
 fn pipelines_are_cached_by_their_wgsl() {
-    use sdf_vao::spec::{Denoise, EDGE_AWARE_ITERATIONS};
+    use sdf_vao::contract::{Denoise, EDGE_AWARE_ITERATIONS};
     // Without a filter a frame fuses, or runs raymarch, AO and shade apart; the edge-aware
     // filter adds one pass an iteration, and a frame with it never fuses.
     let filtered = 3 + EDGE_AWARE_ITERATIONS as usize;
@@ -402,7 +402,7 @@ fn the_fused_frame_is_the_frame_of_the_passes() {
                 let mut s = scene.clone();
                 s.image = sdf_vao::scene::ImageSize::new(80, 60).unwrap();
                 s.ao.method = method;
-                s.ao.denoise = Some(sdf_vao::spec::Denoise::None);
+                s.ao.denoise = Some(sdf_vao::contract::Denoise::None);
                 r.fuse = true;
                 let fused = pollster::block_on(r.render(&name, &s)).unwrap();
                 r.fuse = false;
@@ -484,14 +484,14 @@ fn gpu_exact_matches_the_cpu_reference() {
             continue;
         }
         for (definition, max_diff) in [
-            (sdf_vao::spec::PipeDefinition::Volume, 2e-3),
-            (sdf_vao::spec::PipeDefinition::FirstHit, 0.02),
+            (sdf_vao::contract::PipeDefinition::Volume, 2e-3),
+            (sdf_vao::contract::PipeDefinition::FirstHit, 0.02),
         ] {
             let mut s = scene.clone();
             s.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
             s.ao.method = AoMethod::Exact;
-            s.ao.denoise = Some(sdf_vao::spec::Denoise::None);
-            s.ao.chords = sdf_vao::spec::capability::GPU_EXACT_MAX_CHORDS;
+            s.ao.denoise = Some(sdf_vao::contract::Denoise::None);
+            s.ao.chords = sdf_vao::contract::capability::GPU_EXACT_MAX_CHORDS;
             s.ao.pipes = definition;
             let cpu = sdf_vao::cpu::render(&s, &|_| {});
             for (backend, r) in renderers.iter_mut() {

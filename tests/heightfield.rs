@@ -7,9 +7,9 @@ use std::f64::consts::PI;
 
 use glam::DVec3;
 use sdf_vao::Scene;
+use sdf_vao::contract::{AoMethod, AoParams, Axis};
 use sdf_vao::heightmap::HeightMap;
 use sdf_vao::scene::{Heightfield, Shape};
-use sdf_vao::spec::{AoMethod, AoParams, Axis};
 
 /// A scene holding one 4×4 height field of height 1 at the origin, whose map is `samples`
 /// (`width` columns along x, `rows` along z).
@@ -30,8 +30,8 @@ fn height_field_scene(width: u32, rows: u32, samples: Vec<f32>, radius: f64) -> 
     scene.objects[0].shape =
         Shape::Heightfield(Heightfield::new(hf.size, hf.height, hf.depth, map));
     // These cases are the paper's height-field VAO: Eq. 6 and its one-step pipes.
-    scene.ao.pipes = sdf_vao::spec::PipeDefinition::Volume;
-    scene.ao.pipe_model = sdf_vao::spec::PipeModel::Taylor;
+    scene.ao.pipes = sdf_vao::contract::PipeDefinition::Volume;
+    scene.ao.pipe_model = sdf_vao::contract::PipeModel::Taylor;
     scene
 }
 
@@ -41,7 +41,7 @@ fn ao_dense(scene: &Scene, method: AoMethod, axis: Axis, x: DVec3, n: DVec3) -> 
     settings.method = method;
     settings.axis = axis;
     // The dense disk's points, taken as they are.
-    settings.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
+    settings.decorrelation = Some(sdf_vao::contract::Decorrelation::None);
     let mut params = AoParams::new(&settings);
     params.samples.disk = common::dense_disk(60);
     let view = (x - scene.camera.position).normalize().as_vec3();
@@ -51,7 +51,7 @@ fn ao_dense(scene: &Scene, method: AoMethod, axis: Axis, x: DVec3, n: DVec3) -> 
         x.as_vec3(),
         n.as_vec3(),
         view,
-        sdf_vao::spec::Jitter::NONE,
+        sdf_vao::contract::Jitter::NONE,
     ) as f64
 }
 
@@ -67,7 +67,7 @@ fn flat_height_field_gives_one() {
             x,
             DVec3::Y,
             16,
-            sdf_vao::spec::Normalization::Wis,
+            sdf_vao::contract::Normalization::Wis,
             axis,
         );
         assert!((v - 1.0).abs() < 1e-6, "{axis:?}: {v}");
@@ -187,17 +187,17 @@ fn gpu_height_field_factor_matches_cpu() {
     let scene = sine_scene(1.0);
     let mut settings = scene.ao.clone();
     settings.axis = Axis::Up;
-    settings.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
+    settings.decorrelation = Some(sdf_vao::contract::Decorrelation::None);
     let params = AoParams::new(&settings);
-    let points: Vec<sdf_vao::spec::AoPoint> = (0..32)
+    let points: Vec<sdf_vao::contract::AoPoint> = (0..32)
         .map(|i| {
             let x0 = -1.5 + 3.0 * i as f64 / 31.0;
             let slope = A * 2.0 * PI * K / 4.0 * (2.0 * PI * K * (x0 / 4.0 + 0.5)).cos();
-            sdf_vao::spec::AoPoint {
+            sdf_vao::contract::AoPoint {
                 position: DVec3::new(x0, sine_height(x0), 0.1),
                 normal: DVec3::new(-slope, 1.0, 0.0).normalize(),
                 view: DVec3::new(0.0, -0.6, -0.8),
-                jitter: sdf_vao::spec::Jitter::NONE,
+                jitter: sdf_vao::contract::Jitter::NONE,
             }
         })
         .collect();

@@ -6,10 +6,10 @@ mod common;
 
 use glam::DVec3;
 use sdf_vao::Scene;
+use sdf_vao::contract::samples::SampleSet;
+use sdf_vao::contract::{AoMethod, AoParams, AoPoint, Axis, Membership, Normalization};
 use sdf_vao::gpu::GpuRenderer;
 use sdf_vao::scene::{ImageSize, Length, SampleCount};
-use sdf_vao::spec::samples::SampleSet;
-use sdf_vao::spec::{AoMethod, AoParams, AoPoint, Axis, Membership, Normalization};
 
 /// 2/255: one 8-bit step either way, the GPU issue's per-pixel tolerance.
 const GPU_TOLERANCE: f32 = 2.0 / 255.0;
@@ -21,7 +21,7 @@ fn gpus() -> Vec<(&'static str, GpuRenderer)> {
 fn params(scene: &Scene, method: AoMethod) -> AoParams {
     let mut s = scene.ao.clone();
     s.method = method;
-    s.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
+    s.decorrelation = Some(sdf_vao::contract::Decorrelation::None);
     AoParams::new(&s)
 }
 
@@ -30,7 +30,7 @@ fn point(scene: &Scene, position: DVec3, normal: DVec3) -> AoPoint {
         position,
         normal,
         view: (position - scene.camera.position).normalize(),
-        jitter: sdf_vao::spec::Jitter::NONE,
+        jitter: sdf_vao::contract::Jitter::NONE,
     }
 }
 
@@ -298,7 +298,7 @@ fn exponential_membership_extremes() {
         scene.ao.membership = Membership::Exponential { tau };
         // The sets as they are: the per-pixel pattern's shift puts a ray as near the horizon as
         // it likes, where 512 steps do not reach τ = 1e-3's cut-off (docs/numerics.md).
-        scene.ao.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
+        scene.ao.decorrelation = Some(sdf_vao::contract::Decorrelation::None);
         for method in [AoMethod::Containment, AoMethod::Raytraced] {
             scene.ao.method = method;
             for (name, f) in render_all(&scene) {

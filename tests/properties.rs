@@ -6,9 +6,9 @@ mod common;
 use glam::DVec3;
 use proptest::prelude::*;
 use sdf_vao::Scene;
+use sdf_vao::contract::{AoMethod, AoParams, AoPoint, Axis, PipeDefinition};
 use sdf_vao::numeric::SplitMix64;
 use sdf_vao::scene::{ImageSize, Length, SampleCount};
-use sdf_vao::spec::{AoMethod, AoParams, AoPoint, Axis, PipeDefinition};
 
 /// A random scene: a floor and up to four spheres and boxes near the origin.
 fn random_scene(rng: &mut SplitMix64, radius: f64, samples: u32) -> Scene {
@@ -67,12 +67,12 @@ fn random_points(rng: &mut SplitMix64, scene: &Scene, n: usize) -> Vec<AoPoint> 
                 rng.next_f64() * 6.0 - 3.0,
             );
             let a = (rng.next_f64() * 16.0) as usize % 16;
-            let rot = sdf_vao::spec::samples::rotation_table()[a];
+            let rot = sdf_vao::contract::samples::rotation_table()[a];
             AoPoint {
                 position,
                 normal: random_unit(rng),
                 view: (position - scene.camera.position).normalize(),
-                jitter: sdf_vao::spec::Jitter {
+                jitter: sdf_vao::contract::Jitter {
                     rotation: rot,
                     shift: [0.0, 0.0],
                 },
@@ -86,7 +86,7 @@ fn params(scene: &Scene, method: AoMethod, axis: Axis) -> AoParams {
     s.method = method;
     s.axis = axis;
     // The points are turned by the tile's rotations and take no shifts.
-    s.decorrelation = Some(sdf_vao::spec::Decorrelation::Tile4);
+    s.decorrelation = Some(sdf_vao::contract::Decorrelation::Tile4);
     AoParams::new(&s)
 }
 
@@ -133,7 +133,7 @@ proptest! {
             10f64.powf(log_r), n.x, n.y, n.z
         );
         let scene = sdf_vao::parse("plane.toml", &text).expect("valid scene");
-        let point = AoPoint { position: x, normal: n, view: (x - camera).normalize(), jitter: sdf_vao::spec::Jitter::NONE };
+        let point = AoPoint { position: x, normal: n, view: (x - camera).normalize(), jitter: sdf_vao::contract::Jitter::NONE };
         for (method, axis, bound) in [
             (AoMethod::Volumetric, Axis::Normal, 1e-3),
             (AoMethod::Volumetric, Axis::View, 1e-3),

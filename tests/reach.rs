@@ -1,14 +1,14 @@
-//! The scene's reach (`spec::Reach`), where primary and hard shadow rays stop instead of at
+//! The scene's reach (`contract::Reach`), where primary and hard shadow rays stop instead of at
 //! t_max: no surface lies beyond it, by an f64 sphere trace that knows nothing of the reach,
 //! and it saves the evaluations it is for.
 
 use std::cell::Cell;
 
 use glam::{DVec3, Vec3};
+use sdf_vao::contract::StepPolicy;
 use sdf_vao::cpu::raymarch::{ray_reach, raymarch};
 use sdf_vao::scene::Scene;
 use sdf_vao::sdf::Program;
-use sdf_vao::spec::StepPolicy;
 
 /// A small xorshift generator: the test needs no statistics, only spread.
 struct Rng(u64);
@@ -264,7 +264,7 @@ fn evaluations_per_pixel_by_phase() {
         let mut s = scene.clone();
         s.ao.method = method.parse().expect("a method");
         s.ao.samples = sdf_vao::scene::SampleCount::new(8).expect("n");
-        s.ao.denoise = Some(sdf_vao::spec::Denoise::None);
+        s.ao.denoise = Some(sdf_vao::contract::Denoise::None);
         let frame = sdf_vao::cpu::render(&s, &|_| {});
         let ao = frame.sdf_evals.expect("the CPU counts the AO pass");
         assert!(ao > 0, "{method}: no AO evaluations counted");

@@ -34,7 +34,7 @@ fn project_suite_covers_every_scene_and_method() {
         let p = e.unwrap().path();
         if p.extension().is_some_and(|x| x == "toml") {
             let stem = p.file_stem().unwrap().to_string_lossy().to_string();
-            for method in sdf_vao::spec::AoMethod::ALL {
+            for method in sdf_vao::contract::AoMethod::ALL {
                 let name = format!("{stem}-{}", method.name());
                 assert!(suite.cases.iter().any(|c| c.name == name), "no case {name}");
             }

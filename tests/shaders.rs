@@ -4,7 +4,9 @@
 mod common;
 
 use sdf_vao::codegen::{Positions, Shader, Stage, validate};
-use sdf_vao::spec::{AoMethod, AoParams, Axis, Decorrelation, Denoise, Membership, Normalization};
+use sdf_vao::contract::{
+    AoMethod, AoParams, Axis, Decorrelation, Denoise, Membership, Normalization,
+};
 
 /// The shader of `stage` for `s` with the contract of its own settings.
 fn assemble(s: &sdf_vao::Scene, stage: Stage, positions: Positions) -> Shader {
@@ -79,7 +81,7 @@ fn dual_number_shaders_validate() {
     for (name, scene) in shipped_scenes() {
         let mut s = scene.clone();
         s.ao.method = AoMethod::Volumetric;
-        s.ao.derivative = sdf_vao::spec::Derivative::Analytic;
+        s.ao.derivative = sdf_vao::contract::Derivative::Analytic;
         for stage in [Stage::Ao, Stage::AoPoints, Stage::Fused] {
             let wgsl = assemble(&s, stage, Positions::Uniform).source;
             if let Err(e) = validate(&name, stage, &wgsl) {
@@ -106,7 +108,7 @@ fn dual_number_shaders_validate() {
                 .source
                 .contains("Dual3")
         );
-        s.ao.derivative = sdf_vao::spec::Derivative::Central;
+        s.ao.derivative = sdf_vao::contract::Derivative::Central;
         for stage in [Stage::Ao, Stage::Fused] {
             assert!(
                 !assemble(&s, stage, Positions::Baked)
@@ -143,7 +145,7 @@ fn naga_errors_are_located() {
 /// with height fields and displacement.
 #[test]
 fn every_pipe_model_validates() {
-    use sdf_vao::spec::{Derivative, PipeDefinition, PipeModel};
+    use sdf_vao::contract::{Derivative, PipeDefinition, PipeModel};
     for name in ["table.toml", "terrain.toml", "stones.toml"] {
         let scene = common::shipped(name);
         for definition in PipeDefinition::ALL {
@@ -178,7 +180,7 @@ fn every_pipe_model_validates() {
 /// count and the dual-number derivative, and the shader of each other choice holds only its own.
 #[test]
 fn only_the_chosen_knobs_are_generated() {
-    use sdf_vao::spec::{Derivative, PipeDefinition, PipeModel};
+    use sdf_vao::contract::{Derivative, PipeDefinition, PipeModel};
     let scene = common::shipped("showcase.toml");
     let settings = |f: &dyn Fn(&mut sdf_vao::scene::AoSettings)| {
         let mut s = scene.clone();
@@ -240,7 +242,7 @@ fn only_the_chosen_knobs_are_generated() {
         (Denoise::Box4, 4),
         (
             Denoise::EdgeAware,
-            2 + sdf_vao::spec::EDGE_AWARE_ITERATIONS as usize + 1,
+            2 + sdf_vao::contract::EDGE_AWARE_ITERATIONS as usize + 1,
         ),
     ] {
         let s = settings(&|a| a.denoise = Some(denoise));
@@ -479,7 +481,7 @@ fn a_binding_name_has_one_number_in_every_pass() {
 /// codes the uniform block carries.
 #[test]
 fn mode_codes_are_emitted_constants() {
-    use sdf_vao::spec::codes;
+    use sdf_vao::contract::codes;
     let consts = codes::wgsl_consts();
     for n in [Normalization::Wis, Normalization::Analytic] {
         let line = format!(

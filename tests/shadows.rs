@@ -5,9 +5,9 @@
 mod common;
 
 use glam::{DVec3, Vec3};
+use sdf_vao::contract::StepPolicy;
 use sdf_vao::cpu::raymarch::{camera_ray, raymarch, sun_visibility, surface_point};
 use sdf_vao::sdf::Program;
-use sdf_vao::spec::StepPolicy;
 
 /// The sun's visibility from surface point `x` (normal `n`), traced in f64 with hits at
 /// 1e-7 L and 200,000 steps. It leaves the surface as the renderer does (out along n, 4e-5 L
@@ -63,9 +63,9 @@ fn shaded(
     view: Vec3,
     v: f32,
 ) -> [u8; 3] {
-    let mut params = sdf_vao::spec::AoParams::new(&scene.ao);
-    params.decorrelation = sdf_vao::spec::Decorrelation::None;
-    let ao = sdf_vao::cpu::ao_at(scene, &params, p, n, view, sdf_vao::spec::Jitter::NONE);
+    let mut params = sdf_vao::contract::AoParams::new(&scene.ao);
+    params.decorrelation = sdf_vao::contract::Decorrelation::None;
+    let ao = sdf_vao::cpu::ao_at(scene, &params, p, n, view, sdf_vao::contract::Jitter::NONE);
     let albedo = program.material(p).1;
     let c = sdf_vao::cpu::shade::shade(albedo, n, ao, &scene.lighting, v, n);
     c.map(|x| (sdf_vao::output::srgb_encode(x) * 255.0 + 0.5) as u8)
@@ -172,7 +172,7 @@ fn hits_project_onto_bound_surfaces() {
                 deepest = deepest.max(depth);
             }
         }
-        let escape = 4.0 * f64::from(1 + sdf_vao::spec::policy::SHADOW_CLEAR_STEPS);
+        let escape = 4.0 * f64::from(1 + sdf_vao::contract::policy::SHADOW_CLEAR_STEPS);
         eprintln!("{name}: the deepest hit lies {deepest:.1} eps inside (escape: {escape} eps)");
         assert!(deepest <= escape, "{name}");
     }

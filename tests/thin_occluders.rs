@@ -8,7 +8,7 @@ use common::columns::{self, Occluder};
 use common::*;
 use glam::DVec3;
 use sdf_vao::Scene;
-use sdf_vao::spec::{AoMethod, PipeDefinition};
+use sdf_vao::contract::{AoMethod, PipeDefinition};
 
 /// One analytic case: occluders over the floor y = 0, shaded at the origin with N = +y.
 struct Case {
@@ -254,7 +254,7 @@ fn first_hit_equals_raytraced_obscurance_under_a_slab() {
 /// The volumetric estimator with the scene's settings through a dense 60×60 grid of the disk:
 /// its bias, without the sampling error of n points.
 fn dense_volumetric(scene: &Scene) -> f64 {
-    let params = sdf_vao::spec::AoParams::new(&scene.ao);
+    let params = sdf_vao::contract::AoParams::new(&scene.ao);
     let program = sdf_vao::sdf::Program::new(&scene.objects);
     let occluders = sdf_vao::cpu::Occluders::split(&scene.objects, false);
     let fields = sdf_vao::cpu::Fields::new(&program, &occluders, None);
@@ -334,16 +334,16 @@ fn rotation_averaged(scene: &Scene) -> f64 {
     let mut settings = scene.ao.clone();
     settings.method = AoMethod::Volumetric;
     settings.samples = sdf_vao::scene::SampleCount::new(32).expect("in range");
-    settings.axis = sdf_vao::spec::Axis::Normal;
-    settings.decorrelation = Some(sdf_vao::spec::Decorrelation::Tile4);
-    let params = sdf_vao::spec::AoParams::new(&settings);
+    settings.axis = sdf_vao::contract::Axis::Normal;
+    settings.decorrelation = Some(sdf_vao::contract::Decorrelation::Tile4);
+    let params = sdf_vao::contract::AoParams::new(&settings);
     let y = glam::Vec3::Y;
     let view = (-scene.camera.position).normalize().as_vec3();
-    let rotations = sdf_vao::spec::samples::rotation_table();
+    let rotations = sdf_vao::contract::samples::rotation_table();
     rotations
         .iter()
         .map(|&rotation| {
-            let jitter = sdf_vao::spec::Jitter {
+            let jitter = sdf_vao::contract::Jitter {
                 rotation,
                 shift: [0.0, 0.0],
             };
@@ -438,13 +438,13 @@ fn target_error_takes_pipes_by_the_estimate() {
         let mut settings = scene.ao.clone();
         settings.samples = sdf_vao::scene::SampleCount::new(32).expect("in range");
         settings.target_error = Some(e);
-        settings.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
-        let params = sdf_vao::spec::AoParams::new(&settings);
-        let at = sdf_vao::spec::AoPoint {
+        settings.decorrelation = Some(sdf_vao::contract::Decorrelation::None);
+        let params = sdf_vao::contract::AoParams::new(&settings);
+        let at = sdf_vao::contract::AoPoint {
             position: DVec3::ZERO,
             normal: DVec3::Y,
             view: -DVec3::Y,
-            jitter: sdf_vao::spec::Jitter::NONE,
+            jitter: sdf_vao::contract::Jitter::NONE,
         };
         sdf_vao::cpu::volumetric_at_point(scene, &params, &at)
     };

@@ -418,11 +418,14 @@ fn compare_mode_splits_the_window_and_shows_the_error() {
     ]);
     let mut scene = common::shipped(name);
     scene.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
-    scene.ao.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
+    scene.ao.decorrelation = Some(sdf_vao::contract::Decorrelation::None);
     renderer.positions = sdf_vao::codegen::Positions::Uniform;
     let left = pollster::block_on(renderer.render(name, &scene)).unwrap();
     let reference_scene = sdf_vao::viewer::reference_scene(&scene);
-    assert_eq!(reference_scene.ao.method, sdf_vao::spec::AoMethod::Exact);
+    assert_eq!(
+        reference_scene.ao.method,
+        sdf_vao::contract::AoMethod::Exact
+    );
     let reference = pollster::block_on(renderer.render(name, &reference_scene)).unwrap();
     let layout = sdf_vao::present::Composite {
         split: Some(80),

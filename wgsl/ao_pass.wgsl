@@ -6,7 +6,7 @@
 // shifts of the sample set, and ao_output, which stores the estimate or blends it into the
 // accumulated frames (accumulate.wgsl).
 
-// One sample of the set, filled by `gpu::params::sample_buffer` from spec::samples (a test
+// One sample of the set, filled by `gpu::params::sample_buffer` from contract::samples (a test
 // holds the fields to naga's layout).
 struct Sample {
     // (x_i, y_i) in the unit disk (Eqs. 7-8).
@@ -15,7 +15,7 @@ struct Sample {
     radius: f32,
     xi: f32,
     // The per-pixel pattern's view of the disk point: its direction, and its r^2 on the lattice
-    // of one point per equal-area ring (spec::samples::DiskStrata).
+    // of one point per equal-area ring (contract::samples::DiskStrata).
     direction: vec2<f32>,
     area: f32,
     // Crytek's kernel point's height zeta_i on its lattice.
@@ -25,7 +25,7 @@ struct Sample {
     ball_direction: vec2<f32>,
 }
 
-// How the pixel turns and shifts its samples (spec::Jitter): (cos, sin) about the axis, and
+// How the pixel turns and shifts its samples (contract::Jitter): (cos, sin) about the axis, and
 // the Cranley-Patterson shifts of the stratified coordinates.
 struct Jitter {
     rotation: vec2<f32>,

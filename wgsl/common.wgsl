@@ -27,7 +27,7 @@ struct Params {
     counts_pad: u32,
     // The normalization (NORMALIZATION_*); the frame index of the per-pixel pattern
     // (pattern_per_pixel.wgsl); the membership (MEMBERSHIP_*). The codes are emitted before
-    // this file (spec::codes).
+    // this file (contract::codes).
     normalization: u32,
     frame_index: u32,
     membership_kind: u32,
@@ -43,7 +43,7 @@ struct Params {
     newton_min_slope: f32,
     chords: f32,
     frame_weight: f32,
-    // The edge-aware filter's scales (denoise.wgsl, spec::EdgeAware): the tangent plane's, its
+    // The edge-aware filter's scales (denoise.wgsl, contract::EdgeAware): the tangent plane's, its
     // cut-off, the distance's, and the least cosine between the normals of a tap that counts.
     denoise_plane: f32,
     denoise_plane_cutoff: f32,
@@ -66,7 +66,7 @@ struct Params {
     environment: vec4<f32>,
     // rgb: irradiance over pi per SH basis function (src/environment.rs).
     environment_sh: array<vec4<f32>, 9>,
-    // The reach (spec::Reach): xyz the centre of the sphere around the bounded objects, w its
+    // The reach (contract::Reach): xyz the centre of the sphere around the bounded objects, w its
     // radius (0: none; -1: no reach, rays march to t_max).
     reach: vec4<f32>,
     // The planes' slabs, reach_plane_count of them: xyz the unit normal out of the solid, w the offset

@@ -3,7 +3,7 @@
 // alike. A tap counts by its distance from the pixel's tangent plane, its normal's agreement and
 // its distance, relative to R, and not at all past the cut-offs (a depth step, a crease). Each
 // tap is one load: its AO texel holds the point's view depth and its normal (ao_texel.wgsl).
-// The weights' scales are params.denoise_* (spec::EdgeAware); the step is a constant from
+// The weights' scales are params.denoise_* (contract::EdgeAware); the step is a constant from
 // codegen. CPU twin: `src/cpu/denoise.rs`.
 
 @group(0) @binding(5) var ao_raw: texture_2d<u32>;

@@ -1,5 +1,5 @@
 // The hard shadow of a sun without an angle; codegen includes it only for such a sun.
-// Needs: map (generated), params, ray_reach (raymarch.wgsl), SHADOW_CLEAR_STEPS (spec::codes).
+// Needs: map (generated), params, ray_reach (raymarch.wgsl), SHADOW_CLEAR_STEPS (contract::codes).
 
 // 1 if the sun is visible from x along to_sun, else 0. The origin moves out along n, 4 eps at
 // a time (at most SHADOW_CLEAR_STEPS), until the field reads 2 eps: on a bound it reads less

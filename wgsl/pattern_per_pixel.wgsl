@@ -2,7 +2,7 @@
 // pixel's index along a Hilbert curve over PATTERN_TILE-sided tiles, moved on by
 // PATTERN_FRAME_STRIDE points a frame (params.frame_index is the frame index), in fixed point so
 // that both backends compute the same bits. CPU twin: `cpu::decorrelate::per_pixel_jitter`. The
-// constants come from spec::samples (spec::codes).
+// constants come from contract::samples (contract::codes).
 
 @group(0) @binding(9) var<storage, read> pattern_rotations: array<vec2<f32>>;
 

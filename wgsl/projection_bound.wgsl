@@ -2,7 +2,7 @@
 // height field): Newton steps f / |grad f| along the normal where the gradient is short, |grad f|
 // no smaller than the bound's floor params.size.z, else f; once a step crosses the surface,
 // regula falsi between the last points on either side. CPU twin: `raymarch::surface_point`
-// with `projection_slope`; BOUND_SLOPE and BOUND_PROJECTION_STEPS are spec::policy's.
+// with `projection_slope`; BOUND_SLOPE and BOUND_PROJECTION_STEPS are contract::policy's.
 
 fn project_to_surface(p: vec3<f32>, n: vec3<f32>, len: f32) -> vec3<f32> {
     var slope = 1.0;

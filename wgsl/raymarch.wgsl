@@ -60,7 +60,7 @@ fn raymarch(origin: vec3<f32>, dir: vec3<f32>) -> f32 {
 }
 
 // The gradient from four taps at the corners h k of a tetrahedron (TETRAHEDRON, emitted from
-// spec::codes), sum k f(p + h k) / 4h: the sum of k k^T is 4 I. CPU twin:
+// contract::codes), sum k f(p + h k) / 4h: the sum of k k^T is 4 I. CPU twin:
 // `sdf::tetrahedral_gradient`, which sums in the same order.
 fn gradient(p: vec3<f32>, h: f32) -> vec3<f32> {
     let k0 = TETRAHEDRON[0];

@@ -1,6 +1,6 @@
 // Soft shadows from a sun of angular radius θ (`sun.angle`): iq's penumbra from the closest
 // approach along the shadow ray. CPU twins: `raymarch::sun_penumbra`, `raymarch::disk_visible`.
-// Needs: map (generated), params, SHADOW_CLEAR_STEPS (spec::codes), PI (shade.wgsl).
+// Needs: map (generated), params, SHADOW_CLEAR_STEPS (contract::codes), PI (shade.wgsl).
 
 // The share of a disk that a straight edge at r radii from its centre leaves visible.
 fn disk_visible(r: f32) -> f32 {

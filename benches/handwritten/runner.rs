@@ -2,8 +2,8 @@
 //! the bench times it beside the project's passes, and `tests/gpu.rs` holds its image to the
 //! project's, so that the two stay the same work.
 
+use sdf_vao::contract::AoMethod;
 use sdf_vao::gpu::GpuContext;
-use sdf_vao::spec::AoMethod;
 
 /// The AO the hand-written shader computes: `AO_MODE` in its WGSL.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,11 +34,11 @@ impl HandAo {
             HandAo::Volumetric => AoMethod::Volumetric,
         };
         s.ao.samples = sdf_vao::scene::SampleCount::new(8).expect("8 is a sample count");
-        s.ao.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
-        s.ao.denoise = Some(sdf_vao::spec::Denoise::None);
-        s.ao.axis = sdf_vao::spec::Axis::Normal;
-        s.ao.derivative = sdf_vao::spec::Derivative::Central;
-        s.ao.set_pipe_model(sdf_vao::spec::PipeModel::Taylor);
+        s.ao.decorrelation = Some(sdf_vao::contract::Decorrelation::None);
+        s.ao.denoise = Some(sdf_vao::contract::Denoise::None);
+        s.ao.axis = sdf_vao::contract::Axis::Normal;
+        s.ao.derivative = sdf_vao::contract::Derivative::Central;
+        s.ao.set_pipe_model(sdf_vao::contract::PipeModel::Taylor);
         s
     }
 }

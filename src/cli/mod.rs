@@ -106,11 +106,11 @@ where
 pub(crate) struct PipeArgs {
     /// Which part of each pipe's chord counts as open: volume (Eq. 6) or first_hit.
     #[arg(long)]
-    pipes: Option<sdf_vao::spec::PipeDefinition>,
+    pipes: Option<sdf_vao::contract::PipeDefinition>,
     /// How the volumetric estimator finds each pipe's free part: taylor (the paper's one step),
     /// segments, certified, adaptive or march.
     #[arg(long)]
-    pipe_model: Option<sdf_vao::spec::PipeModel>,
+    pipe_model: Option<sdf_vao::contract::PipeModel>,
     /// The pipe model's budget: segments (1..=8), subdivision depth (certified 0..=4, adaptive
     /// 1..=4) or evaluations (march, 2..=32); default: the model's own.
     #[arg(long)]

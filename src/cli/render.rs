@@ -12,11 +12,11 @@ use super::{
     Backend, Failure, PipeArgs, load, open_gpu, option, parse_bit_depth, parse_on_off,
     parse_radius, parse_samples, parse_size, parse_sun_angle, parse_time,
 };
-use sdf_vao::output::{self, BitDepth, Channel, FileFormat};
-use sdf_vao::scene::{ImageSize, Length, SampleCount, Scene};
-use sdf_vao::spec::{
+use sdf_vao::contract::{
     AoMethod, Axis, Decorrelation, Denoise, Derivative, Normalization, SampleSetKind,
 };
+use sdf_vao::output::{self, BitDepth, Channel, FileFormat};
+use sdf_vao::scene::{ImageSize, Length, SampleCount, Scene};
 
 #[derive(clap::Args)]
 pub(crate) struct RenderArgs {
@@ -43,7 +43,7 @@ pub(crate) struct RenderArgs {
     #[arg(long, value_parser = parse_size)]
     size: Option<ImageSize>,
     /// Newton steps refining each pipe's Taylor z* (volumetric), 0..=8.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=sdf_vao::spec::MAX_NEWTON_STEPS as i64))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=sdf_vao::contract::MAX_NEWTON_STEPS as i64))]
     newton_steps: Option<u32>,
     /// How the volumetric estimator takes ∂f/∂z.
     #[arg(long, value_parser = option::<Derivative>(&Derivative::NAMES))]
@@ -65,7 +65,7 @@ pub(crate) struct RenderArgs {
     #[arg(long, value_parser = option::<Denoise>(&Denoise::NAMES))]
     denoise: Option<Denoise>,
     /// Average K frames, each with the next frame index of the per-pixel pattern (1..=1024).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=sdf_vao::spec::MAX_ACCUMULATE as i64))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=sdf_vao::contract::MAX_ACCUMULATE as i64))]
     accumulate: Option<u32>,
     /// Displaced objects' relief as its own height-field factor, on or off.
     #[arg(long, value_parser = parse_on_off)]
@@ -257,13 +257,13 @@ pub(crate) fn choose_backend(
         Backend::Cpu => None,
         Backend::Gpu => {
             if let Some(why) =
-                sdf_vao::spec::capability::gpu_refusal(scene.ao.method, scene.ao.chords)
+                sdf_vao::contract::capability::gpu_refusal(scene.ao.method, scene.ao.chords)
             {
                 return Err(Failure::input(gpu_refusal_located(args, scene, why)));
             }
             Some(open_gpu().map_err(|e| Failure::runtime(e.to_string()))?)
         }
-        Backend::Auto if !sdf_vao::spec::capability::gpu_supports(scene.ao.method) => {
+        Backend::Auto if !sdf_vao::contract::capability::gpu_supports(scene.ao.method) => {
             notice(
                 args,
                 &format!(

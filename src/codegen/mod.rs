@@ -5,10 +5,10 @@
 
 use std::fmt::Write as _;
 
-use crate::scene::{CsgOp, DEFAULT_ALBEDO, Length, Object, Scene, Shape};
-use crate::spec::{
+use crate::contract::{
     AoMethod, AoParams, Axis, Decorrelation, Denoise, Derivative, PipeDefinition, PipeModel,
 };
+use crate::scene::{CsgOp, DEFAULT_ALBEDO, Length, Object, Scene, Shape};
 
 mod generator;
 mod library;
@@ -136,7 +136,7 @@ pub struct Shader {
 pub fn assemble(scene: &Scene, params: &AoParams, stage: Stage, positions: Positions) -> Shader {
     let mut out = format!(
         "{FULLSCREEN}\n{}\n{COMMON}",
-        crate::spec::codes::wgsl_consts()
+        crate::contract::codes::wgsl_consts()
     );
     let mut values = Values::default();
     let needs_scene = !stage.filters();
@@ -156,7 +156,7 @@ pub fn assemble(scene: &Scene, params: &AoParams, stage: Stage, positions: Posit
     }
     // The surface projection and the sky the scene needs, and only those (the Newton steps
     // of a bound, an environment map's lookups).
-    let projection = if crate::spec::policy::bound_floor(scene) < 1.0 {
+    let projection = if crate::contract::policy::bound_floor(scene) < 1.0 {
         PROJECTION_BOUND
     } else {
         PROJECTION_DISTANCE
@@ -206,7 +206,7 @@ pub fn assemble(scene: &Scene, params: &AoParams, stage: Stage, positions: Posit
     if let Stage::Denoise { step } = stage {
         let _ = write!(
             out,
-            "\n// This iteration's step (spec::EdgeAware).\nconst DENOISE_STEP: i32 = {step};\n"
+            "\n// This iteration's step (contract::EdgeAware).\nconst DENOISE_STEP: i32 = {step};\n"
         );
     }
     Shader {

@@ -381,15 +381,15 @@ pub(super) fn ao_estimate(params: &AoParams) -> String {
                     constants,
                     "const TARGET_ERROR: f32 = {};\nconst TARGET_BATCH: u32 = {}u;\nconst UNIFORM_PIPES: f32 = {};",
                     lit(e),
-                    crate::spec::TARGET_BATCH,
-                    lit(crate::spec::UNIFORM_PIPES)
+                    crate::contract::TARGET_BATCH,
+                    lit(crate::contract::UNIFORM_PIPES)
                 );
             }
             if ao.pipe_model == PipeModel::Adaptive {
                 let _ = writeln!(
                     constants,
                     "const ADAPTIVE_MIN_SLOPE: f32 = {};",
-                    lit(crate::spec::ADAPTIVE_MIN_SLOPE)
+                    lit(crate::contract::ADAPTIVE_MIN_SLOPE)
                 );
             }
             let axis = match ao.axis {

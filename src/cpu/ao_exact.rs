@@ -4,9 +4,9 @@
 
 use glam::DVec3;
 
+use crate::contract::PipeDefinition;
 use crate::cpu::chord::Chord;
 use crate::numeric::tangent_frame;
-use crate::spec::PipeDefinition;
 
 /// V(x) = vol(S ∩ {f ≥ 0}) / vol(S) (Eq. 6), or with [`PipeDefinition::FirstHit`] the part of
 /// S before each chord's first hit, S the tangent sphere (centre `x + N R/2`, radius `R/2`).

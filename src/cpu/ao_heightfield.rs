@@ -41,7 +41,7 @@ pub fn heightfield_free(p: Vec3, a: Vec3, h: f32, hf: &Heightfield, delta: f32) 
     let d = |q: Vec3| sd_heightfield(q, sx, sz, height, depth, inv_norm, &hf.map);
     let f = d(p);
     let g = (d(p + a * delta) - d(p - a * delta)) / (2.0 * delta);
-    pipe_free_interval(f, g, h, crate::spec::PARALLEL_EPS)
+    pipe_free_interval(f, g, h, crate::contract::PARALLEL_EPS)
 }
 
 /// The free part of the world chord `[-h, h]` through `q` along `axis` that every height-field

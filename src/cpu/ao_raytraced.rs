@@ -3,9 +3,9 @@
 
 use glam::DVec3;
 
+use crate::contract::Membership;
 use crate::cpu::decorrelate::PixelRays;
 use crate::numeric::tangent_frame;
-use crate::spec::Membership;
 
 /// Steps of one sphere-traced ray before it gives up.
 const MAX_STEPS: usize = 512;

@@ -82,7 +82,7 @@ impl Relief<'_> {
         }
         let f = self.above(q);
         let g = (self.above(q + axis * delta) - self.above(q - axis * delta)) / (2.0 * delta);
-        pipe_free_interval(f, g, h, crate::spec::PARALLEL_EPS)
+        pipe_free_interval(f, g, h, crate::contract::PARALLEL_EPS)
     }
 }
 

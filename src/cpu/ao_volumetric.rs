@@ -3,14 +3,14 @@
 
 use glam::Vec3;
 
+use crate::contract::TARGET_BATCH;
+use crate::contract::samples::DiskStrata;
+use crate::contract::{Derivative, Jitter, Normalization, PipeDefinition};
 use crate::cpu::chord::Chord;
 use crate::cpu::decorrelate::{PixelSamples, shifted_disk_point, turn};
 use crate::cpu::pipe_models::{ModelChoice, PipeField, pipe_free};
 use crate::cpu::pipes::{free_length_beyond, pipe_at, pipe_error_estimate, pipe_openness};
 use crate::numeric::tangent_frame;
-use crate::spec::TARGET_BATCH;
-use crate::spec::samples::DiskStrata;
-use crate::spec::{Derivative, Jitter, Normalization, PipeDefinition};
 
 /// The free length Δz of one pipe's chord `z ∈ [-h, h]` under the linear model
 /// `f(q + z a) ≈ f + z g` of Eq. 7, with `g = ∂f/∂z` at the pipe's centre.
@@ -75,7 +75,11 @@ pub struct PipeSet<'a> {
 impl<'a> PipeSet<'a> {
     /// The pipes of `params` (its normalisation, derivative, steps and thresholds) through
     /// `disk`, turned by `rotation`.
-    pub fn new(params: &crate::spec::AoParams, disk: &'a [[f32; 2]], rotation: [f32; 2]) -> Self {
+    pub fn new(
+        params: &crate::contract::AoParams,
+        disk: &'a [[f32; 2]],
+        rotation: [f32; 2],
+    ) -> Self {
         Self {
             disk,
             jitter: Jitter {
@@ -102,7 +106,7 @@ impl<'a> PipeSet<'a> {
     }
 
     /// The pipes of `params` through its sample set as the pixel with `jitter` takes it.
-    pub fn for_pixel(params: &'a crate::spec::AoParams, jitter: Jitter) -> Self {
+    pub fn for_pixel(params: &'a crate::contract::AoParams, jitter: Jitter) -> Self {
         let samples = PixelSamples::new(params, jitter);
         Self {
             jitter,

@@ -5,8 +5,8 @@
 //! over each piece `[lo, hi]` it has resolved, in walk order, with the piece's free part. The
 //! chord's other factors (height fields, reliefs) leave one interval, `clip`, of it open.
 
+use crate::contract::PipeDefinition;
 use crate::sdf::Real;
-use crate::spec::PipeDefinition;
 
 /// The running free length and first moment `∫ t dt` of a chord's open part.
 #[derive(Clone, Copy, Debug)]

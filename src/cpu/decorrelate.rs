@@ -2,11 +2,11 @@
 //! it, and the points, radii and kernel it then reads. The CPU twin of `wgsl/pattern_*.wgsl`
 //! (the jitter) and `wgsl/samples_turned.wgsl` and `wgsl/samples_shifted.wgsl` (the points).
 
-use crate::spec::samples::{
+use crate::contract::samples::{
     DiskStrata, PATTERN_FRAME_STRIDE, PATTERN_ROTATIONS, PATTERN_TILE, R3_FIXED, SampleSet,
     rotation_index,
 };
-use crate::spec::{AoParams, Decorrelation, Jitter, Membership};
+use crate::contract::{AoParams, Decorrelation, Jitter, Membership};
 
 /// The index of `(x, y)` along the Hilbert curve that fills a [`PATTERN_TILE`]-sided square,
 /// the tile repeating over the image. Consecutive indices are neighbouring pixels, so pixels
@@ -203,7 +203,7 @@ impl PixelRays {
     pub fn point(&self, i: usize) -> [f64; 2] {
         let [c, s] = self.jitter.rotation.map(f64::from);
         let n = self.count as usize;
-        let [x, y] = crate::spec::samples::fibonacci_disk(i, n);
+        let [x, y] = crate::contract::samples::fibonacci_disk(i, n);
         let [x, y] = [c * x - s * y, s * x + c * y];
         if !self.shifted {
             return [x, y];
@@ -263,7 +263,7 @@ mod tests {
                 (phi.powi(-(d as i32 + 1)) * 2f64.powi(32)).round() as u32
             );
         }
-        let rotations = crate::spec::samples::pattern_rotation_table();
+        let rotations = crate::contract::samples::pattern_rotation_table();
         for (x, y) in [(0, 0), (5, 9), (63, 63), (17, 40), (100, 7)] {
             let j = per_pixel_jitter(&rotations, x, y, 0);
             let k = hilbert_index(x, y) as f64;

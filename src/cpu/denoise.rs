@@ -4,8 +4,8 @@
 
 use glam::Vec3;
 
+use crate::contract::{AoParams, Denoise, EdgeAware};
 use crate::cpu::ao_texel::AoTexel;
-use crate::spec::{AoParams, Denoise, EdgeAware};
 
 /// The à-trous transform's 3×3 kernel, (1, 2, 1) / 4 a side.
 pub const KERNEL: [f32; 3] = [0.25, 0.5, 0.25];
@@ -102,7 +102,7 @@ pub fn edge_aware_filter(
     e: &EdgeAware,
     frames: u32,
 ) -> Vec<AoTexel> {
-    let last_weight = crate::spec::accumulate_weight(frames.max(1) - 1);
+    let last_weight = crate::contract::accumulate_weight(frames.max(1) - 1);
     let mut v = texels.to_vec();
     for i in 0..e.iterations {
         v = atrous_step(&v, rays, size, 1 << i, e, last_weight);

@@ -1,7 +1,7 @@
 //! The 4×4 depth-aware box filter of interleaved sampling (Section 3.3): the CPU twin of
 //! `wgsl/interleave.wgsl`.
 
-use crate::spec::samples::TILE;
+use crate::contract::samples::TILE;
 
 /// Averages each pixel's AO over the 4×4 window `[x-2, x+1] × [y-2, y+1]`, which holds each of
 /// the 16 interleaved rotations once, skipping neighbours that missed (`depth` infinite) or

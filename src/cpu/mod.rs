@@ -27,14 +27,14 @@ pub mod shade;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
+use crate::contract::{AoMethod, AoParams, Axis, Jitter};
 use crate::frame::Frame;
 use crate::scene::Scene;
 use crate::sdf::{Program, Real, Vector};
-use crate::spec::{AoMethod, AoParams, Axis, Jitter};
 use ao_texel::AoTexel;
 use decorrelate::PixelSamples;
 
-use crate::spec::StepPolicy;
+use crate::contract::StepPolicy;
 pub use ao_containment::ao_containment;
 pub use ao_crytek::ao_crytek;
 pub use ao_exact::ao_exact;
@@ -313,7 +313,11 @@ pub fn volumetric_at(
 
 /// The AO of `params.method` at each point, in camera-relative coordinates as the renderer
 /// evaluates it: the CPU twin of the GPU's `fs_ao_points`.
-pub fn ao_at_points(scene: &Scene, params: &AoParams, points: &[crate::spec::AoPoint]) -> Vec<f32> {
+pub fn ao_at_points(
+    scene: &Scene,
+    params: &AoParams,
+    points: &[crate::contract::AoPoint],
+) -> Vec<f32> {
     let origin = scene.camera.position;
     let local = scene.camera_relative();
     // Split once for all the points, not once a point.
@@ -340,7 +344,7 @@ pub fn ao_at_points(scene: &Scene, params: &AoParams, points: &[crate::spec::AoP
 pub fn volumetric_at_point(
     scene: &Scene,
     params: &AoParams,
-    p: &crate::spec::AoPoint,
+    p: &crate::contract::AoPoint,
 ) -> VolumetricAo {
     let local = scene.camera_relative();
     let program = Program::new(&local.objects);
@@ -461,7 +465,7 @@ fn texel(s: &Sample, [ao, bx, by, bz]: [f32; 4]) -> AoTexel {
 /// AO and the bent normal: `mean += (frame − mean) / (k + 1)`, stored as the AO pass stores a
 /// texel. GPU twin: `ao_output` in `wgsl/accumulate.wgsl`.
 fn accumulate(history: &mut [AoTexel], frame: &[[f32; 4]], gbuffer: &[Sample], k: u32) {
-    let weight = crate::spec::accumulate_weight(k);
+    let weight = crate::contract::accumulate_weight(k);
     for ((m, f), s) in history.iter_mut().zip(frame).zip(gbuffer) {
         let mean = [m.ao, m.bent.x, m.bent.y, m.bent.z];
         let blended: [f32; 4] = std::array::from_fn(|c| mean[c] + (f[c] - mean[c]) * weight);

@@ -8,9 +8,9 @@
 
 use glam::Vec3;
 
+use crate::contract::{ADAPTIVE_MIN_SLOPE, NEWTON_MIN_SLOPE, PipeModel};
 use crate::cpu::chord::Chord;
 use crate::cpu::pipes::{interval_beyond, linear_piece, pipe_free_interval};
-use crate::spec::{ADAPTIVE_MIN_SLOPE, NEWTON_MIN_SLOPE, PipeModel};
 
 /// The scene's implicit part along a pipe, as the models evaluate it.
 pub struct PipeField<'a> {
@@ -245,7 +245,7 @@ fn pipe_march(field: &PipeField, q: Vec3, a: Vec3, h: f32, budget: u32, chord: &
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::PipeDefinition;
+    use crate::contract::PipeDefinition;
 
     /// A slab solid for |t − 0.2| < 0.1 across the chord [-1, 1], planar: every model that cuts
     /// the chord finely enough (a piece no longer than the slab's distance to its

@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use crate::spec::Normalization;
+use crate::contract::Normalization;
 
 /// The pipe through the pixel's disk point `[px, py]` (turned and shifted by its jitter), of the
 /// tangent sphere with centre `c`, radius `r` and the frame `(u, v)` across the axis: its
@@ -99,14 +99,14 @@ pub fn unseen_share(clearance: f32) -> f32 {
 
 /// The target-error mode's estimate of V's error after `k` pipes: their delta-method standard
 /// error ([`pipe_standard_error`]), unless every pipe so far came out the same, all open or all
-/// shut to within [`UNIFORM_PIPES`](crate::spec::UNIFORM_PIPES), where that spread is zero
+/// shut to within [`UNIFORM_PIPES`](crate::contract::UNIFORM_PIPES), where that spread is zero
 /// whatever the pipes missed. Then it is what they may have missed: the `unseen` share of
 /// the sphere ([`unseen_share`]) when all are open, all of it when all are shut (the free side
 /// of the tangent point is there, unseen). GPU twin: `pipe_error_estimate` in
 /// `wgsl/pipes_target.wgsl`.
 pub fn pipe_error_estimate(k: usize, sums: [f32; 5], unseen: f32) -> f32 {
     let [sd, sw, sdd, sdw, sww] = sums;
-    let uniform = crate::spec::UNIFORM_PIPES * sw;
+    let uniform = crate::contract::UNIFORM_PIPES * sw;
     if sd >= sw - uniform {
         unseen
     } else if sd <= uniform {

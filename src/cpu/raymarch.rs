@@ -10,13 +10,13 @@
 
 use glam::Vec3;
 
+use crate::contract::StepPolicy;
+use crate::contract::policy::{BOUND_PROJECTION_STEPS, BOUND_SLOPE, SHADOW_CLEAR_STEPS};
 use crate::scene::Camera;
-use crate::spec::StepPolicy;
-use crate::spec::policy::{BOUND_PROJECTION_STEPS, BOUND_SLOPE, SHADOW_CLEAR_STEPS};
 
 /// How far along `origin + t dir` (`dir` a unit vector) the march can stop on a surface: to
 /// where the ray leaves the sphere around the bounded objects, or each plane's slab with its
-/// margin (`spec::Reach`), whichever is farther; t_max where the policy has no reach. The
+/// margin (`contract::Reach`), whichever is farther; t_max where the policy has no reach. The
 /// GPU's twin is `ray_reach` in `wgsl/raymarch.wgsl`.
 pub fn ray_reach(origin: Vec3, dir: Vec3, policy: &StepPolicy) -> f32 {
     let Some(reach) = &policy.reach else {

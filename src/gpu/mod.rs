@@ -418,8 +418,8 @@ impl GpuRenderer {
 
     /// Refuses what this adapter cannot render, before anything is built.
     fn check_supported(&self, scene: &Scene) -> Result<(), GpuError> {
-        let params = crate::spec::AoParams::for_scene(scene);
-        if let Some(why) = crate::spec::capability::gpu_refusal(params.method, params.chords) {
+        let params = crate::contract::AoParams::for_scene(scene);
+        if let Some(why) = crate::contract::capability::gpu_refusal(params.method, params.chords) {
             return Err(GpuError::Unsupported(format!("{why}; use --backend cpu")));
         }
         let (w, h) = (scene.image.width(), scene.image.height());
@@ -481,7 +481,7 @@ impl GpuRenderer {
         scene: &Scene,
         timed: bool,
     ) -> Result<GpuFrame, GpuError> {
-        let frames = 0..crate::spec::AoParams::for_scene(scene).accumulate;
+        let frames = 0..crate::contract::AoParams::for_scene(scene).accumulate;
         self.render_frames_on_gpu(scene_name, scene, timed, frames)
             .await
     }
@@ -573,7 +573,7 @@ impl GpuRenderer {
     /// reference takes seconds, and the queue runs one submission at a time: the viewer
     /// renders its reference a band a frame, and keeps drawing meanwhile.
     pub fn begin_banded(&self, scene_name: &str, scene: &Scene) -> BandedFrame {
-        let rendered = crate::spec::unfiltered(scene);
+        let rendered = crate::contract::unfiltered(scene);
         BandedFrame {
             name: scene_name.to_string(),
             prepared: None,

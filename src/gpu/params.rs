@@ -3,11 +3,11 @@
 
 use bytemuck::{Pod, Zeroable};
 
+use crate::contract::StepPolicy;
+use crate::contract::reach::MAX_REACH_PLANES;
+use crate::contract::samples::fibonacci_disk;
+use crate::contract::{AoParams, Membership, codes};
 use crate::scene::Scene;
-use crate::spec::StepPolicy;
-use crate::spec::reach::MAX_REACH_PLANES;
-use crate::spec::samples::fibonacci_disk;
-use crate::spec::{AoParams, Membership, codes};
 
 /// Declares a uniform block's Rust twin with [`FIELDS`](GpuParams::FIELDS), each field's
 /// name and byte offset, which a test holds to naga's layout of the WGSL struct.
@@ -132,9 +132,9 @@ impl GpuParams {
             membership_cutoff: ao.membership.max_distance(ao.radius as f64) as f32,
             membership_pad: [0.0; 2],
             derivative_step_per_distance: ao.derivative_step_per_distance,
-            newton_min_slope: crate::spec::NEWTON_MIN_SLOPE,
+            newton_min_slope: crate::contract::NEWTON_MIN_SLOPE,
             chords: ao.chords as f32,
-            frame_weight: crate::spec::accumulate_weight(accumulated),
+            frame_weight: crate::contract::accumulate_weight(accumulated),
             denoise_plane: ao.edge_aware.plane,
             denoise_plane_cutoff: ao.edge_aware.plane_cutoff,
             denoise_distance: ao.edge_aware.distance,

@@ -5,8 +5,8 @@ use super::prepared::{POINT_FORMAT, SceneBuffers, values_buffer};
 use super::reflect::{self, Resource};
 use super::{GpuError, GpuRenderer, buffer_init, copy_texture, draw_fullscreen, map_read, unpad};
 use crate::codegen::{self, Stage};
+use crate::contract::{AoParams, AoPoint};
 use crate::scene::Scene;
-use crate::spec::{AoParams, AoPoint};
 
 impl GpuRenderer {
     /// The AO of `params.method` at each point (at most the adapter's largest texture side),
@@ -25,7 +25,7 @@ impl GpuRenderer {
                 params.method.name()
             )));
         }
-        if let Some(why) = crate::spec::capability::gpu_refusal(params.method, params.chords) {
+        if let Some(why) = crate::contract::capability::gpu_refusal(params.method, params.chords) {
             return Err(GpuError::Unsupported(why));
         }
         let n = points.len() as u32;

@@ -13,9 +13,9 @@ use super::{
     draw_fullscreen, map_read, params, unpad,
 };
 use crate::codegen::{self, Positions, Shader, Stage};
+use crate::contract::{AoParams, StepPolicy};
 use crate::frame::Frame;
 use crate::scene::Scene;
-use crate::spec::{AoParams, StepPolicy};
 
 /// f32 values travel as their bits in uint targets: exact, and renderable on GL and WebGPU,
 /// which cannot render to float32 formats.
@@ -502,7 +502,7 @@ impl PreparedScene {
                 ctx.queue.submit([done.finish()]);
                 let mut block = base;
                 block.frame_index = base.frame_index.wrapping_add(k - first);
-                block.frame_weight = crate::spec::accumulate_weight(k);
+                block.frame_weight = crate::contract::accumulate_weight(k);
                 self.buffers.write_block(&ctx.queue, &block);
             }
             for pass in &self.passes {

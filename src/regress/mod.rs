@@ -256,7 +256,7 @@ impl Case {
     /// Its work, relative: pixels, times the method's cost per pixel (measured roughly on
     /// the project's suite; only the order matters to the split).
     fn cost(&self) -> f64 {
-        use crate::spec::AoMethod as M;
+        use crate::contract::AoMethod as M;
         let per_pixel = match self.scene.ao.method {
             M::Exact => 64.0,
             M::Raytraced => 8.0,
@@ -332,7 +332,7 @@ impl Suite {
             }
             let runs_on_cpu = backends.iter().any(|b| b == "cpu");
             let runs_on_gpu = backends.iter().any(|b| b == "gpu")
-                && crate::spec::capability::gpu_supports(scene.ao.method);
+                && crate::contract::capability::gpu_supports(scene.ao.method);
             if !runs_on_cpu && !runs_on_gpu {
                 return Err(bad(format!(
                     "it runs nowhere: {} has no GPU estimator, and `backends` leaves out \"cpu\"",
@@ -358,7 +358,7 @@ impl Suite {
                 name: name.clone(),
                 scene_path,
                 gpu: backends.iter().any(|b| b == "gpu")
-                    && crate::spec::capability::gpu_supports(scene.ao.method),
+                    && crate::contract::capability::gpu_supports(scene.ao.method),
                 cpu: backends.iter().any(|b| b == "cpu"),
                 scene,
                 channel: if c.ao_only.unwrap_or(false) {

@@ -95,7 +95,7 @@ pub enum Decorrelation {
     Tile4,
     /// Every pixel its own rotation of the set about the axis and Cranley–Patterson shift of its
     /// stratified radii, from a 3-D R-sequence indexed along a Hilbert curve over 64×64 tiles
-    /// (as XeGTAO indexes R2), advanced by the frame index (`spec::samples::pixel_jitter`).
+    /// (as XeGTAO indexes R2), advanced by the frame index (`contract::samples::pixel_jitter`).
     PerPixel,
 }
 
@@ -120,7 +120,7 @@ pub enum Denoise {
     Box4,
     /// An edge-aware à-trous wavelet filter (Dammertz et al. 2010): a 5×5 B3-spline kernel at
     /// steps of 1, 2 and 4 pixels, each tap weighted by its distance from the pixel's tangent
-    /// plane, its normal's agreement and its distance, relative to R (`spec::params::EdgeAware`).
+    /// plane, its normal's agreement and its distance, relative to R (`contract::params::EdgeAware`).
     EdgeAware,
 }
 

@@ -5,9 +5,9 @@
 use std::fmt::Write;
 
 use super::{Family, Outcome, Sweep};
+use crate::contract::{AoMethod, PipeDefinition};
 use crate::report::plot;
 use crate::scene::AoSettings;
-use crate::spec::{AoMethod, PipeDefinition};
 
 /// The families `sweep --calibrate` renders: the default estimator at every n, and the
 /// target-error mode at each of [`TARGET_ERRORS`](super::families::TARGET_ERRORS) with the

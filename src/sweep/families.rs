@@ -1,11 +1,11 @@
 //! The variants a sweep renders: families of one method with fixed options, swept over n and R.
-//! The references each is scored against are `spec::reference`'s.
+//! The references each is scored against are `contract::reference`'s.
 
-use crate::scene::{AoOverrides, AoSettings, RayCount};
-use crate::spec::{
+use crate::contract::{
     AoMethod, Axis, Decorrelation, Denoise, Derivative, Membership, Normalization, PipeDefinition,
     PipeModel, SampleSetKind,
 };
+use crate::scene::{AoOverrides, AoSettings, RayCount};
 
 /// A family of variants: one method with fixed options, swept over n and R.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -162,7 +162,7 @@ fn membership(name: &str, s: &AoSettings) -> Membership {
 
 /// An AO method by its name, in a shard's file.
 mod method_name {
-    use crate::spec::AoMethod;
+    use crate::contract::AoMethod;
 
     pub fn serialize<S: serde::Serializer>(m: &AoMethod, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_str(m.name())
@@ -311,7 +311,7 @@ pub fn method_names() -> Vec<&'static str> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::{physical_reference_settings, reference_settings};
+    use crate::contract::{physical_reference_settings, reference_settings};
 
     /// The references ignore the estimators' knobs, so variants share them; the exact one
     /// follows the definition, the physical one nothing but the radius.

@@ -20,7 +20,7 @@ use std::time::Instant;
 use crate::frame::Frame;
 use crate::scene::{AoSettings, Length, SampleCount, Scene};
 
-pub use crate::spec::{physical_reference_settings, reference_settings};
+pub use crate::contract::{physical_reference_settings, reference_settings};
 pub use families::{Family, families, method_names};
 pub use metrics::{AoError, abs_errors, ao_error, signed_errors};
 pub use output::{CSV_COLUMNS, ERROR_SCALE, Figure};
@@ -188,8 +188,8 @@ pub fn run(
         .iter()
         .map(|(f, s)| {
             let per_sample = match f.method {
-                crate::spec::AoMethod::Volumetric => 4.0,
-                crate::spec::AoMethod::Containment => 2.0,
+                crate::contract::AoMethod::Volumetric => 4.0,
+                crate::contract::AoMethod::Containment => 2.0,
                 _ => 1.0,
             };
             1.0 + per_sample * s.samples.get() as f64

@@ -376,5 +376,5 @@ fn reference_label(reference_scene: &Scene, ready: bool) -> String {
     if !ready {
         return "reference: not ready (the left frame meanwhile)".to_string();
     }
-    crate::spec::reference_label(reference_scene)
+    crate::contract::reference_label(reference_scene)
 }

@@ -20,11 +20,11 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, EventLoop};
 use winit::window::{Window, WindowId};
 
+use crate::contract::AoMethod;
 use crate::gpu::{BandedFrame, GpuContext, GpuFrame, GpuRenderer, Panels, Presenter};
 use crate::output::{BitDepth, Channel, FileFormat};
 use crate::present::{Composite, HudText, Show};
 use crate::scene::Scene;
-use crate::spec::AoMethod;
 
 /// One timed action of a `--script` file, the way a test drives the viewer without a person.
 #[derive(Clone, Debug, PartialEq)]
@@ -54,21 +54,24 @@ pub fn key_map() -> Vec<String> {
         "e    heat map of |AO - reference| (magma, 0 to 0.1)".into(),
         format!(
             "i    sample pattern: {}",
-            names(&crate::spec::Decorrelation::NAMES, " ")
+            names(&crate::contract::Decorrelation::NAMES, " ")
         ),
         format!(
             "d    denoiser: {}  (a still view accumulates)",
-            names(&crate::spec::Denoise::NAMES, " ")
+            names(&crate::contract::Denoise::NAMES, " ")
         ),
-        format!("a    pipe axis: {}", names(&crate::spec::Axis::NAMES, ", ")),
+        format!(
+            "a    pipe axis: {}",
+            names(&crate::contract::Axis::NAMES, ", ")
+        ),
         format!(
             "p    pipe definition: {} (Eq. 6) / {}",
-            crate::spec::PipeDefinition::NAMES[0],
-            crate::spec::PipeDefinition::NAMES[1]
+            crate::contract::PipeDefinition::NAMES[0],
+            crate::contract::PipeDefinition::NAMES[1]
         ),
         format!(
             "m    pipe model: {}",
-            names(&crate::spec::PipeModel::NAMES, " ")
+            names(&crate::contract::PipeModel::NAMES, " ")
         ),
         "o    AO only / shaded      space  pause the animation".into(),
         "left drag  orbit   right drag  pan   wheel  zoom".into(),
@@ -84,7 +87,7 @@ pub fn key_map() -> Vec<String> {
 fn key_methods() -> impl Iterator<Item = AoMethod> {
     AoMethod::ALL
         .into_iter()
-        .filter(|&m| crate::spec::capability::gpu_supports(m))
+        .filter(|&m| crate::contract::capability::gpu_supports(m))
 }
 
 /// The option after `current` in `all`, cycling.
@@ -116,7 +119,7 @@ pub enum RightHalf {
     Method(AoMethod),
 }
 
-pub use crate::spec::gpu_reference_scene as reference_scene;
+pub use crate::contract::gpu_reference_scene as reference_scene;
 
 /// The camera as a `[camera]` table that can be pasted into a scene file.
 pub fn camera_toml(c: &crate::scene::Camera) -> String {

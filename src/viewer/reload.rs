@@ -118,7 +118,9 @@ impl App {
         // The window keeps its size.
         scene.image = self.scene.image;
         let shown = self.shown(&scene);
-        if let Some(why) = crate::spec::capability::gpu_refusal(shown.ao.method, shown.ao.chords) {
+        if let Some(why) =
+            crate::contract::capability::gpu_refusal(shown.ao.method, shown.ao.chords)
+        {
             self.preparing = None;
             let why = format!("the viewer renders on the GPU: {why}");
             // At the file's line, where the file's settings are the refused ones (not a key's).

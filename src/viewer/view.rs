@@ -2,8 +2,8 @@
 //! camera's drag and zoom.
 
 use super::*;
+use crate::contract::{Axis, Decorrelation, Denoise, PipeDefinition, PipeModel};
 use crate::scene::{Length, SampleCount};
-use crate::spec::{Axis, Decorrelation, Denoise, PipeDefinition, PipeModel};
 
 impl App {
     /// The scene as shown: the file's, with the camera and knobs the user changed.
@@ -46,13 +46,13 @@ impl App {
     /// draws from another preparation each frame).
     pub(super) fn accumulation(&mut self, shown: &Scene, hold: bool) -> Option<(Scene, u32)> {
         let mut scene = shown.clone();
-        scene.ao.accumulate = crate::spec::MAX_ACCUMULATE;
+        scene.ao.accumulate = crate::contract::MAX_ACCUMULATE;
         if hold || scene.ao.check_accumulate().is_err() {
             self.view.accumulated = None;
             return None;
         }
         let k = match &self.view.accumulated {
-            Some((s, k)) if s == shown => (k + 1).min(crate::spec::MAX_ACCUMULATE - 1),
+            Some((s, k)) if s == shown => (k + 1).min(crate::contract::MAX_ACCUMULATE - 1),
             _ => 0,
         };
         self.view.accumulated = Some((shown.clone(), k));

@@ -6,8 +6,8 @@ use std::f64::consts::PI;
 
 use glam::{DVec3, Vec3};
 use sdf_vao::Scene;
+use sdf_vao::contract::{AoMethod, AoParams, Axis, Normalization};
 use sdf_vao::cpu::ao_at;
-use sdf_vao::spec::{AoMethod, AoParams, Axis, Normalization};
 
 /// A scene with the given objects (TOML `[[object]]` tables) and `[ao]` radius.
 pub fn scene(objects: &str, radius: f64) -> Scene {
@@ -113,7 +113,7 @@ pub fn ao_with(
     settings.normalization = normalization;
     settings.axis = axis;
     // A point takes the sample set as it is, as the probe does.
-    settings.decorrelation = Some(sdf_vao::spec::Decorrelation::None);
+    settings.decorrelation = Some(sdf_vao::contract::Decorrelation::None);
     let params = AoParams::new(&settings);
     let view = (x - scene.camera.position).normalize().as_vec3();
     ao_at(
@@ -122,7 +122,7 @@ pub fn ao_with(
         x.as_vec3(),
         n.as_vec3(),
         view,
-        sdf_vao::spec::Jitter::NONE,
+        sdf_vao::contract::Jitter::NONE,
     ) as f64
 }
 

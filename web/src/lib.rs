@@ -8,10 +8,10 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 
 use sdf_vao::gpu::{GpuContext, GpuFrame, GpuRenderer, Panels, Presenter};
-use sdf_vao::spec::{gpu_reference_scene as reference_scene, reference_label};
+use sdf_vao::contract::{gpu_reference_scene as reference_scene, reference_label};
 use sdf_vao::present::{Composite, HEAT_SCALE, Show};
 use sdf_vao::scene::{Length, SampleCount, Scene};
-use sdf_vao::spec::AoMethod;
+use sdf_vao::contract::AoMethod;
 use wasm_bindgen::prelude::*;
 
 /// What the page renders with: one device, its pipelines, and compare mode's last reference.
@@ -314,10 +314,10 @@ async fn compose(
     // draws from another preparation each frame, whose history would not survive.
     let cap = match view.accumulate {
         0 => DEFAULT_ACCUMULATE,
-        k => k.min(sdf_vao::spec::MAX_ACCUMULATE),
+        k => k.min(sdf_vao::contract::MAX_ACCUMULATE),
     };
     let mut accumulating = shown.clone();
-    accumulating.ao.accumulate = sdf_vao::spec::MAX_ACCUMULATE;
+    accumulating.ao.accumulate = sdf_vao::contract::MAX_ACCUMULATE;
     let other_half = view.split && method(view.right_method).is_some();
     let accumulates = cap > 1 && !other_half && accumulating.ao.check_accumulate().is_ok();
     let k = match &viewer.accumulated {

@@ -18,7 +18,7 @@ fi
 rm -rf out
 mkdir -p out
 # The native GPU renders the page is held to: the showcase, its compare-mode reference (exact,
-# 16 chords a side, as spec::gpu_reference_scene sets it), both AO terms in 16 bits for the heat
+# 16 chords a side, as contract::gpu_reference_scene sets it), both AO terms in 16 bits for the heat
 # map, the showcase under its environment map, and 16 frames of the showcase accumulated.
 native() { "$binary" render "$1" --size 160x120 --backend gpu -q "${@:3}" -o "out/$2"; }
 native "$repo/scenes/showcase.toml" native-gpu.png

@@ -26,7 +26,7 @@ pub struct SampleSet {
     pub strata: DiskStrata,
 }
 
-/// The sample set as the per-pixel pattern ([`crate::spec::Decorrelation::PerPixel`]) reads
+/// The sample set as the per-pixel pattern ([`crate::contract::Decorrelation::PerPixel`]) reads
 /// it: every stratified coordinate on a lattice of n points in [0, 1), which a pixel's
 /// Cranley–Patterson shift moves rigidly (mod 1), so that each pixel's set stays one point a
 /// stratum, and each point, over the shifts, covers its coordinate's range uniformly.
@@ -174,8 +174,8 @@ impl SampleSet {
     }
 
     /// `n` samples of the given kind; the radii ξ_i are the same stratified shuffle for all.
-    pub fn of_kind(kind: crate::spec::SampleSetKind, n: usize, seed: u64) -> Self {
-        use crate::spec::SampleSetKind;
+    pub fn of_kind(kind: crate::contract::SampleSetKind, n: usize, seed: u64) -> Self {
+        use crate::contract::SampleSetKind;
         let mut set = Self::new(n, seed);
         match kind {
             SampleSetKind::Poisson => {}
@@ -366,7 +366,7 @@ mod tests {
 
     #[test]
     fn every_kind_is_deterministic_and_inside_the_disk() {
-        use crate::spec::SampleSetKind;
+        use crate::contract::SampleSetKind;
         for kind in SampleSetKind::ALL {
             let a = SampleSet::of_kind(kind, 32, 3);
             assert_eq!(a, SampleSet::of_kind(kind, 32, 3), "{kind:?}");
@@ -387,7 +387,7 @@ mod tests {
     /// where 99% of sets of as many random points fall below 0.38 (at k = 16; 0.18 at 64).
     #[test]
     fn progressive_prefixes_are_spread() {
-        use crate::spec::SampleSetKind;
+        use crate::contract::SampleSetKind;
         let all = SampleSet::of_kind(SampleSetKind::Progressive, 64, 1);
         for k in (4..=64).step_by(4) {
             let prefix = SampleSet::of_kind(SampleSetKind::Progressive, k, 1);

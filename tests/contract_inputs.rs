@@ -1,10 +1,10 @@
-//! Inputs that both backends read from `spec` (and so that no GPU-vs-CPU test can check),
+//! Inputs that both backends read from `contract` (and so that no GPU-vs-CPU test can check),
 //! against derivations that do not use the code under test: the ray-traced estimator's
 //! directions by statistical tests of the cosine distribution, and the SH basis of the
 //! environment light by its orthonormality, integrated by quadrature.
 
+use sdf_vao::contract::samples::fibonacci_disk;
 use sdf_vao::environment::sh9;
-use sdf_vao::spec::samples::fibonacci_disk;
 
 /// The Kolmogorov–Smirnov statistic of `values` against the uniform distribution on [0, 1].
 fn ks_uniform(mut values: Vec<f64>) -> f64 {
@@ -73,7 +73,7 @@ fn the_gpu_ray_buffer_is_the_fibonacci_disk() {
         rays: 100,
         ..Default::default()
     };
-    let ao = sdf_vao::spec::AoParams::new(&settings);
+    let ao = sdf_vao::contract::AoParams::new(&settings);
     let buffer = sdf_vao::gpu::ray_buffer(&ao);
     assert_eq!(buffer.len(), 100);
     for (i, r) in buffer.iter().enumerate() {

@@ -1,8 +1,8 @@
 //! The references an AO estimate is scored against (by the sweep, the viewer's and the
 //! browser's compare mode): the method's own definition, and the physical target.
 
+use crate::contract::{AoMethod, Membership};
 use crate::scene::AoSettings;
-use crate::spec::{AoMethod, Membership};
 
 /// The reference a variant is scored against, its own definition: `exact` with the variant's
 /// `pipes` for estimates of the tangent sphere's volume, `raytraced` (256 rays) with the
@@ -37,8 +37,8 @@ pub fn physical_reference_settings(variant: &AoSettings) -> AoSettings {
 fn neutral(variant: &AoSettings) -> AoSettings {
     let d = AoSettings::default();
     let mut r = variant.clone();
-    r.decorrelation = Some(crate::spec::Decorrelation::None);
-    r.denoise = Some(crate::spec::Denoise::None);
+    r.decorrelation = Some(crate::contract::Decorrelation::None);
+    r.denoise = Some(crate::contract::Denoise::None);
     r.accumulate = 1;
     r.frame_index = 0;
     r.samples = d.samples;
@@ -60,12 +60,12 @@ fn neutral(variant: &AoSettings) -> AoSettings {
 /// The reference the shown scene's AO is compared with in a viewer's compare mode: the sweep's
 /// (`exact` for estimates of the free volume, `raytraced` with the same membership for the
 /// containment test), on the GPU, so `exact` is its f32 twin at
-/// [`GPU_EXACT_MAX_CHORDS`](crate::spec::capability::GPU_EXACT_MAX_CHORDS) chords a side.
+/// [`GPU_EXACT_MAX_CHORDS`](crate::contract::capability::GPU_EXACT_MAX_CHORDS) chords a side.
 pub fn gpu_reference_scene(shown: &crate::scene::Scene) -> crate::scene::Scene {
     let mut r = shown.clone();
     r.ao = reference_settings(&shown.ao);
     if r.ao.method == AoMethod::Exact {
-        r.ao.chords = crate::spec::capability::GPU_EXACT_MAX_CHORDS;
+        r.ao.chords = crate::contract::capability::GPU_EXACT_MAX_CHORDS;
     }
     r
 }
@@ -86,6 +86,6 @@ pub fn reference_label(reference: &crate::scene::Scene) -> String {
 /// filter's taps would cross the bands.
 pub fn unfiltered(scene: &crate::scene::Scene) -> crate::scene::Scene {
     let mut s = scene.clone();
-    s.ao.denoise = Some(crate::spec::Denoise::None);
+    s.ao.denoise = Some(crate::contract::Denoise::None);
     s
 }

@@ -26,7 +26,7 @@ pub fn wgsl_consts() -> String {
             name.to_ascii_uppercase()
         )
     };
-    let mut out = String::from("// The uniform block's mode codes (spec::codes).\n");
+    let mut out = String::from("// The uniform block's mode codes (contract::codes).\n");
     for n in Normalization::ALL {
         out += &line("NORMALIZATION", n.name(), normalization_code(n));
     }
@@ -34,22 +34,22 @@ pub fn wgsl_consts() -> String {
         out += &line("MEMBERSHIP", name, code as u32);
     }
     out += &format!(
-        "// The shadow ray's clearing steps (spec::policy).\nconst SHADOW_CLEAR_STEPS: u32 = {}u;\n",
+        "// The shadow ray's clearing steps (contract::policy).\nconst SHADOW_CLEAR_STEPS: u32 = {}u;\n",
         super::policy::SHADOW_CLEAR_STEPS
     );
     out += &format!(
-        "// The surface projection on a bound (spec::policy).\nconst BOUND_SLOPE: f32 = {:?};\nconst BOUND_PROJECTION_STEPS: u32 = {}u;\n",
+        "// The surface projection on a bound (contract::policy).\nconst BOUND_SLOPE: f32 = {:?};\nconst BOUND_PROJECTION_STEPS: u32 = {}u;\n",
         super::policy::BOUND_SLOPE,
         super::policy::BOUND_PROJECTION_STEPS
     );
     out += &format!(
-        "// The planes a reach holds (spec::reach).\nconst MAX_REACH_PLANES: u32 = {}u;\n",
+        "// The planes a reach holds (contract::reach).\nconst MAX_REACH_PLANES: u32 = {}u;\n",
         super::reach::MAX_REACH_PLANES
     );
     {
         use super::samples::{PATTERN_FRAME_STRIDE, PATTERN_ROTATIONS, PATTERN_TILE, R3_FIXED};
         out += &format!(
-            "// The per-pixel pattern (spec::samples).\nconst PATTERN_TILE: u32 = {PATTERN_TILE}u;\nconst PATTERN_FRAME_STRIDE: u32 = {PATTERN_FRAME_STRIDE}u;\nconst R3_FIXED = vec3<u32>({}u, {}u, {}u);\nconst PATTERN_ROTATION_SHIFT: u32 = {}u;\n",
+            "// The per-pixel pattern (contract::samples).\nconst PATTERN_TILE: u32 = {PATTERN_TILE}u;\nconst PATTERN_FRAME_STRIDE: u32 = {PATTERN_FRAME_STRIDE}u;\nconst R3_FIXED = vec3<u32>({}u, {}u, {}u);\nconst PATTERN_ROTATION_SHIFT: u32 = {}u;\n",
             R3_FIXED[0],
             R3_FIXED[1],
             R3_FIXED[2],
