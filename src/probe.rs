@@ -24,7 +24,7 @@ pub struct ProbeReport {
     /// Quilez's 5-tap normal march (a baseline).
     pub normal_march: f64,
     /// The definition `volumetric*` and `exact` follow, and the pipe model and its budget.
-    pub pipes: crate::contract::PipeDefinition,
+    pub free_length: crate::contract::FreeLength,
     pub pipe_model: crate::contract::PipeModel,
     pub pipe_steps: u32,
     /// In the target-error mode: E, the pipes `volumetric` took and its standard error.
@@ -65,7 +65,14 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         scene.ao.membership,
         &crate::cpu::decorrelate::PixelRays::unturned(scene.ao.rays),
     );
-    let exact = crate::cpu::ao_exact(&f, point, normal, radius, scene.ao.chords, scene.ao.pipes);
+    let exact = crate::cpu::ao_exact(
+        &f,
+        point,
+        normal,
+        radius,
+        scene.ao.chords,
+        scene.ao.free_length,
+    );
     ProbeReport {
         f: f(point),
         gradient: gradient(f, point, h),
@@ -76,7 +83,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         raytraced,
         exact,
         normal_march: run(NormalMarch, Normalization::Wis, Axis::Normal),
-        pipes: scene.ao.pipes,
+        free_length: scene.ao.free_length,
         pipe_model: scene.ao.pipe_model,
         pipe_steps: scene.ao.pipe_steps(),
         target: scene.ao.target_error.map(|e| {
@@ -97,7 +104,7 @@ impl ProbeReport {
         serde_json::json!({
             "f": self.f,
             "gradient": [self.gradient.x, self.gradient.y, self.gradient.z],
-            "pipes": self.pipes.name(),
+            "pipes": self.free_length.name(),
             "pipe_model": self.pipe_model.name(),
             "pipe_steps": self.pipe_steps,
             "target_error": self.target.map(|(e, n, se)| serde_json::json!({

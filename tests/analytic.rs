@@ -12,7 +12,7 @@ use sdf_vao::cpu::{PipeSet, ao_volumetric};
 /// The scene with the paper's estimator: Eq. 6 (the notes' exact values), one Taylor step a
 /// pipe, the central difference.
 fn paper(mut scene: sdf_vao::Scene) -> sdf_vao::Scene {
-    scene.ao.pipes = sdf_vao::contract::PipeDefinition::Volume;
+    scene.ao.free_length = sdf_vao::contract::FreeLength::Volume;
     scene.ao.pipe_model = sdf_vao::contract::PipeModel::Taylor;
     scene.ao.derivative = sdf_vao::contract::Derivative::Central;
     scene

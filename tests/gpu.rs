@@ -258,7 +258,7 @@ fn pipe_models_match_cpu_mirror() {
     if renderers.is_empty() {
         return;
     }
-    use sdf_vao::contract::{Derivative, PipeDefinition, PipeModel};
+    use sdf_vao::contract::{Derivative, FreeLength, PipeModel};
     for name in [
         "table.toml",
         "shelves.toml",
@@ -273,37 +273,37 @@ fn pipe_models_match_cpu_mirror() {
             (
                 PipeModel::Taylor,
                 None,
-                PipeDefinition::FirstHit,
+                FreeLength::FirstHit,
                 Derivative::Analytic,
             ),
             (
                 PipeModel::Segments,
                 Some(3),
-                PipeDefinition::Volume,
+                FreeLength::Volume,
                 Derivative::Analytic,
             ),
             (
                 PipeModel::Certified,
                 Some(2),
-                PipeDefinition::FirstHit,
+                FreeLength::FirstHit,
                 Derivative::Analytic,
             ),
             (
                 PipeModel::Certified,
                 Some(1),
-                PipeDefinition::Volume,
+                FreeLength::Volume,
                 Derivative::Central,
             ),
             (
                 PipeModel::March,
                 Some(6),
-                PipeDefinition::FirstHit,
+                FreeLength::FirstHit,
                 Derivative::Forward,
             ),
         ] {
             scene.ao.pipe_model = model;
             scene.ao.pipe_steps = steps;
-            scene.ao.pipes = definition;
+            scene.ao.free_length = definition;
             scene.ao.derivative = derivative;
             assert_mirrors(
                 &mut renderers,
@@ -484,15 +484,15 @@ fn gpu_exact_matches_the_cpu_reference() {
             continue;
         }
         for (definition, max_diff) in [
-            (sdf_vao::contract::PipeDefinition::Volume, 2e-3),
-            (sdf_vao::contract::PipeDefinition::FirstHit, 0.02),
+            (sdf_vao::contract::FreeLength::Volume, 2e-3),
+            (sdf_vao::contract::FreeLength::FirstHit, 0.02),
         ] {
             let mut s = scene.clone();
             s.image = sdf_vao::scene::ImageSize::new(160, 120).unwrap();
             s.ao.method = AoMethod::Exact;
             s.ao.denoise = Some(sdf_vao::contract::Denoise::None);
             s.ao.chords = sdf_vao::contract::capability::GPU_EXACT_MAX_CHORDS;
-            s.ao.pipes = definition;
+            s.ao.free_length = definition;
             let cpu = sdf_vao::cpu::render(&s, &|_| {});
             for (backend, r) in renderers.iter_mut() {
                 let gpu = pollster::block_on(r.render(&name, &s)).unwrap();

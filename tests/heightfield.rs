@@ -30,7 +30,7 @@ fn height_field_scene(width: u32, rows: u32, samples: Vec<f32>, radius: f64) -> 
     scene.objects[0].shape =
         Shape::Heightfield(Heightfield::new(hf.size, hf.height, hf.depth, map));
     // These cases are the paper's height-field VAO: Eq. 6 and its one-step pipes.
-    scene.ao.pipes = sdf_vao::contract::PipeDefinition::Volume;
+    scene.ao.free_length = sdf_vao::contract::FreeLength::Volume;
     scene.ao.pipe_model = sdf_vao::contract::PipeModel::Taylor;
     scene
 }

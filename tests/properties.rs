@@ -6,7 +6,7 @@ mod common;
 use glam::DVec3;
 use proptest::prelude::*;
 use sdf_vao::Scene;
-use sdf_vao::contract::{AoMethod, AoParams, AoPoint, Axis, PipeDefinition};
+use sdf_vao::contract::{AoMethod, AoParams, AoPoint, Axis, FreeLength};
 use sdf_vao::numeric::SplitMix64;
 use sdf_vao::scene::{ImageSize, Length, SampleCount};
 
@@ -162,8 +162,8 @@ proptest! {
         let f0 = |p: DVec3| program_base.distance(p);
         let program_more = sdf_vao::sdf::Program::new(&more.objects);
         let f1 = |p: DVec3| program_more.distance(p);
-        let v0 = sdf_vao::cpu::ao_exact(&f0, x, DVec3::Y, radius, 16, PipeDefinition::Volume);
-        let v1 = sdf_vao::cpu::ao_exact(&f1, x, DVec3::Y, radius, 16, PipeDefinition::Volume);
+        let v0 = sdf_vao::cpu::ao_exact(&f0, x, DVec3::Y, radius, 16, FreeLength::Volume);
+        let v1 = sdf_vao::cpu::ao_exact(&f1, x, DVec3::Y, radius, 16, FreeLength::Volume);
         prop_assert!(v1 <= v0 + 1e-6, "{v1} > {v0}");
     }
 }

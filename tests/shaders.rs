@@ -145,12 +145,12 @@ fn naga_errors_are_located() {
 /// with height fields and displacement.
 #[test]
 fn every_pipe_model_validates() {
-    use sdf_vao::contract::{Derivative, PipeDefinition, PipeModel};
+    use sdf_vao::contract::{Derivative, FreeLength, PipeModel};
     for name in ["table.toml", "terrain.toml", "stones.toml"] {
         let scene = common::shipped(name);
-        for definition in PipeDefinition::ALL {
+        for definition in FreeLength::ALL {
             let mut s = scene.clone();
-            s.ao.pipes = definition;
+            s.ao.free_length = definition;
             s.ao.method = AoMethod::Exact;
             let wgsl = assemble(&s, Stage::AoPoints, Positions::Baked).source;
             validate(name, Stage::AoPoints, &wgsl).unwrap_or_else(|e| panic!("{e}"));
@@ -180,7 +180,7 @@ fn every_pipe_model_validates() {
 /// count and the dual-number derivative, and the shader of each other choice holds only its own.
 #[test]
 fn only_the_chosen_knobs_are_generated() {
-    use sdf_vao::contract::{Derivative, PipeDefinition, PipeModel};
+    use sdf_vao::contract::{Derivative, FreeLength, PipeModel};
     let scene = common::shipped("showcase.toml");
     let settings = |f: &dyn Fn(&mut sdf_vao::scene::AoSettings)| {
         let mut s = scene.clone();
@@ -253,7 +253,7 @@ fn only_the_chosen_knobs_are_generated() {
     assert!(default.contains("(*c).started") && default.contains("fn map_implicit_dual"));
     let taylor = wgsl(&|a| {
         a.pipe_model = PipeModel::Taylor;
-        a.pipes = PipeDefinition::Volume;
+        a.free_length = FreeLength::Volume;
         a.derivative = Derivative::Forward;
     });
     assert!(!taylor.contains("fn subdivide") && !taylor.contains("(*c).started"));

@@ -8,7 +8,7 @@ use common::columns::{self, Occluder};
 use common::*;
 use glam::DVec3;
 use sdf_vao::Scene;
-use sdf_vao::contract::{AoMethod, PipeDefinition};
+use sdf_vao::contract::{AoMethod, FreeLength};
 
 /// One analytic case: occluders over the floor y = 0, shaded at the origin with N = +y.
 struct Case {
@@ -198,14 +198,14 @@ fn exact_matches_the_known_answers_for_both_definitions() {
     for case in cases() {
         let (volume, first_hit) = case.known();
         for (k, (definition, want)) in [
-            (PipeDefinition::Volume, volume),
-            (PipeDefinition::FirstHit, first_hit),
+            (FreeLength::Volume, volume),
+            (FreeLength::FirstHit, first_hit),
         ]
         .into_iter()
         .enumerate()
         {
             let mut scene = case.scene();
-            scene.ao.pipes = definition;
+            scene.ao.free_length = definition;
             let v = ao(&scene, AoMethod::Exact, DVec3::ZERO, DVec3::Y, 8);
             worst[k] = worst[k].max((v - want).abs());
             report.push_str(&format!(
@@ -236,7 +236,7 @@ fn first_hit_equals_raytraced_obscurance_under_a_slab() {
         (0.6, 0.9, 1.0),
     ] {
         let mut scene = slab_scene(a, b, radius);
-        scene.ao.pipes = PipeDefinition::FirstHit;
+        scene.ao.free_length = FreeLength::FirstHit;
         let want = columns::slab_first_hit(radius, a);
         let traced = ao(&scene, AoMethod::Raytraced, DVec3::ZERO, DVec3::Y, 8);
         let exact = ao(&scene, AoMethod::Exact, DVec3::ZERO, DVec3::Y, 8);
@@ -281,7 +281,7 @@ fn dense_volumetric(scene: &Scene) -> f64 {
 #[ignore = "a report, not a check"]
 fn designs_table() {
     let designs = sdf_vao::sweep::families::MODELS;
-    for definition in PipeDefinition::ALL {
+    for definition in FreeLength::ALL {
         println!("\n{definition:?} at n = 32: V − known (V − raytraced); known, raytraced\n");
         let names: Vec<String> = designs
             .iter()
@@ -299,13 +299,13 @@ fn designs_table() {
         let all = cases();
         for case in &all {
             let (volume, first_hit) = case.known();
-            let want = if definition == PipeDefinition::Volume {
+            let want = if definition == FreeLength::Volume {
                 volume
             } else {
                 first_hit
             };
             let mut scene = case.scene();
-            scene.ao.pipes = definition;
+            scene.ao.free_length = definition;
             let traced = ao(&scene, AoMethod::Raytraced, DVec3::ZERO, DVec3::Y, 8);
             let mut row = format!("| {} | {want:.3} | {traced:.3} |", case.name);
             for (k, &(model, steps)) in designs.iter().enumerate() {
@@ -374,20 +374,20 @@ fn the_default_pipes_hold_each_definition_within_003() {
         "resting ball ρ=0.25 s=0.2",
     ];
     let mut failures = Vec::new();
-    for definition in PipeDefinition::ALL {
+    for definition in FreeLength::ALL {
         for case in cases() {
             let (volume, first_hit) = case.known();
             let want = match definition {
-                PipeDefinition::Volume => volume,
-                PipeDefinition::FirstHit => first_hit,
+                FreeLength::Volume => volume,
+                FreeLength::FirstHit => first_hit,
             };
             let mut scene = case.scene();
-            scene.ao.pipes = definition;
+            scene.ao.free_length = definition;
             let probe = ao(&scene, AoMethod::Volumetric, DVec3::ZERO, DVec3::Y, 32) - want;
             let dense = dense_volumetric(&scene) - want;
             let averaged = rotation_averaged(&scene) - want;
             let limited = sampling_limited.contains(&case.name)
-                && (case.name == "room corner" || definition == PipeDefinition::FirstHit);
+                && (case.name == "room corner" || definition == FreeLength::FirstHit);
             // The resting ball's limit is the probe's alone: the rotations average it out.
             let radial = limited && case.name.starts_with("slab");
             if (!limited && probe.abs() > 0.03)
@@ -416,7 +416,7 @@ fn first_hit_pipes_match_raytraced_under_overhangs() {
         (0.55, 0.58, 1.0),
     ] {
         let scene = slab_scene(a, b, radius);
-        assert_eq!(scene.ao.pipes, PipeDefinition::FirstHit, "the default");
+        assert_eq!(scene.ao.free_length, FreeLength::FirstHit, "the default");
         let v = ao(&scene, AoMethod::Volumetric, DVec3::ZERO, DVec3::Y, 32);
         let traced = ao(&scene, AoMethod::Raytraced, DVec3::ZERO, DVec3::Y, 32);
         assert!(

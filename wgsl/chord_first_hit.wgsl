@@ -1,5 +1,5 @@
 // The first hit counts a chord's first free run from its tangent-plane end, up to the first
-// solid point after it. CPU twin: `Chord::piece`, PipeDefinition::FirstHit.
+// solid point after it. CPU twin: `Chord::piece`, FreeLength::FirstHit.
 // The piece of the chord ending at `hi`, next in walk order, is free on [free_lo, free_hi]
 // (empty when free_hi <= free_lo) and solid on the rest.
 fn chord_piece(c: ptr<function, Chord>, hi: f32, free_lo: f32, free_hi: f32) {

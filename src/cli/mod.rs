@@ -106,7 +106,7 @@ where
 pub(crate) struct PipeArgs {
     /// Which part of each pipe's chord counts as open: volume (Eq. 6) or first_hit.
     #[arg(long)]
-    pipes: Option<sdf_vao::contract::PipeDefinition>,
+    pipes: Option<sdf_vao::contract::FreeLength>,
     /// How the volumetric estimator finds each pipe's free part: taylor (the paper's one step),
     /// segments, certified, adaptive or march.
     #[arg(long)]
@@ -125,7 +125,7 @@ pub(crate) struct PipeArgs {
 impl PipeArgs {
     /// Its flags, into the overrides of the scene's settings.
     pub(crate) fn overrides(&self, o: &mut sdf_vao::scene::AoOverrides) {
-        o.pipes = self.pipes;
+        o.free_length = self.pipes;
         o.pipe_model = self.pipe_model;
         o.pipe_steps = self.pipe_steps;
         o.target_error = self.target_error.map(Some);

@@ -60,7 +60,7 @@ pub(crate) fn probe(args: ProbeArgs) -> Result<(), Failure> {
             scene.ao.radius,
             scene.ao.samples,
             scene.ao.membership.name(),
-            scene.ao.pipes,
+            scene.ao.free_length,
             scene.ao.pipe_model,
             scene.ao.pipe_steps()
         );

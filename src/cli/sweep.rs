@@ -46,7 +46,7 @@ pub(crate) struct SweepArgs {
     /// Sweep only the volumetric families of this definition of a pipe's free length (volume
     /// or first_hit); default: both.
     #[arg(long)]
-    pipes: Option<sdf_vao::contract::PipeDefinition>,
+    pipes: Option<sdf_vao::contract::FreeLength>,
     /// Calibrate the target-error mode: only the default estimator at each n and the
     /// target-error families (capped at the largest n), with calibration.md and .png.
     #[arg(long, conflicts_with = "methods")]

@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 
 use crate::contract::{
-    AoMethod, AoParams, Axis, Decorrelation, Denoise, Derivative, PipeDefinition, PipeModel,
+    AoMethod, AoParams, Axis, Decorrelation, Denoise, Derivative, FreeLength, PipeModel,
 };
 use crate::scene::{CsgOp, DEFAULT_ALBEDO, Length, Object, Scene, Shape};
 
@@ -263,9 +263,9 @@ fn ao_files(scene: &Scene, params: &AoParams, dual: bool) -> Vec<&'static str> {
 /// The estimator's own files.
 fn estimator_files(scene: &Scene, params: &AoParams, dual: bool) -> Vec<&'static str> {
     let ao = params;
-    let definition = match ao.pipes {
-        PipeDefinition::Volume => CHORD_VOLUME,
-        PipeDefinition::FirstHit => CHORD_FIRST_HIT,
+    let definition = match ao.free_length {
+        FreeLength::Volume => CHORD_VOLUME,
+        FreeLength::FirstHit => CHORD_FIRST_HIT,
     };
     match ao.method {
         AoMethod::Volumetric => {

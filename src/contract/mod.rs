@@ -13,8 +13,8 @@ pub mod reference;
 pub mod samples;
 
 pub use crate::scene::options::{
-    AoMethod, Axis, Decorrelation, Denoise, Derivative, MAX_ACCUMULATE, MAX_NEWTON_STEPS,
-    MAX_PIPE_DEPTH, MAX_PIPE_MARCH, MAX_PIPE_SEGMENTS, Membership, Normalization, PipeDefinition,
+    AoMethod, Axis, Decorrelation, Denoise, Derivative, FreeLength, MAX_ACCUMULATE,
+    MAX_NEWTON_STEPS, MAX_PIPE_DEPTH, MAX_PIPE_MARCH, MAX_PIPE_SEGMENTS, Membership, Normalization,
     PipeModel, SampleSetKind,
 };
 pub use params::*;

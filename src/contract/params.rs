@@ -71,7 +71,7 @@ pub struct AoParams {
     /// The interleaving filter skips neighbours whose view depth differs by more than this.
     pub filter_depth_limit: f32,
     /// Which part of a chord counts as open, for the volumetric estimator and `exact`.
-    pub pipes: PipeDefinition,
+    pub free_length: FreeLength,
     pub pipe_model: PipeModel,
     /// The model's budget: segments, subdivision depth or evaluations (0 for Taylor).
     pub pipe_steps: u32,
@@ -144,7 +144,7 @@ impl AoParams {
             derivative_step_per_distance: DERIVATIVE_STEP_PER_DISTANCE,
             parallel_eps: PARALLEL_EPS,
             filter_depth_limit: (s.radius.get() * FILTER_DEPTH_LIMIT_PER_RADIUS) as f32,
-            pipes: s.pipes,
+            free_length: s.free_length,
             pipe_model: s.pipe_model,
             pipe_steps: s.pipe_steps(),
             target_error: s.target_error.map(|e| e as f32),

@@ -17,7 +17,7 @@ pub fn reference_settings(variant: &AoSettings) -> AoSettings {
         // The exact reference does not depend on μ: one cache entry serves every variant.
         r.membership = Membership::Cubic;
     } else {
-        r.pipes = AoSettings::default().pipes;
+        r.free_length = AoSettings::default().free_length;
     }
     r
 }
@@ -28,7 +28,7 @@ pub fn physical_reference_settings(variant: &AoSettings) -> AoSettings {
     let mut r = neutral(variant);
     r.method = AoMethod::Raytraced;
     r.membership = Membership::Cubic;
-    r.pipes = AoSettings::default().pipes;
+    r.free_length = AoSettings::default().free_length;
     r
 }
 

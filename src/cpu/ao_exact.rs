@@ -4,11 +4,11 @@
 
 use glam::DVec3;
 
-use crate::contract::PipeDefinition;
+use crate::contract::FreeLength;
 use crate::cpu::chord::Chord;
 use crate::numeric::tangent_frame;
 
-/// V(x) = vol(S ∩ {f ≥ 0}) / vol(S) (Eq. 6), or with [`PipeDefinition::FirstHit`] the part of
+/// V(x) = vol(S ∩ {f ≥ 0}) / vol(S) (Eq. 6), or with [`FreeLength::FirstHit`] the part of
 /// S before each chord's first hit, S the tangent sphere (centre `x + N R/2`, radius `R/2`).
 /// The disk across S is cut into `chords × chords` cells of equal area (rings by √, sectors by
 /// angle); each cell's chord parallel to N, walked up from the tangent plane, contributes its
@@ -21,7 +21,7 @@ pub fn ao_exact(
     normal: DVec3,
     radius: f64,
     chords: u32,
-    definition: PipeDefinition,
+    definition: FreeLength,
 ) -> f64 {
     let r = 0.5 * radius;
     let tangent_sphere_centre = x + normal * r;
@@ -51,7 +51,7 @@ pub fn chord_free_length(
     a: DVec3,
     h: f64,
     min_step: f64,
-    definition: PipeDefinition,
+    definition: FreeLength,
 ) -> f64 {
     let at = |z: f64| f(q + a * z);
     let mut chord = Chord::new(definition, (-h, h), h);
@@ -106,17 +106,10 @@ mod tests {
     fn chord_with_several_crossings() {
         // Solid where |z - 0.2| < 0.1 or |z + 0.5| < 0.05, along the z axis.
         let f = |p: DVec3| ((p.z - 0.2).abs() - 0.1).min((p.z + 0.5).abs() - 0.05);
-        let free = chord_free_length(&f, DVec3::ZERO, DVec3::Z, 1.0, 1e-6, PipeDefinition::Volume);
+        let free = chord_free_length(&f, DVec3::ZERO, DVec3::Z, 1.0, 1e-6, FreeLength::Volume);
         assert!((free - (2.0 - 0.2 - 0.1)).abs() < 1e-9, "{free}");
         // The first hit: free from -1 up to the lower slab's lower face at -0.55.
-        let first = chord_free_length(
-            &f,
-            DVec3::ZERO,
-            DVec3::Z,
-            1.0,
-            1e-6,
-            PipeDefinition::FirstHit,
-        );
+        let first = chord_free_length(&f, DVec3::ZERO, DVec3::Z, 1.0, 1e-6, FreeLength::FirstHit);
         assert!((first - 0.45).abs() < 1e-9, "{first}");
     }
 }

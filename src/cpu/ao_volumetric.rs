@@ -5,7 +5,7 @@ use glam::Vec3;
 
 use crate::contract::TARGET_BATCH;
 use crate::contract::samples::DiskStrata;
-use crate::contract::{Derivative, Jitter, Normalization, PipeDefinition};
+use crate::contract::{Derivative, FreeLength, Jitter, Normalization};
 use crate::cpu::chord::Chord;
 use crate::cpu::decorrelate::{PixelSamples, shifted_disk_point, turn};
 use crate::cpu::pipe_models::{ModelChoice, PipeField, pipe_free};
@@ -54,7 +54,7 @@ pub struct PipeSet<'a> {
     pub parallel_eps: f32,
     pub derivative: Derivative,
     /// Which part of a chord counts as open.
-    pub definition: PipeDefinition,
+    pub definition: FreeLength,
     /// The pipe model, its budget and (for Taylor) its Newton steps.
     pub model: ModelChoice,
     /// The scene on dual numbers, for [`Derivative::Analytic`]; without it the analytic
@@ -92,7 +92,7 @@ impl<'a> PipeSet<'a> {
             derivative_step_per_distance: params.derivative_step_per_distance,
             parallel_eps: params.parallel_eps,
             derivative: params.derivative,
-            definition: params.pipes,
+            definition: params.free_length,
             model: ModelChoice {
                 model: params.pipe_model,
                 steps: params.pipe_steps,

@@ -1,17 +1,17 @@
-//! The free part of one chord as a [`PipeDefinition`] counts it: the CPU twin of
+//! The free part of one chord as a [`FreeLength`] counts it: the CPU twin of
 //! `wgsl/chord_volume.wgsl` and `wgsl/chord_first_hit.wgsl`, and what the f64 `exact` sums.
 //!
 //! A pipe model walks its chord `t ∈ [-h, h]` from the end on the tangent-plane side and hands
 //! over each piece `[lo, hi]` it has resolved, in walk order, with the piece's free part. The
 //! chord's other factors (height fields, reliefs) leave one interval, `clip`, of it open.
 
-use crate::contract::PipeDefinition;
+use crate::contract::FreeLength;
 use crate::sdf::Real;
 
 /// The running free length and first moment `∫ t dt` of a chord's open part.
 #[derive(Clone, Copy, Debug)]
 pub struct Chord<S: Real> {
-    definition: PipeDefinition,
+    definition: FreeLength,
     clip: (S, S),
     free: S,
     moment: S,
@@ -27,7 +27,7 @@ pub struct Chord<S: Real> {
 
 impl<S: Real> Chord<S> {
     /// A chord of half length `h` whose other factors leave `clip` open.
-    pub fn new(definition: PipeDefinition, clip: (S, S), h: S) -> Self {
+    pub fn new(definition: FreeLength, clip: (S, S), h: S) -> Self {
         Self {
             definition,
             clip,
@@ -46,12 +46,12 @@ impl<S: Real> Chord<S> {
     pub fn piece(&mut self, hi: S, free_lo: S, free_hi: S) {
         let nonempty = free_hi > free_lo;
         match self.definition {
-            PipeDefinition::Volume => {
+            FreeLength::Volume => {
                 if nonempty {
                     self.add(free_lo, free_hi);
                 }
             }
-            PipeDefinition::FirstHit => {
+            FreeLength::FirstHit => {
                 if self.done {
                     return;
                 }
@@ -111,10 +111,7 @@ mod tests {
     /// the first hit only the first run, 0.5.
     #[test]
     fn definitions_part_on_a_second_free_run() {
-        for (definition, want) in [
-            (PipeDefinition::Volume, 1.5),
-            (PipeDefinition::FirstHit, 0.5),
-        ] {
+        for (definition, want) in [(FreeLength::Volume, 1.5), (FreeLength::FirstHit, 0.5)] {
             let mut c = Chord::new(definition, (-1.0f64, 1.0), 1.0);
             c.piece(-0.5, -1.0, -0.5);
             c.piece(0.0, 0.0, 0.0);
@@ -127,14 +124,14 @@ mod tests {
     /// it leaves it; the clip cuts the run.
     #[test]
     fn first_hit_runs() {
-        let mut c = Chord::new(PipeDefinition::FirstHit, (-1.0f64, 1.0), 1.0);
+        let mut c = Chord::new(FreeLength::FirstHit, (-1.0f64, 1.0), 1.0);
         c.piece(-0.6, -0.8, -0.6);
         c.piece(0.2, -0.6, 0.2);
         c.piece(0.6, 0.2, 0.4);
         c.piece(1.0, 0.8, 1.0);
         assert!((c.free() - 1.2).abs() < 1e-12, "{}", c.free());
         assert!(c.done());
-        let mut c = Chord::new(PipeDefinition::FirstHit, (-0.5f64, 0.25), 1.0);
+        let mut c = Chord::new(FreeLength::FirstHit, (-0.5f64, 0.25), 1.0);
         c.piece(0.0, -1.0, 0.0);
         c.piece(1.0, 0.0, 1.0);
         assert!((c.free() - 0.75).abs() < 1e-12, "{}", c.free());

@@ -253,7 +253,7 @@ pub fn ao_and_bent_normal_at(
             normal.to_dvec3().normalize(),
             params.radius as f64,
             params.chords,
-            params.pipes,
+            params.free_length,
         ) as f32,
         AoMethod::NormalMarch => ao_normal_march(&f32_field, x, normal, params.radius),
         // A screen-space method reads a whole frame's depth buffer and has no value at an

@@ -245,7 +245,7 @@ fn pipe_march(field: &PipeField, q: Vec3, a: Vec3, h: f32, budget: u32, chord: &
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contract::PipeDefinition;
+    use crate::contract::FreeLength;
 
     /// A slab solid for |t − 0.2| < 0.1 across the chord [-1, 1], planar: every model that cuts
     /// the chord finely enough (a piece no longer than the slab's distance to its
@@ -273,10 +273,7 @@ mod tests {
                 steps,
                 newton_steps: 0,
             };
-            for (definition, want) in [
-                (PipeDefinition::Volume, 1.8),
-                (PipeDefinition::FirstHit, 1.1),
-            ] {
+            for (definition, want) in [(FreeLength::Volume, 1.8), (FreeLength::FirstHit, 1.1)] {
                 let mut chord = Chord::new(definition, (-1.0, 1.0), 1.0);
                 pipe_free(choice, &field, Vec3::ZERO, Vec3::Z, 1.0, &mut chord);
                 assert!(

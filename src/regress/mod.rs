@@ -196,7 +196,7 @@ impl CaseToml {
                 .transpose()?,
             rays: self.rays.map(RayCount::new).transpose()?,
             chords: self.chords.map(ChordCount::new).transpose()?,
-            pipes: parsed("pipes", &self.pipes)?,
+            free_length: parsed("pipes", &self.pipes)?,
             pipe_model: parsed("pipe_model", &self.pipe_model)?,
             pipe_steps: self.pipe_steps,
             ..AoOverrides::default()

@@ -163,7 +163,7 @@ pub struct AoSettings {
     /// `false` steps the displaced surface by Taylor like any other.
     pub relief_occlusion: bool,
     /// Which part of each pipe's chord counts as open.
-    pub pipes: crate::scene::options::PipeDefinition,
+    pub free_length: crate::scene::options::FreeLength,
     /// How each pipe's free part is found.
     pub pipe_model: crate::scene::options::PipeModel,
     /// The model's budget (segments, subdivision depth or evaluations); `None`: its default.
@@ -293,7 +293,7 @@ impl Default for AoSettings {
             derivative: crate::scene::options::Derivative::Analytic,
             sample_set: None,
             relief_occlusion: true,
-            pipes: crate::scene::options::PipeDefinition::FirstHit,
+            free_length: crate::scene::options::FreeLength::FirstHit,
             pipe_model: crate::scene::options::PipeModel::Certified,
             pipe_steps: None,
             target_error: None,

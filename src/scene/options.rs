@@ -280,7 +280,7 @@ impl SampleSetKind {
 /// Which part of a pipe's chord counts as open: the two definitions of a pipe's free length.
 /// They agree wherever a chord crosses the surface at most once (docs/thin-occluders.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum PipeDefinition {
+pub enum FreeLength {
     /// Eq. 6: every free part of the chord counts, also the space hidden behind an occluder.
     Volume,
     /// The chord is open from its end on the tangent-plane side along its first free run, up to
@@ -292,8 +292,8 @@ pub enum PipeDefinition {
     FirstHit,
 }
 
-impl PipeDefinition {
-    pub const ALL: [PipeDefinition; 2] = [PipeDefinition::Volume, PipeDefinition::FirstHit];
+impl FreeLength {
+    pub const ALL: [FreeLength; 2] = [FreeLength::Volume, FreeLength::FirstHit];
     pub const NAMES: [&'static str; 2] = ["volume", "first_hit"];
     pub fn name(self) -> &'static str {
         Self::NAMES[self as usize]
@@ -379,7 +379,7 @@ macro_rules! named_option {
 }
 named_option!(
     AoMethod,
-    PipeDefinition,
+    FreeLength,
     PipeModel,
     Normalization,
     Derivative,

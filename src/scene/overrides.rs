@@ -4,7 +4,7 @@
 //! settings (a pipe model's budget, the accumulation a method can take).
 
 use super::options::{
-    AoMethod, Axis, Decorrelation, Denoise, Derivative, Membership, Normalization, PipeDefinition,
+    AoMethod, Axis, Decorrelation, Denoise, Derivative, FreeLength, Membership, Normalization,
     PipeModel, SampleSetKind,
 };
 use super::{AoSettings, Length, MAX_CHORDS, MAX_RAYS, MIN_CHORDS, SampleCount};
@@ -66,7 +66,7 @@ pub struct AoOverrides {
     pub accumulate: Option<u32>,
     pub relief_occlusion: Option<bool>,
     pub sample_set: Option<SampleSetKind>,
-    pub pipes: Option<PipeDefinition>,
+    pub free_length: Option<FreeLength>,
     pub pipe_model: Option<PipeModel>,
     pub pipe_steps: Option<u32>,
     /// The target-error mode's E; `Some(None)` switches a scene's mode off.
@@ -96,7 +96,7 @@ impl AoOverrides {
         set(&mut ao.axis, self.axis);
         set(&mut ao.accumulate, self.accumulate);
         set(&mut ao.relief_occlusion, self.relief_occlusion);
-        set(&mut ao.pipes, self.pipes);
+        set(&mut ao.free_length, self.free_length);
         if self.decorrelation.is_some() {
             ao.decorrelation = self.decorrelation;
         }

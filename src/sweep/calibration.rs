@@ -5,34 +5,34 @@
 use std::fmt::Write;
 
 use super::{Family, Outcome, Sweep};
-use crate::contract::{AoMethod, PipeDefinition};
+use crate::contract::{AoMethod, FreeLength};
 use crate::report::plot;
 use crate::scene::AoSettings;
 
 /// The families `sweep --calibrate` renders: the default estimator at every n, and the
 /// target-error mode at each of [`TARGET_ERRORS`](super::families::TARGET_ERRORS) with the
 /// largest n as its cap.
-pub fn families(pipes: Option<PipeDefinition>) -> Vec<Family> {
+pub fn families(free_length: Option<FreeLength>) -> Vec<Family> {
     let mut default_seen = false;
-    super::families(pipes)
+    super::families(free_length)
         .into_iter()
         .filter(|f| {
             // The model families repeat the default under its own name: keep the first.
             let default =
-                is_default_estimator(f, pipes) && !std::mem::replace(&mut default_seen, true);
+                is_default_estimator(f, free_length) && !std::mem::replace(&mut default_seen, true);
             f.cap_only || default
         })
         .collect()
 }
 
-/// Whether `f` configures the renderer's default volumetric estimator (of `pipes`' definition,
+/// Whether `f` configures the renderer's default volumetric estimator (of `free_length`'s definition,
 /// else the default one) with a fixed n.
-fn is_default_estimator(f: &Family, pipes: Option<PipeDefinition>) -> bool {
+fn is_default_estimator(f: &Family, free_length: Option<FreeLength>) -> bool {
     if f.method != AoMethod::Volumetric || f.cap_only {
         return false;
     }
     let mut want = AoSettings::default();
-    want.pipes = pipes.unwrap_or(want.pipes);
+    want.free_length = free_length.unwrap_or(want.free_length);
     let mut got = AoSettings::default();
     if f.configure(&mut got).is_err() {
         return false;
@@ -73,7 +73,7 @@ pub fn rows(sweep: &Sweep) -> Vec<Row> {
         .filter(|o| {
             let pipes = o.family.options.iter().find(|(k, _)| k == "pipes");
             let definition =
-                pipes.and_then(|(_, v)| PipeDefinition::ALL.into_iter().find(|d| d.name() == v));
+                pipes.and_then(|(_, v)| FreeLength::ALL.into_iter().find(|d| d.name() == v));
             is_default_estimator(&o.family, definition)
         })
         .collect();
@@ -89,7 +89,7 @@ pub fn rows(sweep: &Sweep) -> Vec<Row> {
                 .1
                 .parse()
                 .ok()?;
-            let (pipes_mean, pipes_max) = o.pipes?;
+            let (pipes_mean, pipes_max) = o.pipes_taken?;
             let cheapest = fixed
                 .iter()
                 .filter(|f| f.radius == o.radius && f.error.mae <= o.error.mae)
@@ -183,8 +183,8 @@ mod tests {
     /// The calibration renders the default estimator once at every n, and each target once.
     #[test]
     fn calibration_families_are_the_default_and_the_targets() {
-        for pipes in [None, Some(PipeDefinition::Volume)] {
-            let f = families(pipes);
+        for free_length in [None, Some(FreeLength::Volume)] {
+            let f = families(free_length);
             let targets = f.iter().filter(|f| f.cap_only).count();
             assert_eq!(targets, super::super::families::TARGET_ERRORS.len());
             assert_eq!(f.len(), targets + 1, "{f:?}");
@@ -195,7 +195,10 @@ mod tests {
                 (s.method, s.pipe_model),
                 (AoMethod::Volumetric, AoSettings::default().pipe_model)
             );
-            assert_eq!(s.pipes, pipes.unwrap_or(AoSettings::default().pipes));
+            assert_eq!(
+                s.free_length,
+                free_length.unwrap_or(AoSettings::default().free_length)
+            );
         }
     }
 }

@@ -2,7 +2,7 @@
 //! The references each is scored against are `contract::reference`'s.
 
 use crate::contract::{
-    AoMethod, Axis, Decorrelation, Denoise, Derivative, Membership, Normalization, PipeDefinition,
+    AoMethod, Axis, Decorrelation, Denoise, Derivative, FreeLength, Membership, Normalization,
     PipeModel, SampleSetKind,
 };
 use crate::scene::{AoOverrides, AoSettings, RayCount};
@@ -93,7 +93,7 @@ impl Family {
                     axis: Some(d.axis),
                     newton_steps: Some(d.newton_steps),
                     derivative: Some(d.derivative),
-                    pipes: Some(d.pipes),
+                    free_length: Some(d.free_length),
                     pipe_model: Some(d.pipe_model),
                     ..base
                 };
@@ -123,7 +123,7 @@ impl Family {
         for (key, value) in &self.options {
             let value = value.as_str();
             match key.as_str() {
-                "pipes" => o.pipes = value.parse().ok(),
+                "pipes" => o.free_length = value.parse().ok(),
                 "model" => o.pipe_model = value.parse().ok(),
                 "steps" => o.pipe_steps = value.parse().ok(),
                 "target_error" => o.target_error = Some(value.parse().ok()),
@@ -189,14 +189,14 @@ pub const MODELS: [(PipeModel, Option<u32>); 7] = [
 /// largest n as the cap.
 pub const TARGET_ERRORS: [&str; 4] = ["0.005", "0.01", "0.02", "0.05"];
 
-/// Every family, in report order: each pipe model for each definition (only `pipes` when
+/// Every family, in report order: each pipe model for each definition (only `free_length` when
 /// given), the other volumetric knobs on the default model, the containment test with each
 /// membership, and the baselines.
-pub fn families(pipes: Option<PipeDefinition>) -> Vec<Family> {
+pub fn families(free_length: Option<FreeLength>) -> Vec<Family> {
     use AoMethod::{Containment, Crytek, NormalMarch, Volumetric, ZBuffer};
-    let definitions: Vec<PipeDefinition> = match pipes {
+    let definitions: Vec<FreeLength> = match free_length {
         Some(p) => vec![p],
-        None => PipeDefinition::ALL.to_vec(),
+        None => FreeLength::ALL.to_vec(),
     };
     let mut out = Vec::new();
     for &definition in &definitions {
@@ -209,7 +209,9 @@ pub fn families(pipes: Option<PipeDefinition>) -> Vec<Family> {
             out.push(Family::new(Volumetric, &options));
         }
     }
-    let default = pipes.unwrap_or(AoSettings::default().pipes).name();
+    let default = free_length
+        .unwrap_or(AoSettings::default().free_length)
+        .name();
     for knob in [
         [("normalization", Normalization::Analytic.name())],
         [("axis", Axis::View.name())],
@@ -268,9 +270,11 @@ pub fn families(pipes: Option<PipeDefinition>) -> Vec<Family> {
 /// frames accumulated and in
 /// the target-error mode; and the containment test and the ray tracer with the per-pixel
 /// pattern and the edge-aware filter, the physical options at a like cost.
-pub fn pictures(pipes: Option<PipeDefinition>) -> Vec<Family> {
+pub fn pictures(free_length: Option<FreeLength>) -> Vec<Family> {
     use AoMethod::{Containment, Raytraced, Volumetric};
-    let default = pipes.unwrap_or(AoSettings::default().pipes).name();
+    let default = free_length
+        .unwrap_or(AoSettings::default().free_length)
+        .name();
     let per_pixel = ("decorrelation", Decorrelation::PerPixel.name());
     let edge_aware = ("denoise", Denoise::EdgeAware.name());
     let mut out: Vec<Family> = [
@@ -335,7 +339,7 @@ mod tests {
             for b in &volumetric {
                 assert_eq!(
                     reference_settings(a) == reference_settings(b),
-                    a.pipes == b.pipes
+                    a.free_length == b.free_length
                 );
                 assert_eq!(
                     physical_reference_settings(a),
@@ -356,12 +360,12 @@ mod tests {
     /// `--pipes` keeps only the families of that definition.
     #[test]
     fn a_definition_narrows_the_families() {
-        for p in PipeDefinition::ALL {
+        for p in FreeLength::ALL {
             for f in families(Some(p)) {
                 let mut s = AoSettings::default();
                 f.configure(&mut s).expect("the sweep's families configure");
                 if f.method == AoMethod::Volumetric {
-                    assert_eq!(s.pipes, p, "{}", f.label());
+                    assert_eq!(s.free_length, p, "{}", f.label());
                 }
             }
         }

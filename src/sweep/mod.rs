@@ -94,7 +94,7 @@ pub struct Outcome {
     pub ao: Vec<f32>,
     pub abs_error: Vec<Option<f32>>,
     /// The target-error mode's pipes a shaded pixel: mean and most (on the CPU mirror).
-    pub pipes: Option<(f64, u32)>,
+    pub pipes_taken: Option<(f64, u32)>,
     /// The target-error mode's n-map: each shaded pixel's pipes over the cap.
     pub pipe_map: Option<Vec<Option<f32>>>,
 }
@@ -259,7 +259,7 @@ pub fn run(
             reference: ref_scene.ao.method.name().to_string(),
             ao: frame.ao,
             abs_error: errors,
-            pipes,
+            pipes_taken: pipes,
             pipe_map,
         });
         progress.advance(1);

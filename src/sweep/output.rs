@@ -64,8 +64,9 @@ impl Sweep {
                 o.physical_error.p99_error,
                 o.physical_error.flip,
                 o.physical_error.structure,
-                o.pipes.map_or(String::new(), |p| format!("{:.2}", p.0)),
-                o.pipes.map_or(String::new(), |p| p.1.to_string())
+                o.pipes_taken
+                    .map_or(String::new(), |p| format!("{:.2}", p.0)),
+                o.pipes_taken.map_or(String::new(), |p| p.1.to_string())
             );
         }
         s
@@ -246,7 +247,7 @@ impl Sweep {
                 rows[index].cells[c] = Some(cell);
             }
             // The target-error mode's n-map, white at the cap, in the row's first empty cell.
-            if let (Some(map), Some((mean, max))) = (&o.pipe_map, o.pipes) {
+            if let (Some(map), Some((mean, max))) = (&o.pipe_map, o.pipes_taken) {
                 if let Some(free) = rows[index].cells.iter().position(Option::is_none) {
                     rows[index].cells[free] = Some(grid::Cell {
                         width: self.width,

@@ -23,7 +23,7 @@ impl App {
                 "pattern={}  denoise={}  pipes={}  model={}{}",
                 s.ao.decorrelation(),
                 s.ao.denoise(),
-                s.ao.pipes,
+                s.ao.free_length,
                 s.ao.pipe_model,
                 match &v.accumulated {
                     Some((_, k)) => format!("  frames={}", k + 1),

@@ -66,8 +66,8 @@ pub fn key_map() -> Vec<String> {
         ),
         format!(
             "p    pipe definition: {} (Eq. 6) / {}",
-            crate::contract::PipeDefinition::NAMES[0],
-            crate::contract::PipeDefinition::NAMES[1]
+            crate::contract::FreeLength::NAMES[0],
+            crate::contract::FreeLength::NAMES[1]
         ),
         format!(
             "m    pipe model: {}",

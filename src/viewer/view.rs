@@ -2,7 +2,7 @@
 //! camera's drag and zoom.
 
 use super::*;
-use crate::contract::{Axis, Decorrelation, Denoise, PipeDefinition, PipeModel};
+use crate::contract::{Axis, Decorrelation, Denoise, FreeLength, PipeModel};
 use crate::scene::{Length, SampleCount};
 
 impl App {
@@ -93,7 +93,7 @@ impl App {
             "i" => o.decorrelation = Some(next_of(&Decorrelation::ALL, ao.decorrelation())),
             "d" => o.denoise = Some(next_of(&Denoise::ALL, ao.denoise())),
             "a" => o.axis = Some(next_of(&Axis::ALL, ao.axis)),
-            "p" => o.pipes = Some(next_of(&PipeDefinition::ALL, ao.pipes)),
+            "p" => o.free_length = Some(next_of(&FreeLength::ALL, ao.free_length)),
             "m" => o.pipe_model = Some(next_of(&PipeModel::ALL, ao.pipe_model)),
             _ => knob = false,
         }

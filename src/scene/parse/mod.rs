@@ -365,9 +365,9 @@ fn ao(t: &Table) -> Result<AoSettings> {
             .map(|i| crate::scene::options::SampleSetKind::ALL[i])
             .or(d.sample_set),
         relief_occlusion: t.bool("relief_occlusion")?.unwrap_or(d.relief_occlusion),
-        pipes: t
-            .choice("pipes", &crate::scene::options::PipeDefinition::NAMES)?
-            .map_or(d.pipes, |i| crate::scene::options::PipeDefinition::ALL[i]),
+        free_length: t
+            .choice("pipes", &crate::scene::options::FreeLength::NAMES)?
+            .map_or(d.free_length, |i| crate::scene::options::FreeLength::ALL[i]),
         pipe_model: t
             .choice("pipe_model", &crate::scene::options::PipeModel::NAMES)?
             .map_or(d.pipe_model, |i| crate::scene::options::PipeModel::ALL[i]),
