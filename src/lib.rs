@@ -24,8 +24,8 @@
 //! 5. The contract both backends consume: [`contract`] (AO parameters, step policy, sample sets).
 //! 6. The backends, which never name each other: [`cpu`] (the f32 mirror of every GPU stage and
 //!    the f64 ground truths) | [`codegen`] and [`gpu`] (the scene's WGSL, validated by naga, and
-//!    the wgpu renderer). Beside them: [`frame`], [`output`], [`files`], [`present`] (the
-//!    viewer's composite).
+//!    the wgpu renderer). Beside them: [`frame`], [`output`], [`files`], [`picture`] (FLIP and
+//!    structure), [`present`] (the viewer's composite).
 //! 7. Behind cargo features, on by default: `tools` ([`probe`], [`sweep`], [`regress`],
 //!    [`report`], [`shard`]) and `viewer` ([`viewer`]). Without them the library builds for
 //!    `wasm32-unknown-unknown`.
@@ -50,6 +50,7 @@ pub mod files;
 pub mod frame;
 pub mod gpu;
 pub mod output;
+pub mod picture;
 pub mod present;
 pub mod text;
 

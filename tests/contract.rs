@@ -75,6 +75,7 @@ const LAYERS: &[(&str, u8)] = &[
     ("output", 6),
     ("files", 6),
     ("present", 6),
+    ("picture", 6),
     ("cpu", 7),
     ("codegen", 7),
     ("gpu", 7),

@@ -37,7 +37,7 @@ pub struct Metrics {
     pub over_fraction: f64,
     /// Mean of NVIDIA's FLIP perceptual error map (0 = identical, 1 = maximal).
     pub flip_mean: f64,
-    /// The difference's structure (`report::picture::structure`): the 99th percentile of the
+    /// The difference's structure (`picture::structure`): the 99th percentile of the
     /// mean channel difference after a Gaussian blur of σ = 2 pixels, which keeps a coherent
     /// change (a band, a ring) and averages noise out. Reported, not held to a tolerance.
     #[serde(default)]
@@ -93,7 +93,7 @@ pub fn compare(golden: &Rgb8, actual: &Rgb8, threshold: f64) -> Result<Metrics, 
                     Some(d / (3.0 * 255.0))
                 })
                 .collect();
-            crate::report::picture::structure(&diffs, golden.width, golden.height)
+            crate::picture::structure(&diffs, golden.width, golden.height)
         },
     })
 }

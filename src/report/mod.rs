@@ -2,7 +2,6 @@
 //! embedded bitmap font, encoded as PNG.
 
 pub mod grid;
-pub mod picture;
 pub mod plot;
 
 use tiny_skia::Pixmap;

@@ -18,11 +18,11 @@ pub struct AoError {
     pub psnr: f64,
     /// The pixels compared.
     pub pixels: usize,
-    /// FLIP of the AO-only pictures (`report::picture::flip`), 0 until [`AoError::pictured`].
+    /// FLIP of the AO-only pictures (`picture::flip`), 0 until [`AoError::pictured`].
     #[serde(default)]
     pub flip: f64,
     /// The error's structure, the 99th percentile after a blur of σ = 2 px
-    /// (`report::picture::structure`), 0 until [`AoError::pictured`].
+    /// (`picture::structure`), 0 until [`AoError::pictured`].
     #[serde(default)]
     pub structure: f64,
 }
@@ -39,8 +39,8 @@ impl AoError {
         height: u32,
     ) -> Self {
         Self {
-            flip: crate::report::picture::flip(ao, reference, width, height),
-            structure: crate::report::picture::structure(errors, width, height),
+            flip: crate::picture::flip(ao, reference, width, height),
+            structure: crate::picture::structure(errors, width, height),
             ..self
         }
     }

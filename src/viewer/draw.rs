@@ -65,9 +65,12 @@ impl App {
                 );
             }
             if let Some((flip, structure)) = v.scores {
+                if let Some(flip) = flip {
+                    let _ = std::fmt::Write::write_fmt(&mut line, format_args!("  FLIP {flip:.3}"));
+                }
                 let _ = std::fmt::Write::write_fmt(
                     &mut line,
-                    format_args!("  FLIP {flip:.3}  structure {structure:.3}"),
+                    format_args!("  structure {structure:.3}"),
                 );
             }
             lines.push(line);
@@ -313,13 +316,13 @@ impl App {
     }
 }
 
-/// FLIP and structure (`report::picture`) of the shown frame's AO against the reference's,
-/// over every pixel (a miss is 1 in both).
+/// FLIP (with the `flip` feature) and structure (`picture`) of the shown frame's AO against
+/// the reference's, over every pixel (a miss is 1 in both).
 fn scores(
     renderer: &crate::gpu::GpuRenderer,
     shown: &GpuFrame,
     reference: &GpuFrame,
-) -> Result<(f64, f64), String> {
+) -> Result<(Option<f64>, f64), String> {
     let read = |f: &GpuFrame| pollster::block_on(renderer.read_ao(f)).map_err(|e| e.to_string());
     let (a, r) = (read(shown)?, read(reference)?);
     let (w, h) = (shown.width, shown.height);
@@ -327,10 +330,11 @@ fn scores(
         return Err("the reference's size is not the frame's".into());
     }
     let errors: Vec<Option<f32>> = a.iter().zip(&r).map(|(a, r)| Some(a - r)).collect();
-    Ok((
-        crate::report::picture::flip(&a, &r, w, h),
-        crate::report::picture::structure(&errors, w, h),
-    ))
+    #[cfg(feature = "flip")]
+    let flip = Some(crate::picture::flip(&a, &r, w, h));
+    #[cfg(not(feature = "flip"))]
+    let flip = None;
+    Ok((flip, crate::picture::structure(&errors, w, h)))
 }
 
 fn panels(drawn: &Drawn) -> Panels<'_> {

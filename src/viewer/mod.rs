@@ -431,7 +431,7 @@ struct ViewState {
     accumulated: Option<(Scene, u32)>,
     /// FLIP and structure of the shown AO against compare mode's reference, refreshed with
     /// the HUD's figures.
-    scores: Option<(f64, f64)>,
+    scores: Option<(Option<f64>, f64)>,
 }
 
 impl App {

@@ -3,6 +3,8 @@
 //! 99th percentile of |AO − reference| after a Gaussian blur of σ = 2 pixels. An imprint of the
 //! sample set (discs, rings, bands) is coherent error and survives the blur; noise that differs
 //! from pixel to pixel averages out (a blur of σ = 2 divides independent noise by about 7).
+//! FLIP is NVIDIA's C++, behind the `flip` feature (on with `tools`); the structure is plain
+//! Rust, so the viewer scores by it without the C++.
 
 /// σ of the structure figure's blur, in pixels.
 pub const STRUCTURE_SIGMA: f64 = 2.0;
@@ -68,6 +70,7 @@ pub fn structure(errors: &[Option<f32>], width: u32, height: u32) -> f64 {
 /// FLIP (LDR, nv-flip, its default 67 pixels a degree) of the AO-only picture `ao` against the
 /// reference's, both as the 8-bit grey that `render --ao-only` writes (the AO value itself, 1
 /// where a ray missed), averaged over every pixel.
+#[cfg(feature = "flip")]
 pub fn flip(ao: &[f32], reference: &[f32], width: u32, height: u32) -> f64 {
     let grey = |v: &[f32]| -> Vec<u8> {
         v.iter()
@@ -127,6 +130,7 @@ mod tests {
         assert_eq!(structure(&vec![None; 200], w, h), 0.0);
     }
 
+    #[cfg(feature = "flip")]
     #[test]
     fn identical_pictures_have_no_flip() {
         let a = vec![0.5f32; 64];
