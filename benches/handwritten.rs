@@ -13,7 +13,7 @@ use sdf_vao::gpu::GpuRenderer;
 
 /// A row of the table: its label, the hand-written AO it is compared with, and how the
 /// project's settings differ from that AO's `project_scene`.
-type Row = (&'static str, HandAo, fn(&mut sdf_vao::Scene));
+type Row = (&'static str, HandAo, fn(&mut sdf_vao::scene::Scene));
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);

@@ -11,7 +11,7 @@ use sdf_vao::cpu::{PipeSet, ao_volumetric};
 
 /// The scene with the paper's estimator: Eq. 6 (the notes' exact values), one Taylor step a
 /// pipe, the central difference.
-fn paper(mut scene: sdf_vao::Scene) -> sdf_vao::Scene {
+fn paper(mut scene: sdf_vao::scene::Scene) -> sdf_vao::scene::Scene {
     scene.ao.free_length = sdf_vao::contract::FreeLength::Volume;
     scene.ao.pipe_model = sdf_vao::contract::PipeModel::Taylor;
     scene.ao.derivative = sdf_vao::contract::Derivative::Central;
@@ -365,7 +365,7 @@ fn screen_space_baselines_on_a_plane_seen_head_on() {
                 [image]\nwidth = 48\nheight = 36\n[ao]\nradius = 1.0\nsamples = 32\n\
                 decorrelation = \"tile4\"\ndenoise = \"box4\"\n\
                 [[object]]\ntype = \"plane\"\nnormal = [0.0, 1.0, 0.0]\n";
-    let mut scene = sdf_vao::parse("head-on.toml", text).unwrap();
+    let mut scene = sdf_vao::scene::parse("head-on.toml", text).unwrap();
     for (method, expected, bound) in [
         (AoMethod::Crytek, 0.5, 1.0 / 32.0),
         // f32 rounding of the pipes' depths at 6 units: a few ulps.

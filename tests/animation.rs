@@ -5,14 +5,14 @@ mod common;
 
 use glam::DVec3;
 
-fn scene(object: &str) -> sdf_vao::Scene {
+fn scene(object: &str) -> sdf_vao::scene::Scene {
     let text = format!(
         "[camera]\nposition = [0.0, 1.0, 4.0]\nlook_at = [0.0, 0.0, 0.0]\n[[object]]\n{object}\n"
     );
-    sdf_vao::parse("anim.toml", &text).unwrap()
+    sdf_vao::scene::parse("anim.toml", &text).unwrap()
 }
 
-fn same_field(a: &sdf_vao::Scene, b: &sdf_vao::Scene) -> f64 {
+fn same_field(a: &sdf_vao::scene::Scene, b: &sdf_vao::scene::Scene) -> f64 {
     let (fa, fb) = (
         sdf_vao::sdf::Program::new(&a.objects),
         sdf_vao::sdf::Program::new(&b.objects),

@@ -173,3 +173,339 @@ fn modules_use_only_their_layer_and_those_below() {
     // The check sees uses at all: gpu uses codegen, the viewer gpu.
     assert!(uses["gpu"].contains("codegen") && uses["viewer"].contains("gpu"));
 }
+/// One public path per item: the library's public paths, found from the source text. Each
+/// public module's `pub` items and `pub use` re-exports (globs expanded) are followed to the item
+/// they name; an item reachable by two paths is an offence (a façade re-export of an item
+/// whose own module is public, a module that re-exports a sibling's items).
+mod public_paths {
+    use std::collections::{BTreeMap, BTreeSet};
+    use std::path::Path;
+
+    /// A module: its public children, its `pub` items, and its `pub use` entries as (the name
+    /// it exports, the source path's segments), a glob's name being `*`.
+    #[derive(Default)]
+    pub struct Module {
+        pub children: BTreeMap<String, bool>,
+        pub items: BTreeSet<String>,
+        pub uses: Vec<(String, Vec<String>)>,
+    }
+
+    /// The statements of a file at brace depth 0, comments and string contents left out.
+    fn top_level_statements(text: &str) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut depth = 0i32;
+        let mut current = String::new();
+        for line in text.lines() {
+            let code = line.split("//").next().unwrap_or("");
+            let code: String = code.split('"').step_by(2).collect::<Vec<_>>().join("\"\"");
+            for c in code.chars() {
+                match c {
+                    '{' => {
+                        if depth == 0 {
+                            current.push('{');
+                        }
+                        depth += 1;
+                    }
+                    '}' => {
+                        depth -= 1;
+                        if depth == 0 {
+                            // An item's body ends its statement; a use tree's group does not.
+                            if !current.trim_start().starts_with("pub use")
+                                && !current.trim_start().starts_with("pub(crate) use")
+                            {
+                                out.push(std::mem::take(&mut current));
+                            }
+                        }
+                    }
+                    ';' if depth == 0 => out.push(std::mem::take(&mut current)),
+                    // A use tree's groups stay in its statement; a body's text does not.
+                    _ if depth == 0 || current.trim_start().starts_with("pub use") => {
+                        current.push(c)
+                    }
+                    _ => {}
+                }
+            }
+            current.push(' ');
+        }
+        out
+    }
+
+    /// A use tree's leaves: (exported name, path segments).
+    fn use_leaves(prefix: &[String], tree: &str, out: &mut Vec<(String, Vec<String>)>) {
+        let tree = tree.trim();
+        if let Some(open) = tree.find('{') {
+            let head: Vec<String> = tree[..open]
+                .split("::")
+                .map(str::trim)
+                .filter(|s| !s.is_empty())
+                .map(String::from)
+                .collect();
+            let mut base = prefix.to_vec();
+            base.extend(head);
+            let inner = &tree[open + 1..tree.rfind('}').unwrap_or(tree.len())];
+            let mut depth = 0;
+            let mut part = String::new();
+            for c in inner.chars() {
+                match c {
+                    '{' => depth += 1,
+                    '}' => depth -= 1,
+                    _ => {}
+                }
+                if c == ',' && depth == 0 {
+                    use_leaves(&base, &part, out);
+                    part.clear();
+                } else {
+                    part.push(c);
+                }
+            }
+            if !part.trim().is_empty() {
+                use_leaves(&base, &part, out);
+            }
+            return;
+        }
+        let (path, alias) = match tree.split_once(" as ") {
+            Some((p, a)) => (p.trim(), Some(a.trim())),
+            None => (tree, None),
+        };
+        let mut segments = prefix.to_vec();
+        segments.extend(path.split("::").map(str::trim).map(String::from));
+        let last = segments.last().cloned().unwrap_or_default();
+        let name = alias.map(String::from).unwrap_or(last);
+        if name != "self" {
+            out.push((name, segments));
+        }
+    }
+
+    fn read_module(file: &Path, dir: &Path, key: &str, modules: &mut BTreeMap<String, Module>) {
+        let text = std::fs::read_to_string(file).expect("a source file");
+        let mut m = Module::default();
+        for statement in top_level_statements(&text) {
+            // Attributes (#[cfg(…)], #[derive(…)]) stand before an item on its lines.
+            let mut s = statement.trim();
+            while s.starts_with("#[") {
+                let mut depth = 0;
+                let mut end = s.len();
+                for (i, c) in s.char_indices() {
+                    match c {
+                        '[' => depth += 1,
+                        ']' => depth -= 1,
+                        _ => continue,
+                    }
+                    if depth == 0 {
+                        end = i + 1;
+                        break;
+                    }
+                }
+                s = s[end..].trim();
+            }
+            let words: Vec<&str> = s.split_whitespace().collect();
+            let word = |i: usize| words.get(i).copied().unwrap_or("");
+            let ident = |w: &str| -> String {
+                w.chars()
+                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                    .collect()
+            };
+            if (word(0) == "pub" || word(0) == "mod" || word(0).starts_with("pub("))
+                && s.contains("mod ")
+            {
+                let public = word(0) == "pub" && word(1) == "mod";
+                let at = words.iter().position(|w| *w == "mod");
+                if let Some(at) = at {
+                    let name = ident(word(at + 1));
+                    if s.trim_end().ends_with('{') || s.contains('{') {
+                        continue; // an inline module: its items are not read
+                    }
+                    let child = key.to_string() + "::" + &name;
+                    let (f, d) = if dir.join(format!("{name}.rs")).exists() {
+                        (dir.join(format!("{name}.rs")), dir.join(&name))
+                    } else {
+                        (dir.join(&name).join("mod.rs"), dir.join(&name))
+                    };
+                    if f.exists() {
+                        read_module(&f, &d, &child, modules);
+                    }
+                    m.children.insert(name, public);
+                }
+                continue;
+            }
+            if word(0) != "pub" {
+                continue;
+            }
+            if word(1) == "use" {
+                let tree = s
+                    .trim_start_matches("pub")
+                    .trim_start()
+                    .trim_start_matches("use");
+                use_leaves(&[], tree, &mut m.uses);
+                continue;
+            }
+            // `pub const fn`, `pub async fn`, `pub unsafe fn`: the kind is the last qualifier.
+            let kinds = [
+                "fn", "struct", "enum", "trait", "type", "const", "static", "union",
+            ];
+            let mut i = 1;
+            while matches!(word(i), "const" | "async" | "unsafe") && word(i + 1) == "fn" {
+                i += 1;
+            }
+            if kinds.contains(&word(i)) {
+                m.items.insert(ident(word(i + 1)));
+            }
+        }
+        modules.insert(key.to_string(), m);
+    }
+
+    /// Every module of the crate, keyed `crate::a::b`.
+    pub fn modules(src: &Path) -> BTreeMap<String, Module> {
+        let mut modules = BTreeMap::new();
+        read_module(&src.join("lib.rs"), src, "crate", &mut modules);
+        modules
+    }
+
+    /// The item `segments` names from module `at` (`crate`, `super`, `self` or a child first),
+    /// following re-exports; `None` for another crate's item.
+    fn resolve(
+        modules: &BTreeMap<String, Module>,
+        at: &str,
+        segments: &[String],
+        depth: u32,
+    ) -> Option<String> {
+        if depth > 16 || segments.is_empty() {
+            return None;
+        }
+        let mut module = match segments[0].as_str() {
+            "crate" => "crate".to_string(),
+            "self" => at.to_string(),
+            "super" => at
+                .rsplit_once("::")
+                .map_or("crate".into(), |(p, _)| p.to_string()),
+            first if modules[at].children.contains_key(first) => format!("{at}::{first}"),
+            _ => return None,
+        };
+        for s in &segments[1..segments.len() - 1] {
+            module = match s.as_str() {
+                "super" => module
+                    .rsplit_once("::")
+                    .map_or("crate".into(), |(p, _)| p.to_string()),
+                _ => format!("{module}::{s}"),
+            };
+            modules.get(&module)?;
+        }
+        let name = segments.last()?;
+        let m = modules.get(&module)?;
+        if m.items.contains(name) {
+            return Some(format!("{module}::{name}"));
+        }
+        let named = m
+            .uses
+            .iter()
+            .filter(|(n, _)| n == name)
+            .find_map(|(_, src)| resolve(modules, &module, src, depth + 1));
+        named.or_else(|| {
+            m.uses
+                .iter()
+                .filter(|(n, _)| n == "*")
+                .find_map(|(_, glob)| {
+                    let mut path = glob[..glob.len() - 1].to_vec();
+                    path.push(name.clone());
+                    resolve(modules, &module, &path, depth + 1)
+                })
+        })
+    }
+
+    /// Each item with its public paths.
+    pub fn public_paths(src: &Path) -> BTreeMap<String, BTreeSet<String>> {
+        let modules = modules(src);
+        let mut public = vec!["crate".to_string()];
+        let mut i = 0;
+        while i < public.len() {
+            let key = public[i].clone();
+            for (child, is_pub) in &modules[&key].children {
+                if *is_pub && modules.contains_key(&format!("{key}::{child}")) {
+                    public.push(format!("{key}::{child}"));
+                }
+            }
+            i += 1;
+        }
+        let mut paths: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+        for key in &public {
+            let m = &modules[key];
+            for item in &m.items {
+                paths
+                    .entry(format!("{key}::{item}"))
+                    .or_default()
+                    .insert(format!("{key}::{item}"));
+            }
+            for (name, src) in &m.uses {
+                let names: Vec<(String, Vec<String>)> = if name == "*" {
+                    let glob = &src[..src.len() - 1];
+                    let mut target = key.clone();
+                    for s in glob {
+                        target = match s.as_str() {
+                            "crate" => "crate".into(),
+                            "self" => target,
+                            "super" => target
+                                .rsplit_once("::")
+                                .map_or("crate".into(), |(p, _)| p.to_string()),
+                            _ => format!("{target}::{s}"),
+                        };
+                    }
+                    let Some(g) = modules.get(&target) else {
+                        continue;
+                    };
+                    g.items
+                        .iter()
+                        .chain(g.uses.iter().map(|(n, _)| n).filter(|n| *n != "*"))
+                        .map(|n| {
+                            let mut p = glob.to_vec();
+                            p.push(n.clone());
+                            (n.clone(), p)
+                        })
+                        .collect()
+                } else {
+                    vec![(name.clone(), src.clone())]
+                };
+                for (n, p) in names {
+                    if let Some(id) = resolve(&modules, key, &p, 0) {
+                        paths.entry(id).or_default().insert(format!("{key}::{n}"));
+                    }
+                }
+            }
+        }
+        paths
+    }
+}
+
+#[test]
+fn no_public_item_has_two_paths() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let paths = public_paths::public_paths(&src);
+    let twice: Vec<String> = paths
+        .iter()
+        .filter(|(_, p)| p.len() > 1)
+        .map(|(id, p)| format!("{id}: {}", p.iter().cloned().collect::<Vec<_>>().join(", ")))
+        .collect();
+    assert!(
+        twice.is_empty(),
+        "{} items with two public paths:\n{}",
+        twice.len(),
+        twice.join("\n")
+    );
+    // The check follows re-exports, globs included, and leaves private modules out: the option
+    // enums are the contract's, the frame is the crate root's.
+    let only = |id: &str, path: &str| {
+        assert_eq!(
+            paths.get(id).map(|p| p.iter().cloned().collect::<Vec<_>>()),
+            Some(vec![path.to_string()]),
+            "{id}"
+        );
+    };
+    only(
+        "crate::scene::options::AoMethod",
+        "crate::contract::AoMethod",
+    );
+    only(
+        "crate::contract::params::AoParams",
+        "crate::contract::AoParams",
+    );
+    only("crate::frame::Frame", "crate::Frame");
+}

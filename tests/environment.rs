@@ -6,7 +6,10 @@ use glam::{DVec3, Vec3};
 use sdf_vao::contract::{AoMethod, AoParams};
 
 /// A scene text whose `[lighting]` is `lighting`, over the shipped sphere-on-plane geometry.
-fn scene_with(lighting: &str, assets: &dyn Fn(&str) -> Result<Vec<u8>, String>) -> sdf_vao::Scene {
+fn scene_with(
+    lighting: &str,
+    assets: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+) -> sdf_vao::scene::Scene {
     let text = format!(
         "[camera]\nposition = [0.0, 1.5, 3.0]\nlook_at = [0.0, 0.35, 0.0]\n[image]\nwidth = 64\nheight = 48\n\
          [ao]\nmethod = \"volumetric\"\nradius = 1.0\nsamples = 16\ndecorrelation = \"none\"\ndenoise = \"none\"\n[lighting]\n{lighting}\n\
@@ -76,7 +79,7 @@ fn bent_normal_points_to_the_open_side() {
     settings.sample_set = Some(sdf_vao::contract::SampleSetKind::Poisson);
     let params = AoParams::new(&settings);
     let pipes = sdf_vao::cpu::PipeSet::new(&params, &params.samples.disk, [1.0, 0.0]);
-    let bent = |scene: &sdf_vao::Scene, x: DVec3| {
+    let bent = |scene: &sdf_vao::scene::Scene, x: DVec3| {
         let program = sdf_vao::sdf::Program::new(&scene.objects);
         let f = |p: Vec3| program.distance(p);
         sdf_vao::cpu::ao_volumetric_bent(&f, x.as_vec3(), Vec3::Y, Vec3::Y, 1.0, &pipes).1
@@ -137,7 +140,9 @@ fn bent_normal_lighting_changes_only_occluded_pixels() {
 #[test]
 fn bent_normal_needs_an_environment() {
     let text = "[camera]\nposition = [0.0, 1.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n[lighting]\nbent_normal = true\n[[object]]\ntype = \"sphere\"\nradius = 1.0\n";
-    let e = sdf_vao::parse("b.toml", text).unwrap_err().to_string();
+    let e = sdf_vao::scene::parse("b.toml", text)
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("b.toml:5:") && e.contains("needs an `environment`"),
         "{e}"

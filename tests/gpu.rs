@@ -4,9 +4,9 @@
 
 mod common;
 
-use sdf_vao::Scene;
 use sdf_vao::contract::AoMethod;
 use sdf_vao::gpu::GpuRenderer;
+use sdf_vao::scene::Scene;
 
 /// A renderer per backend that has an adapter.
 fn renderers() -> Vec<(&'static str, GpuRenderer)> {

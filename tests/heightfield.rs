@@ -6,9 +6,9 @@ mod common;
 use std::f64::consts::PI;
 
 use glam::DVec3;
-use sdf_vao::Scene;
 use sdf_vao::contract::{AoMethod, AoParams, Axis};
 use sdf_vao::heightmap::HeightMap;
+use sdf_vao::scene::Scene;
 use sdf_vao::scene::{Heightfield, Shape};
 
 /// A scene holding one 4×4 height field of height 1 at the origin, whose map is `samples`
@@ -18,7 +18,7 @@ fn height_field_scene(width: u32, rows: u32, samples: Vec<f32>, radius: f64) -> 
         "[camera]\nposition = [0.0, 3.0, 4.0]\nlook_at = [0.0, 0.0, 0.0]\n[ao]\nradius = {radius}\n\
          [[object]]\ntype = \"heightfield\"\nsize = [4.0, 4.0]\nheight = 1.0\ndepth = 2.0\nnoise = {{ resolution = 2 }}\n"
     );
-    let mut scene = sdf_vao::parse("hf.toml", &text).unwrap();
+    let mut scene = sdf_vao::scene::parse("hf.toml", &text).unwrap();
     let Shape::Heightfield(hf) = &scene.objects[0].shape else {
         unreachable!()
     };
@@ -158,7 +158,7 @@ fn sine_height_field_matches_an_independent_integral() {
 #[test]
 fn ball_on_flat_height_field_is_the_lens_case() {
     let mut scene = height_field_scene(3, 3, vec![0.0; 9], 1.0);
-    let ball = sdf_vao::parse(
+    let ball = sdf_vao::scene::parse(
         "b.toml",
         "[camera]\nposition = [0.0, 3.0, 4.0]\nlook_at = [0.0, 0.0, 0.0]\n[[object]]\ntype = \"sphere\"\ncenter = [0.0, 0.5, 0.0]\nradius = 0.5\n",
     )
@@ -228,7 +228,7 @@ fn displaced(map: &str, amplitude: f64, ball: bool, relief: bool) -> Scene {
          [ao]\nradius = 0.4\nsamples = 16\ndecorrelation = \"none\"\ndenoise = \"none\"\nrelief_occlusion = {relief}\n\
          [[object]]\ntype = \"plane\"\nnormal = [0.0, 1.0, 0.0]\ndisplace = {{ {map}, amplitude = {amplitude}, tile = 1.0 }}\n{ball}"
     );
-    sdf_vao::parse("displaced.toml", &text).unwrap()
+    sdf_vao::scene::parse("displaced.toml", &text).unwrap()
 }
 
 /// A flat displacement map (noise of resolution 2 at one seed is two samples; a constant map
@@ -293,7 +293,7 @@ fn the_solid_lies_in_its_box() {
          {{ type = \"capsule\", a = [-0.3, 0.0, 0.0], b = [0.0, 0.3, 0.1], radius = 0.1, rotate = [20.0, 0.0, 0.0] }},\n]\n\
          [[object]]\ntype = \"torus\"\ncenter = [0.0, 0.5, 0.0]\nmajor_radius = 0.3\nminor_radius = 0.05\nrotate = [30.0, 10.0, 0.0]\n"
     );
-    let o = sdf_vao::parse("box.toml", &text).unwrap().objects;
+    let o = sdf_vao::scene::parse("box.toml", &text).unwrap().objects;
     let program = sdf_vao::sdf::Program::new(&o);
     for (i, object) in o.iter().enumerate() {
         let b = object.box_in_parent().unwrap();
@@ -323,7 +323,7 @@ fn displaced_box(projection: &str) -> Scene {
          displace = {{ noise = {{ octaves = 3, frequency = 4.0, seed = 2, resolution = 129 }}, \
          amplitude = 0.08, tile = 0.5{projection} }}\n"
     );
-    sdf_vao::parse("box.toml", &text).unwrap()
+    sdf_vao::scene::parse("box.toml", &text).unwrap()
 }
 
 /// Triplanar displacement does not stretch: on a box's side face (local normal x) the height

@@ -5,10 +5,10 @@
 mod common;
 
 use glam::DVec3;
-use sdf_vao::Scene;
 use sdf_vao::contract::samples::SampleSet;
 use sdf_vao::contract::{AoMethod, AoParams, AoPoint, Axis, Membership, Normalization};
 use sdf_vao::gpu::GpuRenderer;
+use sdf_vao::scene::Scene;
 use sdf_vao::scene::{ImageSize, Length, SampleCount};
 
 /// 2/255: one 8-bit step either way, the GPU issue's per-pixel tolerance.
@@ -206,7 +206,7 @@ fn far_from_the_origin() {
 #[test]
 fn grazing_rays() {
     let text = "[camera]\nposition = [0.0, 0.02, 4.0]\nlook_at = [0.0, 0.0, -4.0]\nfov_y = 30.0\n[image]\nwidth = 96\nheight = 72\n[[object]]\ntype = \"plane\"\nnormal = [0.0, 1.0, 0.0]\n[[object]]\ntype = \"box\"\ncenter = [0.0, 0.2, -2.0]\nhalf_extents = [0.3, 0.2, 0.3]\n";
-    let scene = sdf_vao::parse("grazing.toml", text).unwrap();
+    let scene = sdf_vao::scene::parse("grazing.toml", text).unwrap();
     let frames = render_all(&scene);
     let cpu = &frames[0].1;
     for (name, f) in &frames {
@@ -227,7 +227,7 @@ fn grazing_rays() {
 #[test]
 fn zero_gradient() {
     let text = "[camera]\nposition = [0.0, 0.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n[image]\nwidth = 16\nheight = 12\n[[object]]\ntype = \"plane\"\nnormal = [0.0, 1.0, 0.0]\n[[object]]\ntype = \"plane\"\nnormal = [0.0, -1.0, 0.0]\n";
-    let mut scene = sdf_vao::parse("zero.toml", text).unwrap();
+    let mut scene = sdf_vao::scene::parse("zero.toml", text).unwrap();
     for method in [
         AoMethod::Volumetric,
         AoMethod::Containment,

@@ -70,7 +70,7 @@ proptest! {
         ops in prop::collection::vec((any::<u8>(), any::<usize>(), any::<usize>()), 1..8),
     ) {
         let text = mutate(SEEDS[seed], &ops);
-        if let Err(e) = sdf_vao::parse("fuzz.toml", &text) {
+        if let Err(e) = sdf_vao::scene::parse("fuzz.toml", &text) {
             // Errors always name a line that exists.
             prop_assert!(e.line >= 1 && e.line <= text.lines().count().max(1) + 1);
         }
@@ -78,6 +78,6 @@ proptest! {
 
     #[test]
     fn random_text_never_panics(text in "\\PC{0,200}") {
-        let _ = sdf_vao::parse("fuzz.toml", &text);
+        let _ = sdf_vao::scene::parse("fuzz.toml", &text);
     }
 }

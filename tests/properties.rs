@@ -5,9 +5,9 @@ mod common;
 
 use glam::DVec3;
 use proptest::prelude::*;
-use sdf_vao::Scene;
 use sdf_vao::contract::{AoMethod, AoParams, AoPoint, Axis, FreeLength};
 use sdf_vao::numeric::SplitMix64;
+use sdf_vao::scene::Scene;
 use sdf_vao::scene::{ImageSize, Length, SampleCount};
 
 /// A random scene: a floor and up to four spheres and boxes near the origin.
@@ -132,7 +132,7 @@ proptest! {
             camera.x, camera.y, camera.z, x.x, x.y, x.z, up.x, up.y, up.z,
             10f64.powf(log_r), n.x, n.y, n.z
         );
-        let scene = sdf_vao::parse("plane.toml", &text).expect("valid scene");
+        let scene = sdf_vao::scene::parse("plane.toml", &text).expect("valid scene");
         let point = AoPoint { position: x, normal: n, view: (x - camera).normalize(), jitter: sdf_vao::contract::Jitter::NONE };
         for (method, axis, bound) in [
             (AoMethod::Volumetric, Axis::Normal, 1e-3),

@@ -9,11 +9,11 @@ use sdf_vao::contract::{
 };
 
 /// The shader of `stage` for `s` with the contract of its own settings.
-fn assemble(s: &sdf_vao::Scene, stage: Stage, positions: Positions) -> Shader {
+fn assemble(s: &sdf_vao::scene::Scene, stage: Stage, positions: Positions) -> Shader {
     sdf_vao::codegen::assemble(s, &AoParams::for_scene(s), stage, positions)
 }
 
-fn shipped_scenes() -> Vec<(String, sdf_vao::Scene)> {
+fn shipped_scenes() -> Vec<(String, sdf_vao::scene::Scene)> {
     common::shipped_scenes()
 }
 
@@ -344,7 +344,7 @@ fn only_the_scenes_lighting_and_projection_are_generated() {
 #[test]
 fn soft_shadows_and_projections_are_generated_only_when_used() {
     let mut scene = common::shipped("stones.toml");
-    let source = |s: &sdf_vao::Scene, stage| assemble(s, stage, Positions::Baked).source;
+    let source = |s: &sdf_vao::scene::Scene, stage| assemble(s, stage, Positions::Baked).source;
     for stage in [Stage::Shade, Stage::Fused] {
         assert!(!source(&scene, stage).contains("fn sun_penumbra"));
     }

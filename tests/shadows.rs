@@ -56,7 +56,7 @@ struct Disagreement {
 
 /// The shaded pixel (8-bit sRGB) at p with the sun's visibility `v`, its AO the scene's.
 fn shaded(
-    scene: &sdf_vao::Scene,
+    scene: &sdf_vao::scene::Scene,
     program: &Program,
     p: Vec3,
     n: Vec3,
@@ -71,7 +71,7 @@ fn shaded(
     c.map(|x| (sdf_vao::output::srgb_encode(x) * 255.0 + 0.5) as u8)
 }
 
-fn shadow_disagreements(scene: &sdf_vao::Scene, w: u32, h: u32) -> Disagreement {
+fn shadow_disagreements(scene: &sdf_vao::scene::Scene, w: u32, h: u32) -> Disagreement {
     let mut scene = scene.camera_relative();
     scene.image = sdf_vao::scene::ImageSize::new(w, h).unwrap();
     let policy = StepPolicy::for_scene(&scene);
@@ -172,7 +172,7 @@ fn hits_project_onto_bound_surfaces() {
                 deepest = deepest.max(depth);
             }
         }
-        let escape = 4.0 * f64::from(1 + sdf_vao::contract::policy::SHADOW_CLEAR_STEPS);
+        let escape = 4.0 * f64::from(1 + sdf_vao::contract::SHADOW_CLEAR_STEPS);
         eprintln!("{name}: the deepest hit lies {deepest:.1} eps inside (escape: {escape} eps)");
         assert!(deepest <= escape, "{name}");
     }
@@ -227,7 +227,8 @@ fn crossing(values: &[f64], step: f64, from: usize, level: f64) -> f64 {
 /// 0.0732 and 0.1125 against 0.1121 (docs/shadows.md).
 #[test]
 fn soft_shadow_matches_the_sun_disk_average() {
-    let scene = sdf_vao::parse("penumbra.toml", include_str!("regress/penumbra.toml")).unwrap();
+    let scene =
+        sdf_vao::scene::parse("penumbra.toml", include_str!("regress/penumbra.toml")).unwrap();
     let policy = StepPolicy::for_scene(&scene);
     let program = Program::new(&scene.objects);
     let f32_field = |p: Vec3| program.distance(p);

@@ -7,8 +7,8 @@ mod common;
 use common::columns::{self, Occluder};
 use common::*;
 use glam::DVec3;
-use sdf_vao::Scene;
 use sdf_vao::contract::{AoMethod, FreeLength};
+use sdf_vao::scene::Scene;
 
 /// One analytic case: occluders over the floor y = 0, shaded at the origin with N = +y.
 struct Case {
@@ -280,7 +280,7 @@ fn dense_volumetric(scene: &Scene) -> f64 {
 #[test]
 #[ignore = "a report, not a check"]
 fn designs_table() {
-    let designs = sdf_vao::sweep::families::MODELS;
+    let designs = sdf_vao::sweep::MODELS;
     for definition in FreeLength::ALL {
         println!("\n{definition:?} at n = 32: V − known (V − raytraced); known, raytraced\n");
         let names: Vec<String> = designs

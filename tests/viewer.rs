@@ -306,7 +306,7 @@ fn keys_switch_the_method_and_print_the_camera() {
     let stdout = String::from_utf8_lossy(&view.stdout);
     let table = &stdout[stdout.find("[camera]").expect("c prints the camera")..];
     let pasted = format!("{table}\n[[object]]\ntype = \"sphere\"\nradius = 1.0\n");
-    let camera = sdf_vao::parse("pasted.toml", &pasted)
+    let camera = sdf_vao::scene::parse("pasted.toml", &pasted)
         .expect("the table parses")
         .camera;
     let original = common::shipped("sphere_on_plane.toml").camera;
@@ -421,7 +421,7 @@ fn compare_mode_splits_the_window_and_shows_the_error() {
     scene.ao.decorrelation = Some(sdf_vao::contract::Decorrelation::None);
     renderer.positions = sdf_vao::codegen::Positions::Uniform;
     let left = pollster::block_on(renderer.render(name, &scene)).unwrap();
-    let reference_scene = sdf_vao::viewer::reference_scene(&scene);
+    let reference_scene = sdf_vao::contract::gpu_reference_scene(&scene);
     assert_eq!(
         reference_scene.ao.method,
         sdf_vao::contract::AoMethod::Exact
@@ -431,7 +431,7 @@ fn compare_mode_splits_the_window_and_shows_the_error() {
         split: Some(80),
         left: sdf_vao::present::Show::Heat,
         right: sdf_vao::present::Show::Color,
-        heat_scale: sdf_vao::viewer::HEAT_SCALE,
+        heat_scale: sdf_vao::present::HEAT_SCALE,
     };
     let expected =
         sdf_vao::present::present(&left, Some(&reference), Some(&reference.ao), &layout, None);

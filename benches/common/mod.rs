@@ -11,7 +11,7 @@ pub struct Bench {
     pub width: u32,
     pub height: u32,
     pub frames: usize,
-    pub scene: sdf_vao::Scene,
+    pub scene: sdf_vao::scene::Scene,
     pub context: GpuContext,
 }
 
@@ -27,7 +27,7 @@ impl Bench {
             .and_then(|s| s.parse().ok())
             .unwrap_or(frames);
         let text = include_str!("../../scenes/showcase.toml");
-        let mut scene = sdf_vao::parse("showcase.toml", text).expect("valid");
+        let mut scene = sdf_vao::scene::parse("showcase.toml", text).expect("valid");
         scene.image = ImageSize::new(width, height).expect("size in range");
         match pollster::block_on(GpuContext::new(backends_from_env())) {
             Ok(context) => Some(Self {

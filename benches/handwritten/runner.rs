@@ -26,7 +26,7 @@ impl HandAo {
     /// The project's settings that compute the same AO: 8 Taylor pipes along the normal
     /// with WIS, one sample set for every pixel and no filter (the hand-written shader has
     /// neither rotations nor a filter).
-    pub fn project_scene(self, scene: &sdf_vao::Scene) -> sdf_vao::Scene {
+    pub fn project_scene(self, scene: &sdf_vao::scene::Scene) -> sdf_vao::scene::Scene {
         let mut s = scene.clone();
         s.ao.method = match self {
             HandAo::None => AoMethod::None,

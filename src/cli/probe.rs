@@ -39,7 +39,7 @@ pub(crate) fn probe(args: ProbeArgs) -> Result<(), Failure> {
     let normal = args.normal.try_normalize().ok_or_else(|| {
         Failure::input(format!(
             "--normal must be a non-zero vector, found {}",
-            sdf_vao::scene::error::vector(args.normal)
+            sdf_vao::scene::vector(args.normal)
         ))
     })?;
     let report = sdf_vao::probe::probe(&scene, args.point, normal);

@@ -157,7 +157,7 @@ pub(crate) fn sweep(args: SweepArgs) -> Result<(), Failure> {
     let families: Vec<sweep::Family> = if args.calibrate {
         sweep::calibration::families(args.pipes)
     } else if args.pictures {
-        sweep::families::pictures(args.pipes)
+        sweep::pictures(args.pipes)
     } else {
         sweep::families(args.pipes)
             .into_iter()

@@ -402,7 +402,7 @@ mod tests {
 
     #[test]
     fn moving_the_camera_or_playing_time_keeps_the_wgsl() {
-        let scene = crate::parse(
+        let scene = crate::scene::parse(
             "t.toml",
             "[camera]\nposition = [0.0, 1.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n[[object]]\ntype = \"torus\"\nmajor_radius = 1.0\nminor_radius = 0.3\nrotate = [0.0, 10.0, 0.0]\nspin = { axis = [0.0, 1.0, 0.0], speed = 30.0 }\n[[object]]\ntype = \"sphere\"\nradius = 0.5\ncenter = [2.0, 0.0, 0.0]\n",
         )
@@ -422,7 +422,7 @@ mod tests {
 
     #[test]
     fn only_used_library_functions_are_included() {
-        let scene = crate::parse(
+        let scene = crate::scene::parse(
             "t.toml",
             "[camera]\nposition = [0.0, 1.0, 3.0]\nlook_at = [0.0, 0.0, 0.0]\n[[object]]\ntype = \"round_box\"\nhalf_extents = [1.0, 1.0, 1.0]\nradius = 0.1\n",
         )

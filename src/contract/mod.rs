@@ -6,10 +6,10 @@
 
 pub mod capability;
 pub mod codes;
-pub mod params;
-pub mod policy;
-pub mod reach;
-pub mod reference;
+pub(crate) mod params;
+pub(crate) mod policy;
+pub(crate) mod reach;
+pub(crate) mod reference;
 pub mod samples;
 
 pub use crate::scene::options::{
@@ -18,7 +18,7 @@ pub use crate::scene::options::{
     PipeModel, SampleSetKind,
 };
 pub use params::*;
-pub use policy::StepPolicy;
+pub use policy::{SHADOW_CLEAR_STEPS, StepPolicy};
 pub use reach::Reach;
 pub use reference::{
     gpu_reference_scene, physical_reference_settings, reference_label, reference_settings,

@@ -4,23 +4,23 @@
 //! the GPU shaders of the same names in `wgsl/`; `ao_raytraced` and `ao_exact` are f64 ground
 //! truths. Passes: raymarch + AO into a G-buffer → optional interleaving filter → shading.
 
-pub mod ao_containment;
-pub mod ao_crytek;
-pub mod ao_exact;
-pub mod ao_heightfield;
-pub mod ao_normal_march;
-pub mod ao_raytraced;
-pub mod ao_relief;
-pub mod ao_texel;
-pub mod ao_volumetric;
-pub mod ao_zbuffer;
-pub mod chord;
-pub mod decorrelate;
-pub mod denoise;
-pub mod depth_buffer;
-pub mod interleave;
-pub mod pipe_models;
-pub mod pipes;
+pub(crate) mod ao_containment;
+pub(crate) mod ao_crytek;
+pub(crate) mod ao_exact;
+pub(crate) mod ao_heightfield;
+pub(crate) mod ao_normal_march;
+pub(crate) mod ao_raytraced;
+pub(crate) mod ao_relief;
+pub(crate) mod ao_texel;
+pub(crate) mod ao_volumetric;
+pub(crate) mod ao_zbuffer;
+pub(crate) mod chord;
+pub(crate) mod decorrelate;
+pub(crate) mod denoise;
+pub(crate) mod depth_buffer;
+pub(crate) mod interleave;
+pub(crate) mod pipe_models;
+pub(crate) mod pipes;
 pub mod raymarch;
 pub mod shade;
 

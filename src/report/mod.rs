@@ -1,8 +1,8 @@
 //! Pictures for people: the sweep's Pareto plot and contact sheet, drawn with tiny-skia and an
 //! embedded bitmap font, encoded as PNG.
 
-pub mod grid;
-pub mod plot;
+pub(crate) mod grid;
+pub(crate) mod plot;
 
 use tiny_skia::Pixmap;
 

@@ -4,16 +4,16 @@
 //! unit vectors, counts are within their limits. Code downstream (the CPU evaluator, codegen)
 //! can rely on that and never re-validates.
 
-pub mod error;
+pub(crate) mod error;
 mod extent;
-pub mod options;
+pub(crate) mod options;
 mod overrides;
 mod parse;
 mod values;
 
 use glam::{DMat3, DVec3};
 
-pub use error::SceneError;
+pub use error::{SceneError, vector};
 pub use extent::LocalBox;
 pub use overrides::{AoOverrides, ChordCount, RayCount};
 pub use parse::{

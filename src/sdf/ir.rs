@@ -223,8 +223,8 @@ shell = 0.05
 displace = { noise = { octaves = 2, frequency = 2.0, seed = 2, resolution = 17 }, amplitude = 0.05, tile = 1.0 }
 "#;
 
-    fn scene() -> crate::Scene {
-        crate::parse("ir.toml", SCENE).expect("the test scene parses")
+    fn scene() -> crate::scene::Scene {
+        crate::scene::parse("ir.toml", SCENE).expect("the test scene parses")
     }
 
     /// Ids are post-order (a function's children come before it), so that the printers can

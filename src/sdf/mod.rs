@@ -6,11 +6,11 @@
 //! of Inigo Quilez's articles and hg_sdf, under the same names (`sd_box`, `op_smooth_union`).
 //! Which of them keep an exact distance and which only a bound is listed in `docs/scene-format.md`.
 
-pub use crate::numeric::{Real, Vector};
+pub(crate) use crate::numeric::{Real, Vector};
 use crate::scene::{CsgOp, Shape};
 
 mod eval;
-pub mod ir;
+pub(crate) mod ir;
 
 pub use ir::Program;
 

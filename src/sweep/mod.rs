@@ -9,8 +9,8 @@
 //! disk under a hash of the scene and reference settings.
 
 pub mod calibration;
-pub mod families;
-pub mod metrics;
+pub(crate) mod families;
+pub(crate) mod metrics;
 mod output;
 mod shards;
 
@@ -20,8 +20,8 @@ use std::time::Instant;
 use crate::frame::Frame;
 use crate::scene::{AoSettings, Length, SampleCount, Scene};
 
-pub use crate::contract::{physical_reference_settings, reference_settings};
-pub use families::{Family, families, method_names};
+pub(crate) use crate::contract::{physical_reference_settings, reference_settings};
+pub use families::{Family, MODELS, families, method_names, pictures};
 pub use metrics::{AoError, abs_errors, ao_error, signed_errors};
 pub use output::{CSV_COLUMNS, ERROR_SCALE, Figure};
 pub use shards::{merge, write_shard};

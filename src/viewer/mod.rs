@@ -99,7 +99,7 @@ fn next_of<T: Copy + PartialEq>(all: &[T], current: T) -> T {
 /// The target error `t` switches on.
 const DEFAULT_TARGET_ERROR: f64 = 0.01;
 
-pub use crate::present::HEAT_SCALE;
+pub(crate) use crate::present::HEAT_SCALE;
 
 /// A band of the reference takes about this fraction of a frame's time (at least
 /// `MIN_BAND_MS`): frames keep coming at two thirds of their rate while it renders (on
@@ -119,7 +119,7 @@ pub enum RightHalf {
     Method(AoMethod),
 }
 
-pub use crate::contract::gpu_reference_scene as reference_scene;
+pub(crate) use crate::contract::gpu_reference_scene as reference_scene;
 
 /// The camera as a `[camera]` table that can be pasted into a scene file.
 pub fn camera_toml(c: &crate::scene::Camera) -> String {

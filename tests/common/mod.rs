@@ -5,16 +5,16 @@
 use std::f64::consts::PI;
 
 use glam::{DVec3, Vec3};
-use sdf_vao::Scene;
 use sdf_vao::contract::{AoMethod, AoParams, Axis, Normalization};
 use sdf_vao::cpu::ao_at;
+use sdf_vao::scene::Scene;
 
 /// A scene with the given objects (TOML `[[object]]` tables) and `[ao]` radius.
 pub fn scene(objects: &str, radius: f64) -> Scene {
     let text = format!(
         "[camera]\nposition = [0.0, 1.6, 3.5]\nlook_at = [0.0, 0.0, 0.0]\n\n[ao]\nradius = {radius}\n\n{objects}"
     );
-    sdf_vao::parse("test.toml", &text).expect("test scene is valid")
+    sdf_vao::scene::parse("test.toml", &text).expect("test scene is valid")
 }
 
 pub const FLOOR: &str = "[[object]]\ntype = \"plane\"\nnormal = [0.0, 1.0, 0.0]\n";
