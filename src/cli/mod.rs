@@ -139,6 +139,15 @@ impl PipeArgs {
     }
 }
 
+/// A GPU render's error: a refusal of what the adapter cannot render (a located one where it
+/// concerns an object) is the input's (exit 2), anything else the run's.
+pub(crate) fn gpu_failure(e: sdf_vao::gpu::GpuError) -> Failure {
+    match e {
+        sdf_vao::gpu::GpuError::Unsupported(m) => Failure::input(m),
+        e => Failure::runtime(e.to_string()),
+    }
+}
+
 /// An override's error, said of the flag of its key (`pipe_steps`: `--pipe-steps`).
 pub(crate) fn flag_error((key, message): (&str, String)) -> Failure {
     Failure::input(format!("--{}: {message}", key.replace('_', "-")))

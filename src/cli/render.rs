@@ -208,8 +208,7 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     super::budget::check_memory(pixels, per_pixel, args.force)?;
     let start = Instant::now();
     let frame = match gpu.as_mut() {
-        Some(r) => pollster::block_on(r.render(&scene_name, &scene))
-            .map_err(|e| Failure::runtime(e.to_string()))?,
+        Some(r) => pollster::block_on(r.render(&scene_name, &scene)).map_err(super::gpu_failure)?,
         None => render_cpu(&scene, args.quiet),
     };
     let elapsed = start.elapsed();
@@ -315,7 +314,7 @@ pub(crate) fn print_timings(
     match gpu {
         Some(r) => {
             let (t, source) = pollster::block_on(r.time_passes(scene_name, scene, frames))
-                .map_err(|e| Failure::runtime(e.to_string()))?;
+                .map_err(super::gpu_failure)?;
             let how = match source {
                 sdf_vao::gpu::TimingSource::Timestamps => "GPU timestamp queries",
                 sdf_vao::gpu::TimingSource::WallClock => {

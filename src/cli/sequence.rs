@@ -83,8 +83,7 @@ pub(crate) fn render_sequence(
         let mut scene = base.at_time(t0 + k as f64 / fps);
         args.apply(&mut scene)?;
         let frame = match gpu.as_mut() {
-            Some(r) => pollster::block_on(r.render(&name, &scene))
-                .map_err(|e| Failure::runtime(e.to_string()))?,
+            Some(r) => pollster::block_on(r.render(&name, &scene)).map_err(super::gpu_failure)?,
             None => render_cpu(&scene, true),
         };
         let path = frame_path(&pattern, k).map_err(Failure::input)?;

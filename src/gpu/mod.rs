@@ -143,6 +143,16 @@ impl GpuContext {
         })
     }
 
+    /// Refuses a scene whose height maps this device cannot bind, located at the object of
+    /// the largest ([`contract::capability::heights_refusal`](crate::contract::capability::heights_refusal)).
+    fn check_heights(&self, scene: &Scene) -> Result<(), GpuError> {
+        let limit = self.device.limits().max_storage_buffer_binding_size;
+        match crate::contract::capability::heights_refusal(scene, limit) {
+            Some(why) => Err(GpuError::Unsupported(why)),
+            None => Ok(()),
+        }
+    }
+
     fn check_lost(&self) -> Result<(), GpuError> {
         match self.lost.lock().ok().and_then(|s| s.clone()) {
             Some(m) => Err(GpuError::DeviceLost(m)),
@@ -422,6 +432,7 @@ impl GpuRenderer {
         if let Some(why) = crate::contract::capability::gpu_refusal(params.method, params.chords) {
             return Err(GpuError::Unsupported(format!("{why}; use --backend cpu")));
         }
+        self.context.check_heights(scene)?;
         let (w, h) = (scene.image.width(), scene.image.height());
         let max = self.context.max_texture_side;
         if w > max || h > max {

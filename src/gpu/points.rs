@@ -35,6 +35,7 @@ impl GpuRenderer {
                 self.context.max_texture_side
             )));
         }
+        self.context.check_heights(scene)?;
         self.context.check_lost()?;
         let origin = scene.camera.position;
         let local = scene.camera_relative();

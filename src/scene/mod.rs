@@ -44,7 +44,7 @@ pub struct Scene {
 /// made after parsing (a setting the GPU cannot render) names the line, as the parser's own
 /// errors do. Locations never make two scenes differ: equal settings written on other lines
 /// are the same scene.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Default)]
 pub struct Origin {
     places: std::collections::BTreeMap<String, SceneError>,
 }
@@ -52,6 +52,47 @@ pub struct Origin {
 impl PartialEq for Origin {
     fn eq(&self, _: &Self) -> bool {
         true
+    }
+}
+
+/// Where the file wrote one entity (an object: its `type`), for a refusal after parsing that
+/// concerns it (its height map too large for the GPU). Like [`Origin`], it never makes two
+/// entities differ; an entity made in code has none.
+#[derive(Clone, Default)]
+pub struct Place(Option<Box<SceneError>>);
+
+impl PartialEq for Place {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// Opaque, like the comparison: a scene's debug text (the sweep's cache key of a reference)
+/// does not change when its file only moves lines.
+impl std::fmt::Debug for Place {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Place")
+    }
+}
+
+impl std::fmt::Debug for Origin {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Origin")
+    }
+}
+
+impl Place {
+    /// The location of `at`, whose message is dropped.
+    pub fn at(at: SceneError) -> Self {
+        Self(Some(Box::new(at)))
+    }
+
+    /// `message` at this place: `file:line:col: message`, the line and its caret.
+    pub fn locate(&self, message: impl Into<String>) -> Option<SceneError> {
+        self.0.as_ref().map(|p| SceneError {
+            message: message.into(),
+            ..(**p).clone()
+        })
     }
 }
 
@@ -364,6 +405,8 @@ pub struct Object {
     /// Motion over time; `transform` is the pose at time 0 (see [`Scene::at_time`]).
     pub animation: Option<Animation>,
     pub albedo: Option<[f32; 3]>,
+    /// Where the file wrote it.
+    pub place: Place,
 }
 
 /// An object's motion: a spin about an axis through its origin, after its own rotation, and an
@@ -637,6 +680,7 @@ impl Object {
             displace: None,
             animation: None,
             albedo: None,
+            place: Place::default(),
         }
     }
 }
@@ -654,14 +698,23 @@ impl Scene {
     /// Every height map the scene reads: each object's height field, then its displacement,
     /// children before their parent, in order (the order of the GPU's `heights` buffer).
     pub fn height_maps(&self) -> Vec<&crate::heightmap::HeightMap> {
-        fn visit<'a>(o: &'a Object, out: &mut Vec<&'a crate::heightmap::HeightMap>) {
+        self.height_map_owners()
+            .into_iter()
+            .map(|(m, _)| m)
+            .collect()
+    }
+
+    /// [`Scene::height_maps`], each with the object it belongs to.
+    pub fn height_map_owners(&self) -> Vec<(&crate::heightmap::HeightMap, &Object)> {
+        type Owned<'a> = (&'a crate::heightmap::HeightMap, &'a Object);
+        fn visit<'a>(o: &'a Object, out: &mut Vec<Owned<'a>>) {
             match &o.shape {
                 Shape::Csg { children, .. } => children.iter().for_each(|c| visit(c, out)),
-                Shape::Heightfield(hf) => out.push(&hf.map),
+                Shape::Heightfield(hf) => out.push((&hf.map, o)),
                 _ => {}
             }
             if let Some(dp) = &o.displace {
-                out.push(&dp.map);
+                out.push((&dp.map, o));
             }
         }
         let mut out = Vec::new();

@@ -545,8 +545,25 @@ mod tests {
         let moved = parse("b.toml", &text.replace("[ao]", "\n\n[ao]")).expect("parses");
         assert_eq!(moved, scene);
         assert_eq!(
+            format!("{moved:?}"),
+            format!("{scene:?}"),
+            "the cache key's text"
+        );
+        assert_eq!(
             moved.origin.locate("ao.chords", "x").map(|e| e.line),
             Some(9)
+        );
+        // Each object keeps the place of its `type`, moved with it.
+        let at = |s: &Scene| s.objects[0].place.locate("x").map(|e| (e.line, e.column));
+        assert_eq!((at(&scene), at(&moved)), (Some((10, 8)), Some((12, 8))));
+        assert!(
+            Object::plain(Shape::Plane {
+                normal: Direction::Y,
+                offset: 0.0
+            })
+            .place
+            .locate("x")
+            .is_none()
         );
     }
 

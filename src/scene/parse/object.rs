@@ -2,6 +2,7 @@
 //! height fields.
 
 use super::*;
+use crate::scene::Place;
 
 pub(super) const COMMON_KEYS: [&str; 11] = [
     "type",
@@ -105,6 +106,7 @@ pub(super) fn object(t: &Table, depth: usize) -> Result<Object> {
         shell: t.positive("shell")?,
         displace: None,
         albedo: t.color("albedo", 1.0)?,
+        place: Place::at(t.err(kind_span, "")),
     };
     object.displace = displace(&t, &object)?;
     Ok(object)
