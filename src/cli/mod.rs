@@ -130,13 +130,6 @@ impl PipeArgs {
         o.pipe_steps = self.pipe_steps;
         o.target_error = self.target_error.map(Some);
     }
-
-    /// Overrides the scene's settings; a budget the model does not take is an input error.
-    pub(crate) fn apply(&self, ao: &mut sdf_vao::scene::AoSettings) -> Result<(), Failure> {
-        let mut o = sdf_vao::scene::AoOverrides::default();
-        self.overrides(&mut o);
-        o.apply(ao).map_err(flag_error)
-    }
 }
 
 /// A GPU render's error: a refusal of what the adapter cannot render (a located one where it
@@ -162,10 +155,11 @@ pub(crate) fn parse_on_off(s: &str) -> Result<bool, String> {
 }
 
 pub(crate) fn parse_target_error(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(e) if e > 0.0 && e < 1.0 => Ok(e),
-        _ => Err(format!("`{s}` is not a number strictly between 0 and 1")),
-    }
+    let e = s
+        .trim()
+        .parse::<f64>()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    sdf_vao::scene::check_target_error(e)
 }
 
 /// `--shard I/N` (I from 0), or `--shard env` for the one the environment names

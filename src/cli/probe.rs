@@ -29,13 +29,13 @@ pub(crate) struct ProbeArgs {
 
 pub(crate) fn probe(args: ProbeArgs) -> Result<(), Failure> {
     let mut scene = load(&args.scene)?;
-    if let Some(r) = args.radius {
-        scene.ao.radius = r;
-    }
-    if let Some(n) = args.samples {
-        scene.ao.samples = n;
-    }
-    args.pipes.apply(&mut scene.ao)?;
+    let mut o = sdf_vao::scene::AoOverrides {
+        radius: args.radius,
+        samples: args.samples,
+        ..Default::default()
+    };
+    args.pipes.overrides(&mut o);
+    o.apply(&mut scene.ao).map_err(super::flag_error)?;
     let normal = args.normal.try_normalize().ok_or_else(|| {
         Failure::input(format!(
             "--normal must be a non-zero vector, found {}",

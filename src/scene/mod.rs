@@ -20,7 +20,9 @@ pub use parse::{
     BakeProgress, MAX_CHORDS, MAX_IMAGE_SIDE, MAX_NESTING, MAX_RAYS, MAX_SAMPLES, MIN_CHORDS,
     NoProgress, ValidateOnly, parse, parse_with_assets, parse_with_progress,
 };
-pub use values::{Direction, Extent3, Length, MAX_MAGNITUDE, MIN_LENGTH, SampleCount};
+pub use values::{
+    Direction, Extent3, Length, MAX_MAGNITUDE, MIN_LENGTH, SampleCount, check_target_error,
+};
 
 use crate::scene::options::{AoMethod, Axis, Membership, Normalization};
 

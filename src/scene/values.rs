@@ -103,6 +103,16 @@ impl SampleCount {
     }
 }
 
+/// The target-error mode's E, strictly between 0 and 1: the one statement of its range, for
+/// the parser, the flag and the manifest.
+pub fn check_target_error(e: f64) -> Result<f64, String> {
+    if e > 0.0 && e < 1.0 {
+        Ok(e)
+    } else {
+        Err(format!("{e} must lie strictly between 0 and 1"))
+    }
+}
+
 impl From<Length> for f64 {
     fn from(l: Length) -> f64 {
         l.0

@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use sdf_vao::gpu::{GpuContext, GpuFrame, GpuRenderer, Panels, Presenter};
 use sdf_vao::contract::{gpu_reference_scene as reference_scene, reference_label};
 use sdf_vao::present::{Composite, HEAT_SCALE, Show};
-use sdf_vao::scene::{Length, SampleCount, Scene};
+use sdf_vao::scene::{AoOverrides, Length, SampleCount, Scene};
 use sdf_vao::contract::AoMethod;
 use wasm_bindgen::prelude::*;
 
@@ -247,15 +247,18 @@ fn shown_scene(scene: &Scene, view: &View) -> Result<Scene, String> {
     if view.width > 0 && view.height > 0 {
         scene.image = sdf_vao::scene::ImageSize::new(view.width, view.height)?;
     }
-    if view.samples > 0 {
-        scene.ao.samples = SampleCount::new(view.samples)?;
-    }
-    if view.radius > 0.0 {
-        scene.ao.radius = Length::new(view.radius)?;
-    }
-    if let Some(m) = method(view.method) {
-        scene.ao.method = m;
-    }
+    // The page's fields, 0 where they keep the scene's value, through the one override type.
+    let overrides = AoOverrides {
+        samples: (view.samples > 0)
+            .then(|| SampleCount::new(view.samples))
+            .transpose()?,
+        radius: (view.radius > 0.0)
+            .then(|| Length::new(view.radius))
+            .transpose()?,
+        method: method(view.method),
+        ..AoOverrides::default()
+    };
+    overrides.apply(&mut scene.ao).map_err(|(_, m)| m)?;
     orbit(&mut scene, view);
     Ok(scene)
 }

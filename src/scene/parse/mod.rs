@@ -374,13 +374,10 @@ fn ao(t: &Table) -> Result<AoSettings> {
         pipe_steps: t.u32_in("pipe_steps", 0, crate::scene::options::MAX_PIPE_MARCH)?,
         target_error: match t.number("target_error")? {
             None => None,
-            Some((e, _)) if e > 0.0 && e < 1.0 => Some(e),
-            Some((e, span)) => {
-                return Err(t.err(
-                    span,
-                    format!("`target_error` = {e} must lie strictly between 0 and 1"),
-                ));
-            }
+            Some((e, span)) => Some(
+                crate::scene::check_target_error(e)
+                    .map_err(|m| t.err(span, format!("`target_error` = {m}")))?,
+            ),
         },
         debug_pipes: false,
     };
