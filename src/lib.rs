@@ -24,8 +24,8 @@
 //! 5. The contract both backends consume: [`contract`] (AO parameters, step policy, sample sets).
 //! 6. The backends, which never name each other: [`cpu`] (the f32 mirror of every GPU stage and
 //!    the f64 ground truths) | [`codegen`] and [`gpu`] (the scene's WGSL, validated by naga, and
-//!    the wgpu renderer). Beside them: [`Frame`], [`output`], [`files`], [`picture`] (FLIP and
-//!    structure), [`present`] (the viewer's composite).
+//!    the wgpu renderer). Beside them: [`Frame`], [`output`], [`animation`] (GIF, APNG),
+//!    [`files`], [`picture`] (FLIP and structure), [`present`] (the viewer's composite).
 //! 7. Behind cargo features, on by default: `tools` ([`probe`], [`sweep`], [`regress`],
 //!    [`report`], [`shard`]) and `viewer` ([`viewer`]). Without them the library builds for
 //!    `wasm32-unknown-unknown`.
@@ -60,6 +60,7 @@ pub mod sdf;
 
 pub mod contract;
 
+pub mod animation;
 pub mod codegen;
 pub mod cpu;
 pub mod files;

@@ -41,6 +41,8 @@ enum Command {
     Sweep(cli::sweep::SweepArgs),
     /// Open a live window on a scene; saving the file reloads it (h in the window: keys).
     View(cli::view::ViewArgs),
+    /// Join numbered PNG frames (a sharded `render --time-range`) into a GIF, APNG, MP4 or WebM.
+    JoinFrames(cli::animation::JoinArgs),
 }
 
 fn main() -> ExitCode {
@@ -60,6 +62,7 @@ fn main() -> ExitCode {
         Command::Regress(args) => cli::regress::regress(args),
         Command::Sweep(args) => cli::sweep::sweep(args),
         Command::View(args) => cli::view::view(args),
+        Command::JoinFrames(args) => cli::animation::join_frames(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -226,10 +226,7 @@ impl Writes {
 
     fn write_atomic(&self, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         sweep_stale_temporaries(path);
-        // The process id and a counter: two writers of one path never share a temporary file.
-        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-        let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let tmp = temporary(path, std::process::id(), n)?;
+        let tmp = temporary(path, std::process::id(), next_temporary())?;
         self.in_flight().push(tmp.clone());
         let result = (|| {
             let mut file = std::fs::File::create(&tmp)?;
@@ -243,6 +240,59 @@ impl Writes {
         self.in_flight().retain(|t| *t != tmp);
         result
     }
+}
+
+/// A file written a piece at a time (an animation's encoder, or ffmpeg told its
+/// [`AtomicFile::temporary`] path) into a temporary beside `path`, renamed over it by
+/// [`AtomicFile::commit`]. Dropped uncommitted (an error, a failed encoder) it removes the
+/// temporary, and an interrupted command removes it with the others
+/// ([`remove_temporaries`]): a reader never sees a partial file.
+pub struct AtomicFile {
+    path: std::path::PathBuf,
+    tmp: std::path::PathBuf,
+    committed: bool,
+}
+
+impl AtomicFile {
+    /// Reserves the temporary (no file is created: the writer creates it).
+    pub fn new(path: &Path) -> std::io::Result<Self> {
+        sweep_stale_temporaries(path);
+        let tmp = temporary(path, std::process::id(), next_temporary())?;
+        WRITES.in_flight().push(tmp.clone());
+        Ok(Self {
+            path: path.to_path_buf(),
+            tmp,
+            committed: false,
+        })
+    }
+
+    /// Where the writer writes.
+    pub fn temporary(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Syncs the temporary and renames it over the path.
+    pub fn commit(mut self) -> std::io::Result<()> {
+        std::fs::File::open(&self.tmp)?.sync_all()?;
+        std::fs::rename(&self.tmp, &self.path)?;
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        WRITES.in_flight().retain(|t| *t != self.tmp);
+    }
+}
+
+/// The process id and a counter name a temporary: two writers of one path never share one.
+fn next_temporary() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 /// Removes the temporaries of the writes in progress: what a command does when it is

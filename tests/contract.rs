@@ -73,6 +73,7 @@ const LAYERS: &[(&str, u8)] = &[
     ("contract", 5),
     ("frame", 6),
     ("output", 6),
+    ("animation", 6),
     ("files", 6),
     ("present", 6),
     ("picture", 6),

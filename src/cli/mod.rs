@@ -1,6 +1,7 @@
 //! What the subcommands share: exit codes, loading a scene, opening the GPU, the pipe flags
 //! and the value parsers of sizes, counts, lengths and the scene's option enums.
 
+pub mod animation;
 pub mod budget;
 pub mod check;
 pub mod info;

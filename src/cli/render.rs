@@ -77,7 +77,8 @@ pub(crate) struct RenderArgs {
     #[arg(long, value_parser = parse_time, allow_hyphen_values = true)]
     time: Option<f64>,
     /// Render the frames of T0:T1 seconds (T1 excluded) at --fps, each to -o with its number
-    /// (%04d), e.g. -o frame-%04d.png.
+    /// (%04d), e.g. -o frame-%04d.png; or all of them to one animated -o anim.gif, .apng,
+    /// .mp4 or .webm (the last two through ffmpeg).
     #[arg(long, value_parser = super::parse_time_range, allow_hyphen_values = true, conflicts_with = "time")]
     time_range: Option<(f64, f64)>,
     /// Frames a second of --time-range.
@@ -89,10 +90,10 @@ pub(crate) struct RenderArgs {
     shard: Option<sdf_vao::shard::Shard>,
     /// Write the AO term as grey instead of the shaded image.
     #[arg(long)]
-    ao_only: bool,
+    pub(crate) ao_only: bool,
     /// Bits per PNG channel.
     #[arg(long, default_value_t = 8, value_parser = parse_bit_depth)]
-    bit_depth: u8,
+    pub(crate) bit_depth: u8,
     /// No progress bar or notices.
     #[arg(short, long)]
     pub(crate) quiet: bool,
@@ -113,7 +114,7 @@ pub(crate) struct RenderArgs {
     /// `n-map`: write a heat map of the pipes the target-error mode took per pixel (magma, 0
     /// to --samples) instead of the image.
     #[arg(long, value_enum)]
-    debug: Option<DebugArg>,
+    pub(crate) debug: Option<DebugArg>,
 }
 
 impl RenderArgs {

@@ -1,6 +1,7 @@
 //! `render --time-range T0:T1 --fps F -o frame-%04d.png`: an animation's frames, each the scene
 //! at its time, optionally one shard of them (`--shard I/N`), so that machines of a job array
-//! each render a balanced share and together write every frame once.
+//! each render a balanced share and together write every frame once. With `-o anim.gif` (or
+//! .apng, .mp4, .webm) the frames go to one animated file instead (`super::animation`).
 
 use std::path::{Path, PathBuf};
 
@@ -24,7 +25,7 @@ fn frame_count(t0: f64, t1: f64, fps: f64) -> Result<usize, Failure> {
 }
 
 /// `pattern` with its one `%d` or `%0Nd` replaced by frame `k`.
-fn frame_path(pattern: &Path, k: usize) -> Result<PathBuf, String> {
+pub(crate) fn frame_path(pattern: &Path, k: usize) -> Result<PathBuf, String> {
     let text = pattern.to_string_lossy();
     let bad = || {
         format!(
@@ -62,6 +63,15 @@ pub(crate) fn render_sequence(
         Failure::input("--time-range needs -o with a frame number, e.g. -o frame-%04d.png")
     })?;
     let frames = frame_count(t0, t1, fps)?;
+    if let Some(format) = sdf_vao::animation::AnimationFormat::from_path(&pattern) {
+        if shard.is_some_and(|s| s != Shard::WHOLE) {
+            return Err(Failure::input(format!(
+                "--shard writes PNG frames, one animated file takes them all: give -o frame-%04d.png, then join the shards' frames with `sdf-vao join-frames 'frame-%04d.png' --fps {fps} -o {}`",
+                pattern.display()
+            )));
+        }
+        return render_animation(args, &base, (t0, frames, fps), format, &pattern);
+    }
     let first = frame_path(&pattern, 0).map_err(Failure::input)?;
     let format = FileFormat::from_path(&first).map_err(Failure::input)?;
     output::check_writable(&first)
@@ -69,15 +79,7 @@ pub(crate) fn render_sequence(
     let shard = shard.unwrap_or(Shard::WHOLE);
     // Every frame costs about the same: the balanced split deals them out in turn.
     let mine = shard.pick(&vec![1.0; frames]);
-    let mut scene = base.at_time(t0);
-    args.apply(&mut scene)?;
-    let mut gpu = choose_backend(args, &scene)?;
-    let per_pixel = match gpu {
-        Some(_) => super::budget::GPU_BYTES_PER_PIXEL,
-        None => super::budget::CPU_BYTES_PER_PIXEL,
-    };
-    let pixels = scene.image.width() as u64 * scene.image.height() as u64;
-    super::budget::check_memory(pixels, per_pixel, args.force)?;
+    let (mut gpu, _) = open_backend(args, &base, t0)?;
     let name = args.scene.display().to_string();
     for (done, &k) in mine.iter().enumerate() {
         let mut scene = base.at_time(t0 + k as f64 / fps);
@@ -101,6 +103,74 @@ pub(crate) fn render_sequence(
         eprintln!(
             "wrote {} of the {frames} frames of {t0}:{t1} s at {fps} fps",
             mine.len()
+        );
+    }
+    Ok(())
+}
+
+/// The backend for the frames of `base` from `t0`, after their memory is checked (one frame
+/// at a time), and the frames' size.
+fn open_backend(
+    args: &RenderArgs,
+    base: &sdf_vao::scene::Scene,
+    t0: f64,
+) -> Result<(Option<sdf_vao::gpu::GpuRenderer>, (u32, u32)), Failure> {
+    let mut scene = base.at_time(t0);
+    args.apply(&mut scene)?;
+    let gpu = choose_backend(args, &scene)?;
+    let per_pixel = match gpu {
+        Some(_) => super::budget::GPU_BYTES_PER_PIXEL,
+        None => super::budget::CPU_BYTES_PER_PIXEL,
+    };
+    let size = (scene.image.width(), scene.image.height());
+    super::budget::check_memory(size.0 as u64 * size.1 as u64, per_pixel, args.force)?;
+    Ok((gpu, size))
+}
+
+/// The `frames` frames from `t0` at `fps`, rendered in turn into one animated file.
+fn render_animation(
+    args: &RenderArgs,
+    base: &sdf_vao::scene::Scene,
+    (t0, frames, fps): (f64, usize, f64),
+    format: sdf_vao::animation::AnimationFormat,
+    out: &Path,
+) -> Result<(), Failure> {
+    if args.debug.is_some() || args.bit_depth != 8 {
+        return Err(Failure::input(
+            "an animated file holds 8-bit pictures: --debug and --bit-depth 16 write PNG frames (-o frame-%04d.png)",
+        ));
+    }
+    super::animation::check_encoder(format, out)?;
+    output::check_writable(out)
+        .map_err(|e| Failure::input(format!("cannot write `{}`: {e}", out.display())))?;
+    // The encoders hold one frame at a time (ffmpeg its own buffers): a frame's budget.
+    let (mut gpu, size) = open_backend(args, base, t0)?;
+    let channel = if args.ao_only {
+        output::Channel::AoOnly
+    } else {
+        output::Channel::Color
+    };
+    let name = args.scene.display().to_string();
+    let start = std::time::Instant::now();
+    let mut animation =
+        super::animation::Animation::create(out, format, size, frames, fps, args.quiet)?;
+    for k in 0..frames {
+        let mut scene = base.at_time(t0 + k as f64 / fps);
+        args.apply(&mut scene)?;
+        let frame = match gpu.as_mut() {
+            Some(r) => pollster::block_on(r.render(&name, &scene)).map_err(super::gpu_failure)?,
+            None => render_cpu(&scene, true),
+        };
+        animation.frame(&output::rgb8(&frame, channel))?;
+    }
+    animation.finish()?;
+    if !args.quiet {
+        eprintln!(
+            "wrote {} ({frames} frames, {}x{}, {fps} fps, {:.2} s)",
+            out.display(),
+            size.0,
+            size.1,
+            start.elapsed().as_secs_f64()
         );
     }
     Ok(())
