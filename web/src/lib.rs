@@ -103,6 +103,17 @@ pub fn parse(name: String, text: String) -> Result<Option<String>, JsValue> {
     Ok(None)
 }
 
+/// The parsed scene's own n and R (`[ao] samples` and `radius`), which the page's fields show
+/// until the user sets them; empty before a scene is parsed.
+#[wasm_bindgen]
+pub fn scene_values() -> Vec<f64> {
+    PARSED.with(|p| {
+        p.borrow().as_ref().map_or_else(Vec::new, |p| {
+            vec![f64::from(p.scene.ao.samples.get()), p.scene.ao.radius.get()]
+        })
+    })
+}
+
 /// The file at `path` (as the scene writes it), fetched by the page.
 #[wasm_bindgen]
 pub fn add_asset(path: String, bytes: Vec<u8>) {

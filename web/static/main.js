@@ -4,14 +4,22 @@
 // contract (web/test/browser.mjs): `?scene=URL&size=WxH&method=M&samples=N&split=R&heat=1
 // &accumulate=K` (R: a method, or `reference`; K the most frames a still view averages, 1 for
 // none), the canvas's `data-frames` counts the frames drawn and `data-accumulated` the frames
-// its picture averages, and errors go into #errors.
+// its picture averages, and errors go into #errors. `#share=…` holds a shared page (its scene,
+// camera and controls, deflated); `window.sdfVao` has `share`, `savePng` and `record` for
+// the buttons and the test.
 import init, {
-  start, parse, render, methods, View, add_asset, asset_failed, forget_assets,
+  start, parse, render, methods, View, add_asset, asset_failed, forget_assets, scene_values,
 } from './sdf_vao_web.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
-const [width, height] = (params.get('size') || '480x360').split('x').map(Number);
+// The render's size: `?size=`, else the panel's width in device pixels (devicePixelRatio), at
+// 4:3, at most 1600 wide, so that the picture is sharp rather than stretched.
+const [width, height] = (() => {
+  if (params.get('size')) return params.get('size').split('x').map(Number);
+  const w = Math.min(1600, Math.max(160, Math.round($('view').clientWidth * devicePixelRatio)));
+  return [w, Math.round((w * 3) / 4)];
+})();
 const canvas = $('canvas');
 canvas.width = width;
 canvas.height = height;
@@ -27,8 +35,8 @@ function view() {
   v.width = width;
   v.height = height;
   v.method = Number($('method').value);
-  v.samples = Number($('samples').value) || 0;
-  v.radius = Number($('radius').value) || 0;
+  v.samples = userSet('samples') ? Number($('samples').value) || 0 : 0;
+  v.radius = userSet('radius') ? Number($('radius').value) || 0 : 0;
   v.ao_only = $('ao-only').checked;
   v.yaw = orbit.yaw;
   v.pitch = orbit.pitch;
@@ -41,6 +49,17 @@ function view() {
   v.heat = $('heat').checked;
   v.accumulate = accumulateCap;
   return v;
+}
+
+// Whether the user set a field: until then it shows the scene's value and sends 0 (the scene's).
+const userSet = (id) => $(id).dataset.set === '1';
+
+// The n and R fields show the parsed scene's values where the user has not set them.
+function showSceneValues() {
+  const values = scene_values();
+  if (values.length !== 2) return;
+  if (!userSet('samples')) $('samples').value = String(values[0]);
+  if (!userSet('radius')) $('radius').value = String(values[1]);
 }
 
 // The most frames a still view accumulates (0: the renderer's default).
@@ -88,6 +107,7 @@ async function draw() {
   const t0 = performance.now();
   try {
     await parseEditor();
+    showSceneValues();
     const picture = await render(view());
     context.putImageData(new ImageData(new Uint8ClampedArray(picture.pixels), width, height), 0, 0);
     const ms = performance.now() - t0;
@@ -140,7 +160,14 @@ function controls() {
   }
   if (params.get('samples')) {
     $('samples').value = params.get('samples');
+    $('samples').dataset.set = '1';
   }
+  for (const id of ['samples', 'radius']) {
+    $(id).addEventListener('input', () => { $(id).dataset.set = $(id).value === '' ? '' : '1'; });
+  }
+  $('share').addEventListener('click', share);
+  $('save').addEventListener('click', savePng);
+  $('record').addEventListener('click', () => record(Number($('record-seconds').value) || 4));
   methods().forEach((name, i) => $('compare').add(new Option(`right: ${name}`, String(i))));
   const split = params.get('split');
   if (split) {
@@ -190,9 +217,143 @@ async function examples() {
   }
   $('example').addEventListener('change', async () => {
     await load($('example').value);
+    // Another scene: the fields show its values again.
+    $('samples').dataset.set = '';
+    $('radius').dataset.set = '';
     draw();
   });
 }
+
+// Bytes to base64url and back, for the link's fragment.
+const toBase64 = (bytes) => {
+  let text = '';
+  for (let i = 0; i < bytes.length; i += 4096) {
+    text += String.fromCharCode(...bytes.subarray(i, i + 4096));
+  }
+  return btoa(text).replaceAll('+', '-').replaceAll('/', '_').replaceAll('=', '');
+};
+const fromBase64 = (text) => Uint8Array.from(
+  atob(text.replaceAll('-', '+').replaceAll('_', '/')), (c) => c.charCodeAt(0));
+
+async function pipeThrough(bytes, stream) {
+  return new Uint8Array(await new Response(new Blob([bytes]).stream().pipeThrough(stream))
+    .arrayBuffer());
+}
+
+// The page's state: the editor's text byte for byte, where it came from (its files are
+// fetched relative to it), the camera's orbit and the controls.
+function state() {
+  return {
+    v: 1,
+    name: sceneName,
+    url: sceneUrl.href,
+    text: $('editor').value,
+    orbit: { ...orbit },
+    method: $('method').value,
+    samples: userSet('samples') ? $('samples').value : '',
+    radius: userSet('radius') ? $('radius').value : '',
+    aoOnly: $('ao-only').checked,
+    compare: $('compare').value,
+    heat: $('heat').checked,
+  };
+}
+
+// Writes the state into the link's fragment (deflated JSON, base64url) and returns the link.
+async function share() {
+  const json = new TextEncoder().encode(JSON.stringify(state()));
+  const packed = await pipeThrough(json, new CompressionStream('deflate-raw'));
+  history.replaceState(null, '', `#share=${toBase64(packed)}`);
+  $('link').value = location.href;
+  try {
+    await navigator.clipboard.writeText(location.href);
+  } catch {
+    // A page without clipboard access still shows the link.
+  }
+  return location.href;
+}
+
+// The state a `#share=` fragment holds; throws where the link is damaged.
+async function sharedState(fragment) {
+  let json;
+  try {
+    json = await pipeThrough(fromBase64(fragment), new DecompressionStream('deflate-raw'));
+  } catch (e) {
+    throw new Error(`the shared link is damaged (cut short or edited?): its scene does not inflate (${e.message || e})`);
+  }
+  const s = JSON.parse(new TextDecoder().decode(json));
+  if (s.v !== 1 || typeof s.text !== 'string') throw new Error('the shared link holds no scene');
+  return s;
+}
+
+function restore(s) {
+  sceneName = s.name || 'scene.toml';
+  sceneUrl = new URL(s.url || 'scenes/scene.toml', location.href);
+  forget_assets();
+  $('editor').value = s.text;
+  Object.assign(orbit, s.orbit || {});
+  $('method').value = s.method ?? '-1';
+  for (const id of ['samples', 'radius']) {
+    $(id).value = s[id] || '';
+    $(id).dataset.set = s[id] ? '1' : '';
+  }
+  $('ao-only').checked = Boolean(s.aoOnly);
+  $('compare').value = s.compare || 'off';
+  $('heat').checked = Boolean(s.heat);
+}
+
+// Starts a download of `blob` as `name`.
+function download(blob, name) {
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(blob);
+  a.download = name;
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+}
+
+const baseName = () => sceneName.replace(/\.toml$/, '');
+
+// The current frame at its size, as a PNG download; returns the blob.
+async function savePng() {
+  const blob = await new Promise((done) => canvas.toBlob(done, 'image/png'));
+  download(blob, `${baseName()}.png`);
+  return blob;
+}
+
+// Records `seconds` of an orbit of the camera, a full turn, as WebM (MediaRecorder on the
+// canvas's stream, one video frame pushed for each frame drawn, stamped with its time); returns
+// the blob and downloads it.
+async function record(seconds) {
+  const stream = canvas.captureStream(0);
+  const track = stream.getVideoTracks()[0];
+  const recorder = new MediaRecorder(stream, { mimeType: 'video/webm' });
+  const chunks = [];
+  recorder.ondataavailable = (e) => { if (e.data.size > 0) chunks.push(e.data); };
+  const stopped = new Promise((done) => { recorder.onstop = done; });
+  const yaw0 = orbit.yaw;
+  const t0 = performance.now();
+  recorder.start();
+  $('record').disabled = true;
+  // Each frame at the turn's angle for its time; the last, once the time is up, at the full
+  // turn, so that the video lasts the seconds asked (and at most one frame's drawing more).
+  for (;;) {
+    const t = Math.min(performance.now() - t0, seconds * 1000);
+    orbit.yaw = yaw0 + (360 * t) / (seconds * 1000);
+    await draw();
+    track.requestFrame();
+    if (t >= seconds * 1000) break;
+    await new Promise((done) => requestAnimationFrame(done));
+  }
+  recorder.stop();
+  await stopped;
+  orbit.yaw = yaw0;
+  $('record').disabled = false;
+  draw();
+  const blob = new Blob(chunks, { type: 'video/webm' });
+  download(blob, `${baseName()}.webm`);
+  return blob;
+}
+
+window.sdfVao = { share, savePng, record };
 
 async function main() {
   try {
@@ -200,7 +361,20 @@ async function main() {
     $('adapter').textContent = await start();
     controls();
     await examples();
-    await load(params.get('scene') || 'scenes/showcase.toml');
+    const shared = location.hash.startsWith('#share=') ? location.hash.slice(7) : null;
+    if (shared) {
+      try {
+        restore(await sharedState(shared));
+      } catch (e) {
+        // A damaged link: its error, over the default scene.
+        await load(params.get('scene') || 'scenes/showcase.toml');
+        await draw();
+        $('errors').textContent = String(e.message || e);
+        return;
+      }
+    } else {
+      await load(params.get('scene') || 'scenes/showcase.toml');
+    }
     await draw();
   } catch (e) {
     $('errors').textContent = String(e);

@@ -2,11 +2,14 @@
 // 160×120 against the native GPU render, a broken scene's located error over the last picture,
 // an edit's re-render with its latency, compare mode's split and heat map against native renders
 // of the reference, the HUD's GPU times, a scene whose environment map is fetched by URL, and a
-// still view's accumulation against the native `--accumulate 16`.
+// still view's accumulation against the native `--accumulate 16`; the n and R fields showing the
+// scene's values, a render sized to the panel in device pixels, a shared link that restores the
+// page (and one damaged or edited by hand), Save PNG, and a recorded WebM orbit.
 // Usage: node browser.mjs REPO OUT NATIVE_DIR (the PNGs run.sh renders natively).
 // Writes OUT/browser.json and screenshots; exits 1 on a failed check.
 import fs from 'node:fs';
 import zlib from 'node:zlib';
+import { spawnSync } from 'node:child_process';
 import path from 'node:path';
 import { launch, serve } from './chromium.mjs';
 
@@ -119,6 +122,13 @@ try {
   results.first_frame_ms = Date.now() - started;
   results.adapter = await page.$eval('#adapter', (e) => e.textContent);
   check('first frame', (await frames()) >= 1, await page.$eval('#errors', (e) => e.textContent));
+  // The fields show the scene's own n and R (read here from the file) where they are not set.
+  const showcase = fs.readFileSync(path.join(repo, 'scenes', 'showcase.toml'), 'utf8');
+  const own = (key) => showcase.match(new RegExp(`^${key} = ([0-9.]+)$`, 'm'))[1];
+  const fields = await page.evaluate(() => [document.querySelector('#samples').value,
+    document.querySelector('#radius').value]);
+  check('n and R show the scene\'s values', Number(fields[0]) === Number(own('samples'))
+    && Number(fields[1]) === Number(own('radius')), { fields, file: [own('samples'), own('radius')] });
   await page.screenshot({ path: path.join(out, 'page.png') });
   fs.writeFileSync(path.join(out, 'canvas.png'), Buffer.from(
     (await page.$eval('#canvas', (c) => c.toDataURL('image/png'))).split(',')[1], 'base64'));
@@ -271,6 +281,120 @@ try {
     && acc.within >= 0.995, results.accumulation);
   check('and is nearer the exact reference than one frame',
     results.accumulation.mean_error_16 < results.accumulation.mean_error_1, results.accumulation);
+
+  // Without ?size= the render is the panel's size in device pixels: one canvas pixel to each.
+  const sharp = await browser.newPage();
+  await sharp.setViewport({ width: 900, height: 600, deviceScaleFactor: 2 });
+  await sharp.goto(`${base}/web/dist/index.html?scene=scenes/showcase.toml&accumulate=1`);
+  const sizes = await sharp.$eval('#canvas', (c) => ({
+    width: c.width, height: c.height, css: c.clientWidth,
+    panel: document.querySelector('#view').clientWidth, dpr: devicePixelRatio }));
+  await sharp.close();
+  check('the render takes the panel\'s device pixels', sizes.dpr === 2
+    && sizes.width === Math.min(1600, Math.round(sizes.panel * 2)) && sizes.height === Math.round(sizes.width * 3 / 4)
+    && Math.abs(sizes.css * 2 - sizes.width) <= 2, sizes);
+
+  // Share: the link restores the scene's text byte for byte, the camera and the controls, and
+  // so the same picture.
+  const a = await browser.newPage();
+  const atFrame = (p, n) => p.waitForFunction((k) => Number(document.querySelector('#canvas')
+    .dataset.frames) > k || document.querySelector('#errors').textContent !== '',
+  { timeout: 180000 }, n);
+  const pageUrl = `${base}/web/dist/index.html?scene=scenes/showcase.toml&size=160x120&accumulate=1`;
+  await a.goto(pageUrl);
+  await atFrame(a, 0);
+  const edited = `${await a.$eval('#editor', (e) => e.value)}\n# shared: ünïcode, "quotes" and a tab\t\n`;
+  const shown = await a.evaluate(async (text) => {
+    const count = () => Number(document.querySelector('#canvas').dataset.frames);
+    const wait = async (n) => { while (count() <= n) await new Promise((r) => setTimeout(r, 50)); };
+    let n = count();
+    const editor = document.querySelector('#editor');
+    editor.value = text;
+    editor.dispatchEvent(new Event('input'));
+    await wait(n);
+    n = count();
+    const samples = document.querySelector('#samples');
+    samples.value = '5';
+    samples.dispatchEvent(new Event('input'));
+    samples.dispatchEvent(new Event('change'));
+    await wait(n);
+    n = count();
+    document.querySelector('#canvas').dispatchEvent(new MouseEvent('dblclick'));
+    await wait(n);
+    return window.sdfVao.share();
+  }, edited);
+  const picture = async (p) => p.$eval('#canvas', (c) => c.toDataURL());
+  const sharedPicture = await picture(a);
+  const b = await browser.newPage();
+  await b.goto(shown);
+  await atFrame(b, 0);
+  const restored = await b.evaluate(() => ({ text: document.querySelector('#editor').value,
+    samples: document.querySelector('#samples').value,
+    errors: document.querySelector('#errors').textContent }));
+  check('a shared link restores the page', restored.text === edited && restored.samples === '5'
+    && restored.errors === '' && (await picture(b)) === sharedPicture,
+  { link_bytes: shown.length, samples: restored.samples, errors: restored.errors,
+    same_text: restored.text === edited });
+  await b.close();
+
+  // A link cut short: its error, over the default scene; one whose scene was edited by hand
+  // (made here with node's zlib, not the page's encoder): the scene's located error, its text kept.
+  const c = await browser.newPage();
+  await c.goto(shown.slice(0, shown.length - 40));
+  await atFrame(c, -1);
+  await c.waitForFunction(() => document.querySelector('#errors').textContent !== '', { timeout: 60000 });
+  const cut = await c.evaluate(() => ({ errors: document.querySelector('#errors').textContent,
+    text: document.querySelector('#editor').value }));
+  check('a damaged link says so and shows the default scene',
+    /shared link is damaged/.test(cut.errors) && cut.text.length > 0, cut.errors);
+  const broken = 'camera = 3\n[camera]\n';
+  const fragment = zlib.deflateRawSync(Buffer.from(JSON.stringify({ v: 1, name: 'hand.toml',
+    url: `${base}/web/dist/scenes/hand.toml`, text: broken }))).toString('base64url');
+  // A new document: a link that differs only in its fragment does not reload the page.
+  await c.goto('about:blank');
+  await c.goto(`${pageUrl}#share=${fragment}`);
+  await c.waitForFunction(() => /hand\.toml:/.test(document.querySelector('#errors').textContent),
+    { timeout: 60000 });
+  const hand = await c.evaluate(() => ({ errors: document.querySelector('#errors').textContent,
+    text: document.querySelector('#editor').value }));
+  check('a hand-edited link shows the located error and keeps the text',
+    /hand\.toml:\d+:\d+: /.test(hand.errors) && hand.text === broken, hand.errors);
+  await c.close();
+
+  // Save PNG: the frame at its size. Record: a WebM of the orbit, as long as asked.
+  const saved = await a.evaluate(async () => {
+    const blob = await window.sdfVao.savePng();
+    const bitmap = await createImageBitmap(blob);
+    return { type: blob.type, width: bitmap.width, height: bitmap.height, bytes: blob.size };
+  });
+  check('save PNG gives the frame at its size', saved.type === 'image/png'
+    && saved.width === 160 && saved.height === 120 && saved.bytes > 0, saved);
+  // The recorded tab in front: a background tab's canvas stream takes no frames.
+  await a.bringToFront();
+  const taken = await a.evaluate(async () => {
+    const before = Number(document.querySelector('#canvas').dataset.frames);
+    const blob = await window.sdfVao.record(2);
+    return { bytes: Array.from(new Uint8Array(await blob.arrayBuffer())),
+      drawn: Number(document.querySelector('#canvas').dataset.frames) - before };
+  });
+  const webm = Buffer.from(taken.bytes);
+  fs.writeFileSync(path.join(out, 'record.webm'), webm);
+  const recorded = { bytes: webm.length, ebml: webm.subarray(0, 4).toString('hex'), drawn: taken.drawn };
+  const probe = spawnSync('ffprobe', ['-v', 'error', '-show_entries', 'packet=pts_time',
+    '-of', 'csv=p=0', path.join(out, 'record.webm')], { encoding: 'utf8' });
+  if (probe.status === 0) {
+    const times = probe.stdout.split('\n').map(parseFloat).filter(Number.isFinite);
+    recorded.frames = times.length;
+    recorded.last_frame_s = Math.max(...times);
+  }
+  // MediaRecorder stamps each frame with its wall time from the first. SwiftShader draws this
+  // page's frame in 0.2 to 0.7 s while the recorder encodes, and the recorder drops some: in
+  // six runs 2 s of orbit held 2 or 3 frames, the last 1.0 to 1.75 s after the first. Held: at
+  // least two frames, the last after the first and within the 2 s and one more frame's draw.
+  check('record gives a WebM of the orbit as long as asked', recorded.ebml === '1a45dfa3'
+    && (recorded.frames === undefined || (recorded.frames >= 2
+      && recorded.last_frame_s > 0 && recorded.last_frame_s <= 3.5)), recorded);
+  await a.close();
 } catch (e) {
   check('the page ran', false, String(e));
 } finally {
