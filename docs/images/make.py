@@ -153,6 +153,17 @@ def pictures_before_after():
     save(grid(rows, [c[0] for c in columns]), "pictures-before-after")
 
 
+def studio():
+    """The table lit by its sky alone (as it was) and by `preset = "studio"`, shaded."""
+    text = open(os.path.join(ROOT, "scenes", "table.toml")).read()
+    sky_only = os.path.join(TMP, "table-sky-only.toml")
+    with open(sky_only, "w") as f:
+        f.write(text.replace('preset = "studio"', "sky = [0.9, 0.93, 1.0]"))
+    before = render(sky_only, "studio-before")
+    after = render("table.toml", "studio-after")
+    save(grid([[before, after]], ["sky only (before)", 'preset = "studio"']), "studio")
+
+
 def viewer(name, keys, wait=8.0):
     """A screenshot of `sdf-vao view` of the showcase at 1280x720 with its HUD, under the
     display of $DISPLAY (Xvfb), after `keys` and the reference it needs: the window accumulates
@@ -182,6 +193,7 @@ FIGURES = {
     "showcase-env": showcase_env,
     "thin-occluders": thin_occluders,
     "pictures-before-after": pictures_before_after,
+    "studio": studio,
     "viewer": viewers,
 }
 

@@ -369,6 +369,40 @@ impl Default for Lighting {
     }
 }
 
+/// A named lighting for scenes that do not set their own (`[lighting] preset`): a key light
+/// (the sun, placed relative to the camera) and a fill (the sky). A `sky` or `sun` the file
+/// also gives replaces the preset's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightingPreset {
+    /// A photographer's three-quarter key: a soft sun (6° across) from above the camera's left
+    /// shoulder, 40° up and 45° round from the view, warm, with a cool, dimmer sky as the fill.
+    Studio,
+}
+
+impl LightingPreset {
+    pub const ALL: [Self; 1] = [Self::Studio];
+    pub const NAMES: [&'static str; 1] = ["studio"];
+
+    /// The key light for `camera`: towards it is 45° left of the view's reverse and 40° up
+    /// from the camera's horizontal plane.
+    pub fn key(self, camera: &Camera) -> Sun {
+        let (right, up, forward) = camera.frame();
+        let (yaw, pitch) = (45f64.to_radians(), 40f64.to_radians());
+        let across = -forward * yaw.cos() - right * yaw.sin();
+        let towards = (across * pitch.cos() + up * pitch.sin()).normalize();
+        Sun {
+            direction: Direction::new(towards).unwrap_or(Direction::Y),
+            color: [0.95, 0.88, 0.76],
+            angle: 6.0,
+        }
+    }
+
+    /// The fill: the sky's radiance.
+    pub fn fill(self) -> [f32; 3] {
+        [0.42, 0.45, 0.52]
+    }
+}
+
 /// A directional light: a disk of angular diameter `angle` in the sky.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sun {

@@ -139,7 +139,7 @@ pub fn parse_with_progress(
         None => AoSettings::default(),
     };
     let lighting = match root.table("lighting")? {
-        Some(t) => lighting(&t)?,
+        Some(t) => lighting(&t, &camera)?,
         None => Lighting::default(),
     };
     let objects = match root.tables("object")? {
@@ -392,14 +392,18 @@ fn ao(t: &Table) -> Result<AoSettings> {
     Ok(settings)
 }
 
-fn lighting(t: &Table) -> Result<Lighting> {
+fn lighting(t: &Table, camera: &Camera) -> Result<Lighting> {
     t.check_keys(&[
+        "preset",
         "sky",
         "sun",
         "environment",
         "environment_intensity",
         "bent_normal",
     ])?;
+    let preset = t
+        .choice("preset", &crate::scene::LightingPreset::NAMES)?
+        .map(|i| crate::scene::LightingPreset::ALL[i]);
     let intensity = t.positive("environment_intensity")?.map(|i| i.get() as f32);
     let environment = match t.string("environment")? {
         None => {
@@ -428,7 +432,7 @@ fn lighting(t: &Table) -> Result<Lighting> {
         ));
     }
     let sun = match t.table("sun")? {
-        None => None,
+        None => preset.map(|p| p.key(camera)),
         Some(s) => {
             s.check_keys(&["direction", "color", "angle"])?;
             let angle = match s.number("angle")? {
@@ -454,7 +458,9 @@ fn lighting(t: &Table) -> Result<Lighting> {
         }
     };
     Ok(Lighting {
-        sky: t.color("sky", 1e4)?.unwrap_or([1.0; 3]),
+        sky: t
+            .color("sky", 1e4)?
+            .unwrap_or(preset.map_or([1.0; 3], |p| p.fill())),
         sun,
         environment,
         bent_normal,
@@ -562,6 +568,35 @@ mod tests {
             .locate("x")
             .is_none()
         );
+    }
+
+    /// `preset = "studio"`: a camera on +z looking at the origin gets its key from the upper
+    /// left on its own side (40° up: y = sin 40°; 45° round: x = -z) and the cool fill as sky;
+    /// a `sky` or `sun` the file gives wins over the preset's.
+    #[test]
+    fn the_studio_preset_lights_from_the_cameras_left_shoulder() {
+        let with = |lighting: &str| {
+            parse(
+                "p.toml",
+                &format!("[camera]\nposition = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n\n[lighting]\n{lighting}\n\n[[object]]\ntype = \"sphere\"\nradius = 0.5\n"),
+            )
+            .expect("parses")
+            .lighting
+        };
+        let studio = with("preset = \"studio\"");
+        let sun = studio.sun.expect("a key light");
+        let d = sun.direction.get();
+        assert!((d.y - 40f64.to_radians().sin()).abs() < 1e-12, "{d}");
+        assert!(d.x < 0.0 && (d.x + d.z).abs() < 1e-12, "{d}");
+        assert!(sun.angle > 0.0 && studio.sky != [1.0; 3]);
+        let own = with(
+            "preset = \"studio\"\nsky = [1.0, 0.0, 0.0]\nsun = { direction = [0.0, 1.0, 0.0] }",
+        );
+        assert_eq!(own.sky, [1.0, 0.0, 0.0]);
+        assert_eq!(own.sun.map(|s| s.direction.get()), Some(DVec3::Y));
+        let e = parse("p.toml", "[camera]\nposition = [0.0, 0.0, 5.0]\nlook_at = [0.0, 0.0, 0.0]\n[lighting]\npreset = \"stuido\"\n[[object]]\ntype = \"sphere\"\nradius = 0.5\n")
+            .expect_err("a misspelt preset");
+        assert!(e.to_string().contains("studio"), "{e}");
     }
 
     const CORE: &str = r#"
