@@ -264,3 +264,19 @@ fn sharded_frames_join_into_the_same_animation() {
     assert!(!dir.join("gap.apng").exists());
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// An -o that is neither a frame pattern nor an animation is refused before any work, with
+/// both ways to write a sequence.
+#[test]
+fn an_unknown_extension_names_the_formats() {
+    let dir = temp_dir("unknown-extension");
+    let o = render(&dir, "anim.avi", &[], &[]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("%04d") && stderr.contains(".gif, .apng, .mp4 or .webm"),
+        "{stderr}"
+    );
+    assert_eq!(only_files(&dir), ["spin.toml"]);
+    std::fs::remove_dir_all(dir).ok();
+}

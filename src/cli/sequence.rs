@@ -29,7 +29,7 @@ pub(crate) fn frame_path(pattern: &Path, k: usize) -> Result<PathBuf, String> {
     let text = pattern.to_string_lossy();
     let bad = || {
         format!(
-            "-o `{text}` needs one frame number, %d or %0Nd (e.g. frame-%04d.png), for --time-range"
+            "-o `{text}` needs one frame number, %d or %0Nd (e.g. frame-%04d.png), for --time-range, or an animation's extension: .gif, .apng, .mp4 or .webm"
         )
     };
     let start = text.find('%').ok_or_else(bad)?;
