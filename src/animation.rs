@@ -78,10 +78,47 @@ pub trait FrameSink {
     fn finish(self: Box<Self>) -> Result<(), String>;
 }
 
+/// A writer that keeps its first error for after its owner is gone: the GIF encoder writes its
+/// trailer as it is dropped, ignoring errors, and a failed trailer or last flush must still
+/// fail the file.
+struct Latched<W: Write> {
+    inner: W,
+    error: std::rc::Rc<std::cell::RefCell<Option<String>>>,
+}
+
+impl<W: Write> Latched<W> {
+    fn keep<T>(&self, result: std::io::Result<T>) -> std::io::Result<T> {
+        if let Err(e) = &result {
+            self.error.borrow_mut().get_or_insert_with(|| e.to_string());
+        }
+        result
+    }
+}
+
+impl<W: Write> Write for Latched<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let result = self.inner.write(buf);
+        self.keep(result)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        let result = self.inner.flush();
+        self.keep(result)
+    }
+}
+
+impl<W: Write> Drop for Latched<W> {
+    fn drop(&mut self) {
+        let result = self.inner.flush();
+        let _ = self.keep(result);
+    }
+}
+
 /// An animated GIF, looping: each frame quantised to its own 256 colours (NeuQuant at the gif
 /// crate's recommended speed, 10), its delay in centiseconds by [`frame_delays`].
 pub struct GifSink<W: Write> {
-    encoder: image::codecs::gif::GifEncoder<W>,
+    encoder: image::codecs::gif::GifEncoder<Latched<W>>,
+    error: std::rc::Rc<std::cell::RefCell<Option<String>>>,
     size: (u32, u32),
     delays: Vec<u32>,
     next: usize,
@@ -89,12 +126,18 @@ pub struct GifSink<W: Write> {
 
 impl<W: Write> GifSink<W> {
     pub fn new(out: W, width: u32, height: u32, frames: usize, fps: f64) -> Result<Self, String> {
+        let error = std::rc::Rc::default();
+        let out = Latched {
+            inner: out,
+            error: std::rc::Rc::clone(&error),
+        };
         let mut encoder = image::codecs::gif::GifEncoder::new_with_speed(out, 10);
         encoder
             .set_repeat(image::codecs::gif::Repeat::Infinite)
             .map_err(|e| format!("GIF: {e}"))?;
         Ok(Self {
             encoder,
+            error,
             size: (width, height),
             delays: frame_delays(frames, fps, 100),
             next: 0,
@@ -130,7 +173,13 @@ impl<W: Write> FrameSink for GifSink<W> {
                 self.delays.len()
             ));
         }
-        Ok(())
+        // Dropping the encoder writes the trailer and flushes; the latch keeps any error.
+        let Self { encoder, error, .. } = *self;
+        drop(encoder);
+        match error.borrow_mut().take() {
+            Some(e) => Err(format!("GIF: {e}")),
+            None => Ok(()),
+        }
     }
 }
 
@@ -219,6 +268,42 @@ mod tests {
         assert_eq!(fps_ratio(23.976), Some((2997, 125)));
         assert_eq!(fps_ratio(0.5), Some((1, 2)));
         assert_eq!(fps_ratio(std::f64::consts::PI), None);
+    }
+
+    /// A writer that fails once `room` bytes are in.
+    struct Full(usize);
+
+    impl Write for Full {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if buf.len() > self.0 {
+                return Err(std::io::Error::other("no space left"));
+            }
+            self.0 -= buf.len();
+            Ok(buf.len())
+        }
+
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    /// A GIF whose last bytes (the trailer, written as the encoder drops) do not fit fails at
+    /// `finish`, so the file is not put in place; with room, it finishes.
+    #[test]
+    fn a_failed_trailer_fails_the_gif() {
+        let frame = vec![128u8; 4 * 4 * 3];
+        let encode = |room: usize| {
+            let mut gif = Box::new(GifSink::new(Full(room), 4, 4, 1, 10.0).expect("a header"));
+            gif.frame(&frame).and_then(|()| gif.finish())
+        };
+        let mut size = Vec::new();
+        let mut gif = Box::new(GifSink::new(&mut size, 4, 4, 1, 10.0).expect("a header"));
+        gif.frame(&frame).expect("a frame");
+        gif.finish().expect("fits");
+        assert_eq!(size.last(), Some(&0x3b), "the GIF trailer");
+        assert!(encode(size.len()).is_ok());
+        let e = encode(size.len() - 1).expect_err("one byte short");
+        assert!(e.contains("no space left"), "{e}");
     }
 
     #[test]
