@@ -7,17 +7,20 @@
 use std::cell::RefCell;
 use std::collections::HashMap;
 
-use sdf_vao::gpu::{GpuContext, GpuFrame, GpuRenderer, Panels, Presenter};
+use sdf_vao::contract::AoMethod;
 use sdf_vao::contract::{gpu_reference_scene as reference_scene, reference_label};
+use sdf_vao::gpu::{GpuContext, GpuFrame, GpuRenderer, Panels, Presenter};
 use sdf_vao::present::{Composite, HEAT_SCALE, Show};
 use sdf_vao::scene::{AoOverrides, Length, SampleCount, Scene};
-use sdf_vao::contract::AoMethod;
 use wasm_bindgen::prelude::*;
 
 /// What the page renders with: one device, its pipelines, and compare mode's last reference.
 struct Viewer {
     renderer: GpuRenderer,
     presenter: Presenter,
+    /// The page's canvas as a WebGPU surface, and its configuration (its size follows the
+    /// frame's); `None` where the page reads frames back instead.
+    surface: Option<(wgpu::Surface<'static>, wgpu::SurfaceConfiguration)>,
     /// The reference of the last frame that wanted one, and the scene it was rendered for.
     reference: Option<(Scene, GpuFrame)>,
     /// Accumulation: the shown scene the history holds frames of, and the last frame k blended
@@ -45,12 +48,55 @@ fn js_error(e: impl std::fmt::Display) -> JsValue {
     JsValue::from_str(&e.to_string())
 }
 
-/// Opens the browser's WebGPU adapter; returns its name.
+/// Opens the browser's WebGPU adapter; returns its name. With a `canvas`, frames are
+/// presented on it as a WebGPU canvas context; without, [`render`] returns their pixels.
 #[wasm_bindgen]
-pub async fn start() -> Result<String, JsValue> {
-    let context = GpuContext::new(wgpu::Backends::BROWSER_WEBGPU)
-        .await
-        .map_err(|e| js_error(format!("WebGPU: {e}")))?;
+pub async fn start(canvas: Option<web_sys::HtmlCanvasElement>) -> Result<String, JsValue> {
+    let webgpu = |e: &dyn std::fmt::Display| js_error(format!("WebGPU: {e}"));
+    let (context, surface) = match canvas {
+        None => (
+            GpuContext::new(wgpu::Backends::BROWSER_WEBGPU)
+                .await
+                .map_err(|e| webgpu(&e))?,
+            None,
+        ),
+        Some(canvas) => {
+            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+            desc.backends = wgpu::Backends::BROWSER_WEBGPU;
+            let instance = wgpu::Instance::new(desc);
+            let surface = instance
+                .create_surface(wgpu::SurfaceTarget::Canvas(canvas))
+                .map_err(|e| webgpu(&e))?;
+            let adapter = instance
+                .request_adapter(&wgpu::RequestAdapterOptions {
+                    compatible_surface: Some(&surface),
+                    ..Default::default()
+                })
+                .await
+                .map_err(|e| webgpu(&e))?;
+            let format = surface
+                .get_capabilities(&adapter)
+                .formats
+                .first()
+                .copied()
+                .ok_or_else(|| webgpu(&"the canvas takes no format"))?;
+            let context = GpuContext::from_adapter(adapter)
+                .await
+                .map_err(|e| webgpu(&e))?;
+            let config = wgpu::SurfaceConfiguration {
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                format,
+                width: 0,
+                height: 0,
+                present_mode: wgpu::PresentMode::Fifo,
+                desired_maximum_frame_latency: 2,
+                alpha_mode: wgpu::CompositeAlphaMode::Opaque,
+                view_formats: vec![],
+                color_space: wgpu::SurfaceColorSpace::Auto,
+            };
+            (context, Some((surface, config)))
+        }
+    };
     let mut name = match context.info.name.as_str() {
         "" => "WebGPU".to_string(),
         adapter => format!("WebGPU: {adapter}"),
@@ -63,6 +109,7 @@ pub async fn start() -> Result<String, JsValue> {
         *v.borrow_mut() = Some(Viewer {
             renderer: GpuRenderer::new(context),
             presenter,
+            surface,
             reference: None,
             accumulated: None,
         })
@@ -163,6 +210,9 @@ pub struct View {
     pub heat: bool,
     /// The most frames a still view accumulates (1: none); 0 for the default, 64.
     pub accumulate: u32,
+    /// Read this frame back (its [`Picture::pixels`]) instead of presenting it on the canvas:
+    /// what a page without a canvas surface does always, and Save PNG once.
+    pub read_back: bool,
 }
 
 #[wasm_bindgen]
@@ -430,14 +480,43 @@ async fn compose(
         right: right.as_ref(),
         reference: reference.as_ref(),
     };
-    let rgb = viewer
-        .presenter
-        .read_back(&viewer.renderer.context, &panels, &layout)
-        .await
-        .map_err(gpu)?;
-    let mut pixels = Vec::with_capacity(rgb.len() / 3 * 4);
-    for px in rgb.chunks_exact(3) {
-        pixels.extend_from_slice(&[px[0], px[1], px[2], 255]);
+    let context = &viewer.renderer.context;
+    let mut pixels = Vec::new();
+    match viewer.surface.as_mut().filter(|_| !view.read_back) {
+        Some((surface, config)) => {
+            if (config.width, config.height) != (left.width, left.height) {
+                config.width = left.width;
+                config.height = left.height;
+                surface.configure(&context.device, config);
+            }
+            let frame = match surface.get_current_texture() {
+                wgpu::CurrentSurfaceTexture::Success(t)
+                | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+                _ => {
+                    // Lost or outdated: configured again, drawn by the next frame.
+                    surface.configure(&context.device, config);
+                    return Err("the canvas lost its texture; the next frame draws".into());
+                }
+            };
+            let target = frame.texture.create_view(&Default::default());
+            viewer
+                .presenter
+                .draw(context, &panels, &layout, &target, config.format, false)
+                .await
+                .map_err(gpu)?;
+            context.queue.present(frame);
+        }
+        None => {
+            let rgb = viewer
+                .presenter
+                .read_back(context, &panels, &layout)
+                .await
+                .map_err(gpu)?;
+            pixels.reserve(rgb.len() / 3 * 4);
+            for px in rgb.chunks_exact(3) {
+                pixels.extend_from_slice(&[px[0], px[1], px[2], 255]);
+            }
+        }
     }
     let (passes, pass_ms) = left
         .times

@@ -4,7 +4,8 @@
 // contract (web/test/browser.mjs): `?scene=URL&size=WxH&method=M&samples=N&split=R&heat=1
 // &accumulate=K` (R: a method, or `reference`; K the most frames a still view averages, 1 for
 // none), the canvas's `data-frames` counts the frames drawn and `data-accumulated` the frames
-// its picture averages, and errors go into #errors. `#share=…` holds a shared page (its scene,
+// its picture averages, and errors go into #errors. `?readback=1` reads frames back into a 2D
+// canvas instead of presenting them (for checks of the pixels). `#share=…` holds a shared page (its scene,
 // camera and controls, deflated); `window.sdfVao` has `share`, `savePng` and `record` for
 // the buttons and the test.
 import init, {
@@ -23,7 +24,10 @@ const [width, height] = (() => {
 const canvas = $('canvas');
 canvas.width = width;
 canvas.height = height;
-const context = canvas.getContext('2d', { willReadFrequently: true });
+// Frames are presented on the canvas as a WebGPU context; `?readback=1` (the test's pixel
+// checks) reads each back into a 2D canvas instead.
+const readBack = params.get('readback') === '1';
+const context = readBack ? canvas.getContext('2d', { willReadFrequently: true }) : null;
 const orbit = { yaw: 0, pitch: 0, zoom: 1, panX: 0, panY: 0 };
 let sceneName = 'scene.toml';
 let sceneUrl = new URL('scenes/scene.toml', location.href);
@@ -48,6 +52,7 @@ function view() {
   v.right_method = right === 'off' || right === 'reference' ? -1 : Number(right);
   v.heat = $('heat').checked;
   v.accumulate = accumulateCap;
+  v.read_back = readBack;
   return v;
 }
 
@@ -90,7 +95,7 @@ function hud(picture, ms) {
   const gpu = names.length > 0
     ? `GPU ms (timestamps): ${names.map((n, i) => `${n} ${times[i].toFixed(1)}`).join(' · ')}`
     : 'GPU ms per pass: this adapter has no timestamp queries';
-  const lines = [gpu, `${width}×${height} · ${ms.toFixed(1)} ms wall time (render, compose, read-back) · ${picture.frames} frame${picture.frames === 1 ? '' : 's'} accumulated`];
+  const lines = [gpu, `${width}×${height} · ${ms.toFixed(1)} ms wall time (render, compose, ${readBack ? 'read-back' : 'present'}) · ${picture.frames} frame${picture.frames === 1 ? '' : 's'} accumulated`];
   if (picture.right_label) lines.push(`right half: ${picture.right_label}`);
   if (picture.reference_rendered) lines.push('this frame rendered the reference (kept until the view changes)');
   if ($('heat').checked) lines.push('heat: |AO − reference| on magma, 0 to 0.1');
@@ -109,7 +114,11 @@ async function draw() {
     await parseEditor();
     showSceneValues();
     const picture = await render(view());
-    context.putImageData(new ImageData(new Uint8ClampedArray(picture.pixels), width, height), 0, 0);
+    if (context) {
+      context.putImageData(new ImageData(new Uint8ClampedArray(picture.pixels), width, height), 0, 0);
+    } else if (recording) {
+      recording.requestFrame();
+    }
     const ms = performance.now() - t0;
     canvas.dataset.frames = String(Number(canvas.dataset.frames) + 1);
     canvas.dataset.accumulated = String(picture.frames);
@@ -312,9 +321,35 @@ function download(blob, name) {
 
 const baseName = () => sceneName.replace(/\.toml$/, '');
 
+// The video track a recording pushes each presented frame to.
+let recording = null;
+
+// The canvas's picture as a 2D canvas: itself where frames are read back, else one frame
+// rendered and read back for it (a WebGPU canvas keeps no copy of what it presented).
+async function pictureCanvas() {
+  if (context) return canvas;
+  while (busy) await new Promise((done) => setTimeout(done, 20));
+  busy = true;
+  try {
+    const v = view();
+    v.read_back = true;
+    const picture = await render(v);
+    const copy = document.createElement('canvas');
+    copy.width = width;
+    copy.height = height;
+    copy.getContext('2d').putImageData(
+      new ImageData(new Uint8ClampedArray(picture.pixels), width, height), 0, 0);
+    picture.free();
+    return copy;
+  } finally {
+    busy = false;
+  }
+}
+
 // The current frame at its size, as a PNG download; returns the blob.
 async function savePng() {
-  const blob = await new Promise((done) => canvas.toBlob(done, 'image/png'));
+  const source = await pictureCanvas();
+  const blob = await new Promise((done) => source.toBlob(done, 'image/png'));
   download(blob, `${baseName()}.png`);
   return blob;
 }
@@ -325,6 +360,8 @@ async function savePng() {
 async function record(seconds) {
   const stream = canvas.captureStream(0);
   const track = stream.getVideoTracks()[0];
+  // Presented frames push themselves (draw); read-back ones are pushed here.
+  recording = context ? null : track;
   const recorder = new MediaRecorder(stream, { mimeType: 'video/webm' });
   const chunks = [];
   recorder.ondataavailable = (e) => { if (e.data.size > 0) chunks.push(e.data); };
@@ -339,12 +376,13 @@ async function record(seconds) {
     const t = Math.min(performance.now() - t0, seconds * 1000);
     orbit.yaw = yaw0 + (360 * t) / (seconds * 1000);
     await draw();
-    track.requestFrame();
+    if (context) track.requestFrame();
     if (t >= seconds * 1000) break;
     await new Promise((done) => requestAnimationFrame(done));
   }
   recorder.stop();
   await stopped;
+  recording = null;
   orbit.yaw = yaw0;
   $('record').disabled = false;
   draw();
@@ -358,7 +396,7 @@ window.sdfVao = { share, savePng, record };
 async function main() {
   try {
     await init();
-    $('adapter').textContent = await start();
+    $('adapter').textContent = await start(readBack ? undefined : canvas);
     controls();
     await examples();
     const shared = location.hash.startsWith('#share=') ? location.hash.slice(7) : null;

@@ -106,7 +106,7 @@ try {
   await page.setViewport({ width: 1280, height: 720 });
   const started = Date.now();
   // One frame a view (accumulate=1): each check reads the picture of the frame it waited for.
-  await page.goto(`${base}/web/dist/index.html?scene=scenes/showcase.toml&size=160x120&accumulate=1`);
+  await page.goto(`${base}/web/dist/index.html?scene=scenes/showcase.toml&size=160x120&accumulate=1&readback=1`);
   const frames = () => page.$eval('#canvas', (c) => Number(c.dataset.frames));
   const pixelsOf = async () => page.$eval('#canvas',
     (c) => Array.from(c.getContext('2d').getImageData(0, 0, c.width, c.height).data));
@@ -256,7 +256,7 @@ try {
   // tolerance), and it is nearer the exact reference than the first picture is.
   const still = await browser.newPage();
   still.on('console', (m) => console.log(`page: ${m.text()}`));
-  await still.goto(`${base}/web/dist/index.html?scene=scenes/showcase.toml&size=160x120&accumulate=16`);
+  await still.goto(`${base}/web/dist/index.html?scene=scenes/showcase.toml&size=160x120&accumulate=16&readback=1`);
   await still.waitForFunction(() => Number(document.querySelector('#canvas').dataset.accumulated) >= 16
     || document.querySelector('#errors').textContent !== '', { timeout: 300000 });
   const accumulated = await still.$eval('#canvas', (c) => Number(c.dataset.accumulated));
@@ -294,13 +294,60 @@ try {
     && sizes.width === Math.min(1600, Math.round(sizes.panel * 2)) && sizes.height === Math.round(sizes.width * 3 / 4)
     && Math.abs(sizes.css * 2 - sizes.width) <= 2, sizes);
 
+  // The page's own path: frames presented on a WebGPU canvas context, no read-back. They draw
+  // without error; what the compositor shows (a screenshot of the canvas, scaled to its CSS
+  // size) has the native render's mean colour within 3 levels; and Save PNG, which reads one
+  // frame back for its file, is the native render (the GPU's tolerance, as above).
+  const p = await browser.newPage();
+  await p.setViewport({ width: 1280, height: 720 });
+  await p.goto(`${base}/web/dist/index.html?scene=scenes/showcase.toml&size=160x120&accumulate=1`);
+  await p.waitForFunction(() => Number(document.querySelector('#canvas').dataset.frames) >= 1
+    || document.querySelector('#errors').textContent !== '', { timeout: 180000 });
+  const presentedErrors = await p.$eval('#errors', (e) => e.textContent);
+  await (await p.$('#canvas')).screenshot({ path: path.join(out, 'presented.png') });
+  const shot = readPng(path.join(out, 'presented.png'));
+  const nativePicture = readPng(native);
+  const mean = (png) => [0, 1, 2].map((c) => {
+    let sum = 0;
+    for (let i = c; i < png.data.length; i += png.channels) sum += png.data[i];
+    return sum / (png.data.length / png.channels);
+  });
+  const presented = { errors: presentedErrors, shot: mean(shot), native: mean(nativePicture) };
+  presented.saved = agreement(await p.evaluate(async () => {
+    const bitmap = await createImageBitmap(await window.sdfVao.savePng());
+    const c = new OffscreenCanvas(bitmap.width, bitmap.height);
+    const g = c.getContext('2d');
+    g.drawImage(bitmap, 0, 0);
+    return Array.from(g.getImageData(0, 0, bitmap.width, bitmap.height).data);
+  }), nativePicture, 0, 160);
+  presented.hud_first = await p.$eval('#hud', (e) => e.textContent.split('\n')[1]);
+  // An edit on the presenting page: its edit-to-frame time and its frame's wall time.
+  presented.edit_to_frame_ms = await p.evaluate(async () => {
+    const editor = document.querySelector('#editor');
+    const n = Number(document.querySelector('#canvas').dataset.frames);
+    const t0 = performance.now();
+    editor.value = editor.value.replace(/^sky = .*$/m, 'sky = [0.9, 0.5, 0.3]');
+    editor.dispatchEvent(new Event('input'));
+    while (Number(document.querySelector('#canvas').dataset.frames) <= n) {
+      await new Promise((r) => setTimeout(r, 10));
+    }
+    return performance.now() - t0;
+  });
+  presented.hud = await p.$eval('#hud', (e) => e.textContent.split('\n')[1]);
+  await p.bringToFront();
+  presented.recorded_bytes = await p.evaluate(async () => (await window.sdfVao.record(1)).size);
+  await p.close();
+  check('frames are presented on a WebGPU canvas', presentedErrors === ''
+    && presented.shot.every((m, c) => Math.abs(m - presented.native[c]) <= 3)
+    && presented.saved.within >= 0.995 && presented.recorded_bytes > 0, presented);
+
   // Share: the link restores the scene's text byte for byte, the camera and the controls, and
   // so the same picture.
   const a = await browser.newPage();
   const atFrame = (p, n) => p.waitForFunction((k) => Number(document.querySelector('#canvas')
     .dataset.frames) > k || document.querySelector('#errors').textContent !== '',
   { timeout: 180000 }, n);
-  const pageUrl = `${base}/web/dist/index.html?scene=scenes/showcase.toml&size=160x120&accumulate=1`;
+  const pageUrl = `${base}/web/dist/index.html?scene=scenes/showcase.toml&size=160x120&accumulate=1&readback=1`;
   await a.goto(pageUrl);
   await atFrame(a, 0);
   const edited = `${await a.$eval('#editor', (e) => e.value)}\n# shared: ünïcode, "quotes" and a tab\t\n`;
