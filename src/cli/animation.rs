@@ -59,9 +59,7 @@ impl Animation {
         fps: f64,
         quiet: bool,
     ) -> Result<Self, Failure> {
-        let cannot = |e: &dyn std::fmt::Display| {
-            Failure::runtime(format!("cannot write `{}`: {e}", out.display()))
-        };
+        let cannot = |e: &dyn std::fmt::Display| cannot_write(out, e);
         let file = AtomicFile::new(out).map_err(|e| cannot(&e))?;
         let sink: Box<dyn FrameSink> = match format {
             AnimationFormat::Gif | AnimationFormat::Apng => {
@@ -109,7 +107,7 @@ impl Animation {
     pub(crate) fn frame(&mut self, rgb: &[u8]) -> Result<(), Failure> {
         self.sink
             .frame(rgb)
-            .map_err(|e| Failure::runtime(format!("cannot write `{}`: {e}", self.out.display())))?;
+            .map_err(|e| cannot_write(&self.out, &e))?;
         self.bar.inc(1);
         Ok(())
     }
@@ -117,12 +115,16 @@ impl Animation {
     /// Finishes the encoder and puts the file in place.
     pub(crate) fn finish(self) -> Result<(), Failure> {
         self.bar.finish_and_clear();
-        let cannot = |e: &dyn std::fmt::Display| {
-            Failure::runtime(format!("cannot write `{}`: {e}", self.out.display()))
-        };
-        self.sink.finish().map_err(|e| cannot(&e))?;
-        self.file.commit().map_err(|e| cannot(&e))
+        self.sink
+            .finish()
+            .map_err(|e| cannot_write(&self.out, &e))?;
+        self.file.commit().map_err(|e| cannot_write(&self.out, &e))
     }
+}
+
+/// A failure to write the animation `out`: the run's, not the input's.
+fn cannot_write(out: &Path, e: &dyn std::fmt::Display) -> Failure {
+    Failure::runtime(format!("cannot write `{}`: {e}", out.display()))
 }
 
 /// ffmpeg encoding raw RGB frames from its stdin into `out`, its container named, since the

@@ -82,12 +82,7 @@ pub(crate) fn render_sequence(
     let (mut gpu, _) = open_backend(args, &base, t0)?;
     let name = args.scene.display().to_string();
     for (done, &k) in mine.iter().enumerate() {
-        let mut scene = base.at_time(t0 + k as f64 / fps);
-        args.apply(&mut scene)?;
-        let frame = match gpu.as_mut() {
-            Some(r) => pollster::block_on(r.render(&name, &scene)).map_err(super::gpu_failure)?,
-            None => render_cpu(&scene, true),
-        };
+        let frame = render_at(args, &base, t0 + k as f64 / fps, gpu.as_mut(), &name)?;
         let path = frame_path(&pattern, k).map_err(Failure::input)?;
         write_frame(&frame, args, format, &path)?;
         if !args.quiet {
@@ -106,6 +101,22 @@ pub(crate) fn render_sequence(
         );
     }
     Ok(())
+}
+
+/// The frame of `base` at time `t`, with the flags' settings, on the GPU where there is one.
+fn render_at(
+    args: &RenderArgs,
+    base: &sdf_vao::scene::Scene,
+    t: f64,
+    gpu: Option<&mut sdf_vao::gpu::GpuRenderer>,
+    name: &str,
+) -> Result<sdf_vao::Frame, Failure> {
+    let mut scene = base.at_time(t);
+    args.apply(&mut scene)?;
+    Ok(match gpu {
+        Some(r) => pollster::block_on(r.render(name, &scene)).map_err(super::gpu_failure)?,
+        None => render_cpu(&scene, true),
+    })
 }
 
 /// The backend for the frames of `base` from `t0`, after their memory is checked (one frame
@@ -155,12 +166,7 @@ fn render_animation(
     let mut animation =
         super::animation::Animation::create(out, format, size, frames, fps, args.quiet)?;
     for k in 0..frames {
-        let mut scene = base.at_time(t0 + k as f64 / fps);
-        args.apply(&mut scene)?;
-        let frame = match gpu.as_mut() {
-            Some(r) => pollster::block_on(r.render(&name, &scene)).map_err(super::gpu_failure)?,
-            None => render_cpu(&scene, true),
-        };
+        let frame = render_at(args, base, t0 + k as f64 / fps, gpu.as_mut(), &name)?;
         animation.frame(&output::rgb8(&frame, channel))?;
     }
     animation.finish()?;
