@@ -10,7 +10,7 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use glam::{DVec3, Vec3};
 
-use crate::numeric::{Real, Vector};
+use crate::numeric::{Real, Scalar, Vector};
 
 #[derive(Clone, Copy, Debug)]
 pub struct Dual {
@@ -74,12 +74,15 @@ impl Neg for Dual {
     }
 }
 
+impl Scalar for Dual {
+    fn to_f64(self) -> f64 {
+        self.v as f64
+    }
+}
+
 impl Real for Dual {
     fn lit(x: impl Into<f64>) -> Self {
         Self::new(x.into() as f32, 0.0)
-    }
-    fn to_f64(self) -> f64 {
-        self.v as f64
     }
     fn sqrt(self) -> Self {
         let s = self.v.sqrt();
@@ -96,6 +99,12 @@ impl Real for Dual {
     }
     fn floor(self) -> Self {
         Self::new(self.v.floor(), 0.0)
+    }
+    fn select_lt(a: Self, b: Self, then: Self, other: Self) -> Self {
+        if a.v < b.v { then } else { other }
+    }
+    fn lookup(a: Self, b: Self, table: impl Fn(f64, f64) -> f64) -> Self {
+        Self::lit(table(a.v as f64, b.v as f64))
     }
 }
 
@@ -154,9 +163,6 @@ impl Vector for DualVec {
     fn lit(v: impl Into<DVec3>) -> Self {
         let v: DVec3 = v.into();
         Self::new(Dual::lit(v.x), Dual::lit(v.y), Dual::lit(v.z))
-    }
-    fn to_dvec3(self) -> DVec3 {
-        DVec3::new(self.x.v as f64, self.y.v as f64, self.z.v as f64)
     }
     fn x(self) -> Dual {
         self.x

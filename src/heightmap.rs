@@ -172,12 +172,13 @@ impl HeightMap {
         let (zero, one) = (S::lit(0.0), S::lit(1.0));
         let tx = u.clamp(zero, one) * S::lit((self.width - 1) as f64);
         let ty = v.clamp(zero, one) * S::lit((self.height - 1) as f64);
-        // The cell: floor, but the last cell for the far edge.
-        let i = (tx.floor().to_f64() as u32).min(self.width - 2);
-        let j = (ty.floor().to_f64() as u32).min(self.height - 2);
-        let fx = tx - S::lit(i as f64);
-        let fy = ty - S::lit(j as f64);
-        let s = |di: u32, dj: u32| S::lit(self.at(i + di, j + dj) as f64);
+        // The cell: floor, but the last cell for the far edge (whole numbers, exact in f32).
+        let i = tx.floor().min(S::lit((self.width - 2) as f64));
+        let j = ty.floor().min(S::lit((self.height - 2) as f64));
+        let fx = tx - i;
+        let fy = ty - j;
+        let s =
+            |di: u32, dj: u32| S::lookup(i, j, |i, j| self.at(i as u32 + di, j as u32 + dj) as f64);
         let top = s(0, 0) + (s(1, 0) - s(0, 0)) * fx;
         let bottom = s(0, 1) + (s(1, 1) - s(0, 1)) * fx;
         top + (bottom - top) * fy

@@ -15,7 +15,8 @@
 //! The layers, each using only those above it in this list (docs/architecture.md;
 //! `tests/contract.rs` and `python3 ../shared/tools/layers.py src` check the graph):
 //!
-//! 1. Numerics: [`numeric`] (the `Real`/`Vector` traits, the generator), [`dual`], [`magma`].
+//! 1. Numerics: [`numeric`] (the `Real`/`Vector` traits, the generator), [`dual`], [`lanes`]
+//!    (packets of points, the CPU's SIMD), [`magma`].
 //! 2. Assets: [`heightmap`], [`environment`].
 //! 3. The scene model: [`scene`], with its option enums (published by [`contract`]); errors
 //!    carry file:line:col.
@@ -48,6 +49,7 @@
 //! - regress a suite: `regress::Suite` and `regress::run` (`tools`).
 
 pub mod dual;
+pub mod lanes;
 pub mod magma;
 pub mod numeric;
 

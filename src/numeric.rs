@@ -1,17 +1,21 @@
 //! The leaf numerics every layer above builds on: the scalar and vector traits that let one
 //! formula serve the `f32` mirror of the GPU (`glam::Vec3`) and the `f64` references
-//! (`glam::DVec3`), and a seedable generator. Dual numbers, which implement the same traits,
-//! are in [`crate::dual`].
+//! (`glam::DVec3`), and a seedable generator. Dual numbers and packets of lanes, which
+//! implement the same traits, are in [`crate::dual`] and [`crate::lanes`].
+//!
+//! [`Real`] is what a distance formula may do: arithmetic, and a choice per value
+//! ([`Real::select_lt`]) in place of a branch, so that a packet of points takes each lane's
+//! own. [`Scalar`] adds the order and the conversion that only one value at a time has.
 
 use std::fmt::Debug;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 use glam::{DVec3, Vec3};
 
-/// A floating-point scalar: `f32` for the GPU mirror, `f64` for references.
+/// A floating-point number, or a packet of them lane by lane: `f32` for the GPU mirror, `f64`
+/// for references, [`crate::dual::Dual`] for derivatives, [`crate::lanes::Lanes`] of either.
 pub trait Real:
     Copy
-    + PartialOrd
     + Debug
     + Send
     + Sync
@@ -23,7 +27,6 @@ pub trait Real:
     + 'static
 {
     fn lit(x: impl Into<f64>) -> Self;
-    fn to_f64(self) -> f64;
     fn sqrt(self) -> Self;
     fn abs(self) -> Self;
     fn max(self, other: Self) -> Self;
@@ -31,6 +34,22 @@ pub trait Real:
     fn floor(self) -> Self;
     fn clamp(self, lo: Self, hi: Self) -> Self {
         self.max(lo).min(hi)
+    }
+    /// `if a < b { then } else { other }`, lane by lane: a branch of a formula.
+    fn select_lt(a: Self, b: Self, then: Self, other: Self) -> Self;
+    /// A constant (no derivative) read from a table at the values `(a, b)`, lane by lane: a
+    /// height map's sample at a cell's index.
+    fn lookup(a: Self, b: Self, table: impl Fn(f64, f64) -> f64) -> Self;
+}
+
+/// One value at a time: ordered, and convertible to f64.
+pub trait Scalar: Real + PartialOrd {
+    fn to_f64(self) -> f64;
+    /// `floor`, bitwise, from adds and compares that vectorise: below 2^m (m the mantissa's
+    /// bits) `(|x| + 2^m) − 2^m` rounds |x| to a whole number exactly; with x's sign back, one
+    /// less where that rounded up. At and beyond 2^m (and for NaN) x is whole already.
+    fn floor_by_rounding(self) -> Self {
+        self.floor()
     }
 }
 
@@ -49,7 +68,12 @@ pub trait Vector:
     type S: Real;
     fn new(x: Self::S, y: Self::S, z: Self::S) -> Self;
     fn lit(v: impl Into<DVec3>) -> Self;
-    fn to_dvec3(self) -> DVec3;
+    fn to_dvec3(self) -> DVec3
+    where
+        Self::S: Scalar,
+    {
+        DVec3::new(self.x().to_f64(), self.y().to_f64(), self.z().to_f64())
+    }
     fn x(self) -> Self::S;
     fn y(self) -> Self::S;
     fn z(self) -> Self::S;
@@ -83,10 +107,6 @@ macro_rules! impl_real_vector {
                 x.into() as $s
             }
             #[inline]
-            fn to_f64(self) -> f64 {
-                self as f64
-            }
-            #[inline]
             fn sqrt(self) -> Self {
                 <$s>::sqrt(self)
             }
@@ -106,6 +126,32 @@ macro_rules! impl_real_vector {
             fn floor(self) -> Self {
                 <$s>::floor(self)
             }
+            #[inline]
+            fn select_lt(a: Self, b: Self, then: Self, other: Self) -> Self {
+                if a < b { then } else { other }
+            }
+            #[inline]
+            fn lookup(a: Self, b: Self, table: impl Fn(f64, f64) -> f64) -> Self {
+                table(a as f64, b as f64) as $s
+            }
+        }
+        impl Scalar for $s {
+            #[inline]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+            #[inline(always)]
+            fn floor_by_rounding(self) -> Self {
+                let big = ((1u64 << (<$s>::MANTISSA_DIGITS - 1)) as $s);
+                let a = self.abs();
+                let rounded = ((a + big) - big).copysign(self);
+                let floor = if rounded > self {
+                    rounded - 1.0
+                } else {
+                    rounded
+                };
+                if a < big { floor } else { self }
+            }
         }
         impl Vector for $v {
             type S = $s;
@@ -117,10 +163,6 @@ macro_rules! impl_real_vector {
             fn lit(v: impl Into<DVec3>) -> Self {
                 let v: DVec3 = v.into();
                 <$v>::new(v.x as $s, v.y as $s, v.z as $s)
-            }
-            #[inline]
-            fn to_dvec3(self) -> DVec3 {
-                DVec3::new(self.x as f64, self.y as f64, self.z as f64)
             }
             #[inline]
             fn x(self) -> $s {
@@ -146,7 +188,10 @@ impl_real_vector!(f64, DVec3);
 
 /// A right-handed orthonormal frame `(t, b)` completing the unit vector `n`, without branches
 /// on near-zero components (Duff et al. 2017, "Building an Orthonormal Basis, Revisited").
-pub fn tangent_frame<V: Vector>(n: V) -> (V, V) {
+pub fn tangent_frame<V: Vector>(n: V) -> (V, V)
+where
+    V::S: Scalar,
+{
     let one = V::S::lit(1.0);
     let sign = if n.z() >= V::S::lit(0.0) { one } else { -one };
     let a = -one / (sign + n.z());
@@ -179,6 +224,52 @@ impl SplitMix64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The vector floor is bitwise the library's, in f32 and f64: at halves (where the rounding
+    /// ties to even), either side of 2^m, at signed zeros, infinities, NaN, subnormals, and at
+    /// random values of every magnitude.
+    #[test]
+    fn floor_by_rounding_is_floor() {
+        let mut rng = SplitMix64(23);
+        let mut values = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            -2.5,
+            1e-310,
+            -1e-310,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            f64::MAX,
+        ];
+        for m in [23, 52] {
+            let big = (1u64 << m) as f64;
+            values.extend([big, -big, big - 0.5, -(big - 0.5), big + 1.0, big - 1.0]);
+        }
+        for _ in 0..100_000 {
+            let magnitude = 2f64.powi((rng.next_u64() % 80) as i32 - 20);
+            values.push((rng.next_f64() * 2.0 - 1.0) * magnitude);
+        }
+        for x in values {
+            let want = x.floor();
+            let got = x.floor_by_rounding();
+            assert!(
+                got.to_bits() == want.to_bits() || (x.is_nan() && got.is_nan()),
+                "{x}"
+            );
+            let x = x as f32;
+            let (want, got) = (x.floor(), x.floor_by_rounding());
+            assert!(
+                got.to_bits() == want.to_bits() || (x.is_nan() && got.is_nan()),
+                "{x}"
+            );
+        }
+    }
 
     /// The frame is orthonormal and right-handed, t × b = n, for the poles (n = −z is where
     /// the branch-free form switches sign) and 1000 random directions, within f64 rounding.

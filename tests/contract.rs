@@ -64,6 +64,7 @@ fn backends_read_the_contract_not_the_settings() {
 const LAYERS: &[(&str, u8)] = &[
     ("numeric", 1),
     ("dual", 1),
+    ("lanes", 1),
     ("magma", 1),
     ("text", 1),
     ("heightmap", 2),

@@ -43,7 +43,7 @@ pub fn ao_raytraced(
 /// Half the offset; where the field at the ray origin is clearly below the offset (a bound
 /// whose gradient is short, such as a displaced surface's), half the field there, so that the
 /// start is not taken for a hit. GPU twin: the same rule in `wgsl/ao_raytraced.wgsl`.
-pub fn hit_epsilon<S: crate::sdf::Real>(f_origin: S, offset: S) -> S {
+pub fn hit_epsilon<S: crate::sdf::Scalar>(f_origin: S, offset: S) -> S {
     let half = S::lit(0.5);
     if f_origin > S::lit(0.0) && f_origin < S::lit(0.9) * offset {
         half * f_origin

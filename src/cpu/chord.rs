@@ -6,11 +6,11 @@
 //! chord's other factors (height fields, reliefs) leave one interval, `clip`, of it open.
 
 use crate::contract::FreeLength;
-use crate::sdf::Real;
+use crate::sdf::Scalar;
 
 /// The running free length and first moment `∫ t dt` of a chord's open part.
 #[derive(Clone, Copy, Debug)]
-pub struct Chord<S: Real> {
+pub struct Chord<S: Scalar> {
     definition: FreeLength,
     clip: (S, S),
     free: S,
@@ -25,7 +25,7 @@ pub struct Chord<S: Real> {
     gap: S,
 }
 
-impl<S: Real> Chord<S> {
+impl<S: Scalar> Chord<S> {
     /// A chord of half length `h` whose other factors leave `clip` open.
     pub fn new(definition: FreeLength, clip: (S, S), h: S) -> Self {
         Self {

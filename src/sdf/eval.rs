@@ -24,7 +24,10 @@ impl Program<'_> {
     }
 
     /// The distance and the albedo of the top-level object nearest to `p` (once per hit).
-    pub fn material<V: Vector>(&self, p: V) -> (V::S, [f32; 3]) {
+    pub fn material<V: Vector>(&self, p: V) -> (V::S, [f32; 3])
+    where
+        V::S: Scalar,
+    {
         let mut best = (V::S::lit(f64::INFINITY), crate::scene::DEFAULT_ALBEDO);
         for &id in &self.top {
             let m = self.function_material(id, p);
@@ -84,7 +87,10 @@ impl Program<'_> {
         }
     }
 
-    fn function_material<V: Vector>(&self, id: usize, p: V) -> (V::S, [f32; 3]) {
+    fn function_material<V: Vector>(&self, id: usize, p: V) -> (V::S, [f32; 3])
+    where
+        V::S: Scalar,
+    {
         let f = &self.functions[id];
         let Albedo::Own(albedo) = f.albedo else {
             let q = f.local(p);
@@ -112,7 +118,7 @@ impl Function<'_> {
                     V::new(q.dot(V::lit(r0)), q.dot(V::lit(r1)), q.dot(V::lit(r2)))
                 }
                 Step::Scale(s) => q * V::S::lit(s),
-                Step::Repeat { period, count } => op_repeat(q, V::lit(period), V::lit(count)),
+                Step::Repeat { period, count } => op_repeat(q, V::lit(period), count),
             };
         }
         q

@@ -6,8 +6,9 @@
 //! of Inigo Quilez's articles and hg_sdf, under the same names (`sd_box`, `op_smooth_union`).
 //! Which of them keep an exact distance and which only a bound is listed in `docs/scene-format.md`.
 
-pub(crate) use crate::numeric::{Real, Vector};
+pub(crate) use crate::numeric::{Real, Scalar, Vector};
 use crate::scene::{CsgOp, Shape};
+use glam::DVec3;
 
 mod eval;
 pub(crate) mod ir;
@@ -70,13 +71,13 @@ pub fn sd_capped_cone<V: Vector>(p: V, h: V::S, r1: V::S, r2: V::S) -> V::S {
     let qy = p.y();
     let (k1x, k1y) = (r2, h);
     let (k2x, k2y) = (r2 - r1, V::S::lit(2.0) * h);
-    let cap_r = if qy < zero { r1 } else { r2 };
+    let cap_r = V::S::select_lt(qy, zero, r1, r2);
     let cax = qx - qx.min(cap_r);
     let cay = qy.abs() - h;
     let t = (((k1x - qx) * k2x + (k1y - qy) * k2y) / (k2x * k2x + k2y * k2y)).clamp(zero, one);
     let cbx = qx - k1x + k2x * t;
     let cby = qy - k1y + k2y * t;
-    let sign = if cbx < zero && cay < zero { -one } else { one };
+    let sign = V::S::select_lt(cbx, zero, V::S::select_lt(cay, zero, -one, one), one);
     sign * (cax * cax + cay * cay).min(cbx * cbx + cby * cby).sqrt()
 }
 
@@ -142,23 +143,24 @@ pub fn op_smooth_difference<S: Real>(a: S, b: S, k: S) -> S {
 
 /// Finite domain repetition: folds `p` into the cell of the nearest of `count` instances per
 /// axis, spaced by `period` and centred on the origin.
-pub fn op_repeat<V: Vector>(p: V, period: V, count: V) -> V {
+pub fn op_repeat<V: Vector>(p: V, period: V, count: DVec3) -> V {
     let half = V::S::lit(0.5);
     let one = V::S::lit(1.0);
     let zero = V::S::lit(0.0);
-    let fold = |p: V::S, s: V::S, n: V::S| {
-        if n <= one {
+    let fold = |p: V::S, s: V::S, count: f64| {
+        if count <= 1.0 {
             return p;
         }
+        let n = V::S::lit(count);
         let shifted = p + s * (n - one) * half;
         // floor(x + 1/2), not round(): WGSL rounds halves to even, Rust away from zero.
         let id = (shifted / s + half).floor().clamp(zero, n - one);
         shifted - s * id
     };
     V::new(
-        fold(p.x(), period.x(), count.x()),
-        fold(p.y(), period.y(), count.y()),
-        fold(p.z(), period.z(), count.z()),
+        fold(p.x(), period.x(), count.x),
+        fold(p.y(), period.y(), count.y),
+        fold(p.z(), period.z(), count.z),
     )
 }
 
@@ -166,7 +168,7 @@ pub fn op_repeat<V: Vector>(p: V, period: V, count: V) -> V {
 /// Continuous, with slope ±1, so a height map tiles without seams or a larger slope.
 pub fn mirror_repeat<S: Real>(u: S) -> S {
     let s = u - S::lit(2.0) * (u * S::lit(0.5)).floor();
-    if s > S::lit(1.0) { S::lit(2.0) - s } else { s }
+    S::select_lt(S::lit(1.0), s, S::lit(2.0) - s, s)
 }
 
 /// The displacement height `amplitude · H` at the local point q, in local units, by the
@@ -243,7 +245,7 @@ pub fn tetrahedral_gradient<V: Vector>(f: impl Fn(V) -> V::S, p: V, h: V::S) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::{DVec3, Vec3};
+    use glam::Vec3;
 
     /// The corners' sum is 0 and their k kᵀ sum to 4 I, which makes the four taps a gradient.
     #[test]
