@@ -18,7 +18,9 @@ pub(crate) mod chord;
 pub(crate) mod decorrelate;
 pub(crate) mod denoise;
 pub(crate) mod depth_buffer;
+mod fields;
 pub(crate) mod interleave;
+pub(crate) mod packets;
 pub(crate) mod pipe_models;
 pub(crate) mod pipes;
 pub mod raymarch;
@@ -30,7 +32,7 @@ use rayon::prelude::*;
 use crate::contract::{AoMethod, AoParams, Axis, Jitter};
 use crate::frame::Frame;
 use crate::scene::Scene;
-use crate::sdf::{Program, Real, Vector};
+use crate::sdf::{Program, Vector};
 use ao_texel::AoTexel;
 use decorrelate::PixelSamples;
 
@@ -45,6 +47,7 @@ pub use ao_volumetric::{
 };
 pub use ao_zbuffer::ao_zbuffer;
 pub use depth_buffer::DepthBuffer;
+pub use fields::{Fields, NO_SURFACE, Occluders};
 
 /// Side of the square tiles that rayon renders in parallel.
 const TILE_SIDE: u32 = 16;
@@ -64,144 +67,6 @@ pub fn ao_at(
     let occluders = Occluders::split(&scene.objects, params.relief_occlusion);
     let fields = Fields::new(&program, &occluders, None);
     ao_at_with(&fields, params, x, normal, view, jitter)
-}
-
-/// Distance returned for "no surface" where a part of the scene is empty: large, finite, so
-/// that differences of it are 0 and the pipe counts as parallel and free, as on the GPU.
-pub const NO_SURFACE: f32 = 3.0e38;
-
-/// The scene's top-level objects as the volumetric estimator splits them: those it steps by
-/// Taylor, and the height fields it reads directly, each a factor of the product of
-/// characteristic functions (`cpu::ao_heightfield`); and whether displaced objects carry their
-/// own relief factor (`cpu::ao_relief`).
-pub struct Occluders {
-    /// Indices of the top-level objects stepped by Taylor.
-    pub implicit: Vec<usize>,
-    pub height_fields: Vec<crate::scene::Object>,
-    pub relief: bool,
-}
-
-impl Occluders {
-    /// `relief`: whether displaced objects get their self-occlusion factor, in which case the
-    /// Taylor part sees the shaded object's base surface.
-    pub fn split(objects: &[crate::scene::Object], relief: bool) -> Self {
-        Self {
-            implicit: (0..objects.len())
-                .filter(|&i| !objects[i].is_height_field_factor())
-                .collect(),
-            height_fields: objects
-                .iter()
-                .filter(|o| o.is_height_field_factor())
-                .cloned()
-                .collect(),
-            relief: relief && objects.iter().any(|o| o.is_relief_factor()),
-        }
-    }
-}
-
-/// The scene's distance function as the estimators evaluate it, in f32 (the GPU mirrors), f64
-/// (the references) and on dual numbers, counting evaluations when given a counter.
-pub struct Fields<'a> {
-    program: &'a Program<'a>,
-    occluders: &'a Occluders,
-    evals: Option<&'a std::cell::Cell<u64>>,
-}
-
-impl<'a> Fields<'a> {
-    pub fn new(
-        program: &'a Program<'a>,
-        occluders: &'a Occluders,
-        evals: Option<&'a std::cell::Cell<u64>>,
-    ) -> Self {
-        Self {
-            program,
-            occluders,
-            evals,
-        }
-    }
-
-    fn count(&self, n: u64) {
-        if let Some(c) = self.evals {
-            c.set(c.get() + n);
-        }
-    }
-
-    pub fn f32(&self, p: Vec3) -> f32 {
-        self.count(1);
-        self.program.distance(p)
-    }
-
-    pub fn f64(&self, p: DVec3) -> f64 {
-        self.count(1);
-        self.program.distance(p)
-    }
-
-    /// The distance to the objects the volumetric estimator steps by Taylor; the object at
-    /// index `own` (the shaded point's, when its relief is a factor) by its base surface.
-    pub fn implicit_f32(&self, p: Vec3, own: Option<usize>) -> f32 {
-        self.count(1);
-        self.implicit(p, own)
-    }
-
-    fn implicit<V: Vector>(&self, p: V, own: Option<usize>) -> V::S {
-        if self.occluders.implicit.is_empty() {
-            return V::S::lit(NO_SURFACE);
-        }
-        let mut d = V::S::lit(f64::INFINITY);
-        for &i in &self.occluders.implicit {
-            let id = self.program.top[i];
-            d = d.min(if own == Some(i) {
-                self.program.base_distance(id, p)
-            } else {
-                self.program.function_distance(id, p)
-            });
-        }
-        d
-    }
-
-    /// [`Fields::implicit_f32`] and its derivative along `a`, on dual numbers: one evaluation.
-    pub fn implicit_dual(&self, p: Vec3, a: Vec3, own: Option<usize>) -> (f32, f32) {
-        self.count(1);
-        let d = self.implicit(crate::dual::DualVec::along(p, a), own);
-        (d.v, d.d)
-    }
-
-    /// The free part of a pipe's chord that the height-field factors leave.
-    pub fn height_fields_free(&self, q: Vec3, axis: Vec3, h: f32, delta: f32) -> (f32, f32) {
-        let (free, evals) =
-            ao_heightfield::height_fields_free(&self.occluders.height_fields, q, axis, h, delta);
-        self.count(evals);
-        free
-    }
-
-    fn has_height_fields(&self) -> bool {
-        !self.occluders.height_fields.is_empty()
-    }
-
-    /// The tangent-space relief at x, when x lies on a displaced object and reliefs are on.
-    pub fn relief_at(&self, x: Vec3, step: f32) -> Option<ao_relief::Relief<'a>> {
-        if !self.occluders.relief {
-            return None;
-        }
-        self.count(ao_relief::RELIEF_SETUP_EVALS);
-        ao_relief::relief_at(self.program, x, step)
-    }
-
-    /// The free part of a pipe's chord that the relief leaves, counted.
-    pub fn relief_free(
-        &self,
-        relief: &ao_relief::Relief,
-        q: Vec3,
-        axis: Vec3,
-        h: f32,
-        delta: f32,
-    ) -> (f32, f32) {
-        // A base distance and a height a point: one point along the base normal, three for the
-        // Taylor step.
-        let along = axis.dot(relief.base_normal).abs() >= ao_heightfield::UP_PARALLEL;
-        self.count(if along { 2 } else { 6 });
-        relief.free(q, axis, h, delta)
-    }
 }
 
 /// [`ao_at`] on given distance functions.
@@ -228,6 +93,12 @@ pub fn ao_and_bent_normal_at(
 ) -> (f32, Vec3) {
     let f32_field = |p: Vec3| fields.f32(p);
     let f64_field = |p: DVec3| fields.f64(p);
+    // The chords lie in the tangent sphere.
+    let r = 0.5 * params.radius;
+    let exact_fields = match params.method {
+        AoMethod::Exact => fields.within(x + normal * r, r, None),
+        _ => fields.clone(),
+    };
     let ao = match params.method {
         AoMethod::Volumetric => {
             let v = volumetric_at(fields, params, x, normal, view, jitter);
@@ -247,8 +118,8 @@ pub fn ao_and_bent_normal_at(
             params.membership,
             &decorrelate::PixelRays::new(params, jitter),
         ) as f32,
-        AoMethod::Exact => ao_exact(
-            &f64_field,
+        AoMethod::Exact => ao_exact::ao_exact_lanes(
+            &|p| exact_fields.f64_lanes(p),
             x.to_dvec3(),
             normal.to_dvec3().normalize(),
             params.radius as f64,
@@ -284,6 +155,19 @@ pub fn volumetric_at(
         .max(params.derivative_step_per_distance * x.length());
     let relief = fields.relief_at(x, step);
     let own = relief.as_ref().map(|r| r.index);
+    let r = 0.5 * params.radius;
+    // Every model but Newton's evaluates on the chords, in the tangent sphere, and a difference
+    // up to its step beyond; Newton's steps may leave it.
+    let newton = params.pipe_model == crate::contract::PipeModel::Taylor && params.newton_steps > 0;
+    let fields = &if newton {
+        fields.clone()
+    } else {
+        let farthest = x.length() + params.radius;
+        let step = params
+            .derivative_step
+            .max(params.derivative_step_per_distance * farthest);
+        fields.within(x + normal * r, r + step, own)
+    };
     let implicit = |p: Vec3| fields.implicit_f32(p, own);
     let dual = |p: Vec3, a: Vec3| fields.implicit_dual(p, a, own);
     let others = |q: Vec3, a: Vec3, h: f32, delta: f32| {
@@ -301,7 +185,6 @@ pub fn volumetric_at(
     };
     let mut pipes = PipeSet::for_pixel(params, jitter);
     if params.target_error.is_some() {
-        let r = 0.5 * params.radius;
         pipes.unseen = crate::cpu::pipes::unseen_share(fields.f32(x + normal * r) / r);
     }
     pipes.analytic = Some(&dual);
@@ -474,33 +357,42 @@ fn accumulate(history: &mut [AoTexel], frame: &[[f32; 4]], gbuffer: &[Sample], k
 }
 
 /// The G-buffer pass: each pixel's first hit, projected onto the surface, with its normal. The
-/// albedo is the shade pass's, at the point. GPU twin: `fs_raymarch` (wgsl/raymarch.wgsl).
+/// albedo is the shade pass's, at the point. Each tile's rays march on packets
+/// (`cpu::packets`). GPU twin: `fs_raymarch` (wgsl/raymarch.wgsl).
 fn raymarch_pass(scene: &Scene, policy: &StepPolicy) -> Vec<Sample> {
     let (w, h) = (scene.image.width(), scene.image.height());
     let forward = scene.camera.frame().2.as_vec3();
     let program = Program::new(&scene.objects);
-    let field = |p: Vec3| program.distance(p);
     let rendered: Vec<Vec<(usize, Sample)>> = tiles(w, h)
         .par_iter()
         .map(|&(x0, y0)| {
-            tile_pixels(x0, y0, w, h)
-                .map(|(x, y)| {
-                    let (o, dir) = raymarch::camera_ray(&scene.camera, w, h, x, y);
-                    let s = match raymarch::raymarch(&field, o, dir, policy) {
-                        None => MISS,
-                        Some(t) => {
-                            let (position, normal) =
-                                raymarch::surface_point(&field, o + dir * t, dir, policy);
-                            Sample {
-                                // At least 0, as on the GPU: a camera inside a solid hits at t = 0.
-                                depth: (position - o).dot(forward).max(0.0),
-                                position,
-                                normal,
-                            }
-                        }
-                    };
-                    ((y * w + x) as usize, s)
-                })
+            let pixels: Vec<(u32, u32)> = tile_pixels(x0, y0, w, h).collect();
+            let rays: Vec<(Vec3, Vec3)> = pixels
+                .iter()
+                .map(|&(x, y)| raymarch::camera_ray(&scene.camera, w, h, x, y))
+                .collect();
+            let ts = packets::raymarch(&program, &rays, policy);
+            let hit: Vec<(usize, (Vec3, Vec3))> = ts
+                .iter()
+                .zip(&rays)
+                .enumerate()
+                .filter_map(|(k, (t, &(o, dir)))| Some((k, (o + dir * (*t)?, dir))))
+                .collect();
+            let at: Vec<(Vec3, Vec3)> = hit.iter().map(|h| h.1).collect();
+            let surface = packets::surface_points(&program, &at, policy);
+            let mut samples = vec![MISS; pixels.len()];
+            for (&(k, _), (position, normal)) in hit.iter().zip(surface) {
+                samples[k] = Sample {
+                    // At least 0, as on the GPU: a camera inside a solid hits at t = 0.
+                    depth: (position - rays[k].0).dot(forward).max(0.0),
+                    position,
+                    normal,
+                };
+            }
+            pixels
+                .iter()
+                .zip(samples)
+                .map(|(&(x, y), s)| ((y * w + x) as usize, s))
                 .collect()
         })
         .collect();
@@ -586,7 +478,8 @@ fn ao_pass(
     (raw, sdf_evals)
 }
 
-/// The shade pass: sky and sun over the AO, or the background. GPU twin: `fs_shade`
+/// The shade pass: sky and sun over the AO, or the background; the shadow rays march on
+/// packets (`cpu::packets`), a row of pixels at a time. GPU twin: `fs_shade`
 /// (wgsl/shade.wgsl).
 fn shade_pass(
     scene: &Scene,
@@ -597,29 +490,43 @@ fn shade_pass(
 ) -> Vec<[f32; 3]> {
     let (w, h) = (scene.image.width(), scene.image.height());
     let program = Program::new(&scene.objects);
-    let field = |p: Vec3| program.distance(p);
+    let row = w as usize;
     gbuffer
-        .par_iter()
-        .zip(ao.par_iter().zip(bent.par_iter()))
+        .par_chunks(row)
+        .zip(ao.par_chunks(row).zip(bent.par_chunks(row)))
         .enumerate()
-        .map(|(i, (s, (&ao, bent)))| {
-            if !s.depth.is_finite() {
-                let (x, y) = (i as u32 % w, i as u32 / w);
-                let dir = raymarch::camera_ray(&scene.camera, w, h, x, y).1;
-                return shade::background(&scene.lighting, dir);
+        .flat_map_iter(|(y, (samples, (ao, bent)))| {
+            let hits: Vec<(Vec3, Vec3)> = samples
+                .iter()
+                .filter(|s| s.depth.is_finite())
+                .map(|s| (s.position, s.normal))
+                .collect();
+            let mut light = match &scene.lighting.sun {
+                Some(sun) => packets::sun_light(&program, &hits, sun, policy),
+                None => vec![1.0; hits.len()],
             }
-            let visibility = match &scene.lighting.sun {
-                Some(sun) => raymarch::sun_light(&field, s.position, s.normal, sun, policy),
-                None => 1.0,
-            };
-            shade::shade(
-                program.material(s.position).1,
-                s.normal,
-                ao,
-                &scene.lighting,
-                visibility,
-                Vec3::from(*bent),
-            )
+            .into_iter();
+            let program = &program;
+            samples
+                .iter()
+                .zip(ao.iter().zip(bent))
+                .enumerate()
+                .map(move |(x, (s, (&ao, bent)))| {
+                    if !s.depth.is_finite() {
+                        let dir = raymarch::camera_ray(&scene.camera, w, h, x as u32, y as u32).1;
+                        return shade::background(&scene.lighting, dir);
+                    }
+                    let visibility = light.next().unwrap_or(1.0);
+                    shade::shade(
+                        program.material(s.position).1,
+                        s.normal,
+                        ao,
+                        &scene.lighting,
+                        visibility,
+                        Vec3::from(*bent),
+                    )
+                })
+                .collect::<Vec<_>>()
         })
         .collect()
 }

@@ -54,27 +54,63 @@ pub fn ray_reach(origin: Vec3, dir: Vec3, policy: &StepPolicy) -> f32 {
     far.min(policy.t_max)
 }
 
-/// Distance along the ray to the first surface, or `None` for a miss.
+/// Distance along the ray to the first surface, or `None` for a miss: [`RayMarch`] fed one
+/// point at a time.
 pub fn raymarch(
     f: &impl Fn(Vec3) -> f32,
     origin: Vec3,
     dir: Vec3,
     policy: &StepPolicy,
 ) -> Option<f32> {
-    let t_far = ray_reach(origin, dir, policy);
-    let mut t = 0.0f32;
-    let mut d = f32::INFINITY;
-    for _ in 0..policy.max_steps {
-        d = f(origin + dir * t);
-        if d < policy.eps(t) {
-            return Some(t);
-        }
-        t += d;
-        if t > t_far {
-            return None;
+    let mut march = RayMarch::new(origin, dir, policy);
+    loop {
+        if let Some(hit) = march.advance(f(march.point()), policy) {
+            return hit;
         }
     }
-    (d < 10.0 * policy.eps(t)).then_some(t)
+}
+
+/// One ray's sphere trace as a state machine, so that a scalar loop ([`raymarch`]) and a
+/// packet of rays (`cpu::packets`) take the same steps: [`RayMarch::point`] is where to
+/// evaluate the field next, and [`RayMarch::advance`] takes its value there.
+#[derive(Clone, Copy, Debug)]
+pub struct RayMarch {
+    origin: Vec3,
+    dir: Vec3,
+    t: f32,
+    t_far: f32,
+    steps: u32,
+}
+
+impl RayMarch {
+    pub fn new(origin: Vec3, dir: Vec3, policy: &StepPolicy) -> Self {
+        debug_assert!(policy.max_steps > 0, "a march takes at least one step");
+        Self {
+            origin,
+            dir,
+            t: 0.0,
+            t_far: ray_reach(origin, dir, policy),
+            steps: 0,
+        }
+    }
+
+    pub fn point(&self) -> Vec3 {
+        self.origin + self.dir * self.t
+    }
+
+    /// Takes the field `d` at [`RayMarch::point`]: `Some` once the march has ended, with the
+    /// hit's distance or `None` for a miss.
+    pub fn advance(&mut self, d: f32, policy: &StepPolicy) -> Option<Option<f32>> {
+        if d < policy.eps(self.t) {
+            return Some(Some(self.t));
+        }
+        self.t += d;
+        if self.t > self.t_far {
+            return Some(None);
+        }
+        self.steps += 1;
+        (self.steps == policy.max_steps).then(|| (d < 10.0 * policy.eps(self.t)).then_some(self.t))
+    }
 }
 
 /// The unit normal ∇f/|∇f| at `p` by the tetrahedral gradient (four taps), and `p` projected
@@ -87,6 +123,19 @@ pub fn surface_point(
     policy: &StepPolicy,
 ) -> (Vec3, Vec3) {
     let g = crate::sdf::tetrahedral_gradient(f, p, policy.normal_step);
+    project_to_surface(f, p, dir, g, f(p), policy)
+}
+
+/// The rest of [`surface_point`], given the gradient `g` and the field `f0` at `p`: the normal,
+/// and the projection, which on a bound takes further evaluations of `f`.
+pub fn project_to_surface(
+    f: &impl Fn(Vec3) -> f32,
+    p: Vec3,
+    dir: Vec3,
+    g: Vec3,
+    f0: f32,
+    policy: &StepPolicy,
+) -> (Vec3, Vec3) {
     let len = g.length();
     let normal = if len > 0.0 && len.is_finite() {
         g / len
@@ -98,7 +147,6 @@ pub fn surface_point(
     } else {
         1.0
     };
-    let f0 = f(p);
     if slope == 1.0 {
         return (p - normal * f0, normal);
     }
@@ -154,54 +202,7 @@ pub fn sun_visibility(
     to_sun: Vec3,
     policy: &StepPolicy,
 ) -> f32 {
-    let mut lit = 1.0;
-    // The origin clears the surface by at most SHADOW_CLEAR_STEPS offsets along n: the reach
-    // from x, longer by as much, holds from there.
-    let t_far = ray_reach(x, to_sun, policy) + SHADOW_CLEAR_STEPS as f32 * 4.0 * policy.min_eps;
-    shadow_march(f, x, n, to_sun, policy, t_far, |_, d| {
-        if d < policy.min_eps {
-            lit = 0.0;
-            return None;
-        }
-        Some(d)
-    });
-    lit
-}
-
-/// The march of a shadow ray from `x`: its origin clears the surface first (see
-/// [`sun_visibility`]), then `step(t, d)` takes each distance t along the ray with the field d
-/// there, and says how far to step on, or `None` to stop. At most `shadow_steps` steps, and no
-/// further than `t_far`. The clearing and the march share one budget and one evaluation, as in
-/// each of the GPU's twins (one loop each there: a shared one, inlined twice, slowed every
-/// pipeline's compilation).
-fn shadow_march(
-    f: &impl Fn(Vec3) -> f32,
-    x: Vec3,
-    n: Vec3,
-    to_sun: Vec3,
-    policy: &StepPolicy,
-    t_far: f32,
-    mut step: impl FnMut(f32, f32) -> Option<f32>,
-) {
-    let offset = 4.0 * policy.min_eps;
-    let mut origin = x + n * offset;
-    let mut t = 0.0f32;
-    let mut cleared = 0;
-    for i in 0..policy.shadow_steps + SHADOW_CLEAR_STEPS {
-        let d = f(origin + to_sun * t);
-        if t == 0.0 && d < 0.5 * offset && cleared < SHADOW_CLEAR_STEPS {
-            origin += n * offset;
-            cleared += 1;
-            continue;
-        }
-        let Some(s) = step(t, d) else {
-            return;
-        };
-        t += s;
-        if t > t_far || i + 1 - cleared >= policy.shadow_steps {
-            return;
-        }
-    }
+    ShadowMarch::new(x, n, to_sun, Shadow::Hard, policy).run(f, policy)
 }
 
 /// The sun's light reaching `x` (normal `n`), as a share: [`sun_penumbra`] for a sun with an
@@ -215,14 +216,9 @@ pub fn sun_light(
     sun: &crate::scene::Sun,
     policy: &StepPolicy,
 ) -> f32 {
-    let to_sun = sun.direction.get().as_vec3();
-    if n.dot(to_sun) <= 0.0 {
-        return 0.0;
-    }
-    if sun.angle > 0.0 {
-        sun_penumbra(f, x, n, to_sun, sun.tan_radius() as f32, policy)
-    } else {
-        sun_visibility(f, x, n, to_sun, policy)
+    match ShadowMarch::toward(x, n, sun, policy) {
+        Some(march) => march.run(f, policy),
+        None => 0.0,
     }
 }
 
@@ -243,16 +239,131 @@ pub fn sun_penumbra(
     tan_radius: f32,
     policy: &StepPolicy,
 ) -> f32 {
-    let mut r = 1.0f32;
-    // To t_max, not the reach: an occluder near the ray just past the reach's sphere still
-    // softens the shadow (d / (t tan θ) < 1 there).
-    shadow_march(f, x, n, to_sun, policy, policy.t_max, |t, d| {
-        if t > 0.0 {
-            r = r.min(d / (tan_radius * t));
+    let soft = Shadow::Soft { tan_radius, r: 1.0 };
+    ShadowMarch::new(x, n, to_sun, soft, policy).run(f, policy)
+}
+
+/// What a shadow ray measures.
+#[derive(Clone, Copy, Debug)]
+pub enum Shadow {
+    /// Whether anything blocks it ([`sun_visibility`]).
+    Hard,
+    /// The closest approach r so far, in the disk's radii ([`sun_penumbra`]).
+    Soft { tan_radius: f32, r: f32 },
+}
+
+/// The march of a shadow ray from `x` as a state machine, as [`RayMarch`] is: its origin
+/// clears the surface first (see [`sun_visibility`]), then each distance t along the ray with
+/// the field d there decides the next step. At most `shadow_steps` steps, and no further than
+/// the reach (hard) or t_max (soft: an occluder near the ray just past the reach's sphere still
+/// softens the shadow, d / (t tan θ) < 1 there). The clearing and the march share one budget
+/// and one evaluation, as in each of the GPU's twins (one loop each there: a shared one,
+/// inlined twice, slowed every pipeline's compilation).
+#[derive(Clone, Copy, Debug)]
+pub struct ShadowMarch {
+    origin: Vec3,
+    n: Vec3,
+    to_sun: Vec3,
+    t: f32,
+    t_far: f32,
+    /// Iterations taken, and those of them that moved the origin.
+    iterations: u32,
+    cleared: u32,
+    shadow: Shadow,
+}
+
+impl ShadowMarch {
+    pub fn new(x: Vec3, n: Vec3, to_sun: Vec3, shadow: Shadow, policy: &StepPolicy) -> Self {
+        let t_far = match shadow {
+            // The origin clears the surface by at most SHADOW_CLEAR_STEPS offsets along n:
+            // the reach from x, longer by as much, holds from there.
+            Shadow::Hard => {
+                ray_reach(x, to_sun, policy) + SHADOW_CLEAR_STEPS as f32 * 4.0 * policy.min_eps
+            }
+            Shadow::Soft { .. } => policy.t_max,
+        };
+        Self {
+            origin: x + n * (4.0 * policy.min_eps),
+            n,
+            to_sun,
+            t: 0.0,
+            t_far,
+            iterations: 0,
+            cleared: 0,
+            shadow,
         }
-        (r > -1.0).then(|| d.abs().max(policy.min_eps.max(0.25 * tan_radius * t)))
-    });
-    disk_visible(r)
+    }
+
+    /// The march of [`sun_light`]: `None` where the sun is behind the surface.
+    pub fn toward(x: Vec3, n: Vec3, sun: &crate::scene::Sun, policy: &StepPolicy) -> Option<Self> {
+        let to_sun = sun.direction.get().as_vec3();
+        if n.dot(to_sun) <= 0.0 {
+            return None;
+        }
+        let shadow = if sun.angle > 0.0 {
+            Shadow::Soft {
+                tan_radius: sun.tan_radius() as f32,
+                r: 1.0,
+            }
+        } else {
+            Shadow::Hard
+        };
+        Some(Self::new(x, n, to_sun, shadow, policy))
+    }
+
+    pub fn point(&self) -> Vec3 {
+        self.origin + self.to_sun * self.t
+    }
+
+    /// The light's share where the march stopped.
+    fn light(&self) -> f32 {
+        match self.shadow {
+            Shadow::Hard => 1.0,
+            Shadow::Soft { r, .. } => disk_visible(r),
+        }
+    }
+
+    /// Takes the field `d` at [`ShadowMarch::point`]: `Some` with the light's share once the
+    /// march has ended.
+    pub fn advance(&mut self, d: f32, policy: &StepPolicy) -> Option<f32> {
+        let offset = 4.0 * policy.min_eps;
+        let total = policy.shadow_steps + SHADOW_CLEAR_STEPS;
+        let i = self.iterations;
+        self.iterations += 1;
+        if self.t == 0.0 && d < 0.5 * offset && self.cleared < SHADOW_CLEAR_STEPS {
+            self.origin += self.n * offset;
+            self.cleared += 1;
+            return (self.iterations == total).then(|| self.light());
+        }
+        let step = match &mut self.shadow {
+            Shadow::Hard if d < policy.min_eps => return Some(0.0),
+            Shadow::Hard => d,
+            Shadow::Soft { tan_radius, r } => {
+                let t = self.t;
+                if t > 0.0 {
+                    *r = r.min(d / (*tan_radius * t));
+                }
+                if *r <= -1.0 || r.is_nan() {
+                    return Some(disk_visible(*r));
+                }
+                d.abs().max(policy.min_eps.max(0.25 * *tan_radius * t))
+            }
+        };
+        self.t += step;
+        let done = self.t > self.t_far
+            || i + 1 - self.cleared >= policy.shadow_steps
+            || self.iterations == total;
+        done.then(|| self.light())
+    }
+
+    /// The whole march on a scalar field.
+    pub fn run(mut self, f: &impl Fn(Vec3) -> f32, policy: &StepPolicy) -> f32 {
+        loop {
+            if let Some(light) = self.advance(f(self.point()), policy) {
+                return light;
+            }
+        }
+    }
 }
 
 /// The share of a disk that a straight edge at signed distance r from its centre (in radii,
