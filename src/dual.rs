@@ -78,6 +78,9 @@ impl Scalar for Dual {
     fn to_f64(self) -> f64 {
         self.v as f64
     }
+    fn is_nan(self) -> bool {
+        self.v.is_nan()
+    }
 }
 
 impl Real for Dual {

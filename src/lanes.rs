@@ -108,6 +108,12 @@ impl<S: Scalar, const N: usize> LanesVec<S, N> {
         }
     }
 
+    /// Sets lane i's point.
+    #[inline]
+    pub fn set_lane<V: Vector<S = S>>(&mut self, i: usize, p: V) {
+        (self.x.0[i], self.y.0[i], self.z.0[i]) = (p.x(), p.y(), p.z());
+    }
+
     /// Lane i's point.
     #[inline]
     pub fn lane<V: Vector<S = S>>(&self, i: usize) -> V {

@@ -45,6 +45,7 @@ pub trait Real:
 /// One value at a time: ordered, and convertible to f64.
 pub trait Scalar: Real + PartialOrd {
     fn to_f64(self) -> f64;
+    fn is_nan(self) -> bool;
     /// `floor`, bitwise, from adds and compares that vectorise: below 2^m (m the mantissa's
     /// bits) `(|x| + 2^m) − 2^m` rounds |x| to a whole number exactly; with x's sign back, one
     /// less where that rounded up. At and beyond 2^m (and for NaN) x is whole already.
@@ -139,6 +140,10 @@ macro_rules! impl_real_vector {
             #[inline]
             fn to_f64(self) -> f64 {
                 self as f64
+            }
+            #[inline]
+            fn is_nan(self) -> bool {
+                <$s>::is_nan(self)
             }
             #[inline(always)]
             fn floor_by_rounding(self) -> Self {

@@ -6,7 +6,7 @@ use glam::DVec3;
 
 use crate::contract::FreeLength;
 use crate::cpu::chord::Chord;
-use crate::cpu::packets::drive;
+use crate::cpu::packets::{PacketField, drive};
 use crate::lanes::{Lanes, LanesVec};
 use crate::numeric::tangent_frame;
 
@@ -27,7 +27,7 @@ pub fn ao_exact(
     definition: FreeLength,
 ) -> f64 {
     let lane_by_lane = |p: LanesVec<f64, LANES>| Lanes(std::array::from_fn(|i| f(p.lane(i))));
-    ao_exact_lanes(&lane_by_lane, x, normal, radius, chords, definition)
+    ao_exact_lanes(&lane_by_lane, x, normal, radius, chords, definition).0
 }
 
 /// The lanes of the f64 packets: 4, 256 bits of f64 as the f32 packets' 8, which keeps a
@@ -35,15 +35,15 @@ pub fn ao_exact(
 pub const LANES: usize = 16;
 
 /// [`ao_exact`] on a field of packets (`cpu::packets::drive`): the same chords, each march
-/// bitwise the scalar one, summed in the same order.
+/// bitwise the scalar one, summed in the same order; with the evaluations the chords took.
 pub fn ao_exact_lanes(
-    f: &impl Fn(LanesVec<f64, LANES>) -> Lanes<f64, LANES>,
+    field: &impl PacketField<DVec3, LANES>,
     x: DVec3,
     normal: DVec3,
     radius: f64,
     chords: u32,
     definition: FreeLength,
-) -> f64 {
+) -> (f64, u64) {
     let r = 0.5 * radius;
     let tangent_sphere_centre = x + normal * r;
     let (u, v) = tangent_frame(normal);
@@ -62,15 +62,15 @@ pub fn ao_exact_lanes(
         }
     }
     let mut lengths = vec![0.0; marches.len()];
-    drive(
-        f,
+    let evaluations = drive(
+        field,
         marches,
         ChordMarch::point,
         ChordMarch::advance,
         |i, free| lengths[i] = free,
     );
     let free: f64 = lengths.iter().sum();
-    (free / total).clamp(0.0, 1.0)
+    ((free / total).clamp(0.0, 1.0), evaluations)
 }
 
 /// Length of `{z ∈ [-h, h] : f(q + z a) ≥ 0}` (volume), or of its first run from `z = -h`

@@ -8,8 +8,10 @@ use crate::contract::samples::DiskStrata;
 use crate::contract::{Derivative, FreeLength, Jitter, Normalization};
 use crate::cpu::chord::Chord;
 use crate::cpu::decorrelate::{PixelSamples, shifted_disk_point, turn};
-use crate::cpu::pipe_models::{ModelChoice, PipeField, pipe_free};
+use crate::cpu::pipe_models::{ModelChoice, PipeField, PipeWalk, pipe_free};
 use crate::cpu::pipes::{free_length_beyond, pipe_at, pipe_error_estimate, pipe_openness};
+use crate::dual::{Dual, DualVec};
+use crate::lanes::{Lanes, LanesVec};
 use crate::numeric::tangent_frame;
 
 /// The free length Δz of one pipe's chord `z ∈ [-h, h]` under the linear model
@@ -29,6 +31,17 @@ pub fn pipe_free_length(f: f32, g: f32, h: f32, parallel_eps: f32) -> f32 {
 
 /// f(p) and ∂f/∂z along an axis from one evaluation of the scene on dual numbers.
 pub type ValueAndSlope<'a> = &'a (dyn Fn(Vec3, Vec3) -> (f32, f32) + 'a);
+
+/// The lanes of a packet of a pixel's pipes.
+pub const PIPE_LANES: usize = 8;
+
+/// [`ValueAndSlope`] on a packet of points (`cpu::packets`), each a point and the axis as a
+/// dual vector, and how to count the evaluations the pipes took.
+#[derive(Clone, Copy)]
+pub struct PacketSlope<'a> {
+    pub eval: &'a (dyn Fn(LanesVec<Dual, PIPE_LANES>) -> Lanes<Dual, PIPE_LANES> + 'a),
+    pub count: &'a (dyn Fn(u64) + 'a),
+}
 
 /// The free part `(lo, hi)` of the chord `[-h, h]` through q along the axis that the scene's
 /// other factors leave (its height fields, see `cpu::ao_heightfield`), given q, the axis, h and
@@ -60,6 +73,9 @@ pub struct PipeSet<'a> {
     /// The scene on dual numbers, for [`Derivative::Analytic`]; without it the analytic
     /// derivative falls back to the central difference.
     pub analytic: Option<ValueAndSlope<'a>>,
+    /// The same on packets: where given, the models that run on packets
+    /// ([`PipeWalk`]) walk the pixel's pipes `PIPE_LANES` at a time, bitwise as one by one.
+    pub analytic_lanes: Option<PacketSlope<'a>>,
     /// The other factors of the product of characteristic functions; `f` is then the distance
     /// to the rest of the scene.
     pub other_factors: Option<OtherFactors<'a>>,
@@ -99,6 +115,7 @@ impl<'a> PipeSet<'a> {
                 newton_steps: params.newton_steps,
             },
             analytic: None,
+            analytic_lanes: None,
             other_factors: None,
             target_error: params.target_error,
             unseen: 1.0,
@@ -203,15 +220,36 @@ pub fn ao_volumetric_pipes(
     let certified_open = pipes.target_error.is_some_and(|e| pipes.unseen <= e);
     // A sphere the free ball certifies open takes no pipe.
     let disk: &[[f32; 2]] = if certified_open { &[] } else { pipes.disk };
-    for i in 0..disk.len() {
+    // The pipe i's chord and its half length, before the model walks it.
+    let chord_at = |i: usize| {
         let (q, h) = pipe_at(pipes.disk_point(i), tangent_sphere_centre, (u, v), r);
         // The free set is the intersection of every factor's: the other factors leave `clip`.
         let clip = match pipes.other_factors {
             Some(others) => others(q, walk, h, difference_step(q, pipes)),
             None => (-h, h),
         };
-        let mut chord = Chord::new(pipes.definition, clip, h);
-        pipe_free(pipes.model, &field, q, walk, h, &mut chord);
+        (q, h, Chord::new(pipes.definition, clip, h))
+    };
+    let walked = match pipes.analytic_lanes {
+        Some(lanes) if pipes.target_error.is_none() => walk_on_packets(
+            lanes,
+            disk.len(),
+            &chord_at,
+            walk,
+            pipes,
+            field.slope_with_value,
+        ),
+        _ => None,
+    };
+    for i in 0..disk.len() {
+        let (q, h, chord) = match &walked {
+            Some(walked) => walked[i],
+            None => {
+                let (q, h, mut chord) = chord_at(i);
+                pipe_free(pipes.model, &field, q, walk, h, &mut chord);
+                (q, h, chord)
+            }
+        };
         let (delta, w) = (chord.free(), 2.0 * h);
         free += delta;
         chords += w;
@@ -244,6 +282,36 @@ pub fn ao_volumetric_pipes(
             None => 0.0,
         },
     }
+}
+
+/// Every pipe's walk on packets of `PIPE_LANES` ([`PipeWalk`], `cpu::packets::drive`), where
+/// the model runs on packets: each pipe's (q, h) and its walked chord, in disk order.
+fn walk_on_packets(
+    lanes: PacketSlope,
+    n: usize,
+    chord_at: &dyn Fn(usize) -> (Vec3, f32, Chord<f32>),
+    axis: Vec3,
+    pipes: &PipeSet,
+    slope_with_value: bool,
+) -> Option<Vec<(Vec3, f32, Chord<f32>)>> {
+    if !PipeWalk::runs_on_packets(pipes.model, slope_with_value) {
+        return None;
+    }
+    let walked: Vec<(Vec3, f32, Chord<f32>)> = (0..n).map(chord_at).collect();
+    let walks: Vec<PipeWalk> = walked
+        .iter()
+        .map(|&(q, h, chord)| PipeWalk::new(pipes.model, (q, axis, h), chord, pipes.parallel_eps))
+        .collect();
+    let mut walked = walked;
+    let evaluations = crate::cpu::packets::drive::<DualVec, _, _, PIPE_LANES>(
+        lanes.eval,
+        walks,
+        |w| DualVec::along(w.point(), axis),
+        |w, d| w.advance(d.v, d.d),
+        |i, chord| walked[i].2 = chord,
+    );
+    (lanes.count)(evaluations);
+    Some(walked)
 }
 
 /// The difference step at p: at least `derivative_step_per_distance` times its distance from the

@@ -7,7 +7,7 @@ use std::borrow::Cow;
 
 use glam::{DVec3, Vec3};
 
-use crate::cpu::{ao_exact, ao_heightfield, ao_relief};
+use crate::cpu::{ao_heightfield, ao_relief};
 use crate::sdf::{Program, Real, Vector};
 
 /// Distance returned for "no surface" where a part of the scene is empty: large, finite, so
@@ -121,7 +121,7 @@ impl<'a> Fields<'a> {
         }
     }
 
-    fn count(&self, n: u64) {
+    pub(crate) fn count(&self, n: u64) {
         if let Some(c) = self.evals {
             c.set(c.get() + n);
         }
@@ -137,22 +137,14 @@ impl<'a> Fields<'a> {
         self.distance(p)
     }
 
-    /// The union of the objects kept, in scene order as `Program::distance` takes them.
-    fn distance<V: Vector>(&self, p: V) -> V::S {
+    /// The union of the objects kept, in scene order as `Program::distance` takes them,
+    /// uncounted.
+    pub(crate) fn distance<V: Vector>(&self, p: V) -> V::S {
         let mut d = V::S::lit(f64::INFINITY);
         for &i in self.scene.iter() {
             d = d.min(self.program.function_distance(self.program.top[i], p));
         }
         d
-    }
-
-    /// The field at a packet of f64 points (`cpu::packets`), counted as one evaluation a lane.
-    pub fn f64_lanes(
-        &self,
-        p: crate::lanes::LanesVec<f64, { ao_exact::LANES }>,
-    ) -> crate::lanes::Lanes<f64, { ao_exact::LANES }> {
-        self.count(ao_exact::LANES as u64);
-        self.distance(p)
     }
 
     /// The distance to the objects the volumetric estimator steps by Taylor; the object at
@@ -176,6 +168,16 @@ impl<'a> Fields<'a> {
             });
         }
         d
+    }
+
+    /// The implicit part on a packet of dual numbers (`cpu::ao_volumetric`'s pipes), uncounted:
+    /// the pipes count what they took.
+    pub fn implicit_lanes<const N: usize>(
+        &self,
+        p: crate::lanes::LanesVec<crate::dual::Dual, N>,
+        own: Option<usize>,
+    ) -> crate::lanes::Lanes<crate::dual::Dual, N> {
+        self.implicit(p, own)
     }
 
     /// [`Fields::implicit_f32`] and its derivative along `a`, on dual numbers: one evaluation.
@@ -230,25 +232,15 @@ mod tests {
 
     /// [`Fields::within`] changes no estimate: on every shipped scene that parses without
     /// assets, at each hit pixel of a 32×24 image, the volumetric estimator (the scene's
-    /// settings) and the exact reference (8 × 8 chords) give bitwise the unrestricted fields'
-    /// AO and bent normal. Also checks that the restriction drops objects somewhere, so that
+    /// settings), the exact reference (8 × 8 chords) and the ray-traced one (16 rays) give
+    /// bitwise the unrestricted fields' AO and bent normal. Also checks that the restriction drops objects somewhere, so that
     /// the test is not passing on a restriction that keeps everything.
     #[test]
     fn restricted_fields_change_no_estimate() {
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
         let mut scenes = 0;
         let mut dropped = 0usize;
-        for entry in std::fs::read_dir(&dir).expect("scenes/ lists") {
-            let path = entry.expect("an entry").path();
-            if path.extension().is_none_or(|e| e != "toml") {
-                continue;
-            }
-            let text = std::fs::read_to_string(&path).expect("a scene reads");
-            let Ok(mut scene) = crate::scene::parse(&path.display().to_string(), &text) else {
-                continue;
-            };
+        for (path, scene) in crate::cpu::shipped_scenes(32, 24) {
             scenes += 1;
-            scene.image = crate::scene::ImageSize::new(32, 24).expect("a valid size");
             let scene = scene.camera_relative();
             let gbuffer = crate::cpu::raymarch_pass(&scene, &StepPolicy::for_scene(&scene));
             let program = Program::new(&scene.objects);
@@ -259,7 +251,10 @@ mod tests {
             let mut exact = base.clone();
             exact.method = AoMethod::Exact;
             exact.chords = 8;
-            for params in [&base, &exact] {
+            let mut raytraced = base.clone();
+            raytraced.method = AoMethod::Raytraced;
+            raytraced.rays = 16;
+            for params in [&base, &exact, &raytraced] {
                 for s in gbuffer.iter().filter(|s| s.depth.is_finite()) {
                     let view = s.position.normalize();
                     let jitter = crate::contract::Jitter::NONE;
@@ -269,8 +264,8 @@ mod tests {
                         )
                     };
                     let (got, want) = (at(&fields), at(&whole));
-                    assert_eq!(got.0.to_bits(), want.0.to_bits(), "{}", path.display());
-                    assert_eq!(got.1, want.1, "{}", path.display());
+                    assert_eq!(got.0.to_bits(), want.0.to_bits(), "{path}");
+                    assert_eq!(got.1, want.1, "{path}");
                     let c = s.position + s.normal * (0.5 * params.radius);
                     let near = fields.within(c, 0.5 * params.radius, None);
                     dropped += fields.scene.len() - near.scene.len();

@@ -26,7 +26,7 @@ pub(crate) mod pipes;
 pub mod raymarch;
 pub mod shade;
 
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 use rayon::prelude::*;
 
 use crate::contract::{AoMethod, AoParams, Axis, Jitter};
@@ -42,6 +42,7 @@ pub use ao_crytek::ao_crytek;
 pub use ao_exact::ao_exact;
 pub use ao_normal_march::ao_normal_march;
 pub use ao_raytraced::ao_raytraced;
+use ao_volumetric::PIPE_LANES;
 pub use ao_volumetric::{
     PipeSet, VolumetricAo, ao_volumetric, ao_volumetric_bent, ao_volumetric_pipes, pipe_free_length,
 };
@@ -92,7 +93,6 @@ pub fn ao_and_bent_normal_at(
     jitter: Jitter,
 ) -> (f32, Vec3) {
     let f32_field = |p: Vec3| fields.f32(p);
-    let f64_field = |p: DVec3| fields.f64(p);
     // The chords lie in the tangent sphere.
     let r = 0.5 * params.radius;
     let exact_fields = match params.method {
@@ -110,22 +110,39 @@ pub fn ao_and_bent_normal_at(
         AoMethod::Containment => {
             ao_containment(&f32_field, x, normal, &PixelSamples::new(params, jitter))
         }
-        AoMethod::Raytraced => ao_raytraced(
-            &f64_field,
-            x.to_dvec3(),
-            normal.to_dvec3().normalize(),
-            params.radius as f64,
-            params.membership,
-            &decorrelate::PixelRays::new(params, jitter),
-        ) as f32,
-        AoMethod::Exact => ao_exact::ao_exact_lanes(
-            &|p| exact_fields.f64_lanes(p),
-            x.to_dvec3(),
-            normal.to_dvec3().normalize(),
-            params.radius as f64,
-            params.chords,
-            params.free_length,
-        ) as f32,
+        AoMethod::Raytraced => {
+            let radius = params.radius as f64;
+            let reach =
+                params.membership.max_distance(radius) + ao_raytraced::origin_offset(radius);
+            let near = fields.within(x, reach as f32, None);
+            let field = |p| near.distance(p);
+            let (ao, evaluations) = ao_raytraced::ao_raytraced_lanes(
+                &|p| near.distance(p),
+                &field,
+                x.to_dvec3(),
+                normal.to_dvec3().normalize(),
+                radius,
+                params.membership,
+                &decorrelate::PixelRays::new(params, jitter),
+            );
+            near.count(evaluations);
+            ao as f32
+        }
+        AoMethod::Exact => {
+            // The chords are short marches: bounding each object along them (packets::Union)
+            // cost more than it saved (16.6 s against 15.0 s, table at 160×120).
+            let field = |p| exact_fields.distance(p);
+            let (ao, evaluations) = ao_exact::ao_exact_lanes(
+                &field,
+                x.to_dvec3(),
+                normal.to_dvec3().normalize(),
+                params.radius as f64,
+                params.chords,
+                params.free_length,
+            );
+            exact_fields.count(evaluations);
+            ao as f32
+        }
         AoMethod::NormalMarch => ao_normal_march(&f32_field, x, normal, params.radius),
         // A screen-space method reads a whole frame's depth buffer and has no value at an
         // isolated point: `render` computes it in its AO pass. Here nothing occludes.
@@ -188,6 +205,13 @@ pub fn volumetric_at(
         pipes.unseen = crate::cpu::pipes::unseen_share(fields.f32(x + normal * r) / r);
     }
     pipes.analytic = Some(&dual);
+    let dual_lanes =
+        |p: crate::lanes::LanesVec<crate::dual::Dual, PIPE_LANES>| fields.implicit_lanes(p, own);
+    let count = |n: u64| fields.count(n);
+    pipes.analytic_lanes = Some(ao_volumetric::PacketSlope {
+        eval: &dual_lanes,
+        count: &count,
+    });
     if fields.has_height_fields() || relief.is_some() {
         pipes.other_factors = Some(&others);
     }
@@ -529,4 +553,26 @@ fn shade_pass(
                 .collect::<Vec<_>>()
         })
         .collect()
+}
+
+/// The scenes of `scenes/` that parse without assets, at `width`×`height`, with their paths:
+/// for the tests that hold a CPU shortcut to the plain computation on real scenes.
+#[cfg(test)]
+pub(crate) fn shipped_scenes(width: u32, height: u32) -> Vec<(String, Scene)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut scenes = Vec::new();
+    for entry in std::fs::read_dir(&dir).expect("scenes/ lists") {
+        let path = entry.expect("an entry").path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(&path).expect("a scene reads");
+        if let Ok(mut scene) = crate::scene::parse(&name, &text) {
+            scene.image = crate::scene::ImageSize::new(width, height).expect("a valid size");
+            scenes.push((name, scene));
+        }
+    }
+    scenes.sort_by(|a, b| a.0.cmp(&b.0));
+    scenes
 }

@@ -13,7 +13,7 @@ use glam::Vec3;
 use crate::contract::StepPolicy;
 use crate::cpu::raymarch::{self, RayMarch, ShadowMarch};
 use crate::lanes::{Lanes, LanesVec};
-use crate::numeric::{Scalar, Vector};
+use crate::numeric::{Real, Scalar, Vector};
 use crate::sdf::Program;
 
 /// The points of a packet: 8, an AVX2 register of f32 (two SSE ones), as lavapipe's lanes.
@@ -23,32 +23,187 @@ pub const LANES: usize = 8;
 pub type Points = LanesVec<f32, LANES>;
 pub type Values = Lanes<f32, LANES>;
 
-/// Runs every march of `marches` to its end on the packet field `f`: `point` names the point a
-/// march needs, `advance` gives it the field there and returns `Some` once it has ended, and
-/// `done(k, out)` takes march k's result. Lanes without a march (at the queue's end) evaluate a
-/// live lane's point again, so that every value `f` sees is one a march asked for.
-pub fn drive<S: Scalar, V: Vector<S = S>, M, O, const N: usize>(
-    f: &impl Fn(LanesVec<S, N>) -> Lanes<S, N>,
+/// A field on packets as [`drive`] feeds it: the packet may remember something of each lane's
+/// march between the points it asks for.
+pub trait PacketField<V: Vector, const N: usize>
+where
+    V::S: Scalar,
+{
+    /// What the packet keeps of its lanes' marches.
+    type Memory;
+    fn memory(&self) -> Self::Memory;
+    /// The field at a new march's first point, in lane `lane` alone, where the field would
+    /// rather start the lane's memory so; `None`: the point waits for the next packet.
+    fn start(&self, lane: usize, point: V, memory: &mut Self::Memory) -> Option<V::S>;
+    /// The field at each lane's point; the lanes `live` hold a march, and the others repeat a
+    /// live lane's point.
+    fn eval(&self, points: &[V; N], live: &[bool; N], memory: &mut Self::Memory) -> [V::S; N];
+}
+
+/// Any function of a packet, with nothing to remember.
+impl<V: Vector, F: ?Sized, const N: usize> PacketField<V, N> for F
+where
+    V::S: Scalar,
+    F: Fn(LanesVec<V::S, N>) -> Lanes<V::S, N>,
+{
+    type Memory = ();
+    fn memory(&self) {}
+    fn start(&self, _: usize, _: V, _: &mut ()) -> Option<V::S> {
+        None
+    }
+    fn eval(&self, points: &[V; N], _: &[bool; N], _: &mut ()) -> [V::S; N] {
+        self(LanesVec::gather(points)).0
+    }
+}
+
+/// The union of the scene's top-level objects `tops` (indices into `Program::top`), skipping
+/// for a packet the objects that cannot be nearest at any of its points: what the segment
+/// tracing of Galin et al. (2020) does with local Lipschitz bounds, per object.
+///
+/// Each object's field is 1-Lipschitz (docs/scene-format.md). The packet remembers, for each
+/// lane and object, a lower bound of the object's field (its value where it was last
+/// evaluated, less how far the lane's points have moved since) and the union's value at the
+/// lane's last point. At the next point, p' at distance s from the last, the nearest object is
+/// at most that value + s away; an object whose bound exceeds this in every lane is farther
+/// than the nearest in each, and the minimum of the others is bitwise the minimum of all (min
+/// returns one of its arguments). Each step's distance has a margin of 1e-5 (1 + |p'|), some
+/// 100 times f32's rounding of a field at coordinates of that size. A march's first point
+/// evaluates every object in its lane alone ([`PacketField::start`]), so that a lane starting a
+/// march does not make its packet evaluate every object.
+pub struct Union<'a> {
+    pub program: &'a Program<'a>,
+    pub tops: std::borrow::Cow<'a, [usize]>,
+}
+
+impl<'a> Union<'a> {
+    /// Every top-level object: the scene's field.
+    pub fn scene(program: &'a Program<'a>) -> Self {
+        Self {
+            program,
+            tops: (0..program.top.len()).collect(),
+        }
+    }
+}
+
+/// What [`Union`] keeps of a packet's lanes, a packet per quantity.
+#[derive(Clone, Debug)]
+pub struct Nearness<S, const N: usize> {
+    last: LanesVec<S, N>,
+    nearest: Lanes<S, N>,
+    /// A lower bound of each object's field, per lane.
+    bounds: Vec<Lanes<S, N>>,
+}
+
+/// A field's value as a lower bound: a NaN bounds nothing.
+fn as_bound<S: Scalar>(v: S) -> S {
+    if v.is_nan() {
+        S::lit(f64::NEG_INFINITY)
+    } else {
+        v
+    }
+}
+
+impl<V: Vector, const N: usize> PacketField<V, N> for Union<'_>
+where
+    V::S: Scalar,
+{
+    type Memory = Nearness<V::S, N>;
+
+    fn memory(&self) -> Self::Memory {
+        Nearness {
+            last: LanesVec::lit(glam::DVec3::ZERO),
+            nearest: Lanes::splat(V::S::lit(f64::INFINITY)),
+            bounds: vec![Lanes::splat(V::S::lit(f64::NEG_INFINITY)); self.tops.len()],
+        }
+    }
+
+    fn start(&self, lane: usize, p: V, memory: &mut Self::Memory) -> Option<V::S> {
+        let mut d = V::S::lit(f64::INFINITY);
+        for (k, &top) in self.tops.iter().enumerate() {
+            let v = self.program.function_distance(self.program.top[top], p);
+            d = d.min(v);
+            memory.bounds[k].0[lane] = as_bound(v);
+        }
+        memory.last.set_lane(lane, p);
+        memory.nearest.0[lane] = d;
+        Some(d)
+    }
+
+    fn eval(&self, points: &[V; N], live: &[bool; N], memory: &mut Self::Memory) -> [V::S; N] {
+        let p = LanesVec::gather(points);
+        let one = Lanes::splat(V::S::lit(1.0));
+        let margin = Lanes::splat(V::S::lit(1e-5)) * (one + p.length());
+        let moved = (p - memory.last).length() + margin;
+        let upper = memory.nearest + moved;
+        for b in &mut memory.bounds {
+            *b = *b - moved;
+        }
+        memory.last = p;
+        let mut d = Lanes::splat(V::S::lit(f64::INFINITY));
+        for (k, &top) in self.tops.iter().enumerate() {
+            let bound = &memory.bounds[k].0;
+            // Unless its bound is known to be above the upper value (a NaN upper value is not).
+            let needed = (0..N).any(|i| {
+                live[i] && bound[i].partial_cmp(&upper.0[i]) != Some(std::cmp::Ordering::Greater)
+            });
+            if !needed {
+                continue;
+            }
+            let v = self.program.function_distance(self.program.top[top], p);
+            d = d.min(v);
+            memory.bounds[k] = Lanes(v.0.map(as_bound));
+        }
+        memory.nearest = d;
+        d.0
+    }
+}
+
+/// Runs every march of `marches` to its end on the packet field `field`: `point` names the
+/// point a march needs, `advance` gives it the field there and returns `Some` once it has
+/// ended, and `done(k, out)` takes march k's result. Lanes without a march (at the queue's end)
+/// evaluate a live lane's point again. Returns the evaluations the marches asked for (those of
+/// live lanes).
+pub fn drive<V: Vector, M, O, const N: usize>(
+    field: &(impl PacketField<V, N> + ?Sized),
     marches: impl IntoIterator<Item = M>,
     point: impl Fn(&M) -> V,
-    mut advance: impl FnMut(&mut M, S) -> Option<O>,
+    mut advance: impl FnMut(&mut M, V::S) -> Option<O>,
     mut done: impl FnMut(usize, O),
-) {
+) -> u64
+where
+    V::S: Scalar,
+{
     let mut queue = marches.into_iter().enumerate();
     let mut slots: [Option<(usize, M)>; N] = std::array::from_fn(|_| None);
+    let mut memory = field.memory();
+    let mut evaluations = 0u64;
     loop {
-        for slot in slots.iter_mut().filter(|s| s.is_none()) {
-            *slot = queue.next();
+        for (lane, slot) in slots.iter_mut().enumerate() {
+            while slot.is_none() {
+                let Some((k, mut m)) = queue.next() else {
+                    break;
+                };
+                if let Some(d) = field.start(lane, point(&m), &mut memory) {
+                    evaluations += 1;
+                    if let Some(out) = advance(&mut m, d) {
+                        done(k, out);
+                        continue;
+                    }
+                }
+                *slot = Some((k, m));
+            }
         }
         let Some(spare) = slots.iter().flatten().map(|(_, m)| point(m)).next() else {
-            return;
+            return evaluations;
         };
+        let live: [bool; N] = std::array::from_fn(|i| slots[i].is_some());
         let points: [V; N] = std::array::from_fn(|i| match &slots[i] {
             Some((_, m)) => point(m),
             None => spare,
         });
-        let values = f(LanesVec::gather(&points));
-        for (slot, &d) in slots.iter_mut().zip(&values.0) {
+        evaluations += live.iter().filter(|&&l| l).count() as u64;
+        let values = field.eval(&points, &live, &mut memory);
+        for (slot, &d) in slots.iter_mut().zip(&values) {
             if let Some((k, m)) = slot
                 && let Some(out) = advance(m, d)
             {
@@ -62,8 +217,8 @@ pub fn drive<S: Scalar, V: Vector<S = S>, M, O, const N: usize>(
 /// The first hit's distance of each ray `(origin, dir)`, as [`raymarch::raymarch`] finds it.
 pub fn raymarch(program: &Program, rays: &[(Vec3, Vec3)], policy: &StepPolicy) -> Vec<Option<f32>> {
     let mut hits = vec![None; rays.len()];
-    drive(
-        &|p: Points| program.distance(p),
+    drive::<Vec3, _, _, LANES>(
+        &Union::scene(program),
         rays.iter().map(|&(o, dir)| RayMarch::new(o, dir, policy)),
         RayMarch::point,
         |m, d| m.advance(d, policy),
@@ -112,8 +267,8 @@ pub fn sun_light(
         .enumerate()
         .filter_map(|(k, &(x, n))| Some((k, ShadowMarch::toward(x, n, sun, policy)?)))
         .collect();
-    drive(
-        &|p: Points| program.distance(p),
+    drive::<Vec3, _, _, LANES>(
+        &Union::scene(program),
         marches.iter().copied(),
         |(_, m)| m.point(),
         |(_, m), d| m.advance(d, policy),
@@ -199,39 +354,71 @@ repeat = { period = [0.4, 1.0, 1.0], count = [4, 1, 1] }
         }
     }
 
-    /// The packet passes find bitwise the scalar functions' hits, surface points, normals and
-    /// light, over a 40×30 image of the scene (hits on every object, misses, soft shadows).
+    /// The packet passes, the objects pruned by [`Union`], find bitwise the scalar functions'
+    /// hits, surface points, normals and light, over a 40×30 image of the scene above (hits on
+    /// every object, misses, soft shadows) and a 32×24 one of each shipped scene, from its own
+    /// camera and from one placed low and close, whose rays graze the objects.
     #[test]
     fn packet_passes_are_the_scalar_passes() {
-        let scene = every_shape();
-        let policy = StepPolicy::for_scene(&scene);
+        let mut scenes = vec![("every_shape".to_string(), every_shape())];
+        scenes.extend(crate::cpu::shipped_scenes(32, 24));
+        let (mut hits, mut shaded) = (0, 0);
+        for (name, scene) in &scenes {
+            let mut low = scene.clone();
+            low.camera.position = glam::DVec3::new(
+                0.6 * scene.camera.position.x,
+                0.15,
+                0.6 * scene.camera.position.z,
+            );
+            for scene in [scene.camera_relative(), low.camera_relative()] {
+                let (h, s) = passes_agree(name, &scene, 40, 30);
+                hits += h;
+                shaded += s;
+            }
+        }
+        assert!(hits > 10_000, "{hits} hits");
+        assert!(shaded > 1_000, "{shaded} points in some shadow");
+    }
+
+    /// The packet and scalar passes' agreement on one scene: its hits, and those in shadow.
+    fn passes_agree(name: &str, scene: &crate::scene::Scene, w: u32, h: u32) -> (usize, usize) {
+        let policy = StepPolicy::for_scene(scene);
         let program = Program::new(&scene.objects);
         let field = |p: Vec3| program.distance(p);
-        let rays: Vec<(Vec3, Vec3)> = (0..40 * 30)
-            .map(|i| raymarch::camera_ray(&scene.camera, 40, 30, i % 40, i / 40))
+        let rays: Vec<(Vec3, Vec3)> = (0..w * h)
+            .map(|i| raymarch::camera_ray(&scene.camera, w, h, i % w, i / w))
             .collect();
         let hits = raymarch(&program, &rays, &policy);
         let mut at = Vec::new();
         for (&(o, dir), hit) in rays.iter().zip(&hits) {
             let want = raymarch::raymarch(&field, o, dir, &policy);
-            assert_eq!(hit.map(f32::to_bits), want.map(f32::to_bits), "{dir}");
+            assert_eq!(
+                hit.map(f32::to_bits),
+                want.map(f32::to_bits),
+                "{name}: {dir}"
+            );
             if let Some(t) = hit {
                 at.push((o + dir * t, dir));
             }
         }
-        assert!(at.len() > 600 && at.len() < 1200, "{} hits", at.len());
         let surface = surface_points(&program, &at, &policy);
         for (&(p, dir), &got) in at.iter().zip(&surface) {
-            assert_eq!(got, raymarch::surface_point(&field, p, dir, &policy));
+            assert_eq!(
+                got,
+                raymarch::surface_point(&field, p, dir, &policy),
+                "{name}"
+            );
         }
-        let sun = scene.lighting.sun.as_ref().expect("a sun");
+        let Some(sun) = scene.lighting.sun.as_ref() else {
+            return (at.len(), 0);
+        };
         let light = sun_light(&program, &surface, sun, &policy);
         let mut shaded = 0;
         for (&(x, n), &got) in surface.iter().zip(&light) {
             let want = raymarch::sun_light(&field, x, n, sun, &policy);
-            assert_eq!(got.to_bits(), want.to_bits(), "{x} {n}");
+            assert_eq!(got.to_bits(), want.to_bits(), "{name}: {x} {n}");
             shaded += usize::from(want < 1.0);
         }
-        assert!(shaded > 50, "{shaded} points in some shadow");
+        (at.len(), shaded)
     }
 }

@@ -126,51 +126,189 @@ fn subdivide(
     q: Vec3,
     a: Vec3,
     h: f32,
-    (mut d, mut i): (u32, u32),
+    start: (u32, u32),
     depth: u32,
     chord: &mut Chord<f32>,
 ) {
-    // The walk is certified free from -h up to `free_to`: the union of the free balls
-    // [m − f, m + f] met so far that reach back to it.
-    let mut free_to = -h;
+    let mut walk = Subdivision::new(q, a, h, start, depth, *chord, field.parallel_eps);
     loop {
-        let scale = 1.0 / (1u32 << d) as f32;
-        let lo = -h + 2.0 * h * (i as f32 * scale);
-        let hi = -h + 2.0 * h * ((i + 1) as f32 * scale);
-        let m = 0.5 * (lo + hi);
-        let half = 0.5 * (hi - lo);
-        let p = q + a * m;
-        let leaf = d == depth;
-        let (f, g) = if leaf || field.slope_with_value {
+        let p = walk.point();
+        let (f, g) = if walk.at_leaf() || field.slope_with_value {
             (field.value_and_slope)(p, a)
         } else {
             ((field.value)(p), 0.0)
         };
-        if f > 0.0 && m - f <= free_to {
-            free_to = free_to.max(m + f);
+        if let Some(walked) = walk.advance(f, g) {
+            *chord = walked;
+            return;
+        }
+    }
+}
+
+/// [`subdivide`]'s walk as a state machine (`cpu::packets`): [`Subdivision::point`] is the
+/// centre of the node it needs next, [`Subdivision::advance`] takes f and ∂f/∂z there.
+#[derive(Clone, Copy, Debug)]
+pub struct Subdivision {
+    q: Vec3,
+    a: Vec3,
+    h: f32,
+    /// The node (depth, index) under way.
+    d: u32,
+    i: u32,
+    depth: u32,
+    /// The walk is certified free from -h up to here: the union of the free balls
+    /// [m − f, m + f] met so far that reach back to it.
+    free_to: f32,
+    chord: Chord<f32>,
+    parallel_eps: f32,
+}
+
+impl Subdivision {
+    pub fn new(
+        q: Vec3,
+        a: Vec3,
+        h: f32,
+        (d, i): (u32, u32),
+        depth: u32,
+        chord: Chord<f32>,
+        parallel_eps: f32,
+    ) -> Self {
+        Self {
+            q,
+            a,
+            h,
+            d,
+            i,
+            depth,
+            free_to: -h,
+            chord,
+            parallel_eps,
+        }
+    }
+
+    /// The node's segment `[lo, hi]`.
+    fn segment(&self) -> (f32, f32) {
+        let scale = 1.0 / (1u32 << self.d) as f32;
+        let lo = -self.h + 2.0 * self.h * (self.i as f32 * scale);
+        let hi = -self.h + 2.0 * self.h * ((self.i + 1) as f32 * scale);
+        (lo, hi)
+    }
+
+    pub fn point(&self) -> Vec3 {
+        let (lo, hi) = self.segment();
+        self.q + self.a * (0.5 * (lo + hi))
+    }
+
+    /// Whether the node is a leaf, which needs the slope.
+    pub fn at_leaf(&self) -> bool {
+        self.d == self.depth
+    }
+
+    /// Takes f and ∂f/∂z (0 where not needed) at the node's centre: `Some` with the chord once
+    /// the walk is over.
+    pub fn advance(&mut self, f: f32, g: f32) -> Option<Chord<f32>> {
+        let (lo, hi) = self.segment();
+        let m = 0.5 * (lo + hi);
+        let half = 0.5 * (hi - lo);
+        if f > 0.0 && m - f <= self.free_to {
+            self.free_to = self.free_to.max(m + f);
         }
         if f.abs() >= half {
             if f >= 0.0 {
-                chord.piece(hi, lo, hi);
+                self.chord.piece(hi, lo, hi);
             } else {
-                chord.piece(hi, hi, hi);
+                self.chord.piece(hi, hi, hi);
             }
-        } else if leaf {
-            let free = linear_piece(f, g, m, lo, hi, field.parallel_eps);
-            leaf_piece(chord, lo, hi, free, free_to.min(hi));
+        } else if self.at_leaf() {
+            let free = linear_piece(f, g, m, lo, hi, self.parallel_eps);
+            leaf_piece(&mut self.chord, lo, hi, free, self.free_to.min(hi));
         } else {
-            d += 1;
-            i *= 2;
-            continue;
+            self.d += 1;
+            self.i *= 2;
+            return None;
         }
         // The next node in walk order: the right sibling, or the nearest ancestor's.
-        i += 1;
-        while d > 0 && i % 2 == 0 {
-            d -= 1;
-            i /= 2;
+        self.i += 1;
+        while self.d > 0 && self.i % 2 == 0 {
+            self.d -= 1;
+            self.i /= 2;
         }
-        if d == 0 || chord.done() {
-            return;
+        (self.d == 0 || self.chord.done()).then_some(self.chord)
+    }
+}
+
+/// One pipe's walk by the models that run on packets (`cpu::ao_volumetric`): the paper's Taylor
+/// step, or the certified subdivision, with f and ∂f/∂z from one evaluation on dual numbers.
+#[derive(Clone, Copy, Debug)]
+pub enum PipeWalk {
+    Taylor {
+        q: Vec3,
+        h: f32,
+        chord: Chord<f32>,
+        parallel_eps: f32,
+    },
+    Certified(Subdivision),
+}
+
+impl PipeWalk {
+    /// Whether `choice` runs on packets: the paper's Taylor step and the certified subdivision
+    /// with the slope from the value's evaluation (dual numbers); not Newton's steps, segments,
+    /// adaptive or march, nor a leaf's slope by differences.
+    pub fn runs_on_packets(choice: ModelChoice, slope_with_value: bool) -> bool {
+        slope_with_value
+            && matches!(
+                (choice.model, choice.newton_steps),
+                (PipeModel::Taylor, 0) | (PipeModel::Certified, _)
+            )
+    }
+
+    /// The walk of `choice` ([`PipeWalk::runs_on_packets`]) along the chord through q.
+    pub fn new(
+        choice: ModelChoice,
+        (q, a, h): (Vec3, Vec3, f32),
+        chord: Chord<f32>,
+        parallel_eps: f32,
+    ) -> Self {
+        match choice.model {
+            PipeModel::Certified => Self::Certified(Subdivision::new(
+                q,
+                a,
+                h,
+                (0, 0),
+                choice.steps,
+                chord,
+                parallel_eps,
+            )),
+            _ => Self::Taylor {
+                q,
+                h,
+                chord,
+                parallel_eps,
+            },
+        }
+    }
+
+    pub fn point(&self) -> Vec3 {
+        match self {
+            Self::Taylor { q, .. } => *q,
+            Self::Certified(walk) => walk.point(),
+        }
+    }
+
+    /// As [`pipe_taylor`] and [`subdivide`] take f and ∂f/∂z at [`PipeWalk::point`].
+    pub fn advance(&mut self, f: f32, g: f32) -> Option<Chord<f32>> {
+        match self {
+            Self::Taylor {
+                h,
+                chord,
+                parallel_eps,
+                ..
+            } => {
+                let (lo, hi) = pipe_free_interval(f, g, *h, *parallel_eps);
+                chord.piece(*h, lo, hi);
+                Some(*chord)
+            }
+            Self::Certified(walk) => walk.advance(f, g),
         }
     }
 }
