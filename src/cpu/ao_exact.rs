@@ -6,8 +6,7 @@ use glam::DVec3;
 
 use crate::contract::FreeLength;
 use crate::cpu::chord::Chord;
-use crate::cpu::packets::{PacketField, drive};
-use crate::lanes::{Lanes, LanesVec};
+use crate::cpu::packets::{PacketField, drive, lane_by_lane};
 use crate::numeric::tangent_frame;
 
 /// V(x) = vol(S ∩ {f ≥ 0}) / vol(S) (Eq. 6), or with [`FreeLength::FirstHit`] the part of
@@ -26,8 +25,7 @@ pub fn ao_exact(
     chords: u32,
     definition: FreeLength,
 ) -> f64 {
-    let lane_by_lane = |p: LanesVec<f64, LANES>| Lanes(std::array::from_fn(|i| f(p.lane(i))));
-    ao_exact_lanes(&lane_by_lane, x, normal, radius, chords, definition).0
+    ao_exact_lanes(&lane_by_lane(f), x, normal, radius, chords, definition).0
 }
 
 /// The lanes of the f64 packets: 4, 256 bits of f64 as the f32 packets' 8, which keeps a

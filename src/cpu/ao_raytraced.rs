@@ -5,8 +5,7 @@ use glam::DVec3;
 
 use crate::contract::Membership;
 use crate::cpu::decorrelate::PixelRays;
-use crate::cpu::packets::{PacketField, drive};
-use crate::lanes::{Lanes, LanesVec};
+use crate::cpu::packets::{PacketField, drive, lane_by_lane};
 use crate::numeric::tangent_frame;
 
 /// Steps of one sphere-traced ray before it gives up.
@@ -26,8 +25,7 @@ pub fn ao_raytraced(
     membership: Membership,
     rays: &PixelRays,
 ) -> f64 {
-    let lane_by_lane = |p: LanesVec<f64, LANES>| Lanes(std::array::from_fn(|i| f(p.lane(i))));
-    ao_raytraced_lanes(f, &lane_by_lane, x, normal, radius, membership, rays).0
+    ao_raytraced_lanes(f, &lane_by_lane(f), x, normal, radius, membership, rays).0
 }
 
 /// The lanes of the rays' f64 packets, as the exact reference's (`cpu::ao_exact::LANES`).

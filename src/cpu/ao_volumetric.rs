@@ -297,12 +297,11 @@ fn walk_on_packets(
     if !PipeWalk::runs_on_packets(pipes.model, slope_with_value) {
         return None;
     }
-    let walked: Vec<(Vec3, f32, Chord<f32>)> = (0..n).map(chord_at).collect();
+    let mut walked: Vec<(Vec3, f32, Chord<f32>)> = (0..n).map(chord_at).collect();
     let walks: Vec<PipeWalk> = walked
         .iter()
         .map(|&(q, h, chord)| PipeWalk::new(pipes.model, (q, axis, h), chord, pipes.parallel_eps))
         .collect();
-    let mut walked = walked;
     let evaluations = crate::cpu::packets::drive::<DualVec, _, _, PIPE_LANES>(
         lanes.eval,
         walks,

@@ -19,6 +19,8 @@ pub const NO_SURFACE: f32 = 3.0e38;
 /// characteristic functions (`cpu::ao_heightfield`); and whether displaced objects carry their
 /// own relief factor (`cpu::ao_relief`).
 pub struct Occluders {
+    /// Indices of every top-level object: the whole scene's union.
+    pub scene: Vec<usize>,
     /// Indices of the top-level objects stepped by Taylor.
     pub implicit: Vec<usize>,
     pub height_fields: Vec<crate::scene::Object>,
@@ -30,6 +32,7 @@ impl Occluders {
     /// Taylor part sees the shaded object's base surface.
     pub fn split(objects: &[crate::scene::Object], relief: bool) -> Self {
         Self {
+            scene: (0..objects.len()).collect(),
             implicit: (0..objects.len())
                 .filter(|&i| !objects[i].is_height_field_factor())
                 .collect(),
@@ -54,7 +57,8 @@ pub struct Fields<'a> {
     /// implicit part's fields take: all of them, or those [`Fields::within`] keeps.
     scene: Cow<'a, [usize]>,
     implicit: Cow<'a, [usize]>,
-    /// Whether [`Fields::within`] restricts them.
+    /// Whether [`Fields::within`] restricts them. A clone of fields not restricted borrows
+    /// both lists, and allocates nothing.
     prunes: bool,
 }
 
@@ -68,7 +72,7 @@ impl<'a> Fields<'a> {
             program,
             occluders,
             evals,
-            scene: (0..program.top.len()).collect(),
+            scene: Cow::Borrowed(&occluders.scene),
             implicit: Cow::Borrowed(&occluders.implicit),
             prunes: true,
         }
@@ -233,8 +237,8 @@ mod tests {
     /// [`Fields::within`] changes no estimate: on every shipped scene that parses without
     /// assets, at each hit pixel of a 32×24 image, the volumetric estimator (the scene's
     /// settings), the exact reference (8 × 8 chords) and the ray-traced one (16 rays) give
-    /// bitwise the unrestricted fields' AO and bent normal. Also checks that the restriction drops objects somewhere, so that
-    /// the test is not passing on a restriction that keeps everything.
+    /// bitwise the unrestricted fields' AO and bent normal. Also checks that the restriction
+    /// drops objects somewhere, so that the test cannot pass on one that keeps everything.
     #[test]
     fn restricted_fields_change_no_estimate() {
         let mut scenes = 0;

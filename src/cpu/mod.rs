@@ -93,12 +93,6 @@ pub fn ao_and_bent_normal_at(
     jitter: Jitter,
 ) -> (f32, Vec3) {
     let f32_field = |p: Vec3| fields.f32(p);
-    // The chords lie in the tangent sphere.
-    let r = 0.5 * params.radius;
-    let exact_fields = match params.method {
-        AoMethod::Exact => fields.within(x + normal * r, r, None),
-        _ => fields.clone(),
-    };
     let ao = match params.method {
         AoMethod::Volumetric => {
             let v = volumetric_at(fields, params, x, normal, view, jitter);
@@ -115,10 +109,9 @@ pub fn ao_and_bent_normal_at(
             let reach =
                 params.membership.max_distance(radius) + ao_raytraced::origin_offset(radius);
             let near = fields.within(x, reach as f32, None);
-            let field = |p| near.distance(p);
             let (ao, evaluations) = ao_raytraced::ao_raytraced_lanes(
                 &|p| near.distance(p),
-                &field,
+                &|p| near.distance(p),
                 x.to_dvec3(),
                 normal.to_dvec3().normalize(),
                 radius,
@@ -129,9 +122,12 @@ pub fn ao_and_bent_normal_at(
             ao as f32
         }
         AoMethod::Exact => {
-            // The chords are short marches: bounding each object along them (packets::Union)
-            // cost more than it saved (16.6 s against 15.0 s, table at 160×120).
-            let field = |p| exact_fields.distance(p);
+            // The chords lie in the tangent sphere. They are short marches: bounding each
+            // object along them (packets::Union) cost more than it saved (16.6 s against
+            // 15.0 s, table at 160×120).
+            let r = 0.5 * params.radius;
+            let near = fields.within(x + normal * r, r, None);
+            let field = |p| near.distance(p);
             let (ao, evaluations) = ao_exact::ao_exact_lanes(
                 &field,
                 x.to_dvec3(),
@@ -140,7 +136,7 @@ pub fn ao_and_bent_normal_at(
                 params.chords,
                 params.free_length,
             );
-            exact_fields.count(evaluations);
+            near.count(evaluations);
             ao as f32
         }
         AoMethod::NormalMarch => ao_normal_march(&f32_field, x, normal, params.radius),

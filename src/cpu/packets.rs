@@ -56,6 +56,14 @@ where
     }
 }
 
+/// The packet field of a scalar field: each lane evaluated alone, for a field that is only a
+/// closure (a test's, the probe's).
+pub fn lane_by_lane<S: Scalar, V: Vector<S = S>, const N: usize>(
+    f: &impl Fn(V) -> S,
+) -> impl Fn(LanesVec<S, N>) -> Lanes<S, N> + '_ {
+    move |p| Lanes(std::array::from_fn(|i| f(p.lane(i))))
+}
+
 /// The union of the scene's top-level objects `tops` (indices into `Program::top`), skipping
 /// for a packet the objects that cannot be nearest at any of its points: what the segment
 /// tracing of Galin et al. (2020) does with local Lipschitz bounds, per object.
