@@ -98,23 +98,43 @@ fn main() {
     println!(
         "\n| n = 8 | ao ms | denoise ms | (ao + denoise) / ao of the first row |\n| --- | --- | --- | --- |"
     );
-    // The first row is the default before issue 29: one set, no filter, pipes to depth 2.
+    // The first row is the default before issue 29: one set, no filter, certified pipes to
+    // depth 2; the second that of issue 29 (depth 3); the rest the default model (issue 31).
+    use sdf_vao::contract::PipeModel;
+    let default_model = sdf_vao::scene::AoSettings::default().pipe_model;
     let mut shared_ao = None;
-    for (decorrelation, denoise, depth) in [
-        (Decorrelation::None, Denoise::None, Some(2)),
-        (Decorrelation::None, Denoise::None, None),
-        (Decorrelation::PerPixel, Denoise::None, None),
-        (Decorrelation::PerPixel, Denoise::EdgeAware, None),
-        (Decorrelation::Tile4, Denoise::Box4, None),
+    for (decorrelation, denoise, model, steps) in [
+        (
+            Decorrelation::None,
+            Denoise::None,
+            PipeModel::Certified,
+            Some(2),
+        ),
+        (
+            Decorrelation::None,
+            Denoise::None,
+            PipeModel::Certified,
+            Some(3),
+        ),
+        (Decorrelation::None, Denoise::None, default_model, None),
+        (Decorrelation::PerPixel, Denoise::None, default_model, None),
+        (
+            Decorrelation::PerPixel,
+            Denoise::EdgeAware,
+            default_model,
+            None,
+        ),
+        (Decorrelation::Tile4, Denoise::Box4, default_model, None),
     ] {
         scene.ao.decorrelation = Some(decorrelation);
         scene.ao.denoise = Some(denoise);
-        scene.ao.pipe_steps = depth;
+        scene.ao.set_pipe_model(model);
+        scene.ao.pipe_steps = steps;
         let (t, _) = pollster::block_on(renderer.time_passes("showcase.toml", &scene, frames))
             .expect("renders");
         let base = *shared_ao.get_or_insert(t.ao);
         println!(
-            "| {decorrelation}, {denoise}, depth {} | {:.2} | {:.2} | {:.2} |",
+            "| {decorrelation}, {denoise}, {model} {} | {:.2} | {:.2} | {:.2} |",
             scene.ao.pipe_steps(),
             t.ao,
             t.denoise,

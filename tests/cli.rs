@@ -197,7 +197,7 @@ fn probe_json_on_the_lens_case() {
     assert_eq!(v["gradient"].as_array().unwrap().len(), 3);
     let ao = |key: &str| v["ao"][key].as_f64().unwrap_or_else(|| panic!("ao.{key}"));
     // The estimators of V against the notes' closed form, 0.4365. WIS over 16 pipes, with
-    // certified pipes exact per chord on a ball, is off by its quadrature alone: measured
+    // refined pipes exact per chord on a ball, is off by its quadrature alone: measured
     // 0.019 at most over n = 8, 16, 64, 256 and 1024, so 0.03. Eq. 8 (analytic) is the noisier
     // normalization: 0.057 off at this n = 16, so 0.08.
     for (key, tolerance) in [
@@ -213,7 +213,7 @@ fn probe_json_on_the_lens_case() {
     assert!((c - c.round()).abs() < 1e-6, "containment × 16 = {c}");
     assert!(v["ao"]["raytraced"].is_number());
     assert_eq!(v["pipes"], "volume");
-    assert_eq!(v["pipe_model"], "certified");
+    assert_eq!(v["pipe_model"], "refined");
     // Eq. 6 (`--pipes volume`): the notes' value 0.4365, to the exact reference's 0.002.
     assert!((v["ao"]["exact"].as_f64().unwrap() - 0.4365).abs() <= 0.002);
 }

@@ -201,7 +201,7 @@ fn only_the_chosen_knobs_are_generated() {
         "NEWTON_STEPS",
         "PIPE_SEGMENTS",
         "PIPE_MARCH",
-        "ADAPTIVE_MIN_SLOPE",
+        "PIPE_DEPTH",
         "fn relief_at",
         "fn height_fields_free",
         "TARGET_ERROR",
@@ -215,7 +215,7 @@ fn only_the_chosen_knobs_are_generated() {
             "the default shader holds `{absent}`"
         );
     }
-    assert!(default.contains("fn subdivide") && default.contains("const PIPE_DEPTH: u32 = 3u;"));
+    assert!(default.contains("fn subdivide") && default.contains("const PIPE_BUDGET: u32 = 32u;"));
     // The pattern: the per-pixel jitter and shifted samples; one set for all has neither the
     // jitter's curve nor the shifts; the tile only its rotations; accumulation alone reads the
     // history.

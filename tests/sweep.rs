@@ -83,10 +83,12 @@ fn sweep_writes_every_file_with_every_method() {
             "{r:?}"
         );
     }
-    // Counted evaluations. The default derivative (dual numbers) gives f and ∂f/∂z from one
-    // evaluation: the paper's Taylor model takes 1 a pipe, 4 segments 4, so 2 and 8 pipes give
-    // exactly 2 and 8, 8 and 32 per shaded pixel; the certified subdivision to depth 2 takes
-    // from 1 (an open chord) to 7 a pipe.
+    // Counted evaluations. Every shaded pixel takes one plain evaluation, the open-sphere test;
+    // the share `shut` of pixels it does not pass takes its n pipes. The default derivative
+    // (dual numbers) gives f and ∂f/∂z from one evaluation: the paper's Taylor model takes 1 a
+    // pipe, 4 segments 4, so a pixel takes 1 + n·shut and 1 + 4n·shut, whatever n; the
+    // certified subdivision to depth 2 from 1 (an open chord) to 7 a pipe. The CSV rounds to
+    // 0.01, so the shares agree to 0.01 / (2 · 2).
     let evals_of = |options: &str, n: &str| {
         rows.iter()
             .find(|r| {
@@ -97,17 +99,26 @@ fn sweep_writes_every_file_with_every_method() {
             .map(|r| r[col("sdf_evals_per_pixel")].parse::<f64>().unwrap())
             .unwrap()
     };
+    let per_pipe = |options: &str, n: &str, evals: f64| {
+        (evals_of(options, n) - 1.0) / (n.parse::<f64>().unwrap() * evals)
+    };
     for pipes in ["volume", "first_hit"] {
         let taylor = format!("pipes={pipes};model=taylor");
-        assert_eq!((evals_of(&taylor, "2"), evals_of(&taylor, "8")), (2.0, 8.0));
+        let shut = per_pipe(&taylor, "8", 1.0);
+        assert!(0.0 < shut && shut < 1.0, "{shut}");
+        assert!(
+            (per_pipe(&taylor, "2", 1.0) - shut).abs() <= 0.0025,
+            "{taylor}"
+        );
+        let segments = "pipes=volume;model=segments;steps=4";
+        assert!((per_pipe(segments, "2", 4.0) - shut).abs() <= 0.0025);
+        assert!((per_pipe(segments, "8", 4.0) - shut).abs() <= 0.0025);
+        let certified = per_pipe("pipes=first_hit;model=certified;steps=2", "8", 1.0);
+        assert!(
+            (shut - 0.0025..=7.0 * shut + 0.0025).contains(&certified),
+            "{certified}"
+        );
     }
-    let segments = "pipes=volume;model=segments;steps=4";
-    assert_eq!(
-        (evals_of(segments, "2"), evals_of(segments, "8")),
-        (8.0, 32.0)
-    );
-    let certified = evals_of("pipes=first_hit;model=certified;steps=2", "8");
-    assert!((8.0..=56.0).contains(&certified), "{certified}");
     // Every variant is also scored against ray-traced AO.
     for r in &rows {
         let physical: f64 = r[col("raytraced_mae")].parse().unwrap();

@@ -102,6 +102,71 @@ fn cases() -> Vec<Case> {
     ]
 }
 
+/// The thin cases of issue 31 at R = 1.2 (S: y in [0, 1.2] about (0, 0.6, 0)), where a pipe
+/// crosses more than two surfaces or runs beside a thin one: three stacked slats 2 cm thick (six
+/// crossings on a central pipe), a sheet 4 mm thick (a third of 1% of R), a hollow ball with a
+/// 3 cm wall wholly inside S (four crossings), a floating vertical fin beside the point (its
+/// sides parallel to the pipes), a 1 cm plate tilted 45°, a 2 cm dome over the point, and a ball
+/// 1 cm above the floor.
+fn thin_cases() -> Vec<Case> {
+    let board = |y: f64| Occluder::Box {
+        center: [0.0, y, 0.0],
+        half: [0.3, 0.01, 0.4],
+        tilt: 0.0,
+    };
+    let case = |name, occluders| Case {
+        name,
+        occluders,
+        radius: 1.2,
+    };
+    vec![
+        case("three slats", vec![board(0.36), board(0.6), board(0.84)]),
+        case(
+            "sheet 4 mm",
+            vec![Occluder::Slab {
+                bottom: 0.62,
+                top: 0.624,
+            }],
+        ),
+        case(
+            "hollow ball in S",
+            vec![Occluder::Shell {
+                center: [0.05, 0.62, 0.0],
+                inner: 0.22,
+                outer: 0.25,
+            }],
+        ),
+        case(
+            "fin beside the point",
+            vec![Occluder::Box {
+                center: [0.16, 0.6, 0.0],
+                half: [0.01, 0.35, 0.3],
+                tilt: 0.0,
+            }],
+        ),
+        case(
+            "plate tilted 45°",
+            vec![Occluder::Box {
+                center: [0.1, 0.65, 0.0],
+                half: [0.4, 0.005, 0.4],
+                tilt: 45.0,
+            }],
+        ),
+        case(
+            "dome over the point",
+            vec![Occluder::Shell {
+                center: [0.0, 0.0, 0.0],
+                inner: 0.89,
+                outer: 0.91,
+            }],
+        ),
+        case(
+            "ball 1 cm over the floor",
+            vec![ball([0.3, 0.21, 0.0], 0.2)],
+        ),
+    ]
+}
+
 impl Case {
     /// The case in the scene language, the shaded point moved to the origin.
     fn scene(&self) -> Scene {
@@ -116,6 +181,22 @@ impl Case {
                     "[[object]]\ntype = \"box\"\ncenter = [0.0, {}, 0.0]\nhalf_extents = [50.0, {}, 50.0]\n",
                     0.5 * (bottom + top),
                     0.5 * (top - bottom)
+                ),
+                Occluder::Box { center: c, half, tilt } => format!(
+                    "[[object]]\ntype = \"box\"\ntranslate = [{}, {}, {}]\nrotate = [0.0, 0.0, {tilt}]\nhalf_extents = [{}, {}, {}]\n",
+                    c[0], c[1], c[2], half[0], half[1], half[2]
+                ),
+                Occluder::Shell {
+                    center: c,
+                    inner,
+                    outer,
+                } => format!(
+                    "[[object]]\ntype = \"sphere\"\ncenter = [{}, {}, {}]\nradius = {}\nshell = {}\n",
+                    c[0],
+                    c[1],
+                    c[2],
+                    0.5 * (inner + outer),
+                    0.5 * (outer - inner)
                 ),
                 Occluder::Wall { axis, at } => {
                     let mut n = [0.0; 3];
@@ -254,24 +335,160 @@ fn first_hit_equals_raytraced_obscurance_under_a_slab() {
 /// The volumetric estimator with the scene's settings through a dense 60×60 grid of the disk:
 /// its bias, without the sampling error of n points.
 fn dense_volumetric(scene: &Scene) -> f64 {
-    let params = sdf_vao::contract::AoParams::new(&scene.ao);
+    dense_volumetric_on(scene, 60).0
+}
+
+/// The volumetric estimator through a dense `side`×`side` grid of the disk, and its mean
+/// evaluations a pipe.
+fn dense_volumetric_on(scene: &Scene, side: usize) -> (f64, f64) {
+    let params = sdf_vao::contract::AoParams::for_scene(scene);
     let program = sdf_vao::sdf::Program::new(&scene.objects);
     let occluders = sdf_vao::cpu::Occluders::split(&scene.objects, false);
     let fields = sdf_vao::cpu::Fields::new(&program, &occluders, None);
-    let f = |p: glam::Vec3| fields.implicit_f32(p, None);
-    let dual = |p: glam::Vec3, a: glam::Vec3| fields.implicit_dual(p, a, None);
-    let disk = dense_disk(60);
+    let count = std::cell::Cell::new(0u64);
+    let f = |p: glam::Vec3| {
+        count.set(count.get() + 1);
+        fields.implicit_f32(p, None)
+    };
+    let dual = |p: glam::Vec3, a: glam::Vec3| {
+        count.set(count.get() + 1);
+        fields.implicit_dual(p, a, None)
+    };
+    let disk = dense_disk(side);
     let mut pipes = sdf_vao::cpu::PipeSet::new(&params, &disk, [1.0, 0.0]);
     pipes.analytic = Some(&dual);
     let y = glam::Vec3::Y;
-    sdf_vao::cpu::ao_volumetric(
+    let v = sdf_vao::cpu::ao_volumetric(
         &f,
         glam::Vec3::ZERO,
         y,
         y,
         scene.ao.radius.get() as f32,
         &pipes,
-    ) as f64
+    ) as f64;
+    (v, count.get() as f64 / disk.len() as f64)
+}
+
+/// The thin cases' known answers, the column integral, against `exact` (f64, 64×64 chords), an
+/// independent check of both and of the cases' scenes (the box's turn, the shell's wall): within
+/// 0.002 for both definitions (measured: at most 0.0010, the three slats' first hit).
+#[test]
+fn exact_matches_the_thin_cases_known_answers() {
+    let mut failures = Vec::new();
+    for case in thin_cases() {
+        let (volume, first_hit) = case.known();
+        for (definition, want) in [
+            (FreeLength::Volume, volume),
+            (FreeLength::FirstHit, first_hit),
+        ] {
+            let mut scene = case.scene();
+            scene.ao.free_length = definition;
+            let exact = ao(&scene, AoMethod::Exact, DVec3::ZERO, DVec3::Y, 8);
+            if (exact - want).abs() > 0.002 {
+                failures.push(format!(
+                    "{definition:?} {}: exact {exact:.4}, known {want:.4}",
+                    case.name
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Issue 31's fidelity target: the default pipes (refined, leaves tied to the scene's thinnest
+/// feature) through a dense 120×120 disk, so that the sampling error is out, are within 0.02 of
+/// each definition's own `exact` on every thin case and every earlier analytic case. Measured:
+/// at most 0.0192 (the three slats' first hit, where the leaves beside the boards' edges see a
+/// crossing the pipe passes by); the certified model at depth 2, the default before issue 29,
+/// misses the slats by 0.087 and the fin by 0.081, at depth 3 the slats by 0.049.
+#[test]
+fn the_default_pipes_hold_every_thin_case_within_002() {
+    let mut failures = Vec::new();
+    for case in thin_cases().iter().chain(&cases()) {
+        for definition in FreeLength::ALL {
+            let mut scene = case.scene();
+            scene.ao.free_length = definition;
+            let exact = ao(&scene, AoMethod::Exact, DVec3::ZERO, DVec3::Y, 8);
+            let (dense, _) = dense_volumetric_on(&scene, 120);
+            if (dense - exact).abs() > 0.02 {
+                failures.push(format!(
+                    "{definition:?} {}: dense {dense:.4}, exact {exact:.4}",
+                    case.name
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The refined model's leaf follows the scene's thinnest feature, four times it within R/16 to
+/// R/8: the thin cases take the finest leaves, the big balls the coarsest.
+#[test]
+fn the_leaf_follows_the_thinnest_feature() {
+    let half = |case: &Case| sdf_vao::contract::AoParams::for_scene(&case.scene()).pipe_leaf_half;
+    let thin = thin_cases();
+    let r = 1.2f32;
+    // The 4 mm sheet and the 1 cm plate: 4 t is below R/16.
+    for case in thin
+        .iter()
+        .filter(|c| c.name.starts_with("sheet") || c.name.starts_with("plate"))
+    {
+        assert_eq!(half(case), r / 32.0, "{}", case.name);
+    }
+    // The 2 cm slats: 4 t = 8 cm, between R/16 = 7.5 cm and R/8.
+    assert!((half(&thin[0]) - 0.04).abs() < 1e-6, "{}", half(&thin[0]));
+    // The ball 1 cm over the floor is 40 cm across, and a floor has no thickness: R/8.
+    let ball = thin
+        .iter()
+        .find(|c| c.name.starts_with("ball"))
+        .expect("the case is listed");
+    assert_eq!(half(ball), r / 16.0);
+}
+
+/// Every subdividing design's error through a dense 120×120 disk on the thin cases, against the
+/// column integral, with its evaluations a pipe: the table of issue 31's note.
+/// `cargo test --release --test thin_occluders -- --ignored --nocapture thin_designs_table`.
+#[test]
+#[ignore = "a report, not a check"]
+fn thin_designs_table() {
+    use sdf_vao::contract::PipeModel;
+    let designs = [
+        (PipeModel::Certified, 2),
+        (PipeModel::Certified, 3),
+        (PipeModel::Certified, 4),
+        (PipeModel::Refined, 12),
+        (PipeModel::Refined, 16),
+        (PipeModel::Refined, 24),
+        (PipeModel::Refined, 32),
+    ];
+    for definition in FreeLength::ALL {
+        println!("\n{definition:?}, dense 120×120 disk: V − known [evaluations a pipe]\n");
+        let names: Vec<String> = designs
+            .iter()
+            .map(|(m, k)| format!("{} {k}", m.name()))
+            .collect();
+        println!("| case | known | exact − known | {} |", names.join(" | "));
+        println!("| --- | --- | --- |{}", " --- |".repeat(names.len()));
+        for case in thin_cases().iter().chain(&cases()) {
+            let (volume, first_hit) = case.known();
+            let want = if definition == FreeLength::Volume {
+                volume
+            } else {
+                first_hit
+            };
+            let mut scene = case.scene();
+            scene.ao.free_length = definition;
+            let exact = ao(&scene, AoMethod::Exact, DVec3::ZERO, DVec3::Y, 8);
+            let mut row = format!("| {} | {want:.4} | {:+.4} |", case.name, exact - want);
+            for &(model, steps) in &designs {
+                scene.ao.pipe_model = model;
+                scene.ao.pipe_steps = Some(steps);
+                let (v, evals) = dense_volumetric_on(&scene, 120);
+                row.push_str(&format!(" {:+.4} [{evals:.2}] |", v - want));
+            }
+            println!("{row}");
+        }
+    }
 }
 
 /// Every pipe model's `probe` value (n = 32, normal axis, WIS, no rotation) on every case for

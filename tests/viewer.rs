@@ -337,7 +337,7 @@ fn keys_switch_the_method_and_print_the_camera() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `m` steps the pipe model (certified → adaptive), `p` the definition (first hit → volume) and
+/// `m` steps the pipe model (refined → march), `p` the definition (first hit → volume) and
 /// `+` doubles n to 16 and `t` switches the target-error mode on (E = 0.01, n the cap): the
 /// screenshot is the offscreen render with those flags, within the GPU tolerance, and neither
 /// the default's (on the floating balls the two differ in most pixels under the balls) nor the
@@ -368,7 +368,7 @@ fn keys_switch_the_pipe_model_and_definition() {
     let flags = [
         "--ao-only",
         "--pipe-model",
-        "adaptive",
+        "march",
         "--pipes",
         "volume",
         "--samples",

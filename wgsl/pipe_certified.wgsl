@@ -1,5 +1,19 @@
-// Certified subdivision of the whole chord (subdivide.wgsl from the root node).
+// Certified subdivision of the whole chord (subdivide.wgsl) down to depth PIPE_DEPTH.
 // CPU twin: `pipe_models::pipe_free`, PipeModel::Certified.
+
+// 2^(PIPE_DEPTH + 1) - 1 nodes at most.
+const PIPE_NODES: u32 = (2u << PIPE_DEPTH) - 1u;
+
+// A node is a leaf at the depth limit. CPU twin: `Subdivision::at_leaf`.
+fn node_is_leaf(d: u32, i: u32, half: f32, used: u32) -> bool {
+    return d == PIPE_DEPTH;
+}
+
+// f (and df/dz where needed) at a node: node_value (slope_*.wgsl).
+fn pipe_node(p: vec3<f32>, a: vec3<f32>, d: u32, leaf: bool) -> vec2<f32> {
+    return node_value(p, a, leaf);
+}
+
 fn pipe_free(q: vec3<f32>, a: vec3<f32>, h: f32, c: ptr<function, Chord>) {
-    subdivide(q, a, h, 0u, 0u, c);
+    subdivide(q, a, h, c);
 }

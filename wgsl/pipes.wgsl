@@ -68,3 +68,11 @@ fn linear_piece(f: f32, g: f32, m: f32, lo: f32, hi: f32) -> vec2<f32> {
     let z = clamp(m - f / g, lo, hi);
     return select(vec2<f32>(z, hi), vec2<f32>(lo, z), g < 0.0);
 }
+
+// The share of the tangent sphere outside the free ball of radius clearance r about its centre
+// (f is 1-Lipschitz), where pipes that all came out open may have missed an occluder.
+// CPU twin: `pipes::unseen_share`.
+fn unseen_share(clearance: f32) -> f32 {
+    let c = clamp(clearance, 0.0, 1.0);
+    return 1.0 - c * c * c;
+}

@@ -15,14 +15,6 @@ fn pipe_standard_error(k: u32, sd: f32, sw: f32, sdd: f32, sdw: f32, sww: f32) -
     return sqrt(residual * f32(k) / (f32(k) - 1.0)) / sw;
 }
 
-// The share of the tangent sphere outside the free ball of radius clearance r about its centre
-// (f is 1-Lipschitz), where pipes that all came out open may have missed an occluder.
-// CPU twin: `pipes::unseen_share`.
-fn unseen_share(clearance: f32) -> f32 {
-    let c = clamp(clearance, 0.0, 1.0);
-    return 1.0 - c * c * c;
-}
-
 // The estimate of V's error after k pipes: their standard error, unless all came out open (the
 // unseen share) or all shut (everything). CPU twin: `pipes::pipe_error_estimate`.
 fn pipe_error_estimate(k: u32, sd: f32, sw: f32, sdd: f32, sdw: f32, sww: f32, unseen: f32) -> f32 {

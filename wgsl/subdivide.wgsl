@@ -1,25 +1,26 @@
-// Certified subdivision down to depth PIPE_DEPTH (a constant codegen emits), in walk order from
-// node (d0, i0): node (depth d, index i) is the segment [-h + 2h i / 2^d, -h + 2h (i + 1) / 2^d].
-// A node whose centre is at least half its length from every surface (|f| >= L/2, f 1-Lipschitz)
-// is wholly free or wholly solid; any other node is halved, and at depth PIPE_DEPTH a Taylor step
-// at its centre decides. The walk ends when it climbs back to depth 0.
+// Certified subdivision in walk order from the root: node (depth d, index i) is the segment
+// [-h + 2h i / 2^d, -h + 2h (i + 1) / 2^d]. A node whose centre is at least half its length from
+// every surface (|f| >= L/2, f 1-Lipschitz) is wholly free or wholly solid; any other node is
+// halved until it is a leaf (node_is_leaf), where a Taylor step at its centre decides. The model's
+// file (pipe_certified.wgsl, pipe_refined.wgsl) gives node_is_leaf, pipe_node and PIPE_NODES,
+// the most nodes a walk takes. The walk ends when it climbs back to depth 0.
 // CPU twin: `pipe_models::subdivide`.
-fn subdivide(q: vec3<f32>, a: vec3<f32>, h: f32, d0: u32, i0: u32, c: ptr<function, Chord>) {
-    var d = d0;
-    var i = i0;
+fn subdivide(q: vec3<f32>, a: vec3<f32>, h: f32, c: ptr<function, Chord>) {
+    var d = 0u;
+    var i = 0u;
     // The walk is certified free from -h up to free_to: the union of the free balls
     // [m - f, m + f] met so far that reach back to it.
     var free_to = -h;
-    // 2^(PIPE_DEPTH + 1) - 1 nodes at most.
-    for (var node = 0u; node < (2u << PIPE_DEPTH); node++) {
+    // One evaluation a node: `node` counts those taken.
+    for (var node = 0u; node < PIPE_NODES; node++) {
         let scale = 1.0 / f32(1u << d);
         let lo = -h + 2.0 * h * (f32(i) * scale);
         let hi = -h + 2.0 * h * (f32(i + 1u) * scale);
         let m = 0.5 * (lo + hi);
         let half = 0.5 * (hi - lo);
         let p = q + a * m;
-        let leaf = d == PIPE_DEPTH;
-        let fg = node_value(p, a, leaf);
+        let leaf = node_is_leaf(d, i, half, node);
+        let fg = pipe_node(p, a, d, leaf);
         if fg.x > 0.0 && m - fg.x <= free_to {
             free_to = max(free_to, m + fg.x);
         }

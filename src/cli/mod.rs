@@ -109,11 +109,11 @@ pub(crate) struct PipeArgs {
     #[arg(long)]
     pipes: Option<sdf_vao::contract::FreeLength>,
     /// How the volumetric estimator finds each pipe's free part: taylor (the paper's one step),
-    /// segments, certified, adaptive or march.
+    /// segments, certified, refined (the default) or march.
     #[arg(long)]
     pipe_model: Option<sdf_vao::contract::PipeModel>,
-    /// The pipe model's budget: segments (1..=8), subdivision depth (certified 0..=4, adaptive
-    /// 1..=4) or evaluations (march, 2..=32); default: the model's own.
+    /// The pipe model's budget: segments (1..=8), subdivision depth (certified 0..=4) or
+    /// evaluations (refined 3..=32, march 2..=32); default: the model's own.
     #[arg(long)]
     pipe_steps: Option<u32>,
     /// The target-error mode: pipes are added from a progressive set, 4 at a time and --samples

@@ -287,7 +287,7 @@ fn estimator_files(scene: &Scene, params: &AoParams, dual: bool) -> Vec<&'static
                 PipeModel::Taylor => vec![PIPE_TAYLOR],
                 PipeModel::Segments => vec![PIPE_SEGMENTS],
                 PipeModel::Certified => vec![SUBDIVIDE, PIPE_CERTIFIED],
-                PipeModel::Adaptive => vec![SUBDIVIDE, PIPE_ADAPTIVE],
+                PipeModel::Refined => vec![SUBDIVIDE, PIPE_REFINED],
                 PipeModel::March => vec![PIPE_MARCH],
             });
             files.push(if ao.target_error.is_some() {

@@ -370,7 +370,8 @@ pub(super) fn ao_estimate(params: &AoParams) -> String {
             let (name, steps) = match ao.pipe_model {
                 PipeModel::Taylor => ("NEWTON_STEPS", ao.newton_steps),
                 PipeModel::Segments => ("PIPE_SEGMENTS", ao.pipe_steps),
-                PipeModel::Certified | PipeModel::Adaptive => ("PIPE_DEPTH", ao.pipe_steps),
+                PipeModel::Certified => ("PIPE_DEPTH", ao.pipe_steps),
+                PipeModel::Refined => ("PIPE_BUDGET", ao.pipe_steps),
                 PipeModel::March => ("PIPE_MARCH", ao.pipe_steps),
             };
             if ao.pipe_model != PipeModel::Taylor || ao.newton_steps > 0 {
@@ -384,12 +385,19 @@ pub(super) fn ao_estimate(params: &AoParams) -> String {
                     crate::contract::TARGET_BATCH,
                     lit(crate::contract::UNIFORM_PIPES)
                 );
-            }
-            if ao.pipe_model == PipeModel::Adaptive {
+            } else {
                 let _ = writeln!(
                     constants,
-                    "const ADAPTIVE_MIN_SLOPE: f32 = {};",
-                    lit(crate::contract::ADAPTIVE_MIN_SLOPE)
+                    "const OPEN_SPHERE_UNSEEN: f32 = {};",
+                    lit(crate::contract::OPEN_SPHERE_UNSEEN)
+                );
+            }
+            if ao.pipe_model == PipeModel::Refined {
+                let _ = writeln!(
+                    constants,
+                    "const PIPE_LEAF_HALF: f32 = {};\nconst PIPE_MIN_DEPTH: u32 = {}u;",
+                    lit(ao.pipe_leaf_half),
+                    crate::contract::PIPE_MIN_DEPTH
                 );
             }
             let axis = match ao.axis {

@@ -14,8 +14,8 @@ pub mod samples;
 
 pub use crate::scene::options::{
     AoMethod, Axis, Decorrelation, Denoise, Derivative, FreeLength, MAX_ACCUMULATE,
-    MAX_NEWTON_STEPS, MAX_PIPE_DEPTH, MAX_PIPE_MARCH, MAX_PIPE_SEGMENTS, Membership, Normalization,
-    PipeModel, SampleSetKind,
+    MAX_NEWTON_STEPS, MAX_PIPE_BUDGET, MAX_PIPE_DEPTH, MAX_PIPE_MARCH, MAX_PIPE_SEGMENTS,
+    Membership, Normalization, PipeModel, SampleSetKind,
 };
 pub use params::*;
 pub use policy::{SHADOW_CLEAR_STEPS, StepPolicy};

@@ -11,10 +11,42 @@ use crate::scene::options::*;
 /// at such a grazing angle is where the one-crossing model is least to be trusted anyway.
 pub const NEWTON_MIN_SLOPE: f32 = 0.1;
 
-/// The least |∂f/∂z| at which the adaptive pipe model trusts the centre's Taylor step: below
-/// it a crossing predicted inside the chord rests on a surface met at more than 60° from the
-/// pipe, where the linear model's extrapolation is the least to be trusted.
-pub const ADAPTIVE_MIN_SLOPE: f32 = 0.5;
+/// The refined pipe model's leaf limit, a piece's length at which its Taylor step decides it:
+/// `PIPE_LEAF_PER_FEATURE` times the scene's thinnest feature ([`Object::thinnest`]), within
+/// R · [`PIPE_LEAF_FINEST`, `PIPE_LEAF_COARSEST`]. The chords are at most R long, so the leaves
+/// lie at depth 3 (R/8) to 4 (R/16) of the longest chord, shallower on shorter ones. Measured
+/// on the thin cases (docs/speed-accuracy.md, issue 31): leaves of R/8 miss three stacked 2 cm
+/// slats by 0.050 (first hit, R = 1.2) and R/16 leaves hold them within 0.02; leaves finer than
+/// R/16 are no better on a 4 mm sheet (−0.007 at R/32 against −0.004), since a leaf holding a
+/// whole thin wall already sees both faces by the certified frontier and its Taylor step.
+///
+/// [`Object::thinnest`]: crate::scene::Object::thinnest
+pub const PIPE_LEAF_PER_FEATURE: f64 = 4.0;
+/// The refined model's leaves lie at this depth or deeper, as the certified model's default:
+/// with leaves of R/8 on the short chords too (depth 2 on a chord under 3R/4), the first hit
+/// under the slab below S's centre came out 0.020 above `exact`, against 0.0001 at depth 3.
+pub const PIPE_MIN_DEPTH: u32 = 3;
+/// The finest leaf of the refined model, as a share of R.
+pub const PIPE_LEAF_FINEST: f64 = 1.0 / 16.0;
+/// The coarsest leaf of the refined model, as a share of R.
+pub const PIPE_LEAF_COARSEST: f64 = 1.0 / 8.0;
+
+/// Half the refined model's leaf limit in a scene whose thinnest feature is `thinnest` (none:
+/// the coarsest leaf), at AO radius R.
+pub fn pipe_leaf_half(radius: f64, thinnest: Option<f64>) -> f32 {
+    let leaf = thinnest.map_or(PIPE_LEAF_COARSEST * radius, |t| {
+        (PIPE_LEAF_PER_FEATURE * t).clamp(PIPE_LEAF_FINEST * radius, PIPE_LEAF_COARSEST * radius)
+    });
+    (0.5 * leaf) as f32
+}
+
+/// The first test of a pixel with a fixed number of pipes: a tangent sphere whose free ball
+/// about its centre (radius f(c), f being 1-Lipschitz) leaves at most this share of it unseen,
+/// 1 − (f(c)/r)³, is open without a pipe, for one plain evaluation. On an open plane or a convex
+/// surface f(c) = r, which f32 rounds to an unseen share of about 3e-7; 1e-4 lets that through
+/// and errs by at most 1e-4, far below what 32 pipes resolve (the target-error mode's own
+/// threshold is its target).
+pub const OPEN_SPHERE_UNSEEN: f32 = 1e-4;
 
 /// Pipes added at a time in the target-error mode, between its checks of the error estimate.
 pub const TARGET_BATCH: usize = 4;
@@ -75,6 +107,9 @@ pub struct AoParams {
     pub pipe_model: PipeModel,
     /// The model's budget: segments, subdivision depth or evaluations (0 for Taylor).
     pub pipe_steps: u32,
+    /// The refined model's leaf limit, halved ([`pipe_leaf_half`]): a piece whose half length
+    /// is at most this is decided by its Taylor step.
+    pub pipe_leaf_half: f32,
     /// The target-error mode's E: pipes are added a batch at a time from a progressive set,
     /// at most `samples`, until the estimate's standard error is at most E.
     pub target_error: Option<f32>,
@@ -99,7 +134,19 @@ pub const PARALLEL_EPS: f32 = 1e-3;
 pub const FILTER_DEPTH_LIMIT_PER_RADIUS: f64 = 0.5;
 
 impl AoParams {
+    /// The contract for settings `s` without a scene: the refined model's leaves at their
+    /// coarsest, as for a scene with no thin feature. [`AoParams::for_scene`] is the one a
+    /// renderer takes.
     pub fn new(s: &crate::scene::AoSettings) -> Self {
+        Self::of(s, &[])
+    }
+
+    /// The contract for settings `s` in a scene of `objects`: what the backends read.
+    pub fn of(s: &crate::scene::AoSettings, objects: &[crate::scene::Object]) -> Self {
+        let thinnest = objects
+            .iter()
+            .filter_map(crate::scene::Object::thinnest)
+            .reduce(f64::min);
         // The target-error mode adds pipes from the start of the set: only a progressive set's
         // prefixes are well spread.
         let kind = match (s.target_error, s.method) {
@@ -147,6 +194,7 @@ impl AoParams {
             free_length: s.free_length,
             pipe_model: s.pipe_model,
             pipe_steps: s.pipe_steps(),
+            pipe_leaf_half: pipe_leaf_half(s.radius.get(), thinnest),
             target_error: s.target_error.map(|e| e as f32),
             debug_pipes: s.debug_pipes,
         }
@@ -154,7 +202,7 @@ impl AoParams {
 
     /// The contract for `scene`'s `[ao]` settings: what the backends read instead of them.
     pub fn for_scene(scene: &crate::scene::Scene) -> Self {
-        Self::new(&scene.ao)
+        Self::of(&scene.ao, &scene.objects)
     }
 
     /// These parameters at frame index 0: what a preparation of the scene is built for.

@@ -83,8 +83,10 @@ pub struct PipeSet<'a> {
     /// set) until the estimate of V's error ([`pipe_error_estimate`]) is at most this.
     pub target_error: Option<f32>,
     /// The share of the tangent sphere outside the free ball about its centre
-    /// ([`unseen_share`](crate::cpu::pipes::unseen_share)), which the target-error mode charges
-    /// to pipes that all came out open; 1, trusting nothing, unless the caller knows the ball.
+    /// ([`unseen_share`](crate::cpu::pipes::unseen_share)): a sphere where it is at most the
+    /// target error (or `contract::OPEN_SPHERE_UNSEEN`) takes no pipe, and the target-error
+    /// mode charges it to pipes that all came out open; 1, trusting nothing, unless the caller
+    /// knows the ball.
     pub unseen: f32,
 }
 
@@ -113,6 +115,7 @@ impl<'a> PipeSet<'a> {
                 model: params.pipe_model,
                 steps: params.pipe_steps,
                 newton_steps: params.newton_steps,
+                leaf_half: params.pipe_leaf_half,
             },
             analytic: None,
             analytic_lanes: None,
@@ -217,8 +220,12 @@ pub fn ao_volumetric_pipes(
     // Σ Δ², Σ Δ w, Σ w² for the standard error (target-error mode).
     let (mut dd, mut dw, mut ww) = (0.0f32, 0.0f32, 0.0f32);
     let mut taken = 0;
-    let certified_open = pipes.target_error.is_some_and(|e| pipes.unseen <= e);
-    // A sphere the free ball certifies open takes no pipe.
+    // A sphere the free ball leaves at most the target error (or, with n pipes,
+    // `OPEN_SPHERE_UNSEEN`) unseen is open without a pipe.
+    let certified_open = pipes.unseen
+        <= pipes
+            .target_error
+            .unwrap_or(crate::contract::OPEN_SPHERE_UNSEEN);
     let disk: &[[f32; 2]] = if certified_open { &[] } else { pipes.disk };
     // The pipe i's chord and its half length, before the model walks it.
     let chord_at = |i: usize| {

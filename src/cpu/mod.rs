@@ -197,9 +197,7 @@ pub fn volumetric_at(
         (lo, hi)
     };
     let mut pipes = PipeSet::for_pixel(params, jitter);
-    if params.target_error.is_some() {
-        pipes.unseen = crate::cpu::pipes::unseen_share(fields.f32(x + normal * r) / r);
-    }
+    pipes.unseen = crate::cpu::pipes::unseen_share(fields.f32(x + normal * r) / r);
     pipes.analytic = Some(&dual);
     let dual_lanes =
         |p: crate::lanes::LanesVec<crate::dual::Dual, PIPE_LANES>| fields.implicit_lanes(p, own);

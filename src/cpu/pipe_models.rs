@@ -1,6 +1,6 @@
 //! How the volumetric estimator finds the free part of one pipe's chord: the CPU twins of
 //! `wgsl/pipe_taylor.wgsl`, `pipe_newton.wgsl`, `pipe_segments.wgsl`, `pipe_certified.wgsl`,
-//! `pipe_adaptive.wgsl`, `subdivide.wgsl` and `pipe_march.wgsl` ([`PipeModel`]).
+//! `pipe_refined.wgsl`, `subdivide.wgsl` and `pipe_march.wgsl` ([`PipeModel`]).
 //!
 //! Every model walks the chord `t ∈ [-h, h]` through q along the unit axis a, from the end on
 //! the tangent-plane side (the caller orients a so), and hands each resolved piece to a
@@ -8,7 +8,7 @@
 
 use glam::Vec3;
 
-use crate::contract::{ADAPTIVE_MIN_SLOPE, NEWTON_MIN_SLOPE, PipeModel};
+use crate::contract::{NEWTON_MIN_SLOPE, PIPE_MIN_DEPTH, PipeModel};
 use crate::cpu::chord::Chord;
 use crate::cpu::pipes::{interval_beyond, linear_piece, pipe_free_interval};
 
@@ -26,13 +26,50 @@ pub struct PipeField<'a> {
 }
 
 /// The model and its budget.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModelChoice {
     pub model: PipeModel,
     /// Segments, subdivision depth or evaluations (`ao::PipeModel::steps_range`).
     pub steps: u32,
     /// Newton steps refining the Taylor z* (the Taylor model only).
     pub newton_steps: u32,
+    /// The refined model's leaf limit: a piece whose half length is at most this is decided by
+    /// its Taylor step (`contract::PIPE_LEAF_HALF_PER_RADIUS` times R).
+    pub leaf_half: f32,
+}
+
+impl ModelChoice {
+    /// The walk of a subdividing model (certified or refined) from the root of the chord
+    /// through q along a, of half length h.
+    pub fn subdivision(
+        &self,
+        (q, a, h): (Vec3, Vec3, f32),
+        chord: Chord<f32>,
+        parallel_eps: f32,
+    ) -> Subdivision {
+        let limits = match self.model {
+            PipeModel::Refined => Limits {
+                depth: u32::MAX,
+                leaf_half: self.leaf_half,
+                budget: self.steps,
+            },
+            _ => Limits {
+                depth: self.steps,
+                leaf_half: 0.0,
+                budget: u32::MAX,
+            },
+        };
+        Subdivision::new(q, a, h, limits, chord, parallel_eps)
+    }
+}
+
+/// Where a subdivision stops halving: at `depth`, at pieces no longer than `2 leaf_half`, and
+/// where halving would leave too few of `budget` evaluations for the pieces still to come.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    pub depth: u32,
+    pub leaf_half: f32,
+    pub budget: u32,
 }
 
 /// Walks the chord of half length `h` through `q` along `a` with the chosen model.
@@ -57,8 +94,11 @@ pub fn pipe_free(
         }
         PipeModel::Taylor => pipe_taylor(field, q, a, h, chord),
         PipeModel::Segments => pipe_segments(field, q, a, h, choice.steps, chord),
-        PipeModel::Certified => subdivide(field, q, a, h, (0, 0), choice.steps, chord),
-        PipeModel::Adaptive => pipe_adaptive(field, q, a, h, choice.steps, chord),
+        PipeModel::Certified | PipeModel::Refined => subdivide(
+            field,
+            choice.subdivision((q, a, h), *chord, field.parallel_eps),
+            chord,
+        ),
         PipeModel::March => pipe_march(field, q, a, h, choice.steps, chord),
     }
 }
@@ -113,28 +153,19 @@ fn pipe_segments(field: &PipeField, q: Vec3, a: Vec3, h: f32, k: u32, chord: &mu
     }
 }
 
-/// Certified subdivision (the `certified` model from the root node, `adaptive` from the first
-/// half), in walk order: the segment of node (depth d, index i) is
+/// Certified subdivision, in walk order: the segment of node (depth d, index i) is
 /// `[-h + 2h i / 2^d, -h + 2h (i + 1) / 2^d]`. A node whose centre is at least half its length
 /// from every surface (|f| ≥ L/2, f 1-Lipschitz) is wholly free or wholly solid; any other node
-/// is halved, down to depth `depth`, where a Taylor step at the centre decides. From the root an
-/// open chord costs one node; a chord crossed by the surface at most 2^(depth+1) − 1 nodes, each
-/// one evaluation with dual numbers (a leaf's slope by differences adds one or two).
+/// is halved until it is a leaf ([`Subdivision::at_leaf`]), where a Taylor step at the centre
+/// decides. An open chord costs one node; the `certified` model's chord at most
+/// 2^(depth+1) − 1, the `refined` model's at most its budget, each one evaluation with dual
+/// numbers (a leaf's slope by differences adds one or two).
 /// GPU twin: `wgsl/subdivide.wgsl`.
-fn subdivide(
-    field: &PipeField,
-    q: Vec3,
-    a: Vec3,
-    h: f32,
-    start: (u32, u32),
-    depth: u32,
-    chord: &mut Chord<f32>,
-) {
-    let mut walk = Subdivision::new(q, a, h, start, depth, *chord, field.parallel_eps);
+fn subdivide(field: &PipeField, mut walk: Subdivision, chord: &mut Chord<f32>) {
     loop {
         let p = walk.point();
         let (f, g) = if walk.at_leaf() || field.slope_with_value {
-            (field.value_and_slope)(p, a)
+            (field.value_and_slope)(p, walk.a)
         } else {
             ((field.value)(p), 0.0)
         };
@@ -155,7 +186,9 @@ pub struct Subdivision {
     /// The node (depth, index) under way.
     d: u32,
     i: u32,
-    depth: u32,
+    limits: Limits,
+    /// Evaluations taken so far.
+    used: u32,
     /// The walk is certified free from -h up to here: the union of the free balls
     /// [m − f, m + f] met so far that reach back to it.
     free_to: f32,
@@ -168,8 +201,7 @@ impl Subdivision {
         q: Vec3,
         a: Vec3,
         h: f32,
-        (d, i): (u32, u32),
-        depth: u32,
+        limits: Limits,
         chord: Chord<f32>,
         parallel_eps: f32,
     ) -> Self {
@@ -177,9 +209,10 @@ impl Subdivision {
             q,
             a,
             h,
-            d,
-            i,
-            depth,
+            d: 0,
+            i: 0,
+            limits,
+            used: 0,
             free_to: -h,
             chord,
             parallel_eps,
@@ -199,14 +232,38 @@ impl Subdivision {
         self.q + self.a * (0.5 * (lo + hi))
     }
 
-    /// Whether the node is a leaf, which needs the slope.
+    /// Whether the node is a leaf, which needs the slope: at the depth limit, or (below the
+    /// root, which is halved wherever it is not certified) at depth `PIPE_MIN_DEPTH` or below
+    /// and no longer than `2 leaf_half`, or where halving it would leave fewer evaluations of the budget than the two halves and
+    /// the right siblings still to come (one each) need. So a walk takes at most `budget`
+    /// evaluations (for a budget of at least 3), and where the budget runs short every piece
+    /// left is decided by its own Taylor step, the paper's estimate at that piece's size.
     pub fn at_leaf(&self) -> bool {
-        self.d == self.depth
+        if self.d == self.limits.depth {
+            return true;
+        }
+        if self.d == 0 {
+            return false;
+        }
+        // The right siblings still to come: one at each level where the walk went left.
+        let pending = self.d - self.i.count_ones();
+        if self.used.saturating_add(3 + pending) > self.limits.budget {
+            return true;
+        }
+        let (lo, hi) = self.segment();
+        self.d >= PIPE_MIN_DEPTH && 0.5 * (hi - lo) <= self.limits.leaf_half
+    }
+
+    /// The evaluations taken so far.
+    pub fn used(&self) -> u32 {
+        self.used
     }
 
     /// Takes f and ∂f/∂z (0 where not needed) at the node's centre: `Some` with the chord once
     /// the walk is over.
     pub fn advance(&mut self, f: f32, g: f32) -> Option<Chord<f32>> {
+        let leaf = self.at_leaf();
+        self.used += 1;
         let (lo, hi) = self.segment();
         let m = 0.5 * (lo + hi);
         let half = 0.5 * (hi - lo);
@@ -219,7 +276,7 @@ impl Subdivision {
             } else {
                 self.chord.piece(hi, hi, hi);
             }
-        } else if self.at_leaf() {
+        } else if leaf {
             let free = linear_piece(f, g, m, lo, hi, self.parallel_eps);
             leaf_piece(&mut self.chord, lo, hi, free, self.free_to.min(hi));
         } else {
@@ -247,18 +304,19 @@ pub enum PipeWalk {
         chord: Chord<f32>,
         parallel_eps: f32,
     },
-    Certified(Subdivision),
+    /// The certified or refined subdivision.
+    Subdivision(Subdivision),
 }
 
 impl PipeWalk {
-    /// Whether `choice` runs on packets: the paper's Taylor step and the certified subdivision
-    /// with the slope from the value's evaluation (dual numbers); not Newton's steps, segments,
-    /// adaptive or march, nor a leaf's slope by differences.
+    /// Whether `choice` runs on packets: the paper's Taylor step and the certified and refined
+    /// subdivisions with the slope from the value's evaluation (dual numbers); not Newton's
+    /// steps, segments or march, nor a leaf's slope by differences.
     pub fn runs_on_packets(choice: ModelChoice, slope_with_value: bool) -> bool {
         slope_with_value
             && matches!(
                 (choice.model, choice.newton_steps),
-                (PipeModel::Taylor, 0) | (PipeModel::Certified, _)
+                (PipeModel::Taylor, 0) | (PipeModel::Certified | PipeModel::Refined, _)
             )
     }
 
@@ -270,15 +328,9 @@ impl PipeWalk {
         parallel_eps: f32,
     ) -> Self {
         match choice.model {
-            PipeModel::Certified => Self::Certified(Subdivision::new(
-                q,
-                a,
-                h,
-                (0, 0),
-                choice.steps,
-                chord,
-                parallel_eps,
-            )),
+            PipeModel::Certified | PipeModel::Refined => {
+                Self::Subdivision(choice.subdivision((q, a, h), chord, parallel_eps))
+            }
             _ => Self::Taylor {
                 q,
                 h,
@@ -291,7 +343,7 @@ impl PipeWalk {
     pub fn point(&self) -> Vec3 {
         match self {
             Self::Taylor { q, .. } => *q,
-            Self::Certified(walk) => walk.point(),
+            Self::Subdivision(walk) => walk.point(),
         }
     }
 
@@ -308,7 +360,7 @@ impl PipeWalk {
                 chord.piece(*h, lo, hi);
                 Some(*chord)
             }
-            Self::Certified(walk) => walk.advance(f, g),
+            Self::Subdivision(walk) => walk.advance(f, g),
         }
     }
 }
@@ -325,24 +377,6 @@ fn leaf_piece(chord: &mut Chord<f32>, lo: f32, hi: f32, (l, u): (f32, f32), reac
     } else {
         chord.piece(l, lo, reach);
         chord.piece(hi, l, u);
-    }
-}
-
-/// The paper's Taylor step where it is consistent, certified subdivision where it is not: the
-/// centre's (f, ∂f/∂z) decide the chord when it is certified (|f| ≥ h) or when the centre is
-/// free, the slope at least `ADAPTIVE_MIN_SLOPE` and z* = −f/g inside the chord; otherwise (the
-/// centre in a solid, a flat slope, a crossing predicted beyond the chord though a surface is
-/// near) both halves are subdivided down to depth `depth` as [`subdivide`] does.
-/// GPU twin: `wgsl/pipe_adaptive.wgsl`.
-fn pipe_adaptive(field: &PipeField, q: Vec3, a: Vec3, h: f32, depth: u32, chord: &mut Chord<f32>) {
-    let (f, g) = (field.value_and_slope)(q, a);
-    if f.abs() >= h {
-        chord.piece(h, if f >= 0.0 { -h } else { h }, h);
-    } else if f >= 0.0 && g.abs() >= ADAPTIVE_MIN_SLOPE && f <= h * g.abs() {
-        let (lo, hi) = linear_piece(f, g, 0.0, -h, h, field.parallel_eps);
-        chord.piece(h, lo, hi);
-    } else {
-        subdivide(field, q, a, h, (1, 0), depth, chord);
     }
 }
 
@@ -404,12 +438,14 @@ mod tests {
         for (model, steps) in [
             (PipeModel::Segments, 8),
             (PipeModel::Certified, 3),
+            (PipeModel::Refined, 16),
             (PipeModel::March, 12),
         ] {
             let choice = ModelChoice {
                 model,
                 steps,
                 newton_steps: 0,
+                leaf_half: 1.0 / 32.0,
             };
             for (definition, want) in [(FreeLength::Volume, 1.8), (FreeLength::FirstHit, 1.1)] {
                 let mut chord = Chord::new(definition, (-1.0, 1.0), 1.0);

@@ -125,7 +125,48 @@ impl Shape {
     }
 }
 
+impl Shape {
+    /// The shape's thinnest extent in its local frame: a ball's or a capsule's diameter, a box's
+    /// least side, a torus's tube, a cylinder's or cone's least of width and height; the least
+    /// of a CSG's children (a difference may leave thinner walls, which this does not see).
+    /// `None` for a plane or a height field, which have no thickness to resolve.
+    fn thinnest(&self) -> Option<f64> {
+        Some(match self {
+            Shape::Plane { .. } | Shape::Heightfield(_) => return None,
+            Shape::Sphere { radius, .. } | Shape::Capsule { radius, .. } => 2.0 * radius.get(),
+            Shape::Box { half_extents, .. } | Shape::RoundBox { half_extents, .. } => {
+                2.0 * half_extents.get().min_element()
+            }
+            Shape::Torus { minor_radius, .. } => 2.0 * minor_radius.get(),
+            Shape::Cylinder { radius, height, .. } => (2.0 * radius.get()).min(height.get()),
+            Shape::Cone {
+                height,
+                radius_bottom,
+                radius_top,
+                ..
+            } => (2.0 * radius_bottom.max(*radius_top)).min(height.get()),
+            Shape::Csg { children, .. } => {
+                return children
+                    .iter()
+                    .filter_map(Object::thinnest)
+                    .reduce(f64::min);
+            }
+        })
+    }
+}
+
 impl Object {
+    /// The thinnest feature of the object in its parent's units: its shape's (grown by
+    /// `round`, or the wall of `shell` where that is thinner), scaled. The refined pipe model
+    /// ties its leaves to the least of these over a scene (`contract::pipe_leaf_half`).
+    pub fn thinnest(&self) -> Option<f64> {
+        let mut t = self.shape.thinnest()? + 2.0 * self.round.map_or(0.0, |r| r.get());
+        if let Some(shell) = self.shell {
+            t = t.min(2.0 * shell.get());
+        }
+        Some(t * self.transform.scale.get())
+    }
+
     /// The box of the object's local distance, where its displacement is read: its shape's,
     /// grown by `round` and `shell`.
     pub fn local_box(&self) -> Option<LocalBox> {

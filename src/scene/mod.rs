@@ -337,7 +337,7 @@ impl Default for AoSettings {
             sample_set: None,
             relief_occlusion: true,
             free_length: crate::scene::options::FreeLength::FirstHit,
-            pipe_model: crate::scene::options::PipeModel::Certified,
+            pipe_model: crate::scene::options::PipeModel::Refined,
             pipe_steps: None,
             target_error: None,
             debug_pipes: false,

@@ -312,10 +312,11 @@ pub enum PipeModel {
     /// surface (|f| ≥ L/2, f being 1-Lipschitz) is wholly free or wholly solid; other segments are
     /// halved, down to depth `pipe_steps`, where a Taylor step decides.
     Certified,
-    /// The paper's Taylor step where it is consistent (the centre free, a steep slope, z* inside
-    /// the chord) or certified (|f| ≥ h); certified subdivision of both halves, down to depth
-    /// `pipe_steps`, where it is not.
-    Adaptive,
+    /// Certified subdivision whose effort follows the geometry: a segment is halved until it is
+    /// certified or no longer than R/32 (`contract::PIPE_LEAF_HALF_PER_RADIUS`), where a Taylor
+    /// step decides, within a budget of `pipe_steps` evaluations a pipe; where the budget runs
+    /// short, every piece still to come takes its own Taylor step.
+    Refined,
     /// Sphere tracing along the chord from its tangent-plane end, `pipe_steps` evaluations at
     /// most: steps of |f|, but at least the chord over `pipe_steps − 1`, so that the budget
     /// reaches the far end; each crossing is the secant's root between the samples around it.
@@ -327,16 +328,20 @@ impl PipeModel {
         PipeModel::Taylor,
         PipeModel::Segments,
         PipeModel::Certified,
-        PipeModel::Adaptive,
+        PipeModel::Refined,
         PipeModel::March,
     ];
-    pub const NAMES: [&'static str; 5] = ["taylor", "segments", "certified", "adaptive", "march"];
+    pub const NAMES: [&'static str; 5] = ["taylor", "segments", "certified", "refined", "march"];
     pub fn name(self) -> &'static str {
         Self::NAMES[self as usize]
     }
 
     /// The range `pipe_steps` takes for the model (segments, subdivision depth, evaluations),
-    /// and its default. Taylor has no steps (`newton_steps` is its knob). The certified model
+    /// and its default. The refined model's default budget, 32, is above the 31 nodes of a
+    /// walk to leaves of R/16, so it binds only where a user lowers it: cut short, the
+    /// depth-first walk leaves the pieces still to come to their Taylor steps, which on the
+    /// thin cases was worse than either more or less budget (the fin, first hit: −0.006 at 16
+    /// and 32, −0.029 at 20; docs/speed-accuracy.md). Taylor has no steps (`newton_steps` is its knob). The certified model
     /// subdivides to depth 3: once the per-pixel pattern took the sample set's imprint away,
     /// depth 2's own error under thin boards was what showed (the table at 320×240 against
     /// `exact`: structure 0.044 at depth 2, 0.016 at 3), for 20% more AO pass (docs/pictures.md).
@@ -345,7 +350,7 @@ impl PipeModel {
             PipeModel::Taylor => (0, 0, 0),
             PipeModel::Segments => (1, MAX_PIPE_SEGMENTS, 4),
             PipeModel::Certified => (0, MAX_PIPE_DEPTH, 3),
-            PipeModel::Adaptive => (1, MAX_PIPE_DEPTH, 2),
+            PipeModel::Refined => (3, MAX_PIPE_BUDGET, MAX_PIPE_BUDGET),
             PipeModel::March => (2, MAX_PIPE_MARCH, 6),
         }
     }
@@ -355,6 +360,8 @@ impl PipeModel {
 pub const MAX_PIPE_SEGMENTS: u32 = 8;
 /// The deepest subdivision of [`PipeModel::Certified`]: at most 2^(D+1) − 1 segments a pipe.
 pub const MAX_PIPE_DEPTH: u32 = 4;
+/// The largest evaluation budget of [`PipeModel::Refined`], its default.
+pub const MAX_PIPE_BUDGET: u32 = 32;
 /// The largest evaluation budget of [`PipeModel::March`].
 pub const MAX_PIPE_MARCH: u32 = 32;
 

@@ -181,7 +181,7 @@ pub const MODELS: [(PipeModel, Option<u32>); 7] = [
     (PipeModel::Certified, Some(1)),
     (PipeModel::Certified, Some(2)),
     (PipeModel::Certified, Some(3)),
-    (PipeModel::Adaptive, Some(2)),
+    (PipeModel::Refined, Some(32)),
     (PipeModel::March, Some(6)),
 ];
 

@@ -289,31 +289,90 @@ pub mod columns {
         Slab { bottom: f64, top: f64 },
         /// A wall solid where the coordinate `axis` (0: x, 2: z) is below `at`.
         Wall { axis: usize, at: f64 },
+        /// A box of half extents `half` about `center`, turned by `tilt` degrees about z.
+        Box {
+            center: [f64; 3],
+            half: [f64; 3],
+            tilt: f64,
+        },
+        /// A hollow ball: solid between the radii `inner` and `outer` about `center`.
+        Shell {
+            center: [f64; 3],
+            inner: f64,
+            outer: f64,
+        },
     }
 
     impl Occluder {
-        /// The solid interval of the vertical line through (X, Z), if it meets the occluder.
-        fn solid(&self, x: f64, z: f64) -> Option<(f64, f64)> {
+        /// Pushes the solid intervals of the vertical line through (X, Z) onto `out`.
+        fn solid(&self, x: f64, z: f64, out: &mut Vec<(f64, f64)>) {
+            // The half chord of a ball of radius `rho` about (c_x, c_z) at the line.
+            let half_chord = |c: [f64; 3], rho: f64| {
+                let d2 = (x - c[0]).powi(2) + (z - c[2]).powi(2);
+                (d2 < rho * rho).then(|| (rho * rho - d2).sqrt())
+            };
             match *self {
                 Occluder::Ball { center: c, radius } => {
-                    let d2 = (x - c[0]).powi(2) + (z - c[2]).powi(2);
-                    (d2 < radius * radius).then(|| {
-                        let half = (radius * radius - d2).sqrt();
-                        (c[1] - half, c[1] + half)
-                    })
+                    if let Some(half) = half_chord(c, radius) {
+                        out.push((c[1] - half, c[1] + half));
+                    }
                 }
-                Occluder::Slab { bottom, top } => Some((bottom, top)),
-                Occluder::Wall { axis, at } => (if axis == 0 { x } else { z } < at)
-                    .then_some((f64::NEG_INFINITY, f64::INFINITY)),
+                Occluder::Slab { bottom, top } => out.push((bottom, top)),
+                Occluder::Wall { axis, at } => {
+                    if (if axis == 0 { x } else { z }) < at {
+                        out.push((f64::NEG_INFINITY, f64::INFINITY));
+                    }
+                }
+                Occluder::Box { center, half, tilt } => {
+                    // The box's local coordinates along the line, each a y + b: with the turn
+                    // R_z(θ), local = Rᵀ (p − c) = (cos θ v_x + sin θ v_y, −sin θ v_x + cos θ v_y, v_z).
+                    let (sin, cos) = tilt.to_radians().sin_cos();
+                    let (vx, vz) = (x - center[0], z - center[2]);
+                    let axes = [
+                        (sin, cos * vx - sin * center[1]),
+                        (cos, -sin * vx - cos * center[1]),
+                        (0.0, vz),
+                    ];
+                    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+                    for ((a, b), h) in axes.into_iter().zip(half) {
+                        if a.abs() < 1e-12 {
+                            if b.abs() > h {
+                                return;
+                            }
+                        } else {
+                            let (t0, t1) = ((-h - b) / a, (h - b) / a);
+                            lo = lo.max(t0.min(t1));
+                            hi = hi.min(t0.max(t1));
+                        }
+                    }
+                    if lo < hi {
+                        out.push((lo, hi));
+                    }
+                }
+                Occluder::Shell {
+                    center: c,
+                    inner,
+                    outer,
+                } => match (half_chord(c, outer), half_chord(c, inner)) {
+                    (Some(o), Some(i)) => {
+                        out.push((c[1] - o, c[1] - i));
+                        out.push((c[1] + i, c[1] + o));
+                    }
+                    (Some(o), None) => out.push((c[1] - o, c[1] + o)),
+                    _ => {}
+                },
             }
         }
     }
 
     /// The free and first-hit length of the chord `[lo, hi]` of the line through (X, Z).
     fn column(occluders: &[Occluder], x: f64, z: f64, lo: f64, hi: f64) -> (f64, f64) {
-        let mut solid: Vec<(f64, f64)> = occluders
-            .iter()
-            .filter_map(|o| o.solid(x, z))
+        let mut all = Vec::new();
+        for o in occluders {
+            o.solid(x, z, &mut all);
+        }
+        let mut solid: Vec<(f64, f64)> = all
+            .into_iter()
             .map(|(a, b)| (a.max(lo), b.min(hi)))
             .filter(|(a, b)| b > a)
             .collect();
