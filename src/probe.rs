@@ -51,7 +51,7 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
         settings.normalization = normalization;
         settings.axis = axis;
         settings.decorrelation = Some(crate::contract::Decorrelation::None);
-        let params = AoParams::new(&settings);
+        let params = AoParams::of(&settings, &scene.objects);
         ao_at_points(scene, &params, &[at])[0] as f64
     };
     use AoMethod::*;
@@ -92,7 +92,11 @@ pub fn probe(scene: &Scene, point: DVec3, normal: DVec3) -> ProbeReport {
             settings.normalization = Normalization::Wis;
             settings.axis = Axis::Normal;
             settings.decorrelation = Some(crate::contract::Decorrelation::None);
-            let v = crate::cpu::volumetric_at_point(scene, &AoParams::new(&settings), &at);
+            let v = crate::cpu::volumetric_at_point(
+                scene,
+                &AoParams::of(&settings, &scene.objects),
+                &at,
+            );
             (e, v.pipes_taken, v.error_estimate as f64)
         }),
     }

@@ -114,7 +114,7 @@ pub fn ao_with(
     settings.axis = axis;
     // A point takes the sample set as it is, as the probe does.
     settings.decorrelation = Some(sdf_vao::contract::Decorrelation::None);
-    let params = AoParams::new(&settings);
+    let params = AoParams::of(&settings, &scene.objects);
     let view = (x - scene.camera.position).normalize().as_vec3();
     ao_at(
         scene,
