@@ -201,7 +201,6 @@ fn only_the_chosen_knobs_are_generated() {
         "NEWTON_STEPS",
         "PIPE_SEGMENTS",
         "PIPE_MARCH",
-        "PIPE_DEPTH",
         "fn relief_at",
         "fn height_fields_free",
         "TARGET_ERROR",

@@ -446,7 +446,8 @@ fn the_leaf_follows_the_thinnest_feature() {
 }
 
 /// Every subdividing design's error through a dense 120×120 disk on the thin cases, against the
-/// column integral, with its evaluations a pipe: the table of issue 31's note.
+/// column integral, with its evaluations a pipe, and `exact` and `raytraced` (cubic, 256 rays)
+/// against it: the table of issue 31's note.
 /// `cargo test --release --test thin_occluders -- --ignored --nocapture thin_designs_table`.
 #[test]
 #[ignore = "a report, not a check"]
@@ -456,7 +457,7 @@ fn thin_designs_table() {
         (PipeModel::Certified, 2),
         (PipeModel::Certified, 3),
         (PipeModel::Certified, 4),
-        (PipeModel::Refined, 12),
+        (PipeModel::Refined, 8),
         (PipeModel::Refined, 16),
         (PipeModel::Refined, 24),
         (PipeModel::Refined, 32),
@@ -467,8 +468,11 @@ fn thin_designs_table() {
             .iter()
             .map(|(m, k)| format!("{} {k}", m.name()))
             .collect();
-        println!("| case | known | exact − known | {} |", names.join(" | "));
-        println!("| --- | --- | --- |{}", " --- |".repeat(names.len()));
+        println!(
+            "| case | known | exact − known | raytraced − known | {} |",
+            names.join(" | ")
+        );
+        println!("| --- | --- | --- | --- |{}", " --- |".repeat(names.len()));
         for case in thin_cases().iter().chain(&cases()) {
             let (volume, first_hit) = case.known();
             let want = if definition == FreeLength::Volume {
@@ -479,7 +483,13 @@ fn thin_designs_table() {
             let mut scene = case.scene();
             scene.ao.free_length = definition;
             let exact = ao(&scene, AoMethod::Exact, DVec3::ZERO, DVec3::Y, 8);
-            let mut row = format!("| {} | {want:.4} | {:+.4} |", case.name, exact - want);
+            let traced = ao(&scene, AoMethod::Raytraced, DVec3::ZERO, DVec3::Y, 8);
+            let mut row = format!(
+                "| {} | {want:.4} | {:+.4} | {:+.4} |",
+                case.name,
+                exact - want,
+                traced - want
+            );
             for &(model, steps) in &designs {
                 scene.ao.pipe_model = model;
                 scene.ao.pipe_steps = Some(steps);

@@ -2,12 +2,13 @@
 // [-h + 2h i / 2^d, -h + 2h (i + 1) / 2^d]. A node whose centre is at least half its length from
 // every surface (|f| >= L/2, f 1-Lipschitz) is wholly free or wholly solid; any other node is
 // halved until it is a leaf (node_is_leaf), where a Taylor step at its centre decides. The model's
-// file (pipe_certified.wgsl, pipe_refined.wgsl) gives node_is_leaf, pipe_node and PIPE_NODES,
-// the most nodes a walk takes. The walk ends when it climbs back to depth 0.
+// file (pipe_certified.wgsl, pipe_refined.wgsl) gives node_is_leaf, pipe_node, PIPE_NODES (the
+// most nodes a walk takes) and the walk_* hooks by which it shares a budget out. The walk ends when it climbs back to depth 0.
 // CPU twin: `pipe_models::subdivide`.
 fn subdivide(q: vec3<f32>, a: vec3<f32>, h: f32, c: ptr<function, Chord>) {
     var d = 0u;
     var i = 0u;
+    walk_start();
     // The walk is certified free from -h up to free_to: the union of the free balls
     // [m - f, m + f] met so far that reach back to it.
     var free_to = -h;
@@ -31,6 +32,7 @@ fn subdivide(q: vec3<f32>, a: vec3<f32>, h: f32, c: ptr<function, Chord>) {
         } else {
             d += 1u;
             i *= 2u;
+            walk_descend(d, node + 1u);
             continue;
         }
         // The next node in walk order: the right sibling, or the nearest ancestor's.
@@ -42,6 +44,7 @@ fn subdivide(q: vec3<f32>, a: vec3<f32>, h: f32, c: ptr<function, Chord>) {
         if d == 0u || (*c).done {
             return;
         }
+        walk_sibling(d);
     }
 }
 

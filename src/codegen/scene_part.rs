@@ -395,9 +395,10 @@ pub(super) fn ao_estimate(params: &AoParams) -> String {
             if ao.pipe_model == PipeModel::Refined {
                 let _ = writeln!(
                     constants,
-                    "const PIPE_LEAF_HALF: f32 = {};\nconst PIPE_MIN_DEPTH: u32 = {}u;",
+                    "const PIPE_LEAF_HALF: f32 = {};\nconst PIPE_MIN_DEPTH: u32 = {}u;\nconst PIPE_DEPTH: u32 = {}u;",
                     lit(ao.pipe_leaf_half),
-                    crate::contract::PIPE_MIN_DEPTH
+                    crate::contract::PIPE_MIN_DEPTH,
+                    crate::contract::MAX_PIPE_DEPTH
                 );
             }
             let axis = match ao.axis {

@@ -8,7 +8,7 @@
 
 use glam::Vec3;
 
-use crate::contract::{NEWTON_MIN_SLOPE, PIPE_MIN_DEPTH, PipeModel};
+use crate::contract::{MAX_PIPE_DEPTH, NEWTON_MIN_SLOPE, PIPE_MIN_DEPTH, PipeModel};
 use crate::cpu::chord::Chord;
 use crate::cpu::pipes::{interval_beyond, linear_piece, pipe_free_interval};
 
@@ -49,7 +49,7 @@ impl ModelChoice {
     ) -> Subdivision {
         let limits = match self.model {
             PipeModel::Refined => Limits {
-                depth: u32::MAX,
+                depth: MAX_PIPE_DEPTH,
                 leaf_half: self.leaf_half,
                 budget: self.steps,
             },
@@ -63,8 +63,9 @@ impl ModelChoice {
     }
 }
 
-/// Where a subdivision stops halving: at `depth`, at pieces no longer than `2 leaf_half`, and
-/// where halving would leave too few of `budget` evaluations for the pieces still to come.
+/// Where a subdivision stops halving: at `depth` (at most `MAX_PIPE_DEPTH`), at pieces no
+/// longer than `2 leaf_half`, and where the node's share of `budget` evaluations would not
+/// cover itself and its two halves.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits {
     pub depth: u32,
@@ -189,6 +190,9 @@ pub struct Subdivision {
     limits: Limits,
     /// Evaluations taken so far.
     used: u32,
+    /// By how many evaluations in all the node at each depth on the way to the one under way
+    /// must be done: its share of the budget (`wgsl/pipe_refined.wgsl`'s `pipe_ends`).
+    ends: [u32; MAX_PIPE_DEPTH as usize + 1],
     /// The walk is certified free from -h up to here: the union of the free balls
     /// [m − f, m + f] met so far that reach back to it.
     free_to: f32,
@@ -213,6 +217,7 @@ impl Subdivision {
             i: 0,
             limits,
             used: 0,
+            ends: [limits.budget; MAX_PIPE_DEPTH as usize + 1],
             free_to: -h,
             chord,
             parallel_eps,
@@ -234,10 +239,12 @@ impl Subdivision {
 
     /// Whether the node is a leaf, which needs the slope: at the depth limit, or (below the
     /// root, which is halved wherever it is not certified) at depth `PIPE_MIN_DEPTH` or below
-    /// and no longer than `2 leaf_half`, or where halving it would leave fewer evaluations of the budget than the two halves and
-    /// the right siblings still to come (one each) need. So a walk takes at most `budget`
-    /// evaluations (for a budget of at least 3), and where the budget runs short every piece
-    /// left is decided by its own Taylor step, the paper's estimate at that piece's size.
+    /// and no longer than `2 leaf_half`, or where the node's share of the budget cannot pay for
+    /// itself and both halves. A halved node's share, less its own evaluation, goes half to
+    /// its first half (rounded up) and the rest, with whatever the first half left unspent,
+    /// to its second. So a walk takes at most `budget` evaluations (for a budget of at least
+    /// 3), and where the budget runs short the chord is cut evenly, each piece decided by its
+    /// own Taylor step.
     pub fn at_leaf(&self) -> bool {
         if self.d == self.limits.depth {
             return true;
@@ -245,9 +252,7 @@ impl Subdivision {
         if self.d == 0 {
             return false;
         }
-        // The right siblings still to come: one at each level where the walk went left.
-        let pending = self.d - self.i.count_ones();
-        if self.used.saturating_add(3 + pending) > self.limits.budget {
+        if self.ends[self.d as usize].saturating_sub(self.used) < 3 {
             return true;
         }
         let (lo, hi) = self.segment();
@@ -280,8 +285,11 @@ impl Subdivision {
             let free = linear_piece(f, g, m, lo, hi, self.parallel_eps);
             leaf_piece(&mut self.chord, lo, hi, free, self.free_to.min(hi));
         } else {
+            let end = self.ends[self.d as usize];
             self.d += 1;
             self.i *= 2;
+            // The first half's share: half of what this node leaves, rounded up.
+            self.ends[self.d as usize] = self.used + end.saturating_sub(self.used).div_ceil(2);
             return None;
         }
         // The next node in walk order: the right sibling, or the nearest ancestor's.
@@ -290,7 +298,12 @@ impl Subdivision {
             self.d -= 1;
             self.i /= 2;
         }
-        (self.d == 0 || self.chord.done()).then_some(self.chord)
+        if self.d == 0 || self.chord.done() {
+            return Some(self.chord);
+        }
+        // A second half ends where its parent does.
+        self.ends[self.d as usize] = self.ends[self.d as usize - 1];
+        None
     }
 }
 

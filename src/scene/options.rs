@@ -314,8 +314,8 @@ pub enum PipeModel {
     Certified,
     /// Certified subdivision whose effort follows the geometry: a segment is halved until it is
     /// certified or no longer than R/32 (`contract::PIPE_LEAF_HALF_PER_RADIUS`), where a Taylor
-    /// step decides, within a budget of `pipe_steps` evaluations a pipe; where the budget runs
-    /// short, every piece still to come takes its own Taylor step.
+    /// step decides, within a budget of `pipe_steps` evaluations a pipe, shared out between the
+    /// halves of each node; where a piece's share runs short, its Taylor step decides it.
     Refined,
     /// Sphere tracing along the chord from its tangent-plane end, `pipe_steps` evaluations at
     /// most: steps of |f|, but at least the chord over `pipe_steps − 1`, so that the budget
@@ -337,11 +337,9 @@ impl PipeModel {
     }
 
     /// The range `pipe_steps` takes for the model (segments, subdivision depth, evaluations),
-    /// and its default. The refined model's default budget, 32, is above the 31 nodes of a
-    /// walk to leaves of R/16, so it binds only where a user lowers it: cut short, the
-    /// depth-first walk leaves the pieces still to come to their Taylor steps, which on the
-    /// thin cases was worse than either more or less budget (the fin, first hit: −0.006 at 16
-    /// and 32, −0.029 at 20; docs/speed-accuracy.md). Taylor has no steps (`newton_steps` is its knob). The certified model
+    /// and its default. The refined model's default budget, 32, pays for every node of a walk
+    /// to leaves of R/16 (31); a lower one is shared out between the halves of each node, so
+    /// that 8 walks as `certified` at depth 2 and 16 as depth 3 (docs/speed-accuracy.md). Taylor has no steps (`newton_steps` is its knob). The certified model
     /// subdivides to depth 3: once the per-pixel pattern took the sample set's imprint away,
     /// depth 2's own error under thin boards was what showed (the table at 320×240 against
     /// `exact`: structure 0.044 at depth 2, 0.016 at 3), for 20% more AO pass (docs/pictures.md).
@@ -362,6 +360,8 @@ pub const MAX_PIPE_SEGMENTS: u32 = 8;
 pub const MAX_PIPE_DEPTH: u32 = 4;
 /// The largest evaluation budget of [`PipeModel::Refined`], its default.
 pub const MAX_PIPE_BUDGET: u32 = 32;
+// `wgsl/pipe_refined.wgsl` packs each depth's share of the budget into 6 bits of one word.
+const _: () = assert!(MAX_PIPE_BUDGET < 64 && 6 * (MAX_PIPE_DEPTH + 1) <= 32);
 /// The largest evaluation budget of [`PipeModel::March`].
 pub const MAX_PIPE_MARCH: u32 = 32;
 
