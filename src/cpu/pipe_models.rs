@@ -34,7 +34,7 @@ pub struct ModelChoice {
     /// Newton steps refining the Taylor z* (the Taylor model only).
     pub newton_steps: u32,
     /// The refined model's leaf limit: a piece whose half length is at most this is decided by
-    /// its Taylor step (`contract::PIPE_LEAF_HALF_PER_RADIUS` times R).
+    /// its Taylor step (`AoParams::pipe_leaf_half`).
     pub leaf_half: f32,
 }
 
@@ -259,11 +259,6 @@ impl Subdivision {
         self.d >= PIPE_MIN_DEPTH && 0.5 * (hi - lo) <= self.limits.leaf_half
     }
 
-    /// The evaluations taken so far.
-    pub fn used(&self) -> u32 {
-        self.used
-    }
-
     /// Takes f and ∂f/∂z (0 where not needed) at the node's centre: `Some` with the chord once
     /// the walk is over.
     pub fn advance(&mut self, f: f32, g: f32) -> Option<Chord<f32>> {
@@ -430,7 +425,7 @@ fn pipe_march(field: &PipeField, q: Vec3, a: Vec3, h: f32, budget: u32, chord: &
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contract::FreeLength;
+    use crate::contract::{FreeLength, MAX_PIPE_BUDGET};
 
     /// A slab solid for |t − 0.2| < 0.1 across the chord [-1, 1], planar: every model that cuts
     /// the chord finely enough (a piece no longer than the slab's distance to its
@@ -469,6 +464,90 @@ mod tests {
                     chord.free()
                 );
             }
+        }
+    }
+
+    /// Stacks of thin slabs at pseudo-random heights and thicknesses across the chord [-1, 1]:
+    /// fields on which a walk subdivides deep in several places.
+    fn slab_stacks() -> Vec<Vec<(f32, f32)>> {
+        let mut state = 0x2545_f491_u32;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state as f32 / u32::MAX as f32
+        };
+        (0..200)
+            .map(|_| {
+                let count = 1 + (next() * 4.0) as usize;
+                (0..count)
+                    .map(|_| (2.0 * next() - 1.0, 0.002 + 0.05 * next()))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// A walk of `choice` over the union of `slabs` (centre, half thickness): its chord and how
+    /// many evaluations it took.
+    fn walk_slabs(choice: ModelChoice, slabs: &[(f32, f32)]) -> (f32, u32) {
+        let value = |p: Vec3| {
+            slabs
+                .iter()
+                .map(|&(c, t)| (p.z - c).abs() - t)
+                .fold(f32::INFINITY, f32::min)
+        };
+        let count = std::cell::Cell::new(0u32);
+        let value_and_slope = |p: Vec3, a: Vec3| {
+            count.set(count.get() + 1);
+            let d = 1e-3;
+            (value(p), (value(p + a * d) - value(p - a * d)) / (2.0 * d))
+        };
+        let field = PipeField {
+            value: &value,
+            value_and_slope: &value_and_slope,
+            parallel_eps: 1e-3,
+            slope_with_value: true,
+        };
+        let mut chord = Chord::new(FreeLength::Volume, (-1.0, 1.0), 1.0);
+        pipe_free(choice, &field, Vec3::ZERO, Vec3::Z, 1.0, &mut chord);
+        (chord.free(), count.get())
+    }
+
+    /// The refined walk never takes more than its budget, at any budget.
+    #[test]
+    fn refined_walks_keep_to_their_budget() {
+        for slabs in slab_stacks() {
+            for budget in 3..=MAX_PIPE_BUDGET {
+                let choice = ModelChoice {
+                    model: PipeModel::Refined,
+                    steps: budget,
+                    newton_steps: 0,
+                    leaf_half: 0.0,
+                };
+                let (_, used) = walk_slabs(choice, &slabs);
+                assert!(used <= budget, "{used} > {budget} on {slabs:?}");
+            }
+        }
+    }
+
+    /// At the largest budget, with no leaf limit, the refined walk is the certified walk to
+    /// depth 4 (31 nodes at most, all paid for), to the bit; so the budget's sharing binds only
+    /// below it.
+    #[test]
+    fn the_largest_budget_is_the_certified_walk_to_depth_4() {
+        for slabs in slab_stacks() {
+            let refined = ModelChoice {
+                model: PipeModel::Refined,
+                steps: MAX_PIPE_BUDGET,
+                newton_steps: 0,
+                leaf_half: 0.0,
+            };
+            let certified = ModelChoice {
+                model: PipeModel::Certified,
+                steps: MAX_PIPE_DEPTH,
+                ..refined
+            };
+            assert_eq!(walk_slabs(refined, &slabs), walk_slabs(certified, &slabs));
         }
     }
 }
