@@ -10,13 +10,8 @@ fn walk_descend(d: u32, used: u32) {}
 fn walk_sibling(d: u32) {}
 
 // A node is a leaf at the depth limit. CPU twin: `Subdivision::at_leaf`.
-fn node_is_leaf(d: u32, i: u32, half: f32, used: u32) -> bool {
+fn node_is_leaf(d: u32, half: f32, used: u32) -> bool {
     return d == PIPE_DEPTH;
-}
-
-// f (and df/dz where needed) at a node: node_value (slope_*.wgsl).
-fn pipe_node(p: vec3<f32>, a: vec3<f32>, d: u32, leaf: bool) -> vec2<f32> {
-    return node_value(p, a, leaf);
 }
 
 fn pipe_free(q: vec3<f32>, a: vec3<f32>, h: f32, c: ptr<function, Chord>) {

@@ -39,7 +39,7 @@ fn walk_sibling(d: u32) {
 // Below the root (halved wherever it is not certified), a node is a leaf at the depth limit,
 // where its share of the budget cannot pay for itself and both halves, or at depth
 // PIPE_MIN_DEPTH or below once it is short. CPU twin: `Subdivision::at_leaf`.
-fn node_is_leaf(d: u32, i: u32, half: f32, used: u32) -> bool {
+fn node_is_leaf(d: u32, half: f32, used: u32) -> bool {
     if d == PIPE_DEPTH {
         return true;
     }
@@ -50,14 +50,6 @@ fn node_is_leaf(d: u32, i: u32, half: f32, used: u32) -> bool {
         return true;
     }
     return d >= PIPE_MIN_DEPTH && half <= PIPE_LEAF_HALF;
-}
-
-// f (and df/dz where needed) at a node: node_value (slope_*.wgsl). A plain first evaluation at
-// the root, which certifies most chords, cost more on lavapipe than it saved (the loop then
-// holds two evaluations of the scene): the pixel's first test is the open sphere
-// (pipes_fixed.wgsl).
-fn pipe_node(p: vec3<f32>, a: vec3<f32>, d: u32, leaf: bool) -> vec2<f32> {
-    return node_value(p, a, leaf);
 }
 
 fn pipe_free(q: vec3<f32>, a: vec3<f32>, h: f32, c: ptr<function, Chord>) {

@@ -2,8 +2,11 @@
 // [-h + 2h i / 2^d, -h + 2h (i + 1) / 2^d]. A node whose centre is at least half its length from
 // every surface (|f| >= L/2, f 1-Lipschitz) is wholly free or wholly solid; any other node is
 // halved until it is a leaf (node_is_leaf), where a Taylor step at its centre decides. The model's
-// file (pipe_certified.wgsl, pipe_refined.wgsl) gives node_is_leaf, pipe_node, PIPE_NODES (the
-// most nodes a walk takes) and the walk_* hooks by which it shares a budget out. The walk ends when it climbs back to depth 0.
+// file (pipe_certified.wgsl, pipe_refined.wgsl) gives node_is_leaf, PIPE_NODES (the most nodes
+// a walk takes) and the walk_* hooks by which it shares a budget out; node_value (slope_*.wgsl)
+// gives f, and df/dz where needed. (A plain first evaluation at the root, which certifies most
+// chords, cost more on lavapipe than it saved: the loop then holds two evaluations of the
+// scene. The pixel's first test is the open sphere, pipes_fixed.wgsl.) The walk ends when it climbs back to depth 0.
 // CPU twin: `pipe_models::subdivide`.
 fn subdivide(q: vec3<f32>, a: vec3<f32>, h: f32, c: ptr<function, Chord>) {
     var d = 0u;
@@ -20,8 +23,8 @@ fn subdivide(q: vec3<f32>, a: vec3<f32>, h: f32, c: ptr<function, Chord>) {
         let m = 0.5 * (lo + hi);
         let half = 0.5 * (hi - lo);
         let p = q + a * m;
-        let leaf = node_is_leaf(d, i, half, node);
-        let fg = pipe_node(p, a, d, leaf);
+        let leaf = node_is_leaf(d, half, node);
+        let fg = node_value(p, a, leaf);
         if fg.x > 0.0 && m - fg.x <= free_to {
             free_to = max(free_to, m + fg.x);
         }
