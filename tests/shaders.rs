@@ -13,6 +13,28 @@ fn assemble(s: &sdf_vao::scene::Scene, stage: Stage, positions: Positions) -> Sh
     sdf_vao::codegen::assemble(s, &AoParams::for_scene(s), stage, positions)
 }
 
+/// Validates `wgsl` and writes it as SPIR-V, as wgpu's Vulkan backend does: naga's validator
+/// accepts some shaders its SPIR-V writer panics on (a pointer to a struct's field passed to a
+/// function, gfx-rs/wgpu#4540), which the GL backend, and so a GL-only machine, never meets.
+fn check(name: &str, stage: Stage, wgsl: &str) -> Result<(), String> {
+    let (module, info) = validate(name, stage, wgsl).map_err(|e| e.to_string())?;
+    let options = naga::back::spv::Options::default();
+    std::panic::catch_unwind(|| naga::back::spv::write_vec(&module, &info, &options, None))
+        .map_err(|panic| {
+            let why = panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("a panic");
+            format!(
+                "{name}, {}: naga's SPIR-V writer panicked: {why}",
+                stage.name()
+            )
+        })?
+        .map(|_| ())
+        .map_err(|e| format!("{name}, {}: SPIR-V: {e}", stage.name()))
+}
+
 fn shipped_scenes() -> Vec<(String, sdf_vao::scene::Scene)> {
     common::shipped_scenes()
 }
@@ -61,7 +83,7 @@ fn every_generated_shader_validates() {
                 for stage in Stage::ALL {
                     for positions in [Positions::Baked, Positions::Uniform] {
                         let wgsl = assemble(&s, stage, positions).source;
-                        if let Err(e) = validate(&name, stage, &wgsl) {
+                        if let Err(e) = check(&name, stage, &wgsl) {
                             panic!("{e}\n--- shader ---\n{wgsl}");
                         }
                         checked += 1;
@@ -140,9 +162,9 @@ fn naga_errors_are_located() {
     assert!(text.contains("shade.wgsl:1:"), "naga's location: {text}");
 }
 
-/// Every pipe model with each definition and derivative, Newton steps on the Taylor model, and
-/// `exact` with each definition: the shaders validate on the thin-occluder scenes and the ones
-/// with height fields and displacement.
+/// Every pipe model with each definition and derivative, with and without a target error,
+/// Newton steps on the Taylor model, and `exact` with each definition: the shaders validate, and
+/// write as SPIR-V, on the thin-occluder scenes and the ones with height fields and displacement.
 #[test]
 fn every_pipe_model_validates() {
     use sdf_vao::contract::{Derivative, FreeLength, PipeModel};
@@ -156,7 +178,10 @@ fn every_pipe_model_validates() {
             validate(name, Stage::AoPoints, &wgsl).unwrap_or_else(|e| panic!("{e}"));
             s.ao.method = AoMethod::Volumetric;
             for model in PipeModel::ALL {
-                for derivative in Derivative::ALL {
+                for (derivative, target_error) in Derivative::ALL
+                    .into_iter()
+                    .flat_map(|d| [(d, None), (d, Some(0.02))])
+                {
                     for newton in [0, 2] {
                         if newton > 0 && model != PipeModel::Taylor {
                             continue;
@@ -164,8 +189,9 @@ fn every_pipe_model_validates() {
                         s.ao.pipe_model = model;
                         s.ao.derivative = derivative;
                         s.ao.newton_steps = newton;
+                        s.ao.target_error = target_error;
                         let wgsl = assemble(&s, Stage::Ao, Positions::Uniform).source;
-                        if let Err(e) = validate(name, Stage::Ao, &wgsl) {
+                        if let Err(e) = check(name, Stage::Ao, &wgsl) {
                             panic!("{model:?} {derivative:?} {definition:?}: {e}");
                         }
                     }
@@ -214,7 +240,7 @@ fn only_the_chosen_knobs_are_generated() {
             "the default shader holds `{absent}`"
         );
     }
-    assert!(default.contains("fn subdivide") && default.contains("const PIPE_BUDGET: u32 = 32u;"));
+    assert!(default.contains("fn walk_node") && default.contains("const PIPE_BUDGET: u32 = 32u;"));
     // The pattern: the per-pixel jitter and shifted samples; one set for all has neither the
     // jitter's curve nor the shifts; the tile only its rotations; accumulation alone reads the
     // history.
@@ -255,7 +281,7 @@ fn only_the_chosen_knobs_are_generated() {
         a.free_length = FreeLength::Volume;
         a.derivative = Derivative::Forward;
     });
-    assert!(!taylor.contains("fn subdivide") && !taylor.contains("(*c).started"));
+    assert!(!taylor.contains("fn leaf_piece") && !taylor.contains("(*c).started"));
     assert!(!taylor.contains("Dual3") && !taylor.contains("NEWTON_STEPS"));
     let target = wgsl(&|a| a.target_error = Some(0.02));
     assert!(

@@ -445,7 +445,7 @@ fn the_leaf_follows_the_thinnest_feature() {
     assert_eq!(half(ball), r / 16.0);
 }
 
-/// Every subdividing design's error through a dense 120×120 disk on the thin cases, against the
+/// Every pipe design's error through a dense 120×120 disk on the thin cases, against the
 /// column integral, with its evaluations a pipe, and `exact` and `raytraced` (cubic, 256 rays)
 /// against it: the table of issue 31's note.
 /// `cargo test --release --test thin_occluders -- --ignored --nocapture thin_designs_table`.
@@ -454,6 +454,12 @@ fn the_leaf_follows_the_thinnest_feature() {
 fn thin_designs_table() {
     use sdf_vao::contract::PipeModel;
     let designs = [
+        (PipeModel::Taylor, 0),
+        (PipeModel::Segments, 4),
+        (PipeModel::Segments, 8),
+        (PipeModel::March, 8),
+        (PipeModel::March, 16),
+        (PipeModel::March, 32),
         (PipeModel::Certified, 2),
         (PipeModel::Certified, 3),
         (PipeModel::Certified, 4),

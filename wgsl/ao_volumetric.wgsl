@@ -1,5 +1,6 @@
 // Volumetric AO by pipes through the tangent sphere (Eqs. 7-8).
-// CPU twin: `src/cpu/ao_volumetric.rs`. Needs: pipe_free (the pipe model, pipe_*.wgsl), its
+// CPU twin: `src/cpu/ao_volumetric.rs`. Needs: walk_new and walk_node (the pipe model:
+// subdivide.wgsl with pipe_certified.wgsl or pipe_refined.wgsl, or pipe_whole.wgsl), its
 // Chord (chord.wgsl and the definition's chord_*.wgsl), volumetric_pipes (which pipes are
 // taken: pipes_fixed.wgsl, or pipes_target.wgsl in the target-error mode), the `samples`
 // buffer (ao_pass.wgsl), pipes.wgsl, and from codegen chord_factors_at and chord_clip: the free
@@ -26,11 +27,19 @@ struct PipeSums {
 // The pipes the last ao_volumetric took (the target-error mode's debug output).
 var<private> pipes_taken: u32 = 0u;
 
-// Pipe i's free length and chord length, added to the sums.
-fn add_pipe(f: PipeFrame, i: u32, s: ptr<function, PipeSums>) -> vec2<f32> {
-    let pipe = pipe_at(i, f.jitter, f.centre, f.frame, f.r);
-    var chord = chord_new(chord_clip(pipe.q, f.walk, pipe.h), pipe.h);
-    pipe_free(pipe.q, f.walk, pipe.h, &chord);
+// Starts pipe i: where it is, its chord with nothing free yet, and its model's walk (walk_new
+// and walk_node: subdivide.wgsl, or pipe_whole.wgsl). (Whole variables, not the fields of one
+// struct: a pointer to a field is no function argument in WGSL, and naga's SPIR-V writer
+// panics on one.)
+fn start_pipe(f: PipeFrame, i: u32, pipe: ptr<function, Pipe>, chord: ptr<function, Chord>, w: ptr<function, Walk>) {
+    let p = pipe_at(i, f.jitter, f.centre, f.frame, f.r);
+    *pipe = p;
+    *chord = chord_new(chord_clip(p.q, f.walk, p.h), p.h);
+    *w = walk_new(p.h);
+}
+
+// A walked pipe's free length and chord length, added to the sums.
+fn add_pipe(f: PipeFrame, pipe: Pipe, chord: Chord, s: ptr<function, PipeSums>) -> vec2<f32> {
     let w = 2.0 * pipe.h;
     (*s).free += chord.free;
     (*s).chords += w;
@@ -38,6 +47,12 @@ fn add_pipe(f: PipeFrame, i: u32, s: ptr<function, PipeSums>) -> vec2<f32> {
     (*s).free_moment += offset * chord.free + f.walk * chord.moment;
     (*s).chord_moment += offset * w;
     return vec2<f32>(chord.free, w);
+}
+
+// The share of the tangent sphere outside the free ball about its centre: where it is small
+// enough, the sphere is open without a pipe (pipes_*.wgsl).
+fn sphere_unseen(f: PipeFrame) -> f32 {
+    return unseen_share(map(f.centre) / f.r);
 }
 
 // V(x) and the bent normal: the direction from x to the free volume's centroid, estimated as

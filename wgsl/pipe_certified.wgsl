@@ -13,7 +13,3 @@ fn walk_sibling(d: u32) {}
 fn node_is_leaf(d: u32, half: f32, used: u32) -> bool {
     return d == PIPE_DEPTH;
 }
-
-fn pipe_free(q: vec3<f32>, a: vec3<f32>, h: f32, c: ptr<function, Chord>) {
-    subdivide(q, a, h, c);
-}

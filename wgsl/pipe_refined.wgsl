@@ -51,7 +51,3 @@ fn node_is_leaf(d: u32, half: f32, used: u32) -> bool {
     }
     return d >= PIPE_MIN_DEPTH && half <= PIPE_LEAF_HALF;
 }
-
-fn pipe_free(q: vec3<f32>, a: vec3<f32>, h: f32, c: ptr<function, Chord>) {
-    subdivide(q, a, h, c);
-}

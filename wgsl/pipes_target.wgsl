@@ -29,23 +29,34 @@ fn pipe_error_estimate(k: u32, sd: f32, sw: f32, sdd: f32, sdw: f32, sww: f32, u
 }
 
 fn volumetric_pipes(f: PipeFrame, s: ptr<function, PipeSums>) -> u32 {
-    let unseen = unseen_share(map(f.centre) / f.r);
+    let unseen = sphere_unseen(f);
     if unseen <= TARGET_ERROR {
         return 0u;
     }
     let n = params.samples;
+    if n == 0u {
+        return 0u;
+    }
     var dd = 0.0;
     var dw = 0.0;
     var ww = 0.0;
+    // Walked in one loop of steps, as pipes_fixed.wgsl walks them.
     var k = 0u;
-    for (var i = 0u; i < n; i++) {
-        let p = add_pipe(f, i, s);
-        dd += p.x * p.x;
-        dw += p.x * p.y;
-        ww += p.y * p.y;
-        k += 1u;
-        if k % TARGET_BATCH == 0u && k >= 2u * TARGET_BATCH && pipe_error_estimate(k, (*s).free, (*s).chords, dd, dw, ww, unseen) <= TARGET_ERROR {
-            break;
+    var pipe: Pipe;
+    var chord: Chord;
+    var w: Walk;
+    start_pipe(f, k, &pipe, &chord, &w);
+    loop {
+        if walk_node(pipe.q, f.walk, pipe.h, &w, &chord) {
+            let d = add_pipe(f, pipe, chord, s);
+            dd += d.x * d.x;
+            dw += d.x * d.y;
+            ww += d.y * d.y;
+            k += 1u;
+            if k == n || (k % TARGET_BATCH == 0u && k >= 2u * TARGET_BATCH && pipe_error_estimate(k, (*s).free, (*s).chords, dd, dw, ww, unseen) <= TARGET_ERROR) {
+                break;
+            }
+            start_pipe(f, k, &pipe, &chord, &w);
         }
     }
     return k;

@@ -190,6 +190,7 @@ pub(super) const PIPE_SEGMENTS: &str = include_str!("../../wgsl/pipe_segments.wg
 pub(super) const PIPE_CERTIFIED: &str = include_str!("../../wgsl/pipe_certified.wgsl");
 pub(super) const PIPE_REFINED: &str = include_str!("../../wgsl/pipe_refined.wgsl");
 pub(super) const SUBDIVIDE: &str = include_str!("../../wgsl/subdivide.wgsl");
+pub(super) const PIPE_WHOLE: &str = include_str!("../../wgsl/pipe_whole.wgsl");
 pub(super) const PIPES_FIXED: &str = include_str!("../../wgsl/pipes_fixed.wgsl");
 pub(super) const PIPES_TARGET: &str = include_str!("../../wgsl/pipes_target.wgsl");
 pub(super) const PIPE_MARCH: &str = include_str!("../../wgsl/pipe_march.wgsl");

@@ -283,12 +283,12 @@ fn estimator_files(scene: &Scene, params: &AoParams, dual: bool) -> Vec<&'static
             }
             files.extend([CHORD, definition]);
             files.extend(match ao.pipe_model {
-                PipeModel::Taylor if ao.newton_steps > 0 => vec![PIPE_NEWTON],
-                PipeModel::Taylor => vec![PIPE_TAYLOR],
-                PipeModel::Segments => vec![PIPE_SEGMENTS],
+                PipeModel::Taylor if ao.newton_steps > 0 => vec![PIPE_NEWTON, PIPE_WHOLE],
+                PipeModel::Taylor => vec![PIPE_TAYLOR, PIPE_WHOLE],
+                PipeModel::Segments => vec![PIPE_SEGMENTS, PIPE_WHOLE],
                 PipeModel::Certified => vec![SUBDIVIDE, PIPE_CERTIFIED],
                 PipeModel::Refined => vec![SUBDIVIDE, PIPE_REFINED],
-                PipeModel::March => vec![PIPE_MARCH],
+                PipeModel::March => vec![PIPE_MARCH, PIPE_WHOLE],
             });
             files.push(if ao.target_error.is_some() {
                 PIPES_TARGET
