@@ -9,7 +9,10 @@
 // a chord at most EXACT_MAX_STEPS steps, and a bisection a fixed EXACT_BISECTIONS halvings (the
 // twin's tolerance of 1e-7 R is below f32's resolution of z). A chord also steps at least a
 // 32nd of its length, where the twin steps at least 1e-4 R: a sheet thinner than that step,
-// within that distance of the chord, can be stepped over (docs/numerics.md).
+// within that distance of the chord, can be stepped over (docs/numerics.md). The twin also takes
+// two shortcuts that give the same answer for fewer evaluations: the free ball about the
+// sphere's centre (no chord where it holds the sphere, and no step inside it), and secant steps
+// in place of halvings to narrow a sign change.
 
 const EXACT_MAX_STEPS: u32 = 64u;
 const EXACT_BISECTIONS: u32 = 16u;

@@ -16,7 +16,8 @@ use crate::numeric::tangent_frame;
 /// free length, found by [`chord_free_length`], so chords that cross the surface several times
 /// count exactly. Normalised by the sum of the same chords' lengths, so a fully open point
 /// gives exactly 1. The chords march a packet at a time on the scalar field `f`, lane by lane;
-/// [`ao_exact_lanes`] takes a field that evaluates the packet at once.
+/// [`ao_exact_lanes`] takes a field that evaluates the packet at once. No chord is marched
+/// through the free ball about the sphere's centre, and none at all where it holds the sphere.
 pub fn ao_exact(
     f: &impl Fn(DVec3) -> f64,
     x: DVec3,
@@ -28,8 +29,8 @@ pub fn ao_exact(
     ao_exact_lanes(&lane_by_lane(f), x, normal, radius, chords, definition).0
 }
 
-/// The lanes of the f64 packets: 4, 256 bits of f64 as the f32 packets' 8, which keeps a
-/// packet's vectors in registers (8 lanes of f64 spilled to memory, and ran 1.3× slower).
+/// The lanes of the f64 packets. The table's `exact` at 160×120 (2026-12-24, release, 2 cores)
+/// took 7.6 s a frame on 4 lanes, 6.4 s on 8 and 6.5 s on 16.
 pub const LANES: usize = 16;
 
 /// [`ao_exact`] on a field of packets (`cpu::packets::drive`): the same chords, each march
@@ -47,20 +48,51 @@ pub fn ao_exact_lanes(
     let (u, v) = tangent_frame(normal);
     let m = chords as usize;
     let min_step = 1e-4 * radius;
-    let mut marches = Vec::with_capacity(m * m);
-    let mut total = 0.0;
-    for j in 0..m {
-        let rho = ((j as f64 + 0.5) / m as f64).sqrt();
-        let h = r * (1.0 - rho * rho).sqrt();
-        for k in 0..m {
+    // The free ball about the sphere's centre: f is 1-Lipschitz, so no surface lies within
+    // f(c) of c. Where it holds the whole sphere, V is 1 without a chord; else each chord is
+    // free where it runs inside the ball, and marches only the rest (ChordMarch's free span).
+    // The ball is taken 1e-9 R smaller, far beyond f64's rounding of f at these coordinates,
+    // so that f at the span's ends is not rounded below 0.
+    let live: [bool; LANES] = std::array::from_fn(|i| i == 0);
+    let centre = field.eval(&[tangent_sphere_centre; LANES], &live, &mut field.memory())[0];
+    if centre >= r {
+        return (1.0, 1);
+    }
+    let ball = centre - 1e-9 * radius;
+    // Each ring's radius and half chord, and each sector's direction, computed once.
+    let rings: Vec<(f64, f64)> = (0..m)
+        .map(|j| {
+            let rho = ((j as f64 + 0.5) / m as f64).sqrt();
+            (rho, r * (1.0 - rho * rho).sqrt())
+        })
+        .collect();
+    let sectors: Vec<DVec3> = (0..m)
+        .map(|k| {
             let phi = std::f64::consts::TAU * (k as f64 + 0.5) / m as f64;
-            let q = tangent_sphere_centre + (u * phi.cos() + v * phi.sin()) * (r * rho);
-            marches.push(ChordMarch::new(q, normal, h, min_step, definition));
+            u * phi.cos() + v * phi.sin()
+        })
+        .collect();
+    let mut total = 0.0;
+    for &(_, h) in &rings {
+        for _ in 0..m {
             total += 2.0 * h;
         }
     }
-    let mut lengths = vec![0.0; marches.len()];
-    let evaluations = drive(
+    // Made as the packets take them, not held all at once.
+    let marches = rings.iter().flat_map(|&(rho, h)| {
+        let offset = r * rho;
+        let span = if ball > offset {
+            (ball * ball - offset * offset).sqrt()
+        } else {
+            0.0
+        };
+        sectors.iter().map(move |&dir| {
+            let q = tangent_sphere_centre + dir * offset;
+            ChordMarch::new(q, normal, h, min_step, definition).free_within(span)
+        })
+    });
+    let mut lengths = vec![0.0; m * m];
+    let evaluations = 1 + drive(
         field,
         marches,
         ChordMarch::point,
@@ -73,7 +105,7 @@ pub fn ao_exact_lanes(
 
 /// Length of `{z ∈ [-h, h] : f(q + z a) ≥ 0}` (volume), or of its first run from `z = -h`
 /// (first hit). Marches with steps of |f| (no root of a 1-Lipschitz f lies closer than |f|),
-/// at least `min_step`, and bisects each sign change ([`ChordMarch`]).
+/// at least `min_step`, and narrows each sign change to 1e-3 of that ([`ChordMarch`]).
 #[cfg(test)]
 pub fn chord_free_length(
     f: &impl Fn(DVec3) -> f64,
@@ -91,7 +123,7 @@ pub fn chord_free_length(
     }
 }
 
-/// One chord's march and bisections as a state machine (`cpu::packets`): [`ChordMarch::point`]
+/// One chord's march and root brackets as a state machine (`cpu::packets`): [`ChordMarch::point`]
 /// is where it needs the field next, [`ChordMarch::advance`] takes it there.
 #[derive(Clone, Copy, Debug)]
 pub struct ChordMarch {
@@ -99,6 +131,9 @@ pub struct ChordMarch {
     a: DVec3,
     h: f64,
     min_step: f64,
+    /// `[-span, span]` is known free (the ball about the sphere's centre): a step that reaches
+    /// it goes on to its far end.
+    span: f64,
     chord: Chord<f64>,
     /// The last point marched to, and the field there.
     z: f64,
@@ -112,14 +147,66 @@ enum Stage {
     Start,
     /// The field at the next point of the march.
     Step { z1: f64 },
-    /// The field at the middle of `[lo, hi]`, the march's step `z → z1` having changed sign.
-    Bisect {
-        lo: f64,
-        hi: f64,
-        open_at_lo: bool,
-        z1: f64,
-        f1: f64,
-    },
+    /// The field inside `[lo, hi]` (f there `flo` and `fhi`), where the march's step `z → z1`
+    /// changed sign ([`Bracket`]).
+    Refine { bracket: Bracket, z1: f64, f1: f64 },
+}
+
+/// A sign change of f in `[lo, hi]`, narrowed to the tolerance by secant steps that each land
+/// just across the root from the end that moved last, so that a field straight at this scale
+/// (the bracket is at most `min_step` wide: a step of |f| cannot cross a surface of a
+/// 1-Lipschitz f) is bracketed within two evaluations, where halving took ten. Where the same
+/// end moves twice running, the secant is not converging and the next point halves the bracket,
+/// so it halves at least every three evaluations whatever the field.
+#[derive(Clone, Copy, Debug)]
+struct Bracket {
+    lo: f64,
+    flo: f64,
+    hi: f64,
+    fhi: f64,
+    /// f(lo) ≥ 0: the chord is open at lo.
+    open_at_lo: bool,
+    /// Which end the last evaluation moved (−1 lo, +1 hi, 0 none yet), and whether the next
+    /// point halves the bracket.
+    moved: i8,
+    halve: bool,
+}
+
+impl Bracket {
+    /// Where f is evaluated next, within the bracket by a quarter of the tolerance at least.
+    fn point(&self, tol: f64) -> f64 {
+        let mid = 0.5 * (self.lo + self.hi);
+        if self.halve || self.fhi == self.flo {
+            return mid;
+        }
+        let secant = self.lo - self.flo * (self.hi - self.lo) / (self.fhi - self.flo);
+        let across = 0.5 * tol * f64::from(-self.moved);
+        let inner = 0.25 * tol;
+        let z = secant + across;
+        if z.is_finite() {
+            z.clamp(self.lo + inner, self.hi - inner)
+        } else {
+            mid
+        }
+    }
+
+    /// The bracket with f(z) = d.
+    fn narrowed(self, z: f64, d: f64) -> Self {
+        let (lo, flo, hi, fhi, moved) = if (d >= 0.0) == self.open_at_lo {
+            (z, d, self.hi, self.fhi, -1)
+        } else {
+            (self.lo, self.flo, z, d, 1)
+        };
+        Self {
+            lo,
+            flo,
+            hi,
+            fhi,
+            moved,
+            halve: !self.halve && moved == self.moved,
+            ..self
+        }
+    }
 }
 
 impl ChordMarch {
@@ -129,6 +216,7 @@ impl ChordMarch {
             a,
             h,
             min_step,
+            span: 0.0,
             chord: Chord::new(definition, (-h, h), h),
             z: -h,
             fz: 0.0,
@@ -136,11 +224,16 @@ impl ChordMarch {
         }
     }
 
+    /// This march with `[-span, span]` known free.
+    pub fn free_within(self, span: f64) -> Self {
+        Self { span, ..self }
+    }
+
     pub fn point(&self) -> DVec3 {
         let z = match self.stage {
             Stage::Start => -self.h,
             Stage::Step { z1 } => z1,
-            Stage::Bisect { lo, hi, .. } => 0.5 * (lo + hi),
+            Stage::Refine { bracket, .. } => bracket.point(self.tolerance()),
         };
         self.q + self.a * z
     }
@@ -162,40 +255,41 @@ impl ChordMarch {
                     self.chord.piece(z1, z1, z1);
                     self.arrive(z1, d)
                 }
-                (open_at_lo, _) => self.bisect(self.z, z1, open_at_lo, z1, d),
+                (open_at_lo, _) => self.refine(
+                    Bracket {
+                        lo: self.z,
+                        flo: self.fz,
+                        hi: z1,
+                        fhi: d,
+                        open_at_lo,
+                        moved: 0,
+                        halve: false,
+                    },
+                    z1,
+                    d,
+                ),
             },
-            Stage::Bisect {
-                lo,
-                hi,
-                open_at_lo,
-                z1,
-                f1,
-            } => {
-                let mid = 0.5 * (lo + hi);
-                if (d >= 0.0) == open_at_lo {
-                    self.bisect(mid, hi, open_at_lo, z1, f1)
-                } else {
-                    self.bisect(lo, mid, open_at_lo, z1, f1)
-                }
+            Stage::Refine { bracket, z1, f1 } => {
+                let z = bracket.point(self.tolerance());
+                self.refine(bracket.narrowed(z, d), z1, f1)
             }
         }
     }
 
-    /// Halves `[lo, hi]` until it is within the tolerance, then counts the step to z1 by the
+    /// The width to which a sign change is narrowed: 1e-3 of the least step.
+    fn tolerance(&self) -> f64 {
+        1e-3 * self.min_step
+    }
+
+    /// Narrows the bracket until it is within the tolerance, then counts the step to z1 by the
     /// root in its middle.
-    fn bisect(&mut self, lo: f64, hi: f64, open_at_lo: bool, z1: f64, f1: f64) -> Option<f64> {
-        if hi - lo > 1e-3 * self.min_step {
-            self.stage = Stage::Bisect {
-                lo,
-                hi,
-                open_at_lo,
-                z1,
-                f1,
-            };
+    fn refine(&mut self, bracket: Bracket, z1: f64, f1: f64) -> Option<f64> {
+        if bracket.hi - bracket.lo > self.tolerance() {
+            self.stage = Stage::Refine { bracket, z1, f1 };
             return None;
         }
-        let root = 0.5 * (lo + hi);
-        if open_at_lo {
+        let root = 0.5 * (bracket.lo + bracket.hi);
+        if bracket.open_at_lo {
             self.chord.piece(z1, self.z, root);
         } else {
             self.chord.piece(z1, root, z1);
@@ -215,7 +309,13 @@ impl ChordMarch {
         if self.z >= self.h || self.chord.done() {
             return Some(self.chord.free());
         }
-        let z1 = (self.z + self.fz.abs().max(self.min_step)).min(self.h);
+        let mut z1 = self.z + self.fz.abs().max(self.min_step);
+        // Free up to the step's end and on the span, so free to the span's far end: the field
+        // is taken there next, at least 0 (and its end counted by the sign, as any step's).
+        if self.fz >= 0.0 && z1 >= -self.span && self.z < self.span {
+            z1 = z1.max(self.span);
+        }
+        let z1 = z1.min(self.h);
         self.stage = Stage::Step { z1 };
         None
     }
@@ -235,5 +335,106 @@ mod tests {
         // The first hit: free from -1 up to the lower slab's lower face at -0.55.
         let first = chord_free_length(&f, DVec3::ZERO, DVec3::Z, 1.0, 1e-6, FreeLength::FirstHit);
         assert!((first - 0.45).abs() < 1e-9, "{first}");
+    }
+
+    /// One chord's free length with `[-span, span]` known free, and the evaluations it took.
+    fn march(f: &impl Fn(DVec3) -> f64, span: f64, definition: FreeLength) -> (f64, u32) {
+        let mut march = ChordMarch::new(DVec3::ZERO, DVec3::Z, 1.0, 1e-6, definition);
+        march = march.free_within(span);
+        let mut evaluations = 0;
+        loop {
+            evaluations += 1;
+            if let Some(free) = march.advance(f(march.point())) {
+                return (free, evaluations);
+            }
+        }
+    }
+
+    /// The free ball about the centre changes a chord's answer by no more than the tolerance,
+    /// and saves evaluations: a chord from just above a floor up into a slab, and a post beside
+    /// its middle that keeps the march's steps short there.
+    #[test]
+    fn a_known_free_span_is_not_marched() {
+        let f = |p: DVec3| {
+            let floor = p.z + 1.0 + 1e-4;
+            let slab = (p.z - 0.8).abs() - 0.05;
+            let post = (p.x - 0.5).hypot(p.z) - 0.2;
+            floor.min(slab).min(post)
+        };
+        let ball = f(DVec3::ZERO) - 1e-9;
+        for definition in FreeLength::ALL {
+            let (without, slow) = march(&f, 0.0, definition);
+            let (with, fast) = march(&f, ball, definition);
+            assert!(
+                (with - without).abs() < 1e-9,
+                "{definition:?}: {with} against {without}"
+            );
+            assert!(
+                fast < slow,
+                "{definition:?}: {fast} evaluations against {slow}"
+            );
+        }
+        // An open plane holds the whole sphere in the ball: 1 exactly, for one evaluation.
+        let plane = |p: DVec3| p.y;
+        let (v, evaluations) = ao_exact_lanes(
+            &lane_by_lane(&plane),
+            DVec3::ZERO,
+            DVec3::Y,
+            1.0,
+            16,
+            FreeLength::Volume,
+        );
+        assert_eq!((v, evaluations), (1.0, 1));
+    }
+
+    /// Narrows `[lo, hi]` (a sign change of f) to `tol`: the root found and the evaluations.
+    fn narrow(f: impl Fn(f64) -> f64, lo: f64, hi: f64, tol: f64) -> (f64, u32) {
+        let mut b = Bracket {
+            lo,
+            flo: f(lo),
+            hi,
+            fhi: f(hi),
+            open_at_lo: f(lo) >= 0.0,
+            moved: 0,
+            halve: false,
+        };
+        let mut evaluations = 0;
+        while b.hi - b.lo > tol {
+            let z = b.point(tol);
+            assert!(b.lo < z && z < b.hi, "{z} outside {b:?}");
+            b = b.narrowed(z, f(z));
+            evaluations += 1;
+        }
+        (0.5 * (b.lo + b.hi), evaluations)
+    }
+
+    /// A straight field is bracketed in two evaluations, where halving 1e-4 to 1e-7 takes ten;
+    /// a curved one, and one whose secant lands far from the root, still within three
+    /// evaluations a halving; each root within the tolerance of the true one.
+    #[test]
+    fn sign_changes_narrow_by_secants_and_halvings() {
+        let tol = 1e-7;
+        for root in [1e-9, 0.3e-4, 0.77e-4, 1e-4 - 1e-9] {
+            for slope in [1.0, -0.4] {
+                let (z, n) = narrow(|z| slope * (z - root), 0.0, 1e-4, tol);
+                assert!((z - root).abs() <= tol, "root {root}: {z}");
+                assert!(n <= 2, "straight field, root {root}: {n} evaluations");
+            }
+        }
+        let halvings = (1e-4f64 / tol).log2().ceil() as u32;
+        let curved: [(&dyn Fn(f64) -> f64, f64); 3] = [
+            (&|z| (z - 0.61e-4).powi(3), 0.61e-4),
+            (
+                &|z| (z - 0.2e-4).abs().sqrt() * (z - 0.2e-4).signum(),
+                0.2e-4,
+            ),
+            // Flat, then steep: the secant from the flat end lands far from the root.
+            (&|z| if z < 0.9e-4 { -1e-9 } else { z - 0.9e-4 }, 0.9e-4),
+        ];
+        for (f, root) in curved {
+            let (z, n) = narrow(f, 0.0, 1e-4, tol);
+            assert!((z - root).abs() <= tol, "root {root}: {z}");
+            assert!(n <= 3 * halvings, "root {root}: {n} evaluations");
+        }
     }
 }
