@@ -72,6 +72,7 @@ pub fn ao_exact_lanes(
             u * phi.cos() + v * phi.sin()
         })
         .collect();
+    // Summed chord by chord, in the chords' order, as the free lengths are below.
     let mut total = 0.0;
     for &(_, h) in &rings {
         for _ in 0..m {
