@@ -79,12 +79,15 @@ pub trait Vector:
     fn y(self) -> Self::S;
     fn z(self) -> Self::S;
     fn dot(self, other: Self) -> Self::S;
+    #[inline]
     fn length(self) -> Self::S {
         self.dot(self).sqrt()
     }
+    #[inline]
     fn abs(self) -> Self {
         Self::new(self.x().abs(), self.y().abs(), self.z().abs())
     }
+    #[inline]
     fn max_v(self, other: Self) -> Self {
         Self::new(
             self.x().max(other.x()),
@@ -92,9 +95,11 @@ pub trait Vector:
             self.z().max(other.z()),
         )
     }
+    #[inline]
     fn max_element(self) -> Self::S {
         self.x().max(self.y()).max(self.z())
     }
+    #[inline]
     fn splat(s: Self::S) -> Self {
         Self::new(s, s, s)
     }

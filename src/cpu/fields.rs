@@ -7,8 +7,13 @@ use std::borrow::Cow;
 
 use glam::{DVec3, Vec3};
 
+use crate::cpu::ao_exact::LANES as CHORD_LANES;
+use crate::cpu::ao_volumetric::PIPE_LANES;
+use crate::cpu::packets::LANES;
 use crate::cpu::{ao_heightfield, ao_relief};
-use crate::sdf::{Program, Real, Vector};
+use crate::dual::{Dual, DualVec};
+use crate::lanes::LanesVec;
+use crate::sdf::{Compiled, Program, Real, Vector};
 
 /// Distance returned for "no surface" where a part of the scene is empty: large, finite, so
 /// that differences of it are 0 and the pipe counts as parallel and free, as on the GPU.
@@ -46,11 +51,58 @@ impl Occluders {
     }
 }
 
+/// The program compiled once for each vector type the estimators evaluate it in
+/// ([`Compiled`]): points and packets, in f32, f64 and on dual numbers.
+pub struct Compilations<'a> {
+    f32: Compiled<'a, Vec3>,
+    f64: Compiled<'a, DVec3>,
+    dual: Compiled<'a, DualVec>,
+    f32_lanes: Compiled<'a, LanesVec<f32, LANES>>,
+    f64_lanes: Compiled<'a, LanesVec<f64, CHORD_LANES>>,
+    dual_lanes: Compiled<'a, LanesVec<Dual, PIPE_LANES>>,
+}
+
+impl<'a> Compilations<'a> {
+    pub fn new(program: &Program<'a>) -> Self {
+        Self {
+            f32: Compiled::new(program),
+            f64: Compiled::new(program),
+            dual: Compiled::new(program),
+            f32_lanes: Compiled::new(program),
+            f64_lanes: Compiled::new(program),
+            dual_lanes: Compiled::new(program),
+        }
+    }
+}
+
+/// A vector type that [`Compilations`] holds the program for.
+pub trait Evaluated: Vector {
+    fn compiled<'s, 'a>(set: &'s Compilations<'a>) -> &'s Compiled<'a, Self>;
+}
+
+macro_rules! evaluated {
+    ($v:ty, $field:ident) => {
+        impl Evaluated for $v {
+            #[inline]
+            fn compiled<'s, 'a>(set: &'s Compilations<'a>) -> &'s Compiled<'a, Self> {
+                &set.$field
+            }
+        }
+    };
+}
+evaluated!(Vec3, f32);
+evaluated!(DVec3, f64);
+evaluated!(DualVec, dual);
+evaluated!(LanesVec<f32, LANES>, f32_lanes);
+evaluated!(LanesVec<f64, CHORD_LANES>, f64_lanes);
+evaluated!(LanesVec<Dual, PIPE_LANES>, dual_lanes);
+
 /// The scene's distance function as the estimators evaluate it, in f32 (the GPU mirrors), f64
 /// (the references) and on dual numbers, counting evaluations when given a counter.
 #[derive(Clone)]
 pub struct Fields<'a> {
     program: &'a Program<'a>,
+    compiled: std::sync::Arc<Compilations<'a>>,
     occluders: &'a Occluders,
     evals: Option<&'a std::cell::Cell<u64>>,
     /// The top-level objects (indices into `program.top`) that the whole scene's and the
@@ -70,6 +122,7 @@ impl<'a> Fields<'a> {
     ) -> Self {
         Self {
             program,
+            compiled: std::sync::Arc::new(Compilations::new(program)),
             occluders,
             evals,
             scene: Cow::Borrowed(&occluders.scene),
@@ -102,7 +155,7 @@ impl<'a> Fields<'a> {
             return self.clone();
         }
         let at: Vec<f32> = (0..self.program.top.len())
-            .map(|i| self.program.function_distance(self.program.top[i], c))
+            .map(|i| self.compiled.f32.top(i, c))
             .collect();
         let limit = |set: &[usize]| {
             let nearest = set.iter().map(|&i| at[i]).fold(f32::INFINITY, f32::min);
@@ -143,10 +196,11 @@ impl<'a> Fields<'a> {
 
     /// The union of the objects kept, in scene order as `Program::distance` takes them,
     /// uncounted.
-    pub(crate) fn distance<V: Vector>(&self, p: V) -> V::S {
+    pub(crate) fn distance<V: Evaluated>(&self, p: V) -> V::S {
+        let compiled = V::compiled(&self.compiled);
         let mut d = V::S::lit(f64::INFINITY);
         for &i in self.scene.iter() {
-            d = d.min(self.program.function_distance(self.program.top[i], p));
+            d = d.min(compiled.top(i, p));
         }
         d
     }
@@ -158,17 +212,17 @@ impl<'a> Fields<'a> {
         self.implicit(p, own)
     }
 
-    fn implicit<V: Vector>(&self, p: V, own: Option<usize>) -> V::S {
+    fn implicit<V: Evaluated>(&self, p: V, own: Option<usize>) -> V::S {
         if self.implicit.is_empty() {
             return V::S::lit(NO_SURFACE);
         }
+        let compiled = V::compiled(&self.compiled);
         let mut d = V::S::lit(f64::INFINITY);
         for &i in self.implicit.iter() {
-            let id = self.program.top[i];
             d = d.min(if own == Some(i) {
-                self.program.base_distance(id, p)
+                self.program.base_distance(self.program.top[i], p)
             } else {
-                self.program.function_distance(id, p)
+                compiled.top(i, p)
             });
         }
         d
@@ -176,11 +230,11 @@ impl<'a> Fields<'a> {
 
     /// The implicit part on a packet of dual numbers (`cpu::ao_volumetric`'s pipes), uncounted:
     /// the pipes count what they took.
-    pub fn implicit_lanes<const N: usize>(
+    pub fn implicit_lanes(
         &self,
-        p: crate::lanes::LanesVec<crate::dual::Dual, N>,
+        p: LanesVec<Dual, PIPE_LANES>,
         own: Option<usize>,
-    ) -> crate::lanes::Lanes<crate::dual::Dual, N> {
+    ) -> crate::lanes::Lanes<Dual, PIPE_LANES> {
         self.implicit(p, own)
     }
 

@@ -524,7 +524,10 @@ fn shade_pass(
                 None => vec![1.0; hits.len()],
             }
             .into_iter();
-            let program = &program;
+            let positions: Vec<Vec3> = hits.iter().map(|h| h.0).collect();
+            let mut albedo = program
+                .albedos::<f32, Vec3, { packets::LANES }>(&positions)
+                .into_iter();
             samples
                 .iter()
                 .zip(ao.iter().zip(bent))
@@ -536,7 +539,7 @@ fn shade_pass(
                     }
                     let visibility = light.next().unwrap_or(1.0);
                     shade::shade(
-                        program.material(s.position).1,
+                        albedo.next().unwrap_or(crate::scene::DEFAULT_ALBEDO),
                         s.normal,
                         ao,
                         &scene.lighting,

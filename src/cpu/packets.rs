@@ -1,5 +1,6 @@
-//! The CPU's marches on packets of [`LANES`] points: one walk of the scene's IR evaluates the
-//! field at a point of each of `LANES` marches (`crate::lanes`).
+//! The CPU's marches on packets of [`LANES`] points: one evaluation of the scene's compiled
+//! program ([`Compiled`]) takes the field at a point of each of `LANES` marches
+//! (`crate::lanes`).
 //!
 //! A march is a state machine ([`raymarch::RayMarch`], [`raymarch::ShadowMarch`], the exact
 //! reference's `ChordMarch`) that names the point it needs next and takes the field there. The
@@ -14,7 +15,7 @@ use crate::contract::StepPolicy;
 use crate::cpu::raymarch::{self, RayMarch, ShadowMarch};
 use crate::lanes::{Lanes, LanesVec};
 use crate::numeric::{Real, Scalar, Vector};
-use crate::sdf::Program;
+use crate::sdf::{Compiled, Program};
 
 /// The points of a packet: 8, an AVX2 register of f32 (two SSE ones), as lavapipe's lanes.
 pub const LANES: usize = 8;
@@ -78,16 +79,25 @@ pub fn lane_by_lane<S: Scalar, V: Vector<S = S>, const N: usize>(
 /// 100 times f32's rounding of a field at coordinates of that size. A march's first point
 /// evaluates every object in its lane alone ([`PacketField::start`]), so that a lane starting a
 /// march does not make its packet evaluate every object.
-pub struct Union<'a> {
-    pub program: &'a Program<'a>,
+pub struct Union<'a, V: Vector, const N: usize>
+where
+    V::S: Scalar,
+{
+    /// The program compiled for one point and for a packet.
+    pub point: Compiled<'a, V>,
+    pub packet: Compiled<'a, LanesVec<V::S, N>>,
     pub tops: std::borrow::Cow<'a, [usize]>,
 }
 
-impl<'a> Union<'a> {
+impl<'a, V: Vector, const N: usize> Union<'a, V, N>
+where
+    V::S: Scalar,
+{
     /// Every top-level object: the scene's field.
-    pub fn scene(program: &'a Program<'a>) -> Self {
+    pub fn scene(program: &Program<'a>) -> Self {
         Self {
-            program,
+            point: Compiled::new(program),
+            packet: Compiled::new(program),
             tops: (0..program.top.len()).collect(),
         }
     }
@@ -111,7 +121,7 @@ fn as_bound<S: Scalar>(v: S) -> S {
     }
 }
 
-impl<V: Vector, const N: usize> PacketField<V, N> for Union<'_>
+impl<V: Vector, const N: usize> PacketField<V, N> for Union<'_, V, N>
 where
     V::S: Scalar,
 {
@@ -128,7 +138,7 @@ where
     fn start(&self, lane: usize, p: V, memory: &mut Self::Memory) -> Option<V::S> {
         let mut d = V::S::lit(f64::INFINITY);
         for (k, &top) in self.tops.iter().enumerate() {
-            let v = self.program.function_distance(self.program.top[top], p);
+            let v = self.point.top(top, p);
             d = d.min(v);
             memory.bounds[k].0[lane] = as_bound(v);
         }
@@ -157,7 +167,7 @@ where
             if !needed {
                 continue;
             }
-            let v = self.program.function_distance(self.program.top[top], p);
+            let v = self.packet.top(top, p);
             d = d.min(v);
             memory.bounds[k] = Lanes(v.0.map(as_bound));
         }
@@ -226,7 +236,7 @@ where
 pub fn raymarch(program: &Program, rays: &[(Vec3, Vec3)], policy: &StepPolicy) -> Vec<Option<f32>> {
     let mut hits = vec![None; rays.len()];
     drive::<Vec3, _, _, LANES>(
-        &Union::scene(program),
+        &Union::<Vec3, LANES>::scene(program),
         rays.iter().map(|&(o, dir)| RayMarch::new(o, dir, policy)),
         RayMarch::point,
         |m, d| m.advance(d, policy),
@@ -243,8 +253,9 @@ pub fn surface_points(
     hits: &[(Vec3, Vec3)],
     policy: &StepPolicy,
 ) -> Vec<(Vec3, Vec3)> {
-    let field = |p: Vec3| program.distance(p);
-    let packet = |p: Points| program.distance(p);
+    let (point, packet) = (Compiled::new(program), Compiled::new(program));
+    let field = |p: Vec3| point.distance(p);
+    let packet = |p: Points| packet.distance(p);
     let h = Values::splat(policy.normal_step);
     let mut out = Vec::with_capacity(hits.len());
     for chunk in hits.chunks(LANES) {
@@ -276,7 +287,7 @@ pub fn sun_light(
         .filter_map(|(k, &(x, n))| Some((k, ShadowMarch::toward(x, n, sun, policy)?)))
         .collect();
     drive::<Vec3, _, _, LANES>(
-        &Union::scene(program),
+        &Union::<Vec3, LANES>::scene(program),
         marches.iter().copied(),
         |(_, m)| m.point(),
         |(_, m), d| m.advance(d, policy),
@@ -363,7 +374,7 @@ repeat = { period = [0.4, 1.0, 1.0], count = [4, 1, 1] }
     }
 
     /// The packet passes, the objects pruned by [`Union`], find bitwise the scalar functions'
-    /// hits, surface points, normals and light, over a 40×30 image of the scene above (hits on
+    /// hits, surface points, normals, albedos and light, over a 40×30 image of the scene above (hits on
     /// every object, misses, soft shadows) and a 32×24 one of each shipped scene, from its own
     /// camera and from one placed low and close, whose rays graze the objects.
     #[test]
@@ -416,6 +427,11 @@ repeat = { period = [0.4, 1.0, 1.0], count = [4, 1, 1] }
                 raymarch::surface_point(&field, p, dir, &policy),
                 "{name}"
             );
+        }
+        let points: Vec<Vec3> = surface.iter().map(|s| s.0).collect();
+        let albedos = program.albedos::<f32, Vec3, LANES>(&points);
+        for (&p, got) in points.iter().zip(&albedos) {
+            assert_eq!(*got, program.material(p).1, "{name}: {p}");
         }
         let Some(sun) = scene.lighting.sun.as_ref() else {
             return (at.len(), 0);

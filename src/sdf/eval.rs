@@ -6,6 +6,7 @@ use glam::Vec3;
 
 use super::ir::{Albedo, Body, Function, Modifier, Program, Step};
 use super::*;
+use crate::lanes::{Lanes, LanesVec};
 
 impl Program<'_> {
     /// The scene's signed distance `f(p)`: the union of its top-level objects.
@@ -36,6 +37,44 @@ impl Program<'_> {
             }
         }
         best
+    }
+
+    /// The albedo of the top-level object nearest to each of `points`: [`Program::material`]
+    /// on packets of `N` (the last one filled by repeating a point), lane by lane the same.
+    pub fn albedos<S: Scalar, V: Vector<S = S>, const N: usize>(
+        &self,
+        points: &[V],
+    ) -> Vec<[f32; 3]> {
+        let mut out = Vec::with_capacity(points.len());
+        for chunk in points.chunks(N) {
+            let p = LanesVec::gather::<V>(&std::array::from_fn(|i| chunk[i.min(chunk.len() - 1)]));
+            let mut best = Nearest::<S, N>::new();
+            for &id in &self.top {
+                let (d, albedo) = self.function_material_lanes(id, p);
+                best.offer(d, &albedo);
+            }
+            out.extend_from_slice(&best.albedo[..chunk.len()]);
+        }
+        out
+    }
+
+    /// [`Self::function_material`] on a packet.
+    fn function_material_lanes<S: Scalar, const N: usize>(
+        &self,
+        id: usize,
+        p: LanesVec<S, N>,
+    ) -> (Lanes<S, N>, [[f32; 3]; N]) {
+        let f = &self.functions[id];
+        let Albedo::Own(albedo) = f.albedo else {
+            let q = f.local(p);
+            let mut best = Nearest::<S, N>::new();
+            for &c in f.body.children() {
+                let (d, albedo) = self.function_material_lanes(c, q);
+                best.offer(d, &albedo);
+            }
+            return (f.finish(q, self.body(f, q)), best.albedo);
+        };
+        (self.function_distance(id, p), [albedo; N])
     }
 
     /// Function `id`'s distance at the world (or parent's) point `p`.
@@ -104,6 +143,30 @@ impl Program<'_> {
             return (f.finish(q, self.body(f, q)), best.1);
         };
         (self.function_distance(id, p), albedo)
+    }
+}
+
+/// The nearest of the distances offered so far, per lane, and its albedo: the first of equals.
+struct Nearest<S, const N: usize> {
+    distance: [S; N],
+    albedo: [[f32; 3]; N],
+}
+
+impl<S: Scalar, const N: usize> Nearest<S, N> {
+    fn new() -> Self {
+        Self {
+            distance: [S::lit(f64::INFINITY); N],
+            albedo: [crate::scene::DEFAULT_ALBEDO; N],
+        }
+    }
+
+    fn offer(&mut self, d: Lanes<S, N>, albedo: &[[f32; 3]; N]) {
+        for (i, (&d, albedo)) in d.0.iter().zip(albedo).enumerate() {
+            if d < self.distance[i] {
+                self.distance[i] = d;
+                self.albedo[i] = *albedo;
+            }
+        }
     }
 }
 

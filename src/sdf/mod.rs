@@ -10,9 +10,11 @@ pub(crate) use crate::numeric::{Real, Scalar, Vector};
 use crate::scene::{CsgOp, Shape};
 use glam::DVec3;
 
+mod compiled;
 mod eval;
 pub(crate) mod ir;
 
+pub use compiled::Compiled;
 pub use ir::Program;
 
 #[inline]
@@ -21,16 +23,19 @@ fn len2<S: Real>(x: S, y: S) -> S {
 }
 
 /// Sphere of radius `r` at the origin. Exact.
+#[inline(always)]
 pub fn sd_sphere<V: Vector>(p: V, r: V::S) -> V::S {
     p.length() - r
 }
 
 /// Half-space `dot(p, n) <= offset` (solid opposite the unit normal `n`). Exact.
+#[inline(always)]
 pub fn sd_plane<V: Vector>(p: V, n: V, offset: V::S) -> V::S {
     p.dot(n) - offset
 }
 
 /// Axis-aligned box with half extents `b`. Exact.
+#[inline(always)]
 pub fn sd_box<V: Vector>(p: V, b: V) -> V::S {
     let q = p.abs() - b;
     let zero = V::S::lit(0.0);
@@ -38,16 +43,19 @@ pub fn sd_box<V: Vector>(p: V, b: V) -> V::S {
 }
 
 /// Box with half extents `b` whose edges are rounded by `r` (`r <= min(b)`). Exact.
+#[inline(always)]
 pub fn sd_round_box<V: Vector>(p: V, b: V, r: V::S) -> V::S {
     sd_box(p, b - V::splat(r)) - r
 }
 
 /// Torus in the xz-plane: ring radius `major`, tube radius `minor`. Exact.
+#[inline(always)]
 pub fn sd_torus<V: Vector>(p: V, major: V::S, minor: V::S) -> V::S {
     len2(len2(p.x(), p.z()) - major, p.y()) - minor
 }
 
 /// Capsule around the segment `a`–`b` (`a != b`), radius `r`. Exact.
+#[inline(always)]
 pub fn sd_capsule<V: Vector>(p: V, a: V, b: V, r: V::S) -> V::S {
     let pa = p - a;
     let ba = b - a;
@@ -56,6 +64,7 @@ pub fn sd_capsule<V: Vector>(p: V, a: V, b: V, r: V::S) -> V::S {
 }
 
 /// Capped cylinder about the y axis, radius `r`, half height `h`. Exact.
+#[inline(always)]
 pub fn sd_cylinder<V: Vector>(p: V, r: V::S, h: V::S) -> V::S {
     let zero = V::S::lit(0.0);
     let dx = len2(p.x(), p.z()) - r;
@@ -64,6 +73,7 @@ pub fn sd_cylinder<V: Vector>(p: V, r: V::S, h: V::S) -> V::S {
 }
 
 /// Capped cone about the y axis, half height `h`, radius `r1` at y = -h and `r2` at y = +h. Exact.
+#[inline(always)]
 pub fn sd_capped_cone<V: Vector>(p: V, h: V::S, r1: V::S, r2: V::S) -> V::S {
     let zero = V::S::lit(0.0);
     let one = V::S::lit(1.0);
@@ -86,6 +96,7 @@ pub fn sd_capped_cone<V: Vector>(p: V, h: V::S, r1: V::S, r2: V::S) -> V::S {
 /// vertical gap scaled by `inv_norm` = 1/sqrt(1 + L²), L the largest slope. Outside the
 /// rectangle the heights clamp to its edge, an extension with the same slope bound, so the
 /// bound holds everywhere.
+#[inline(always)]
 pub fn sd_heightfield<V: Vector>(
     p: V,
     size_x: V::S,
@@ -107,16 +118,19 @@ pub fn sd_heightfield<V: Vector>(
 }
 
 /// Union. Exact outside, a bound inside.
+#[inline]
 pub fn op_union<S: Real>(a: S, b: S) -> S {
     a.min(b)
 }
 
 /// Intersection. A bound.
+#[inline]
 pub fn op_intersection<S: Real>(a: S, b: S) -> S {
     a.max(b)
 }
 
 /// Difference `a - b`. A bound.
+#[inline]
 pub fn op_difference<S: Real>(a: S, b: S) -> S {
     a.max(-b)
 }
@@ -125,6 +139,7 @@ pub fn op_difference<S: Real>(a: S, b: S) -> S {
 /// below `min(a, b)`, so it is no longer an exact distance. Its gradient is a convex combination
 /// of the inputs' gradients, so it keeps their Lipschitz bound; hg_sdf's warning about broken
 /// bounds applies to other smooth minima (the exponential and power ones).
+#[inline]
 pub fn op_smooth_union<S: Real>(a: S, b: S, k: S) -> S {
     let zero = S::lit(0.0);
     let h = (k - (a - b).abs()).max(zero) / k;
@@ -132,17 +147,20 @@ pub fn op_smooth_union<S: Real>(a: S, b: S, k: S) -> S {
 }
 
 /// Smooth intersection: `-op_smooth_union(-a, -b, k)`.
+#[inline]
 pub fn op_smooth_intersection<S: Real>(a: S, b: S, k: S) -> S {
     -op_smooth_union(-a, -b, k)
 }
 
 /// Smooth difference `a - b`: `op_smooth_intersection(a, -b, k)`.
+#[inline]
 pub fn op_smooth_difference<S: Real>(a: S, b: S, k: S) -> S {
     op_smooth_intersection(a, -b, k)
 }
 
 /// Finite domain repetition: folds `p` into the cell of the nearest of `count` instances per
 /// axis, spaced by `period` and centred on the origin.
+#[inline]
 pub fn op_repeat<V: Vector>(p: V, period: V, count: DVec3) -> V {
     let half = V::S::lit(0.5);
     let one = V::S::lit(1.0);
@@ -166,6 +184,7 @@ pub fn op_repeat<V: Vector>(p: V, period: V, count: DVec3) -> V {
 
 /// The mirrored repeat of u: u for u in [0, 1], then back down to 0 at 2, and so on.
 /// Continuous, with slope ±1, so a height map tiles without seams or a larger slope.
+#[inline]
 pub fn mirror_repeat<S: Real>(u: S) -> S {
     let s = u - S::lit(2.0) * (u * S::lit(0.5)).floor();
     S::select_lt(S::lit(1.0), s, S::lit(2.0) - s, s)
