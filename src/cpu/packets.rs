@@ -300,61 +300,10 @@ pub fn sun_light(
 mod tests {
     use super::*;
 
-    /// A scene of every primitive, CSG with and without blending, repetition, round and shell
-    /// modifiers, scale, rotation and a height field: the packet's field is bitwise the scalar
-    /// one at every point, in f32 and f64.
-    pub(crate) const EVERY_SHAPE: &str = r#"
-[camera]
-position = [0.3, 1.4, 4.0]
-look_at = [0.0, 0.4, 0.0]
+    use crate::sdf::every_shape;
 
-[lighting]
-sun = { direction = [0.5, 0.7, 0.3], angle = 3.0 }
-
-[[object]]
-type = "heightfield"
-size = [6.0, 6.0]
-height = 0.2
-translate = [0.0, -0.3, 0.0]
-noise = { octaves = 2, frequency = 2.0, seed = 1, resolution = 17 }
-
-[[object]]
-type = "difference"
-k = 0.05
-translate = [-0.8, 0.5, 0.0]
-rotate = [10.0, 30.0, 0.0]
-children = [
-  { type = "round_box", half_extents = [0.4, 0.4, 0.4], radius = 0.05 },
-  { type = "cylinder", radius = 0.2, height = 1.0, rotate = [90.0, 0.0, 0.0] },
-]
-
-[[object]]
-type = "union"
-k = 0.1
-children = [
-  { type = "torus", center = [0.8, 0.4, 0.0], major_radius = 0.3, minor_radius = 0.08 },
-  { type = "capsule", a = [0.8, 0.0, 0.0], b = [0.8, 0.7, 0.3], radius = 0.06 },
-]
-
-[[object]]
-type = "intersection"
-children = [
-  { type = "cone", center = [0.0, 0.5, -0.6], height = 0.8, radius_bottom = 0.3, radius_top = 0.1, shell = 0.02 },
-  { type = "box", center = [0.0, 0.4, -0.6], half_extents = [0.5, 0.3, 0.5] },
-]
-
-[[object]]
-type = "sphere"
-radius = 0.1
-scale = 1.5
-center = [0.0, 0.2, 0.8]
-repeat = { period = [0.4, 1.0, 1.0], count = [4, 1, 1] }
-"#;
-
-    pub(crate) fn every_shape() -> crate::scene::Scene {
-        crate::scene::parse("every_shape.toml", EVERY_SHAPE).expect("the test scene parses")
-    }
-
+    /// On the scene of every shape ([`every_shape`]), the packet's field is bitwise the scalar
+    /// one at 500 random points, in f32 and f64.
     #[test]
     fn packets_evaluate_bitwise_as_single_points() {
         let scene = every_shape();
@@ -374,9 +323,10 @@ repeat = { period = [0.4, 1.0, 1.0], count = [4, 1, 1] }
     }
 
     /// The packet passes, the objects pruned by [`Union`], find bitwise the scalar functions'
-    /// hits, surface points, normals, albedos and light, over a 40×30 image of the scene above (hits on
-    /// every object, misses, soft shadows) and a 32×24 one of each shipped scene, from its own
-    /// camera and from one placed low and close, whose rays graze the objects.
+    /// hits, surface points, normals, albedos and light, over a 40×30 image of the scene of
+    /// every shape (hits on every object, misses, soft shadows) and a 32×24 one of each shipped
+    /// scene, from its own camera and from one placed low and close, whose rays graze the
+    /// objects.
     #[test]
     fn packet_passes_are_the_scalar_passes() {
         let mut scenes = vec![("every_shape".to_string(), every_shape())];

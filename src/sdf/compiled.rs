@@ -249,7 +249,7 @@ fn primitive<'a, V: Vector>(shape: &'a Shape, frame: Frame<'a, V>) -> Node<'a, V
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use glam::Vec3;
 
     use super::*;
@@ -258,11 +258,15 @@ mod tests {
     use crate::numeric::SplitMix64;
 
     /// Every primitive; every CSG operation, with and without blending; every step (translate,
-    /// rotate, scale, repeat), both modifiers, a displacement and a height field.
-    const SCENE: &str = r#"
+    /// rotate, scale, repeat), both modifiers, a displacement, a height field and a soft
+    /// shadow: for the tests that hold a shortcut of the CPU's to the plain computation.
+    const EVERY_SHAPE: &str = r#"
 [camera]
-position = [0.0, 1.0, 4.0]
-look_at = [0.0, 0.0, 0.0]
+position = [0.3, 1.4, 4.0]
+look_at = [0.0, 0.4, 0.0]
+
+[lighting]
+sun = { direction = [0.5, 0.7, 0.3], angle = 3.0 }
 
 [[object]]
 type = "plane"
@@ -331,6 +335,10 @@ center = [0.0, 1.2, 0.0]
 displace = { noise = { octaves = 2, frequency = 2.0, seed = 2, resolution = 17 }, amplitude = 0.05, tile = 1.0 }
 "#;
 
+    pub(crate) fn every_shape() -> crate::scene::Scene {
+        crate::scene::parse("every_shape.toml", EVERY_SHAPE).expect("the test scene parses")
+    }
+
     fn points(seed: u64) -> Vec<DVec3> {
         let mut rng = SplitMix64(seed);
         (0..800)
@@ -346,7 +354,7 @@ displace = { noise = { octaves = 2, frequency = 2.0, seed = 2, resolution = 17 }
     /// top-level object.
     #[test]
     fn compiled_distances_are_the_walks() {
-        let scene = crate::scene::parse("compiled.toml", SCENE).expect("the test scene parses");
+        let scene = every_shape();
         let program = Program::new(&scene.objects);
         let f32s = Compiled::<Vec3>::new(&program);
         let f64s = Compiled::<DVec3>::new(&program);

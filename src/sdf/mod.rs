@@ -15,6 +15,8 @@ mod eval;
 pub(crate) mod ir;
 
 pub use compiled::Compiled;
+#[cfg(test)]
+pub(crate) use compiled::tests::every_shape;
 pub use ir::Program;
 
 #[inline]
