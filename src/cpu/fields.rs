@@ -4,6 +4,7 @@
 //! ([`Fields::within`]).
 
 use std::borrow::Cow;
+use std::sync::Arc;
 
 use glam::{DVec3, Vec3};
 
@@ -102,7 +103,7 @@ evaluated!(LanesVec<Dual, PIPE_LANES>, dual_lanes);
 #[derive(Clone)]
 pub struct Fields<'a> {
     program: &'a Program<'a>,
-    compiled: std::sync::Arc<Compilations<'a>>,
+    compiled: Arc<Compilations<'a>>,
     occluders: &'a Occluders,
     evals: Option<&'a std::cell::Cell<u64>>,
     /// The top-level objects (indices into `program.top`) that the whole scene's and the
@@ -120,9 +121,25 @@ impl<'a> Fields<'a> {
         occluders: &'a Occluders,
         evals: Option<&'a std::cell::Cell<u64>>,
     ) -> Self {
+        Self::with(
+            program,
+            Arc::new(Compilations::new(program)),
+            occluders,
+            evals,
+        )
+    }
+
+    /// [`Fields::new`] with the program compiled already: one compilation serves every tile of
+    /// a pass, each tile with its own counter.
+    pub fn with(
+        program: &'a Program<'a>,
+        compiled: Arc<Compilations<'a>>,
+        occluders: &'a Occluders,
+        evals: Option<&'a std::cell::Cell<u64>>,
+    ) -> Self {
         Self {
             program,
-            compiled: std::sync::Arc::new(Compilations::new(program)),
+            compiled,
             occluders,
             evals,
             scene: Cow::Borrowed(&occluders.scene),

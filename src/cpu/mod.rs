@@ -48,7 +48,7 @@ pub use ao_volumetric::{
 };
 pub use ao_zbuffer::ao_zbuffer;
 pub use depth_buffer::DepthBuffer;
-pub use fields::{Fields, NO_SURFACE, Occluders};
+pub use fields::{Compilations, Fields, NO_SURFACE, Occluders};
 
 /// Side of the square tiles that rayon renders in parallel.
 const TILE_SIDE: u32 = 16;
@@ -435,13 +435,15 @@ fn ao_pass(
     // Counting the SDF evaluations of each tile.
     let program = Program::new(&scene.objects);
     let occluders = Occluders::split(&scene.objects, params.relief_occlusion);
+    // The program compiled once for the pass; each tile counts its own evaluations.
+    let compiled = std::sync::Arc::new(Compilations::new(&program));
     // Per tile: (pixel, AO, bent normal) and the tile's SDF evaluations.
     type AoTile = (Vec<(usize, f32, Vec3)>, u64);
     let ao_tiles: Vec<AoTile> = tiles(w, h)
         .par_iter()
         .map(|&(x0, y0)| {
             let evals = std::cell::Cell::new(0u64);
-            let fields = Fields::new(&program, &occluders, Some(&evals));
+            let fields = Fields::with(&program, compiled.clone(), &occluders, Some(&evals));
             let out: Vec<(usize, f32, Vec3)> = tile_pixels(x0, y0, w, h)
                 .map(|(x, y)| {
                     let i = (y * w + x) as usize;
