@@ -324,9 +324,8 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
         sdf_evals += evals;
         accumulate(&mut history, &raw, &gbuffer, k);
     }
-    let rays: Vec<Vec3> = (0..w * h)
-        .map(|i| raymarch::view_ray(&scene.camera, w, h, i % w, i / w))
-        .collect();
+    let view_rays = raymarch::ViewRays::new(&scene.camera, w, h);
+    let rays: Vec<Vec3> = (0..w * h).map(|i| view_rays.at(i % w, i / w)).collect();
     let filtered = denoise::filter_pass(&params, history, &depth, &rays, w, h);
     if params.denoises() {
         non_finite.denoise = crate::frame::count_non_finite(filtered.iter().map(|t| &t.ao));
@@ -381,15 +380,17 @@ fn raymarch_pass(scene: &Scene, policy: &StepPolicy) -> Vec<Sample> {
     let (w, h) = (scene.image.width(), scene.image.height());
     let forward = scene.camera.frame().2.as_vec3();
     let program = Program::new(&scene.objects);
+    let field = packets::SceneField::scene(&program);
+    let view_rays = raymarch::ViewRays::new(&scene.camera, w, h);
     let rendered: Vec<Vec<(usize, Sample)>> = tiles(w, h)
         .par_iter()
         .map(|&(x0, y0)| {
             let pixels: Vec<(u32, u32)> = tile_pixels(x0, y0, w, h).collect();
             let rays: Vec<(Vec3, Vec3)> = pixels
                 .iter()
-                .map(|&(x, y)| raymarch::camera_ray(&scene.camera, w, h, x, y))
+                .map(|&(x, y)| view_rays.camera_ray(x, y))
                 .collect();
-            let ts = packets::raymarch(&program, &rays, policy);
+            let ts = packets::raymarch(&field, &rays, policy);
             let hit: Vec<(usize, (Vec3, Vec3))> = ts
                 .iter()
                 .zip(&rays)
@@ -397,7 +398,7 @@ fn raymarch_pass(scene: &Scene, policy: &StepPolicy) -> Vec<Sample> {
                 .filter_map(|(k, (t, &(o, dir)))| Some((k, (o + dir * (*t)?, dir))))
                 .collect();
             let at: Vec<(Vec3, Vec3)> = hit.iter().map(|h| h.1).collect();
-            let surface = packets::surface_points(&program, &at, policy);
+            let surface = packets::surface_points(&field, &at, policy);
             let mut samples = vec![MISS; pixels.len()];
             for (&(k, _), (position, normal)) in hit.iter().zip(surface) {
                 samples[k] = Sample {
@@ -510,6 +511,8 @@ fn shade_pass(
 ) -> Vec<[f32; 3]> {
     let (w, h) = (scene.image.width(), scene.image.height());
     let program = Program::new(&scene.objects);
+    let field = packets::SceneField::scene(&program);
+    let view_rays = &raymarch::ViewRays::new(&scene.camera, w, h);
     let row = w as usize;
     gbuffer
         .par_chunks(row)
@@ -522,7 +525,7 @@ fn shade_pass(
                 .map(|s| (s.position, s.normal))
                 .collect();
             let mut light = match &scene.lighting.sun {
-                Some(sun) => packets::sun_light(&program, &hits, sun, policy),
+                Some(sun) => packets::sun_light(&field, &hits, sun, policy),
                 None => vec![1.0; hits.len()],
             }
             .into_iter();
@@ -536,7 +539,7 @@ fn shade_pass(
                 .enumerate()
                 .map(move |(x, (s, (&ao, bent)))| {
                     if !s.depth.is_finite() {
-                        let dir = raymarch::camera_ray(&scene.camera, w, h, x as u32, y as u32).1;
+                        let dir = view_rays.camera_ray(x as u32, y as u32).1;
                         return shade::background(&scene.lighting, dir);
                     }
                     let visibility = light.next().unwrap_or(1.0);

@@ -232,11 +232,19 @@ where
     }
 }
 
+/// The scene's union on packets of [`LANES`] f32 points, as the G-buffer and shade passes
+/// march it: prepared once per pass and shared by its tiles.
+pub type SceneField<'a> = Union<'a, Vec3, LANES>;
+
 /// The first hit's distance of each ray `(origin, dir)`, as [`raymarch::raymarch`] finds it.
-pub fn raymarch(program: &Program, rays: &[(Vec3, Vec3)], policy: &StepPolicy) -> Vec<Option<f32>> {
+pub fn raymarch(
+    scene: &SceneField,
+    rays: &[(Vec3, Vec3)],
+    policy: &StepPolicy,
+) -> Vec<Option<f32>> {
     let mut hits = vec![None; rays.len()];
     drive::<Vec3, _, _, LANES>(
-        &Union::<Vec3, LANES>::scene(program),
+        scene,
         rays.iter().map(|&(o, dir)| RayMarch::new(o, dir, policy)),
         RayMarch::point,
         |m, d| m.advance(d, policy),
@@ -248,21 +256,45 @@ pub fn raymarch(program: &Program, rays: &[(Vec3, Vec3)], policy: &StepPolicy) -
 /// Each hit `(p, dir)`'s surface point and normal, as [`raymarch::surface_point`] finds them:
 /// the four taps of the gradient and the field at p on packets, a bound's projection steps one
 /// point at a time.
+///
+/// The taps lie within h√3 of p, where every object is evaluated: as in [`Union`], an object
+/// whose field at p, less that reach, lies above the union's at p, plus that reach, in every
+/// lane cannot be nearest at any tap, and the taps leave it out. The gradient is bitwise the
+/// one of the whole scene.
 pub fn surface_points(
-    program: &Program,
+    scene: &SceneField,
     hits: &[(Vec3, Vec3)],
     policy: &StepPolicy,
 ) -> Vec<(Vec3, Vec3)> {
-    let (point, packet) = (Compiled::new(program), Compiled::new(program));
-    let field = |p: Vec3| point.distance(p);
-    let packet = |p: Points| packet.distance(p);
+    let field = |p: Vec3| scene.point.distance(p);
     let h = Values::splat(policy.normal_step);
+    let infinity = Values::splat(f32::INFINITY);
+    let mut near = Vec::with_capacity(scene.tops.len());
     let mut out = Vec::with_capacity(hits.len());
     for chunk in hits.chunks(LANES) {
         let ps: [Vec3; LANES] = std::array::from_fn(|i| chunk.get(i).unwrap_or(&chunk[0]).0);
         let p = Points::gather(&ps);
-        let g = crate::sdf::tetrahedral_gradient(packet, p, h);
-        let f0 = packet(p);
+        let values: Vec<Values> = scene.tops.iter().map(|&k| scene.packet.top(k, p)).collect();
+        // In scene order, as `Compiled::distance`: the field at p, bitwise.
+        let f0 = values.iter().fold(infinity, |d, &v| d.min(v));
+        let mut reach = Values::splat(0.0);
+        for k in crate::sdf::TETRAHEDRON {
+            let k = Points::lit(glam::DVec3::from(k));
+            reach = reach.max((p + k * h - p).length());
+        }
+        let reach = reach + Values::splat(1e-5) * (Values::splat(1.0) + p.length());
+        let upper = f0 + reach;
+        near.clear();
+        near.extend(scene.tops.iter().zip(&values).filter_map(|(&k, v)| {
+            let bound = Lanes(v.0.map(as_bound)) - reach;
+            let far = (0..LANES).all(|i| bound.0[i] > upper.0[i]);
+            (!far).then_some(k)
+        }));
+        let taps = |q: Points| {
+            near.iter()
+                .fold(infinity, |d, &k| d.min(scene.packet.top(k, q)))
+        };
+        let g = crate::sdf::tetrahedral_gradient(taps, p, h);
         for (i, &(p, dir)) in chunk.iter().enumerate() {
             let g = g.lane::<Vec3>(i);
             out.push(raymarch::project_to_surface(
@@ -275,19 +307,20 @@ pub fn surface_points(
 
 /// The sun's light at each surface point `(x, n)`, as [`raymarch::sun_light`] finds it.
 pub fn sun_light(
-    program: &Program,
+    scene: &SceneField,
     points: &[(Vec3, Vec3)],
     sun: &crate::scene::Sun,
     policy: &StepPolicy,
 ) -> Vec<f32> {
     let mut light = vec![0.0; points.len()];
+    let (to_sun, shadow) = ShadowMarch::sun(sun);
     let marches: Vec<(usize, ShadowMarch)> = points
         .iter()
         .enumerate()
-        .filter_map(|(k, &(x, n))| Some((k, ShadowMarch::toward(x, n, sun, policy)?)))
+        .filter_map(|(k, &(x, n))| Some((k, ShadowMarch::facing(x, n, to_sun, shadow, policy)?)))
         .collect();
     drive::<Vec3, _, _, LANES>(
-        &Union::<Vec3, LANES>::scene(program),
+        scene,
         marches.iter().copied(),
         |(_, m)| m.point(),
         |(_, m), d| m.advance(d, policy),
@@ -357,7 +390,8 @@ mod tests {
         let rays: Vec<(Vec3, Vec3)> = (0..w * h)
             .map(|i| raymarch::camera_ray(&scene.camera, w, h, i % w, i / w))
             .collect();
-        let hits = raymarch(&program, &rays, &policy);
+        let union = SceneField::scene(&program);
+        let hits = raymarch(&union, &rays, &policy);
         let mut at = Vec::new();
         for (&(o, dir), hit) in rays.iter().zip(&hits) {
             let want = raymarch::raymarch(&field, o, dir, &policy);
@@ -370,7 +404,7 @@ mod tests {
                 at.push((o + dir * t, dir));
             }
         }
-        let surface = surface_points(&program, &at, &policy);
+        let surface = surface_points(&union, &at, &policy);
         for (&(p, dir), &got) in at.iter().zip(&surface) {
             assert_eq!(
                 got,
@@ -386,7 +420,7 @@ mod tests {
         let Some(sun) = scene.lighting.sun.as_ref() else {
             return (at.len(), 0);
         };
-        let light = sun_light(&program, &surface, sun, &policy);
+        let light = sun_light(&union, &surface, sun, &policy);
         let mut shaded = 0;
         for (&(x, n), &got) in surface.iter().zip(&light) {
             let want = raymarch::sun_light(&field, x, n, sun, &policy);

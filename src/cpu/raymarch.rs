@@ -296,10 +296,12 @@ impl ShadowMarch {
 
     /// The march of [`sun_light`]: `None` where the sun is behind the surface.
     pub fn toward(x: Vec3, n: Vec3, sun: &crate::scene::Sun, policy: &StepPolicy) -> Option<Self> {
-        let to_sun = sun.direction.get().as_vec3();
-        if n.dot(to_sun) <= 0.0 {
-            return None;
-        }
+        let (to_sun, shadow) = Self::sun(sun);
+        Self::facing(x, n, to_sun, shadow, policy)
+    }
+
+    /// The direction to the sun and the shadow it casts, for [`ShadowMarch::facing`].
+    pub fn sun(sun: &crate::scene::Sun) -> (Vec3, Shadow) {
         let shadow = if sun.angle > 0.0 {
             Shadow::Soft {
                 tan_radius: sun.tan_radius() as f32,
@@ -308,7 +310,18 @@ impl ShadowMarch {
         } else {
             Shadow::Hard
         };
-        Some(Self::new(x, n, to_sun, shadow, policy))
+        (sun.direction.get().as_vec3(), shadow)
+    }
+
+    /// [`ShadowMarch::toward`] with the sun's [`ShadowMarch::sun`] taken once.
+    pub fn facing(
+        x: Vec3,
+        n: Vec3,
+        to_sun: Vec3,
+        shadow: Shadow,
+        policy: &StepPolicy,
+    ) -> Option<Self> {
+        (n.dot(to_sun) > 0.0).then(|| Self::new(x, n, to_sun, shadow, policy))
     }
 
     pub fn point(&self) -> Vec3 {
@@ -376,17 +389,53 @@ pub fn disk_visible(r: f32) -> f32 {
 
 /// The primary ray through the centre of pixel (x, y), in f32 from the f64 camera.
 pub fn camera_ray(camera: &Camera, width: u32, height: u32, x: u32, y: u32) -> (Vec3, Vec3) {
-    let dir = view_ray(camera, width, height, x, y).normalize();
-    (camera.position.as_vec3(), dir)
+    ViewRays::new(camera, width, height).camera_ray(x, y)
 }
 
 /// The ray through the centre of pixel (x, y), scaled to reach view depth 1: the point at view
 /// depth z on it is `view_ray * z` from the camera. GPU twin: `view_ray` in `wgsl/common.wgsl`.
 pub fn view_ray(camera: &Camera, width: u32, height: u32, x: u32, y: u32) -> Vec3 {
-    let (right, up, forward) = camera.frame();
-    let tan = (0.5 * camera.fov_y).to_radians().tan() as f32;
-    let aspect = width as f32 / height as f32;
-    let sx = (2.0 * (x as f32 + 0.5) / width as f32 - 1.0) * aspect * tan;
-    let sy = (1.0 - 2.0 * (y as f32 + 0.5) / height as f32) * tan;
-    forward.as_vec3() + right.as_vec3() * sx + up.as_vec3() * sy
+    ViewRays::new(camera, width, height).at(x, y)
+}
+
+/// The view rays of an image, the camera's frame and the field of view's tangent taken once:
+/// [`view_ray`] and [`camera_ray`] for every pixel.
+pub struct ViewRays {
+    position: Vec3,
+    right: Vec3,
+    up: Vec3,
+    forward: Vec3,
+    tan: f32,
+    aspect: f32,
+    width: u32,
+    height: u32,
+}
+
+impl ViewRays {
+    pub fn new(camera: &Camera, width: u32, height: u32) -> Self {
+        let (right, up, forward) = camera.frame();
+        Self {
+            position: camera.position.as_vec3(),
+            right: right.as_vec3(),
+            up: up.as_vec3(),
+            forward: forward.as_vec3(),
+            tan: (0.5 * camera.fov_y).to_radians().tan() as f32,
+            aspect: width as f32 / height as f32,
+            width,
+            height,
+        }
+    }
+
+    /// [`view_ray`] of pixel (x, y).
+    pub fn at(&self, x: u32, y: u32) -> Vec3 {
+        let (w, h, tan) = (self.width as f32, self.height as f32, self.tan);
+        let sx = (2.0 * (x as f32 + 0.5) / w - 1.0) * self.aspect * tan;
+        let sy = (1.0 - 2.0 * (y as f32 + 0.5) / h) * tan;
+        self.forward + self.right * sx + self.up * sy
+    }
+
+    /// [`camera_ray`] of pixel (x, y).
+    pub fn camera_ray(&self, x: u32, y: u32) -> (Vec3, Vec3) {
+        (self.position, self.at(x, y).normalize())
+    }
 }
