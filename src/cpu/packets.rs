@@ -78,7 +78,8 @@ pub fn lane_by_lane<S: Scalar, V: Vector<S = S>, const N: usize>(
 /// returns one of its arguments). Each step's distance has a margin of 1e-5 (1 + |p'|), some
 /// 100 times f32's rounding of a field at coordinates of that size. A march's first point
 /// evaluates every object in its lane alone ([`PacketField::start`]), so that a lane starting a
-/// march does not make its packet evaluate every object.
+/// march does not make its packet evaluate every object; a march that starts where the last one
+/// did (a primary ray, at the camera) takes the values found there.
 pub struct Union<'a, V: Vector, const N: usize>
 where
     V::S: Scalar,
@@ -110,6 +111,9 @@ pub struct Nearness<S, const N: usize> {
     nearest: Lanes<S, N>,
     /// A lower bound of each object's field, per lane.
     bounds: Vec<Lanes<S, N>>,
+    /// The last march's first point, bitwise, and each object's field there: the primary rays
+    /// of an image all start at the camera.
+    first: Option<([u64; 3], Vec<S>)>,
 }
 
 /// A field's value as a lower bound: a NaN bounds nothing.
@@ -132,13 +136,25 @@ where
             last: LanesVec::lit(glam::DVec3::ZERO),
             nearest: Lanes::splat(V::S::lit(f64::INFINITY)),
             bounds: vec![Lanes::splat(V::S::lit(f64::NEG_INFINITY)); self.tops.len()],
+            first: None,
         }
     }
 
     fn start(&self, lane: usize, p: V, memory: &mut Self::Memory) -> Option<V::S> {
+        let bits = p.to_dvec3().to_array().map(f64::to_bits);
+        let values = match &mut memory.first {
+            Some((at, values)) if *at == bits => values,
+            first => {
+                let values = self
+                    .tops
+                    .iter()
+                    .map(|&top| self.point.top(top, p))
+                    .collect();
+                &first.insert((bits, values)).1
+            }
+        };
         let mut d = V::S::lit(f64::INFINITY);
-        for (k, &top) in self.tops.iter().enumerate() {
-            let v = self.point.top(top, p);
+        for (k, &v) in values.iter().enumerate() {
             d = d.min(v);
             memory.bounds[k].0[lane] = as_bound(v);
         }
@@ -160,11 +176,13 @@ where
         let mut d = Lanes::splat(V::S::lit(f64::INFINITY));
         for (k, &top) in self.tops.iter().enumerate() {
             let bound = &memory.bounds[k].0;
-            // Unless its bound is known to be above the upper value (a NaN upper value is not).
-            let needed = (0..N).any(|i| {
-                live[i] && bound[i].partial_cmp(&upper.0[i]) != Some(std::cmp::Ordering::Greater)
-            });
-            if !needed {
+            // Unless its bound is known to be above the upper value (a NaN upper value is
+            // not) in every live lane: every lane tested, no branch per lane.
+            let mut far = true;
+            for i in 0..N {
+                far &= !live[i] | (bound[i] > upper.0[i]);
+            }
+            if far {
                 continue;
             }
             let v = self.packet.top(top, p);
