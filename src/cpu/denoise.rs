@@ -3,6 +3,7 @@
 //! the paper's 4×4 box ([`Denoise::Box4`], `cpu::interleave`).
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use crate::contract::{AoParams, Denoise, EdgeAware};
 use crate::cpu::ao_texel::AoTexel;
@@ -33,7 +34,7 @@ pub fn edge_weight(e: &EdgeAware, last_weight: f32, p: Vec3, np: Vec3, q: Vec3, 
 
 /// One iteration of the filter at a step of `step` pixels: each hit pixel's AO and bent normal
 /// become the weighted mean of its 3×3 taps `step` apart that hit, each at its view depth along
-/// its view ray `rays[j]` (`raymarch::view_ray`); misses keep theirs.
+/// its view ray `rays[j]` (`raymarch::view_ray`); misses keep theirs. Rows in parallel.
 pub fn atrous_step(
     texels: &[AoTexel],
     rays: &[Vec3],
@@ -43,53 +44,59 @@ pub fn atrous_step(
     last_weight: f32,
 ) -> Vec<AoTexel> {
     let (w, h) = (width as i64, height as i64);
+    // Each texel's point, once: the taps of nine pixels read it.
+    let points: Vec<Vec3> = texels.iter().zip(rays).map(|(t, r)| *r * t.z).collect();
     let mut out = texels.to_vec();
-    for y in 0..h {
-        for x in 0..w {
-            let i = (y * w + x) as usize;
-            let centre = texels[i];
-            if centre.z < 0.0 {
-                continue;
-            }
-            let p = rays[i] * centre.z;
-            let mut sum = [0.0f32; 4];
-            let mut total = 0.0f32;
-            for (ky, &hy) in KERNEL.iter().enumerate() {
-                for (kx, &hx) in KERNEL.iter().enumerate() {
-                    let qx = x + step * (kx as i64 - 1);
-                    let qy = y + step * (ky as i64 - 1);
-                    if qx < 0 || qy < 0 || qx >= w || qy >= h {
-                        continue;
-                    }
-                    let j = (qy * w + qx) as usize;
-                    let tap = texels[j];
-                    if tap.z < 0.0 {
-                        continue;
-                    }
-                    let q = rays[j] * tap.z;
-                    let weight =
-                        hx * hy * edge_weight(e, last_weight, p, centre.normal, q, tap.normal);
-                    if weight > 0.0 {
-                        let v = [tap.ao, tap.bent.x, tap.bent.y, tap.bent.z];
-                        for (s, v) in sum.iter_mut().zip(v) {
-                            *s += weight * v;
+    out.par_chunks_mut(width as usize)
+        .enumerate()
+        .for_each(|(y, row)| {
+            let y = y as i64;
+            for (x, out) in (0..w).zip(row) {
+                let i = (y * w + x) as usize;
+                let centre = texels[i];
+                if centre.z < 0.0 {
+                    continue;
+                }
+                let p = points[i];
+                let mut sum = [0.0f32; 4];
+                let mut total = 0.0f32;
+                for (ky, &hy) in KERNEL.iter().enumerate() {
+                    for (kx, &hx) in KERNEL.iter().enumerate() {
+                        let qx = x + step * (kx as i64 - 1);
+                        let qy = y + step * (ky as i64 - 1);
+                        if qx < 0 || qy < 0 || qx >= w || qy >= h {
+                            continue;
                         }
-                        total += weight;
+                        let j = (qy * w + qx) as usize;
+                        let tap = texels[j];
+                        if tap.z < 0.0 {
+                            continue;
+                        }
+                        let weight = hx
+                            * hy
+                            * edge_weight(e, last_weight, p, centre.normal, points[j], tap.normal);
+                        if weight > 0.0 {
+                            let v = [tap.ao, tap.bent.x, tap.bent.y, tap.bent.z];
+                            for (s, v) in sum.iter_mut().zip(v) {
+                                *s += weight * v;
+                            }
+                            total += weight;
+                        }
                     }
                 }
-            }
-            // The centre always counts (its own plane and normal), unless its values are NaN.
-            if total > 0.0 {
-                let [ao, bx, by, bz] = sum.map(|s| s / total);
-                out[i] = AoTexel {
-                    ao,
-                    bent: Vec3::new(bx, by, bz),
-                    ..centre
+                // The centre always counts (its own plane and normal), unless its values are
+                // NaN.
+                if total > 0.0 {
+                    let [ao, bx, by, bz] = sum.map(|s| s / total);
+                    *out = AoTexel {
+                        ao,
+                        bent: Vec3::new(bx, by, bz),
+                        ..centre
+                    }
+                    .stored();
                 }
-                .stored();
             }
-        }
-    }
+        });
     out
 }
 
