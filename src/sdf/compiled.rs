@@ -124,20 +124,44 @@ impl<'a, V: Vector> Frame<'a, V> {
     }
 
     /// The function of this frame about `body`, its distance at the local point. A frame that
-    /// does nothing is left out.
+    /// does nothing is left out, and the frames most objects have (a translation, a rotation,
+    /// both) are closures of their own, with no loop over steps and no test of modifiers.
     fn around(self, body: impl Fn(V) -> V::S + Send + Sync + 'a) -> Node<'a, V> {
-        let bare = self.steps.is_empty()
-            && self.modifiers.is_empty()
-            && self.displace.is_none()
-            && self.scale.is_none();
-        if bare {
-            Box::new(body)
-        } else {
-            Box::new(move |p| {
+        let bare_finish =
+            self.modifiers.is_empty() && self.displace.is_none() && self.scale.is_none();
+        if !bare_finish {
+            return Box::new(move |p| {
                 let q = self.local(p);
                 self.finish(q, body(q))
-            })
+            });
         }
+        let rotate = |q: V, [r0, r1, r2]: [V; 3]| V::new(q.dot(r0), q.dot(r1), q.dot(r2));
+        match self.steps[..] {
+            [] => Box::new(body),
+            [FrameStep::Translate(t)] => Box::new(move |p| body(p - t)),
+            [FrameStep::Rotate(r)] => Box::new(move |p| body(rotate(p, r))),
+            [FrameStep::Translate(t), FrameStep::Rotate(r)] => {
+                Box::new(move |p| body(rotate(p - t, r)))
+            }
+            _ => Box::new(move |p| body(self.local(p))),
+        }
+    }
+}
+
+/// The combination of `children` by `combine`, left to right: a CSG body.
+fn fold<'a, V: Vector>(
+    children: Vec<Node<'a, V>>,
+    combine: impl Fn(V::S, V::S) -> V::S + Send + Sync + 'a,
+) -> impl Fn(V) -> V::S + Send + Sync + 'a {
+    move |q| {
+        let Some((first, rest)) = children.split_first() else {
+            return V::S::lit(f64::INFINITY);
+        };
+        let mut d = first(q);
+        for c in rest {
+            d = combine(d, c(q));
+        }
+        d
     }
 }
 
@@ -149,25 +173,20 @@ fn node<'a, V: Vector>(program: &Program<'a>, id: usize) -> Node<'a, V> {
         Body::Primitive { shape, .. } => primitive(shape, frame),
         Body::Csg { op, k, children } => {
             let children: Vec<Node<'a, V>> = children.iter().map(|&c| node(program, c)).collect();
-            let (op, k) = (*op, k.map(V::S::lit));
-            frame.around(move |q| {
-                let Some((first, rest)) = children.split_first() else {
-                    return V::S::lit(f64::INFINITY);
-                };
-                let mut d = first(q);
-                for c in rest {
-                    let dc = c(q);
-                    d = match (op, k) {
-                        (CsgOp::Union, None) => op_union(d, dc),
-                        (CsgOp::Intersection, None) => op_intersection(d, dc),
-                        (CsgOp::Difference, None) => op_difference(d, dc),
-                        (CsgOp::Union, Some(k)) => op_smooth_union(d, dc, k),
-                        (CsgOp::Intersection, Some(k)) => op_smooth_intersection(d, dc, k),
-                        (CsgOp::Difference, Some(k)) => op_smooth_difference(d, dc, k),
-                    };
+            match (*op, k.map(V::S::lit)) {
+                (CsgOp::Union, None) => frame.around(fold(children, op_union)),
+                (CsgOp::Intersection, None) => frame.around(fold(children, op_intersection)),
+                (CsgOp::Difference, None) => frame.around(fold(children, op_difference)),
+                (CsgOp::Union, Some(k)) => {
+                    frame.around(fold(children, move |a, b| op_smooth_union(a, b, k)))
                 }
-                d
-            })
+                (CsgOp::Intersection, Some(k)) => {
+                    frame.around(fold(children, move |a, b| op_smooth_intersection(a, b, k)))
+                }
+                (CsgOp::Difference, Some(k)) => {
+                    frame.around(fold(children, move |a, b| op_smooth_difference(a, b, k)))
+                }
+            }
         }
     }
 }
