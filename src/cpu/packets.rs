@@ -36,6 +36,10 @@ where
     /// The field at a new march's first point, in lane `lane` alone, where the field would
     /// rather start the lane's memory so; `None`: the point waits for the next packet.
     fn start(&self, lane: usize, point: V, memory: &mut Self::Memory) -> Option<V::S>;
+    /// The first points of the next `count` marches (the rest of `points` repeat one of them),
+    /// before [`PacketField::start`] takes them in this order: a field may evaluate them as a
+    /// packet here.
+    fn prime(&self, _points: &[V; N], _count: usize, _memory: &mut Self::Memory) {}
     /// The field at each lane's point; the lanes `live` hold a march, and the others repeat a
     /// live lane's point.
     fn eval(&self, points: &[V; N], live: &[bool; N], memory: &mut Self::Memory) -> [V::S; N];
@@ -78,8 +82,9 @@ pub fn lane_by_lane<S: Scalar, V: Vector<S = S>, const N: usize>(
 /// returns one of its arguments). Each step's distance has a margin of 1e-5 (1 + |p'|), some
 /// 100 times f32's rounding of a field at coordinates of that size. A march's first point
 /// evaluates every object in its lane alone ([`PacketField::start`]), so that a lane starting a
-/// march does not make its packet evaluate every object; a march that starts where the last one
-/// did (a primary ray, at the camera) takes the values found there.
+/// march does not make its packet evaluate every object. The first points of the next marches
+/// are evaluated a packet of them at once ([`PacketField::prime`]); a march that starts where
+/// the last one did (a primary ray, at the camera) takes the values found there.
 pub struct Union<'a, V: Vector, const N: usize>
 where
     V::S: Scalar,
@@ -114,6 +119,25 @@ pub struct Nearness<S, const N: usize> {
     /// The last march's first point, bitwise, and each object's field there: the primary rays
     /// of an image all start at the camera.
     first: Option<([u64; 3], Vec<S>)>,
+    /// The next marches' first points, bitwise, and each object's field there, per lane.
+    primed: Primed<S, N>,
+}
+
+/// First points evaluated ahead as a packet ([`PacketField::prime`]), taken in order.
+#[derive(Clone, Debug)]
+struct Primed<S, const N: usize> {
+    bits: [[u64; 3]; N],
+    values: Vec<Lanes<S, N>>,
+    count: usize,
+    next: usize,
+}
+
+/// A point's coordinates, bitwise.
+fn bits_of<V: Vector>(p: V) -> [u64; 3]
+where
+    V::S: Scalar,
+{
+    p.to_dvec3().to_array().map(f64::to_bits)
 }
 
 /// A field's value as a lower bound: a NaN bounds nothing.
@@ -137,11 +161,46 @@ where
             nearest: Lanes::splat(V::S::lit(f64::INFINITY)),
             bounds: vec![Lanes::splat(V::S::lit(f64::NEG_INFINITY)); self.tops.len()],
             first: None,
+            primed: Primed {
+                bits: [[0; 3]; N],
+                values: Vec::new(),
+                count: 0,
+                next: 0,
+            },
         }
     }
 
+    fn prime(&self, points: &[V; N], count: usize, memory: &mut Self::Memory) {
+        let primed = &mut memory.primed;
+        primed.bits = points.map(bits_of);
+        (primed.count, primed.next) = (count, 0);
+        let first = memory.first.as_ref().map(|f| f.0);
+        if primed.bits[..count].iter().all(|&b| Some(b) == first) {
+            primed.count = 0;
+            return;
+        }
+        let p = LanesVec::gather(points);
+        primed.values.clear();
+        primed
+            .values
+            .extend(self.tops.iter().map(|&top| self.packet.top(top, p)));
+    }
+
     fn start(&self, lane: usize, p: V, memory: &mut Self::Memory) -> Option<V::S> {
-        let bits = p.to_dvec3().to_array().map(f64::to_bits);
+        let bits = bits_of(p);
+        let mut d = V::S::lit(f64::INFINITY);
+        let primed = &mut memory.primed;
+        if primed.next < primed.count && primed.bits[primed.next] == bits {
+            for (k, v) in primed.values.iter().enumerate() {
+                let v = v.0[primed.next];
+                d = d.min(v);
+                memory.bounds[k].0[lane] = as_bound(v);
+            }
+            primed.next += 1;
+            memory.last.set_lane(lane, p);
+            memory.nearest.0[lane] = d;
+            return Some(d);
+        }
         let values = match &mut memory.first {
             Some((at, values)) if *at == bits => values,
             first => {
@@ -153,7 +212,6 @@ where
                 &first.insert((bits, values)).1
             }
         };
-        let mut d = V::S::lit(f64::INFINITY);
         for (k, &v) in values.iter().enumerate() {
             d = d.min(v);
             memory.bounds[k].0[lane] = as_bound(v);
@@ -169,25 +227,24 @@ where
         let margin = Lanes::splat(V::S::lit(1e-5)) * (one + p.length());
         let moved = (p - memory.last).length() + margin;
         let upper = memory.nearest + moved;
-        for b in &mut memory.bounds {
-            *b = *b - moved;
-        }
         memory.last = p;
         let mut d = Lanes::splat(V::S::lit(f64::INFINITY));
-        for (k, &top) in self.tops.iter().enumerate() {
-            let bound = &memory.bounds[k].0;
+        for (&top, bound) in self.tops.iter().zip(&mut memory.bounds) {
+            *bound = *bound - moved;
             // Unless its bound is known to be above the upper value (a NaN upper value is
             // not) in every live lane: every lane tested, no branch per lane.
             let mut far = true;
-            for i in 0..N {
-                far &= !live[i] | (bound[i] > upper.0[i]);
+            for ((&live, b), u) in live.iter().zip(bound.0).zip(upper.0) {
+                far &= !live | (b > u);
             }
             if far {
                 continue;
             }
             let v = self.packet.top(top, p);
             d = d.min(v);
-            memory.bounds[k] = Lanes(v.0.map(as_bound));
+            for (b, v) in bound.0.iter_mut().zip(v.0) {
+                *b = as_bound(v);
+            }
         }
         memory.nearest = d;
         d.0
@@ -210,13 +267,24 @@ where
     V::S: Scalar,
 {
     let mut queue = marches.into_iter().enumerate();
+    // The next marches, their first points primed together.
+    let mut ahead = std::collections::VecDeque::with_capacity(N);
     let mut slots: [Option<(usize, M)>; N] = std::array::from_fn(|_| None);
     let mut memory = field.memory();
     let mut evaluations = 0u64;
     loop {
         for (lane, slot) in slots.iter_mut().enumerate() {
             while slot.is_none() {
-                let Some((k, mut m)) = queue.next() else {
+                if ahead.is_empty() {
+                    ahead.extend(queue.by_ref().take(N));
+                    let count = ahead.len();
+                    if count == 0 {
+                        break;
+                    }
+                    let points: [V; N] = std::array::from_fn(|i| point(&ahead[i.min(count - 1)].1));
+                    field.prime(&points, count, &mut memory);
+                }
+                let Some((k, mut m)) = ahead.pop_front() else {
                     break;
                 };
                 if let Some(d) = field.start(lane, point(&m), &mut memory) {
