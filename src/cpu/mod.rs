@@ -313,7 +313,7 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
     };
     non_finite.ao = crate::frame::count_non_finite(raw.iter().map(|t| &t[0]));
     let mut history: Vec<AoTexel> = gbuffer
-        .iter()
+        .par_iter()
         .zip(&raw)
         .map(|(s, v)| texel(s, *v))
         .collect();
@@ -325,7 +325,10 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Frame {
         accumulate(&mut history, &raw, &gbuffer, k);
     }
     let view_rays = raymarch::ViewRays::new(&scene.camera, w, h);
-    let rays: Vec<Vec3> = (0..w * h).map(|i| view_rays.at(i % w, i / w)).collect();
+    let rays: Vec<Vec3> = (0..w * h)
+        .into_par_iter()
+        .map(|i| view_rays.at(i % w, i / w))
+        .collect();
     let filtered = denoise::filter_pass(&params, history, &depth, &rays, w, h);
     if params.denoises() {
         non_finite.denoise = crate::frame::count_non_finite(filtered.iter().map(|t| &t.ao));
@@ -366,11 +369,15 @@ fn texel(s: &Sample, [ao, bx, by, bz]: [f32; 4]) -> AoTexel {
 /// texel. GPU twin: `ao_output` in `wgsl/accumulate.wgsl`.
 fn accumulate(history: &mut [AoTexel], frame: &[[f32; 4]], gbuffer: &[Sample], k: u32) {
     let weight = crate::contract::accumulate_weight(k);
-    for ((m, f), s) in history.iter_mut().zip(frame).zip(gbuffer) {
-        let mean = [m.ao, m.bent.x, m.bent.y, m.bent.z];
-        let blended: [f32; 4] = std::array::from_fn(|c| mean[c] + (f[c] - mean[c]) * weight);
-        *m = texel(s, blended);
-    }
+    history
+        .par_iter_mut()
+        .zip(frame)
+        .zip(gbuffer)
+        .for_each(|((m, f), s)| {
+            let mean = [m.ao, m.bent.x, m.bent.y, m.bent.z];
+            let blended: [f32; 4] = std::array::from_fn(|c| mean[c] + (f[c] - mean[c]) * weight);
+            *m = texel(s, blended);
+        });
 }
 
 /// The G-buffer pass: each pixel's first hit, projected onto the surface, with its normal. The
