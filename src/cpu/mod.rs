@@ -537,9 +537,7 @@ fn shade_pass(
             }
             .into_iter();
             let positions: Vec<Vec3> = hits.iter().map(|h| h.0).collect();
-            let mut albedo = program
-                .albedos::<f32, Vec3, { packets::LANES }>(&positions)
-                .into_iter();
+            let mut albedo = packets::albedos(&program, &field, &positions).into_iter();
             samples
                 .iter()
                 .zip(ao.iter().zip(bent))

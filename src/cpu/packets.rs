@@ -391,6 +391,12 @@ pub fn surface_points(
     out
 }
 
+/// The albedo of the top-level object nearest to each of `points`, as [`Program::material`]
+/// finds it, the objects of one albedo evaluated by the compiled program.
+pub fn albedos(program: &Program, scene: &SceneField, points: &[Vec3]) -> Vec<[f32; 3]> {
+    program.albedos_by::<f32, Vec3, LANES>(|k, p| scene.packet.top(k, p), points)
+}
+
 /// The sun's light at each surface point `(x, n)`, as [`raymarch::sun_light`] finds it.
 pub fn sun_light(
     scene: &SceneField,
@@ -500,8 +506,10 @@ mod tests {
         }
         let points: Vec<Vec3> = surface.iter().map(|s| s.0).collect();
         let albedos = program.albedos::<f32, Vec3, LANES>(&points);
-        for (&p, got) in points.iter().zip(&albedos) {
+        let compiled = super::albedos(&program, &union, &points);
+        for ((&p, got), compiled) in points.iter().zip(&albedos).zip(&compiled) {
             assert_eq!(*got, program.material(p).1, "{name}: {p}");
+            assert_eq!(compiled, got, "{name}: {p}");
         }
         let Some(sun) = scene.lighting.sun.as_ref() else {
             return (at.len(), 0);

@@ -45,13 +45,32 @@ impl Program<'_> {
         &self,
         points: &[V],
     ) -> Vec<[f32; 3]> {
+        self.albedos_by(
+            |k, p: LanesVec<S, N>| self.function_distance(self.top[k], p),
+            points,
+        )
+    }
+
+    /// [`Program::albedos`], with `top_distance(k, p)` the `k`-th top-level object's distance
+    /// (bitwise [`Program::function_distance`]: a compiled program's, `sdf::Compiled::top`)
+    /// for the objects of one albedo.
+    pub fn albedos_by<S: Scalar, V: Vector<S = S>, const N: usize>(
+        &self,
+        top_distance: impl Fn(usize, LanesVec<S, N>) -> Lanes<S, N>,
+        points: &[V],
+    ) -> Vec<[f32; 3]> {
         let mut out = Vec::with_capacity(points.len());
         for chunk in points.chunks(N) {
             let p = LanesVec::gather::<V>(&std::array::from_fn(|i| chunk[i.min(chunk.len() - 1)]));
             let mut best = Nearest::<S, N>::new();
-            for &id in &self.top {
-                let (d, albedo) = self.function_material_lanes(id, p);
-                best.offer(d, &albedo);
+            for (k, &id) in self.top.iter().enumerate() {
+                match self.functions[id].albedo {
+                    Albedo::Own(albedo) => best.offer(top_distance(k, p), &[albedo; N]),
+                    Albedo::NearestChild => {
+                        let (d, albedo) = self.function_material_lanes(id, p);
+                        best.offer(d, &albedo);
+                    }
+                }
             }
             out.extend_from_slice(&best.albedo[..chunk.len()]);
         }
