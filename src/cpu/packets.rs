@@ -12,7 +12,7 @@
 use glam::Vec3;
 
 use crate::contract::StepPolicy;
-use crate::cpu::raymarch::{self, RayMarch, ShadowMarch};
+use crate::cpu::raymarch::{self, RayLanes, RayMarch, ShadowMarch};
 use crate::lanes::{Lanes, LanesVec};
 use crate::numeric::{Real, Scalar, Vector};
 use crate::sdf::{Compiled, Program};
@@ -187,6 +187,20 @@ where
     }
 
     fn start(&self, lane: usize, p: V, memory: &mut Self::Memory) -> Option<V::S> {
+        Some(self.start_lane(lane, p, memory))
+    }
+
+    fn eval(&self, points: &[V; N], live: &[bool; N], memory: &mut Self::Memory) -> [V::S; N] {
+        self.eval_lanes(LanesVec::gather(points), live, memory).0
+    }
+}
+
+impl<V: Vector, const N: usize> Union<'_, V, N>
+where
+    V::S: Scalar,
+{
+    /// [`PacketField::start`] of lane `lane` at `p`.
+    pub fn start_lane(&self, lane: usize, p: V, memory: &mut Nearness<V::S, N>) -> V::S {
         let bits = bits_of(p);
         let mut d = V::S::lit(f64::INFINITY);
         let primed = &mut memory.primed;
@@ -199,7 +213,7 @@ where
             primed.next += 1;
             memory.last.set_lane(lane, p);
             memory.nearest.0[lane] = d;
-            return Some(d);
+            return d;
         }
         let values = match &mut memory.first {
             Some((at, values)) if *at == bits => values,
@@ -218,11 +232,16 @@ where
         }
         memory.last.set_lane(lane, p);
         memory.nearest.0[lane] = d;
-        Some(d)
+        d
     }
 
-    fn eval(&self, points: &[V; N], live: &[bool; N], memory: &mut Self::Memory) -> [V::S; N] {
-        let p = LanesVec::gather(points);
+    /// [`PacketField::eval`] of the points of a packet.
+    pub fn eval_lanes(
+        &self,
+        p: LanesVec<V::S, N>,
+        live: &[bool; N],
+        memory: &mut Nearness<V::S, N>,
+    ) -> Lanes<V::S, N> {
         let one = Lanes::splat(V::S::lit(1.0));
         let margin = Lanes::splat(V::S::lit(1e-5)) * (one + p.length());
         let moved = (p - memory.last).length() + margin;
@@ -247,7 +266,7 @@ where
             }
         }
         memory.nearest = d;
-        d.0
+        d
     }
 }
 
@@ -323,20 +342,49 @@ where
 pub type SceneField<'a> = Union<'a, Vec3, LANES>;
 
 /// The first hit's distance of each ray `(origin, dir)`, as [`raymarch::raymarch`] finds it.
+/// [`drive`] with the marches' state in the lanes ([`RayLanes`]): the packet's points are one
+/// vector expression, and no march moves between slots.
 pub fn raymarch(
     scene: &SceneField,
     rays: &[(Vec3, Vec3)],
     policy: &StepPolicy,
 ) -> Vec<Option<f32>> {
     let mut hits = vec![None; rays.len()];
-    drive::<Vec3, _, _, LANES>(
-        scene,
-        rays.iter().map(|&(o, dir)| RayMarch::new(o, dir, policy)),
-        RayMarch::point,
-        |m, d| m.advance(d, policy),
-        |k, hit| hits[k] = hit,
-    );
-    hits
+    let mut queue = rays.iter().enumerate();
+    let mut memory = scene.memory();
+    let mut lanes = RayLanes::<LANES>::default();
+    let mut ray = [0; LANES];
+    let mut live = [false; LANES];
+    loop {
+        for lane in 0..LANES {
+            while !live[lane] {
+                let Some((k, &(o, dir))) = queue.next() else {
+                    break;
+                };
+                let mut m = RayMarch::new(o, dir, policy);
+                let d = scene.start_lane(lane, m.point(), &mut memory);
+                match m.advance(d, policy) {
+                    Some(hit) => hits[k] = hit,
+                    None => {
+                        lanes.set(lane, &m);
+                        (ray[lane], live[lane]) = (k, true);
+                    }
+                }
+            }
+        }
+        if !live.contains(&true) {
+            return hits;
+        }
+        let d = scene.eval_lanes(lanes.points(), &live, &mut memory);
+        for lane in 0..LANES {
+            if live[lane]
+                && let Some(hit) = lanes.advance(lane, d.0[lane], policy)
+            {
+                hits[ray[lane]] = hit;
+                live[lane] = false;
+            }
+        }
+    }
 }
 
 /// Each hit `(p, dir)`'s surface point and normal, as [`raymarch::surface_point`] finds them:

@@ -12,6 +12,8 @@ use glam::Vec3;
 
 use crate::contract::StepPolicy;
 use crate::contract::policy::{BOUND_PROJECTION_STEPS, BOUND_SLOPE, SHADOW_CLEAR_STEPS};
+use crate::lanes::{Lanes, LanesVec};
+use crate::numeric::Vector;
 use crate::scene::Camera;
 
 /// How far along `origin + t dir` (`dir` a unit vector) the march can stop on a surface: to
@@ -101,15 +103,73 @@ impl RayMarch {
     /// Takes the field `d` at [`RayMarch::point`]: `Some` once the march has ended, with the
     /// hit's distance or `None` for a miss.
     pub fn advance(&mut self, d: f32, policy: &StepPolicy) -> Option<Option<f32>> {
-        if d < policy.eps(self.t) {
-            return Some(Some(self.t));
+        ray_step(&mut self.t, self.t_far, &mut self.steps, d, policy)
+    }
+}
+
+/// A primary ray's step on the field `d` at its point: t and the steps taken updated, `Some`
+/// once the march has ended, with the hit's distance or `None` for a miss.
+#[inline(always)]
+fn ray_step(
+    t: &mut f32,
+    t_far: f32,
+    steps: &mut u32,
+    d: f32,
+    policy: &StepPolicy,
+) -> Option<Option<f32>> {
+    if d < policy.eps(*t) {
+        return Some(Some(*t));
+    }
+    *t += d;
+    if *t > t_far {
+        return Some(None);
+    }
+    *steps += 1;
+    (*steps == policy.max_steps).then(|| (d < 10.0 * policy.eps(*t)).then_some(*t))
+}
+
+/// [`RayMarch`]es in the lanes of a packet, structure of arrays: a lane's points and steps are
+/// its march's, bitwise, and the packet's points are one vector expression.
+#[derive(Clone, Debug)]
+pub struct RayLanes<const N: usize> {
+    origin: LanesVec<f32, N>,
+    dir: LanesVec<f32, N>,
+    t: Lanes<f32, N>,
+    t_far: [f32; N],
+    steps: [u32; N],
+}
+
+impl<const N: usize> Default for RayLanes<N> {
+    fn default() -> Self {
+        Self {
+            origin: LanesVec::lit(glam::DVec3::ZERO),
+            dir: LanesVec::lit(glam::DVec3::ZERO),
+            t: Lanes::splat(0.0),
+            t_far: [0.0; N],
+            steps: [0; N],
         }
-        self.t += d;
-        if self.t > self.t_far {
-            return Some(None);
-        }
-        self.steps += 1;
-        (self.steps == policy.max_steps).then(|| (d < 10.0 * policy.eps(self.t)).then_some(self.t))
+    }
+}
+
+impl<const N: usize> RayLanes<N> {
+    /// Lane `lane` takes the march `m` where it stands.
+    pub fn set(&mut self, lane: usize, m: &RayMarch) {
+        self.origin.set_lane(lane, m.origin);
+        self.dir.set_lane(lane, m.dir);
+        self.t.0[lane] = m.t;
+        self.t_far[lane] = m.t_far;
+        self.steps[lane] = m.steps;
+    }
+
+    /// Each lane's [`RayMarch::point`].
+    pub fn points(&self) -> LanesVec<f32, N> {
+        self.origin + self.dir * self.t
+    }
+
+    /// [`RayMarch::advance`] of lane `lane`.
+    pub fn advance(&mut self, lane: usize, d: f32, policy: &StepPolicy) -> Option<Option<f32>> {
+        let t_far = self.t_far[lane];
+        ray_step(&mut self.t.0[lane], t_far, &mut self.steps[lane], d, policy)
     }
 }
 
