@@ -28,12 +28,14 @@ impl Dual {
 
 /// Ordered and compared by value, as a kink's branch is chosen.
 impl PartialEq for Dual {
+    #[inline(always)]
     fn eq(&self, o: &Self) -> bool {
         self.v == o.v
     }
 }
 
 impl PartialOrd for Dual {
+    #[inline(always)]
     fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
         self.v.partial_cmp(&o.v)
     }
@@ -41,6 +43,7 @@ impl PartialOrd for Dual {
 
 impl Add for Dual {
     type Output = Self;
+    #[inline(always)]
     fn add(self, o: Self) -> Self {
         Self::new(self.v + o.v, self.d + o.d)
     }
@@ -48,6 +51,7 @@ impl Add for Dual {
 
 impl Sub for Dual {
     type Output = Self;
+    #[inline(always)]
     fn sub(self, o: Self) -> Self {
         Self::new(self.v - o.v, self.d - o.d)
     }
@@ -55,6 +59,7 @@ impl Sub for Dual {
 
 impl Mul for Dual {
     type Output = Self;
+    #[inline(always)]
     fn mul(self, o: Self) -> Self {
         Self::new(self.v * o.v, self.v * o.d + self.d * o.v)
     }
@@ -62,6 +67,7 @@ impl Mul for Dual {
 
 impl Div for Dual {
     type Output = Self;
+    #[inline(always)]
     fn div(self, o: Self) -> Self {
         Self::new(self.v / o.v, (self.d * o.v - self.v * o.d) / (o.v * o.v))
     }
@@ -69,43 +75,54 @@ impl Div for Dual {
 
 impl Neg for Dual {
     type Output = Self;
+    #[inline(always)]
     fn neg(self) -> Self {
         Self::new(-self.v, -self.d)
     }
 }
 
 impl Scalar for Dual {
+    #[inline(always)]
     fn to_f64(self) -> f64 {
         self.v as f64
     }
+    #[inline(always)]
     fn is_nan(self) -> bool {
         self.v.is_nan()
     }
 }
 
 impl Real for Dual {
+    #[inline(always)]
     fn lit(x: impl Into<f64>) -> Self {
         Self::new(x.into() as f32, 0.0)
     }
+    #[inline(always)]
     fn sqrt(self) -> Self {
         let s = self.v.sqrt();
         Self::new(s, if s > 0.0 { 0.5 * self.d / s } else { 0.0 })
     }
+    #[inline(always)]
     fn abs(self) -> Self {
         if self.v < 0.0 { -self } else { self }
     }
+    #[inline(always)]
     fn max(self, o: Self) -> Self {
         if self.v >= o.v { self } else { o }
     }
+    #[inline(always)]
     fn min(self, o: Self) -> Self {
         if self.v <= o.v { self } else { o }
     }
+    #[inline(always)]
     fn floor(self) -> Self {
         Self::new(self.v.floor(), 0.0)
     }
+    #[inline(always)]
     fn select_lt(a: Self, b: Self, then: Self, other: Self) -> Self {
         if a.v < b.v { then } else { other }
     }
+    #[inline(always)]
     fn lookup(a: Self, b: Self, table: impl Fn(f64, f64) -> f64) -> Self {
         Self::lit(table(a.v as f64, b.v as f64))
     }
@@ -132,6 +149,7 @@ impl DualVec {
 
 impl Add for DualVec {
     type Output = Self;
+    #[inline(always)]
     fn add(self, o: Self) -> Self {
         Self::new(self.x + o.x, self.y + o.y, self.z + o.z)
     }
@@ -139,6 +157,7 @@ impl Add for DualVec {
 
 impl Sub for DualVec {
     type Output = Self;
+    #[inline(always)]
     fn sub(self, o: Self) -> Self {
         Self::new(self.x - o.x, self.y - o.y, self.z - o.z)
     }
@@ -146,6 +165,7 @@ impl Sub for DualVec {
 
 impl Mul<Dual> for DualVec {
     type Output = Self;
+    #[inline(always)]
     fn mul(self, s: Dual) -> Self {
         Self::new(self.x * s, self.y * s, self.z * s)
     }
@@ -153,6 +173,7 @@ impl Mul<Dual> for DualVec {
 
 impl Neg for DualVec {
     type Output = Self;
+    #[inline(always)]
     fn neg(self) -> Self {
         Self::new(-self.x, -self.y, -self.z)
     }
@@ -160,22 +181,28 @@ impl Neg for DualVec {
 
 impl Vector for DualVec {
     type S = Dual;
+    #[inline(always)]
     fn new(x: Dual, y: Dual, z: Dual) -> Self {
         Self { x, y, z }
     }
+    #[inline(always)]
     fn lit(v: impl Into<DVec3>) -> Self {
         let v: DVec3 = v.into();
         Self::new(Dual::lit(v.x), Dual::lit(v.y), Dual::lit(v.z))
     }
+    #[inline(always)]
     fn x(self) -> Dual {
         self.x
     }
+    #[inline(always)]
     fn y(self) -> Dual {
         self.y
     }
+    #[inline(always)]
     fn z(self) -> Dual {
         self.z
     }
+    #[inline(always)]
     fn dot(self, o: Self) -> Dual {
         self.x * o.x + self.y * o.y + self.z * o.z
     }

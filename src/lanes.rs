@@ -181,6 +181,10 @@ impl<S: Scalar, const N: usize> Vector for LanesVec<S, N> {
     fn dot(self, o: Self) -> Self::S {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
+    #[inline(always)]
+    fn length(self) -> Self::S {
+        self.dot(self).sqrt()
+    }
 }
 
 #[cfg(test)]
