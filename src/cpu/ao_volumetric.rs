@@ -309,7 +309,7 @@ fn walk_on_packets(
         .iter()
         .map(|&(q, h, chord)| PipeWalk::new(pipes.model, (q, axis, h), chord, pipes.parallel_eps))
         .collect();
-    let evaluations = crate::cpu::packets::drive::<DualVec, _, _, PIPE_LANES>(
+    let evaluations = crate::cpu::packets::drive::<DualVec, _, _, _, PIPE_LANES>(
         lanes.eval,
         walks,
         |w| DualVec::along(w.point(), axis),

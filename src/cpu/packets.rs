@@ -36,6 +36,8 @@ where
     /// The field at a new march's first point, in lane `lane` alone, where the field would
     /// rather start the lane's memory so; `None`: the point waits for the next packet.
     fn start(&self, lane: usize, point: V, memory: &mut Self::Memory) -> Option<V::S>;
+    /// Whether the field takes the marches' first points ahead ([`PacketField::prime`]).
+    const PRIMES: bool = false;
     /// The first points of the next `count` marches (the rest of `points` repeat one of them),
     /// before [`PacketField::start`] takes them in this order: a field may evaluate them as a
     /// packet here.
@@ -154,6 +156,7 @@ where
     V::S: Scalar,
 {
     type Memory = Nearness<V::S, N>;
+    const PRIMES: bool = true;
 
     fn memory(&self) -> Self::Memory {
         Nearness {
@@ -275,8 +278,8 @@ where
 /// ended, and `done(k, out)` takes march k's result. Lanes without a march (at the queue's end)
 /// evaluate a live lane's point again. Returns the evaluations the marches asked for (those of
 /// live lanes).
-pub fn drive<V: Vector, M, O, const N: usize>(
-    field: &(impl PacketField<V, N> + ?Sized),
+pub fn drive<V: Vector, F: PacketField<V, N> + ?Sized, M, O, const N: usize>(
+    field: &F,
     marches: impl IntoIterator<Item = M>,
     point: impl Fn(&M) -> V,
     mut advance: impl FnMut(&mut M, V::S) -> Option<O>,
@@ -294,7 +297,7 @@ where
     loop {
         for (lane, slot) in slots.iter_mut().enumerate() {
             while slot.is_none() {
-                if ahead.is_empty() {
+                if F::PRIMES && ahead.is_empty() {
                     ahead.extend(queue.by_ref().take(N));
                     let count = ahead.len();
                     if count == 0 {
@@ -303,7 +306,12 @@ where
                     let points: [V; N] = std::array::from_fn(|i| point(&ahead[i.min(count - 1)].1));
                     field.prime(&points, count, &mut memory);
                 }
-                let Some((k, mut m)) = ahead.pop_front() else {
+                let next = if F::PRIMES {
+                    ahead.pop_front()
+                } else {
+                    queue.next()
+                };
+                let Some((k, mut m)) = next else {
                     break;
                 };
                 if let Some(d) = field.start(lane, point(&m), &mut memory) {
@@ -459,7 +467,7 @@ pub fn sun_light(
         .enumerate()
         .filter_map(|(k, &(x, n))| Some((k, ShadowMarch::facing(x, n, to_sun, shadow, policy)?)))
         .collect();
-    drive::<Vec3, _, _, LANES>(
+    drive::<Vec3, _, _, _, LANES>(
         scene,
         marches.iter().copied(),
         |(_, m)| m.point(),
