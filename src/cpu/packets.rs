@@ -176,12 +176,12 @@ where
     fn prime(&self, points: &[V; N], count: usize, memory: &mut Self::Memory) {
         let primed = &mut memory.primed;
         primed.bits = points.map(bits_of);
-        (primed.count, primed.next) = (count, 0);
-        let first = memory.first.as_ref().map(|f| f.0);
-        if primed.bits[..count].iter().all(|&b| Some(b) == first) {
-            primed.count = 0;
+        (primed.count, primed.next) = (0, 0);
+        // Marches that all start at one point take the values there from `first`, found once.
+        if primed.bits[..count].iter().all(|&b| b == primed.bits[0]) {
             return;
         }
+        primed.count = count;
         let p = LanesVec::gather(points);
         primed.values.clear();
         primed
@@ -411,12 +411,14 @@ pub fn surface_points(
     let field = |p: Vec3| scene.point.distance(p);
     let h = Values::splat(policy.normal_step);
     let infinity = Values::splat(f32::INFINITY);
+    let mut values: Vec<Values> = Vec::with_capacity(scene.tops.len());
     let mut near = Vec::with_capacity(scene.tops.len());
     let mut out = Vec::with_capacity(hits.len());
     for chunk in hits.chunks(LANES) {
         let ps: [Vec3; LANES] = std::array::from_fn(|i| chunk.get(i).unwrap_or(&chunk[0]).0);
         let p = Points::gather(&ps);
-        let values: Vec<Values> = scene.tops.iter().map(|&k| scene.packet.top(k, p)).collect();
+        values.clear();
+        values.extend(scene.tops.iter().map(|&k| scene.packet.top(k, p)));
         // In scene order, as `Compiled::distance`: the field at p, bitwise.
         let f0 = values.iter().fold(infinity, |d, &v| d.min(v));
         let mut reach = Values::splat(0.0);
