@@ -142,6 +142,27 @@ where
     p.to_dvec3().to_array().map(f64::to_bits)
 }
 
+/// The margin a distance moved takes for f32's rounding of the fields at p: 1e-5 (1 + |p|), some
+/// 100 times that rounding at coordinates of that size ([`Union`]).
+fn rounding_margin<S: Scalar, const N: usize>(p: LanesVec<S, N>) -> Lanes<S, N> {
+    Lanes::splat(S::lit(1e-5)) * (Lanes::splat(S::lit(1.0)) + p.length())
+}
+
+/// Whether an object's lower bound is above the union's upper value in every live lane, so that
+/// it cannot be nearest at any of them; a NaN upper value bounds nothing. Every lane is tested,
+/// with no branch per lane.
+fn beyond<S: Scalar, const N: usize>(
+    bound: Lanes<S, N>,
+    upper: Lanes<S, N>,
+    live: &[bool; N],
+) -> bool {
+    let mut far = true;
+    for ((&live, b), u) in live.iter().zip(bound.0).zip(upper.0) {
+        far &= !live | (b > u);
+    }
+    far
+}
+
 /// A field's value as a lower bound: a NaN bounds nothing.
 fn as_bound<S: Scalar>(v: S) -> S {
     if v.is_nan() {
@@ -245,21 +266,13 @@ where
         live: &[bool; N],
         memory: &mut Nearness<V::S, N>,
     ) -> Lanes<V::S, N> {
-        let one = Lanes::splat(V::S::lit(1.0));
-        let margin = Lanes::splat(V::S::lit(1e-5)) * (one + p.length());
-        let moved = (p - memory.last).length() + margin;
+        let moved = (p - memory.last).length() + rounding_margin(p);
         let upper = memory.nearest + moved;
         memory.last = p;
         let mut d = Lanes::splat(V::S::lit(f64::INFINITY));
         for (&top, bound) in self.tops.iter().zip(&mut memory.bounds) {
             *bound = *bound - moved;
-            // Unless its bound is known to be above the upper value (a NaN upper value is
-            // not) in every live lane: every lane tested, no branch per lane.
-            let mut far = true;
-            for ((&live, b), u) in live.iter().zip(bound.0).zip(upper.0) {
-                far &= !live | (b > u);
-            }
-            if far {
+            if beyond(*bound, upper, live) {
                 continue;
             }
             let v = self.packet.top(top, p);
@@ -426,13 +439,12 @@ pub fn surface_points(
             let k = Points::lit(glam::DVec3::from(k));
             reach = reach.max((p + k * h - p).length());
         }
-        let reach = reach + Values::splat(1e-5) * (Values::splat(1.0) + p.length());
+        let reach = reach + rounding_margin(p);
         let upper = f0 + reach;
         near.clear();
         near.extend(scene.tops.iter().zip(&values).filter_map(|(&k, v)| {
             let bound = Lanes(v.0.map(as_bound)) - reach;
-            let far = (0..LANES).all(|i| bound.0[i] > upper.0[i]);
-            (!far).then_some(k)
+            (!beyond(bound, upper, &[true; LANES])).then_some(k)
         }));
         let taps = |q: Points| {
             near.iter()
